@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.20)
+project(mrsim VERSION 0.1.0 LANGUAGES CXX)
+
+# mrsim: a physics-based 3-D testbed for heterogeneous multi-robot systems.
+# Layers (DESIGN.md): planners (Eigen only) <- sim <- render <- experiments.
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MRSIM_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
+# x86-64-v3 (AVX2 + FMA) when the building machine has it: the planners'
+# swarm products and path loops run about twice as fast. Builds and tests run
+# on the same machine here; pass -DMRSIM_X86_64_V3=OFF for a portable binary.
+set(_mrsim_v3_default OFF)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND EXISTS /proc/cpuinfo)
+  file(READ /proc/cpuinfo _mrsim_cpuinfo LIMIT 65536)
+  if(_mrsim_cpuinfo MATCHES " avx2 " AND _mrsim_cpuinfo MATCHES " fma " AND _mrsim_cpuinfo MATCHES " bmi2 ")
+    set(_mrsim_v3_default ON)
+  endif()
+endif()
+option(MRSIM_X86_64_V3 "Compile for x86-64-v3 (AVX2, FMA)" ${_mrsim_v3_default})
+option(MRSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MRSIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# Warnings are errors on our own code only (never on third-party headers,
+# which are included as SYSTEM by their imported targets).
+function(mrsim_target_options target)
+  # -fno-math-errno: nothing reads errno, and sqrt can then vectorise.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -fno-math-errno)
+  if(MRSIM_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+  elseif(MRSIM_X86_64_V3)
+    target_compile_options(${target} PRIVATE -march=x86-64-v3)
+  endif()
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(planners)
+add_subdirectory(sim)
+add_subdirectory(render)
+add_subdirectory(experiments)
+
+if(MRSIM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

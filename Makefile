@@ -1,0 +1,45 @@
+# mrsim — the two set-up commands are `make demo` and `make test`; both install
+# the Debian packages they need (only when missing), build, and run.
+BUILD ?= build
+JOBS  ?= $(shell nproc 2>/dev/null || echo 2)
+SUDO  := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+# Debian 12 packages the build, the tests, the demo and the plots need.
+DEB_PACKAGES := cmake make g++ pkg-config libeigen3-dev nlohmann-json3-dev \
+  libgtest-dev libbenchmark-dev libbullet-dev libfcl-dev libassimp-dev \
+  libosmesa6-dev liburdfdom-dev libtinyxml-dev libtinyxml2-dev ffmpeg \
+  python3-matplotlib
+
+.PHONY: all deps configure build test demo bench clean
+
+all: build
+
+deps:
+	@missing=$$(for p in $(DEB_PACKAGES); do \
+	    dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; \
+	  done); \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing$$(echo ' '$$missing)"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	else echo "make deps: all Debian packages present"; fi
+
+configure: deps
+	@[ -f $(BUILD)/CMakeCache.txt ] || cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+demo: build
+	./$(BUILD)/mrsim plan experiments/problems/urban13_rendezvous.json --seed 1 > $(BUILD)/demo_plan.json
+	@mkdir -p out && cp $(BUILD)/demo_plan.json out/demo_plan.json
+	@echo "make demo: planned path written to out/demo_plan.json"
+
+bench: build
+	./$(BUILD)/mrsim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,25 @@
+# The `mrsim` CLI, experiment programs and benchmarks.
+add_library(mrsim_experiments STATIC
+  plan_problem.cc
+  cli_plan.cc
+)
+target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
+mrsim_target_options(mrsim_experiments)
+
+add_executable(mrsim main.cc)
+target_link_libraries(mrsim PRIVATE mrsim_experiments)
+target_compile_definitions(mrsim PRIVATE MRSIM_VERSION="${PROJECT_VERSION}")
+mrsim_target_options(mrsim)
+set_target_properties(mrsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+if(MRSIM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(mrsim_bench
+    bench/bench_main.cc
+    bench/planners_bench.cc
+  )
+  target_link_libraries(mrsim_bench PRIVATE mrsim_experiments benchmark::benchmark)
+  target_compile_definitions(mrsim_bench PRIVATE MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  mrsim_target_options(mrsim_bench)
+  set_target_properties(mrsim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+endif()

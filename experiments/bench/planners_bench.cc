@@ -1,0 +1,61 @@
+// Planner benchmarks (issue: trajectory planning library). Thesis reference:
+// Table 4.3 (VMCPSO 0.076 / 0.107 / 0.167 s for S = 100 / 200 / 300) and
+// Table 4.4 (GPP + LPP 0.05 s), Core i7 2.9 GHz laptop.
+#include <benchmark/benchmark.h>
+
+#include <numbers>
+
+#include "experiments/plan_problem.h"
+#include "planners/dec_vmcpso.h"
+
+namespace {
+
+using namespace mrsim;
+
+const experiments::PlanProblem& Urban13() {
+  static const experiments::PlanProblem p =
+      experiments::LoadPlanProblem(MRSIM_SOURCE_DIR "/experiments/problems/urban13_rendezvous.json");
+  return p;
+}
+
+// One VMCPSO optimisation, Table 4.2 cost (4.31): N = 24, M = 4, 150 iterations.
+void BM_Vmcpso(benchmark::State& state) {
+  const auto& pp = Urban13();
+  planners::VmcpsoOptions o = pp.options;
+  o.particles = static_cast<int>(state.range(0));
+  const planners::Lgl lgl = planners::MakeLgl(o.nodes);
+  std::uint64_t seed = 1;
+  double cost = 0;
+  long evals = 0;
+  for (auto _ : state) {
+    planners::Rng rng(seed++);
+    const planners::PlanResult r = planners::PlanVmcpso(pp.problem, o, lgl, rng);
+    cost += r.cost;
+    evals += r.evaluations;
+    benchmark::DoNotOptimize(r.cost);
+  }
+  state.counters["J_mean"] = cost / static_cast<double>(state.iterations());
+  state.counters["evals_per_s"] = benchmark::Counter(static_cast<double>(evals), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Vmcpso)->Name("Vmcpso")->Arg(100)->Arg(200)->Arg(300)->Unit(benchmark::kMillisecond);
+
+// One GPP + LPP planning step for one robot (N = 9, M = 2, S = 50, 100 iterations).
+void BM_GppLpp(benchmark::State& state) {
+  const auto& pp = Urban13();
+  planners::CostSpec base = pp.problem.cost;
+  base.arrival_time_s.reset();
+  base.arrival_heading_rad.reset();
+  planners::MovingTargetOptions mo;
+  std::uint64_t seed = 1;
+  long evals = 0;
+  for (auto _ : state) {
+    planners::MovingTargetPlanner planner(mo, base, {{20.0, 0.0}}, seed++);
+    const auto plans = planner.Step(0.0, {{-1.0, -0.7, 0.0}}, {{1.0, 1.0}, {-0.043, 0.0}});
+    evals += plans[0].global.evaluations + (plans[0].target_in_reach ? 0 : plans[0].local.evaluations);
+    benchmark::DoNotOptimize(plans[0].local.cost);
+  }
+  state.counters["evals_per_s"] = benchmark::Counter(static_cast<double>(evals), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GppLpp)->Name("GppLpp")->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -1,0 +1,19 @@
+#pragma once
+/// @file
+/// Subcommands of the `mrsim` CLI. Each takes the arguments after its name and
+/// returns the process exit code (0 ok, 1 runtime failure, 2 bad input/usage).
+
+#include <string>
+#include <vector>
+
+namespace mrsim::experiments {
+
+using Args = std::vector<std::string>;
+
+/// `mrsim plan PROBLEM.json [--seed N]`: one VMCPSO plan as JSON on stdout.
+int RunPlanCommand(const Args& args);
+
+/// Parses a non-negative integer seed; throws InputError naming the flag.
+unsigned long long ParseSeed(const std::string& flag, const std::string& value);
+
+}  // namespace mrsim::experiments

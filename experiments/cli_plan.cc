@@ -1,0 +1,54 @@
+#include <chrono>
+#include <charconv>
+#include <iostream>
+
+#include "experiments/cli.h"
+#include "experiments/plan_problem.h"
+#include "planners/error.h"
+
+namespace mrsim::experiments {
+
+unsigned long long ParseSeed(const std::string& flag, const std::string& value) {
+  unsigned long long v = 0;
+  const auto [ptr, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+  if (ec != std::errc() || ptr != value.data() + value.size()) {
+    throw InputError(flag + ": expected a non-negative integer, got \"" + value + "\"");
+  }
+  return v;
+}
+
+int RunPlanCommand(const Args& args) {
+  static const char* kUsage =
+      "usage: mrsim plan PROBLEM.json [--seed N]\n"
+      "Plans one trajectory with VMCPSO and prints the result as JSON on stdout.\n"
+      "The problem format is documented in README.md (example: experiments/problems/).\n";
+  std::string file;
+  unsigned long long seed = 1;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--help" || args[i] == "-h") {
+      std::cout << kUsage;
+      return 0;
+    } else if (args[i] == "--seed") {
+      if (i + 1 >= args.size()) throw InputError("--seed: missing value");
+      seed = ParseSeed("--seed", args[++i]);
+    } else if (!args[i].empty() && args[i][0] == '-') {
+      throw InputError("unknown option " + args[i] + "\n" + kUsage);
+    } else if (file.empty()) {
+      file = args[i];
+    } else {
+      throw InputError("plan takes one problem file\n" + std::string(kUsage));
+    }
+  }
+  if (file.empty()) throw InputError(std::string("missing PROBLEM.json\n") + kUsage);
+  PlanProblem pp = LoadPlanProblem(file);
+  planners::Rng rng(seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  const planners::PlanResult r = planners::PlanVmcpso(pp.problem, pp.options, rng);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json j = PlanResultToJson(r, ms);
+  j["seed"] = seed;
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace mrsim::experiments

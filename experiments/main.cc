@@ -1,0 +1,53 @@
+// mrsim command-line interface: exit 0 success, 1 runtime failure, 2 bad input or usage.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "experiments/cli.h"
+#include "experiments/plan_problem.h"
+#include "planners/error.h"
+
+namespace {
+
+const char* kHelp =
+    "mrsim — physics-based 3-D testbed for heterogeneous multi-robot systems\n"
+    "\n"
+    "usage: mrsim COMMAND [ARGS...]\n"
+    "  plan PROBLEM.json [--seed N]   plan one trajectory (VMCPSO), JSON on stdout\n"
+    "  --help                          this text; COMMAND --help for a command's\n"
+    "  --version                       version\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace mrsim::experiments;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    std::cerr << kHelp;
+    return 2;
+  }
+  const std::string cmd = args[0];
+  const Args rest(args.begin() + 1, args.end());
+  try {
+    if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+      std::cout << kHelp;
+      return 0;
+    }
+    if (cmd == "--version") {
+      std::cout << "mrsim " MRSIM_VERSION "\n";
+      return 0;
+    }
+    if (cmd == "plan") return RunPlanCommand(rest);
+    std::cerr << "mrsim: unknown command \"" << cmd << "\"\n" << kHelp;
+    return 2;
+  } catch (const InputError& e) {
+    std::cerr << "mrsim " << cmd << ": " << e.what() << "\n";
+    return 2;
+  } catch (const mrsim::planners::PlannerError& e) {
+    std::cerr << "mrsim " << cmd << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "mrsim " << cmd << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,222 @@
+#include "experiments/plan_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+namespace mrsim::experiments {
+namespace {
+
+using nlohmann::json;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+  [[noreturn]] void Fail(const std::string& field, const std::string& msg) const {
+    throw InputError(source_ + ": " + field + ": " + msg);
+  }
+  double Number(const json& j, const std::string& field) const {
+    if (!j.is_number()) Fail(field, "expected a number, got " + std::string(j.type_name()));
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) Fail(field, "expected a finite number");
+    return v;
+  }
+  double Positive(const json& j, const std::string& field) const {
+    const double v = Number(j, field);
+    if (!(v > 0)) Fail(field, "expected a positive number, got " + j.dump());
+    return v;
+  }
+  int Integer(const json& j, const std::string& field, int lo) const {
+    if (!j.is_number_integer()) Fail(field, "expected an integer, got " + j.dump());
+    const long long v = j.get<long long>();
+    if (v < lo || v > 1000000) Fail(field, "expected an integer in [" + std::to_string(lo) + ", 1000000], got " + j.dump());
+    return static_cast<int>(v);
+  }
+  Eigen::Vector2d Point(const json& j, const std::string& field) const {
+    if (!j.is_array() || j.size() != 2) Fail(field, "expected [x, y] in metres");
+    return {Number(j[0], field + "[0]"), Number(j[1], field + "[1]")};
+  }
+  const json& Required(const json& obj, const std::string& key) const {
+    if (!obj.contains(key)) Fail(key, "missing required field");
+    return obj.at(key);
+  }
+  void OnlyKeys(const json& obj, const std::set<std::string>& keys, const std::string& where) const {
+    for (auto it = obj.begin(); it != obj.end(); ++it)
+      if (!keys.count(it.key())) Fail(where + it.key(), "unknown field");
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
+PlanProblem ParsePlanProblem(const std::string& text, const std::string& source) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // Report the line of the byte offset nlohmann gives.
+    const size_t at = std::min<size_t>(e.byte, text.size());
+    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+    throw InputError(source + ":" + std::to_string(line) + ": invalid JSON: " + e.what());
+  }
+  Reader rd(source);
+  if (!j.is_object()) rd.Fail("(top level)", "expected a JSON object");
+  rd.OnlyKeys(j,
+              {"start", "start_heading_deg", "goal", "arrival_time_s", "arrival_heading_deg", "v_max", "w_max_deg",
+               "obstacles", "nodes", "particles", "iterations", "harmonics", "amplitude", "reference_point",
+               "teammates", "weights", "t0_s", "comment", "harmonic_coordinates", "tail_exponent",
+               "repair_final_time"},
+              "");
+  PlanProblem out;
+  planners::VmcpsoProblem& p = out.problem;
+  planners::CostSpec& c = p.cost;
+  p.start = rd.Point(rd.Required(j, "start"), "start");
+  p.goal = rd.Point(rd.Required(j, "goal"), "goal");
+  if ((p.goal - p.start).norm() < 1e-9) rd.Fail("goal", "must differ from start");
+  if (j.contains("t0_s")) p.t0_s = rd.Number(j["t0_s"], "t0_s");
+  if (j.contains("start_heading_deg")) c.start_heading_rad = rd.Number(j["start_heading_deg"], "start_heading_deg") * kDeg;
+  if (j.contains("arrival_time_s")) {
+    c.arrival_time_s = rd.Number(j["arrival_time_s"], "arrival_time_s");
+    if (!(*c.arrival_time_s > p.t0_s)) rd.Fail("arrival_time_s", "must be later than t0_s");
+  }
+  if (j.contains("arrival_heading_deg")) c.arrival_heading_rad = rd.Number(j["arrival_heading_deg"], "arrival_heading_deg") * kDeg;
+  c.v_max_mps = rd.Positive(rd.Required(j, "v_max"), "v_max");
+  c.w_max_radps = rd.Positive(rd.Required(j, "w_max_deg"), "w_max_deg") * kDeg;
+  if (j.contains("reference_point")) p.reference_point = rd.Point(j["reference_point"], "reference_point");
+
+  planners::VmcpsoOptions& o = out.options;
+  if (j.contains("nodes")) o.nodes = rd.Integer(j["nodes"], "nodes", 2);
+  if (j.contains("particles")) o.particles = rd.Integer(j["particles"], "particles", 1);
+  if (j.contains("iterations")) o.iterations = rd.Integer(j["iterations"], "iterations", 1);
+  if (j.contains("harmonics")) o.harmonics = rd.Integer(j["harmonics"], "harmonics", 0);
+  if (j.contains("amplitude")) {
+    o.amplitude = rd.Number(j["amplitude"], "amplitude");
+    if (o.amplitude < 0) rd.Fail("amplitude", "expected a number >= 0");
+  }
+
+  for (const auto& [key, ptr] : {std::pair<const char*, bool*>{"harmonic_coordinates", &o.harmonic_coordinates},
+                                 std::pair<const char*, bool*>{"repair_final_time", &o.repair_final_time}}) {
+    if (!j.contains(key)) continue;
+    if (!j[key].is_boolean()) rd.Fail(key, "expected true or false");
+    *ptr = j[key].get<bool>();
+  }
+  if (j.contains("tail_exponent")) o.tail_exponent = rd.Number(j["tail_exponent"], "tail_exponent");
+  if (j.contains("weights")) {
+    const json& w = j["weights"];
+    if (!w.is_object()) rd.Fail("weights", "expected an object");
+    planners::CostWeights& cw = c.weights;
+    const std::pair<const char*, double*> fields[] = {
+        {"C0", &cw.C0}, {"C1", &cw.C1}, {"C2", &cw.C2}, {"C3", &cw.C3}, {"I_T", &cw.I_T}, {"I_A", &cw.I_A},
+        {"I_S", &cw.I_S}, {"I_F", &cw.I_F}, {"speed_length_scale_m", &cw.speed_length_scale_m},
+        {"obstacle_length_scale_m", &cw.obstacle_length_scale_m}, {"risk_length_m", &cw.risk_length_m},
+        {"risk_time_s", &cw.risk_time_s}};
+    std::set<std::string> keys;
+    for (const auto& [k, ptr] : fields) {
+      keys.insert(k);
+      if (w.contains(k)) {
+        *ptr = rd.Number(w[k], std::string("weights.") + k);
+        if (*ptr < 0) rd.Fail(std::string("weights.") + k, "expected a number >= 0");
+      }
+    }
+    rd.OnlyKeys(w, keys, "weights.");
+    for (double s : {cw.speed_length_scale_m, cw.obstacle_length_scale_m, cw.risk_length_m, cw.risk_time_s})
+      if (!(s > 0)) rd.Fail("weights", "length and time scales must be > 0");
+  }
+
+  out.obstacles = std::make_unique<planners::SafeRadiusObstacles>();
+  if (j.contains("obstacles")) {
+    const json& obs = j["obstacles"];
+    if (!obs.is_array()) rd.Fail("obstacles", "expected an array of {center, radius}");
+    for (size_t i = 0; i < obs.size(); ++i) {
+      const std::string f = "obstacles[" + std::to_string(i) + "]";
+      if (!obs[i].is_object()) rd.Fail(f, "expected {\"center\": [x, y], \"radius\": r}");
+      rd.OnlyKeys(obs[i], {"center", "radius"}, f + ".");
+      out.obstacles->Add(rd.Point(rd.Required(obs[i], "center"), f + ".center"),
+                         rd.Positive(rd.Required(obs[i], "radius"), f + ".radius"));
+    }
+  }
+  for (int i = 0; i < out.obstacles->size(); ++i) {
+    const std::string f = "obstacles[" + std::to_string(i) + "]";
+    if ((p.start - out.obstacles->center(i)).norm() < out.obstacles->radius(i))
+      rd.Fail("start", "lies inside the safe radius of " + f);
+    if ((p.goal - out.obstacles->center(i)).norm() < out.obstacles->radius(i))
+      rd.Fail("goal", "lies inside the safe radius of " + f);
+  }
+  c.obstacles = out.obstacles.get();
+
+  if (j.contains("teammates")) {
+    const json& tm = j["teammates"];
+    if (!tm.is_array()) rd.Fail("teammates", "expected an array of node lists");
+    for (size_t m = 0; m < tm.size(); ++m) {
+      const std::string f = "teammates[" + std::to_string(m) + "]";
+      if (!tm[m].is_array() || tm[m].empty()) rd.Fail(f, "expected a non-empty array of {t, x, y}");
+      planners::TeammatePath path;
+      const auto n = static_cast<Eigen::Index>(tm[m].size());
+      path.t.resize(n);
+      path.x.resize(n);
+      path.y.resize(n);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        const json& node = tm[m][static_cast<size_t>(k)];
+        const std::string fk = f + "[" + std::to_string(k) + "]";
+        if (!node.is_object()) rd.Fail(fk, "expected {t, x, y}");
+        path.t(k) = rd.Number(rd.Required(node, "t"), fk + ".t");
+        path.x(k) = rd.Number(rd.Required(node, "x"), fk + ".x");
+        path.y(k) = rd.Number(rd.Required(node, "y"), fk + ".y");
+      }
+      c.teammates.push_back(std::move(path));
+    }
+  }
+  return out;
+}
+
+PlanProblem LoadPlanProblem(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ParsePlanProblem(ss.str(), path);
+}
+
+nlohmann::json PlanResultToJson(const planners::PlanResult& r, double plan_time_ms) {
+  using nlohmann::json;
+  constexpr double kRad2Deg = 180.0 / std::numbers::pi;
+  json nodes = json::array();
+  for (Eigen::Index k = 0; k < r.path.t.size(); ++k) {
+    nodes.push_back({{"t", r.path.t(k)},
+                     {"x", r.path.x(k)},
+                     {"y", r.path.y(k)},
+                     {"theta_deg", r.path.theta(k) * kRad2Deg},
+                     {"v", r.path.v(k)},
+                     {"w_deg", r.path.w(k) * kRad2Deg}});
+  }
+  json j;
+  j["nodes"] = std::move(nodes);
+  j["cost"] = r.cost;
+  j["t_err_s"] = r.t_err_s ? json(*r.t_err_s) : json(nullptr);
+  j["heading_err_deg"] = r.heading_err_rad ? json(*r.heading_err_rad * kRad2Deg) : json(nullptr);
+  j["gamma_err_sum_deg"] = r.gamma_err_sum_rad ? json(*r.gamma_err_sum_rad * kRad2Deg) : json(nullptr);
+  j["feasible"] = r.feasible();
+  j["iterations"] = r.iterations;
+  j["evaluations"] = r.evaluations;
+  j["plan_time_ms"] = plan_time_ms;
+  j["t_f"] = r.info.tf_s;
+  j["lambda"] = std::vector<double>(r.info.lambda.data(), r.info.lambda.data() + r.info.lambda.size());
+  j["reference_point"] = {r.info.geometry.reference.x(), r.info.geometry.reference.y()};
+  j["cost_terms"] = {{"time", r.terms.time},         {"angle", r.terms.angle}, {"start_heading", r.terms.start_heading},
+                     {"risk", r.terms.risk},         {"speed", r.terms.speed}, {"turn", r.terms.turn},
+                     {"obstacle", r.terms.obstacle}};
+  j["violations"] = {{"max_speed_excess_mps", r.violations.max_speed_excess_mps},
+                     {"max_turn_excess_deg", r.violations.max_turn_excess_radps * kRad2Deg},
+                     {"min_margin_m", r.violations.min_margin_m},
+                     {"violating_nodes", r.violations.violating_nodes}};
+  j["cost_history"] = r.cost_history;
+  return j;
+}
+
+}  // namespace mrsim::experiments

@@ -1,0 +1,12 @@
+# mrsim_planners: pure algorithms on Eigen. No Bullet, FCL, GL, files or clocks.
+add_library(mrsim_planners STATIC
+  lgl.cc
+  pso.cc
+  clearance.cc
+  vmc.cc
+  vmcpso.cc
+  dec_vmcpso.cc
+  tracking.cc
+)
+target_link_libraries(mrsim_planners PUBLIC Eigen3::Eigen)
+mrsim_target_options(mrsim_planners)

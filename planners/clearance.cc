@@ -1,0 +1,123 @@
+#include "planners/clearance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "planners/error.h"
+
+namespace mrsim::planners {
+
+void SafeRadiusObstacles::Add(const Eigen::Vector2d& c, double radius_m) {
+  if (!c.allFinite()) throw PlannerError("obstacle centre must be finite");
+  if (!(radius_m > 0.0) || !std::isfinite(radius_m)) {
+    throw PlannerError("obstacle safe radius must be a positive finite number, got " + std::to_string(radius_m));
+  }
+  cx_.push_back(c.x());
+  cy_.push_back(c.y());
+  r_.push_back(radius_m);
+  r2_.push_back(radius_m * radius_m);
+  inv_r_.push_back(1.0 / radius_m);
+  RebuildGrid();
+}
+
+void SafeRadiusObstacles::RebuildGrid() {
+  double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0, rmin = x0;
+  for (size_t i = 0; i < cx_.size(); ++i) {
+    x0 = std::min(x0, cx_[i] - r_[i]);
+    y0 = std::min(y0, cy_[i] - r_[i]);
+    x1 = std::max(x1, cx_[i] + r_[i]);
+    y1 = std::max(y1, cy_[i] + r_[i]);
+    rmin = std::min(rmin, r_[i]);
+  }
+  // Cells a quarter of the smallest radius, at most 512 per side.
+  gh_ = std::max({0.25 * rmin, (x1 - x0) / 512.0, (y1 - y0) / 512.0});
+  ginv_h_ = 1.0 / gh_;
+  gx0_ = x0;
+  gy0_ = y0;
+  gnx_ = std::max(1, static_cast<int>(std::ceil((x1 - x0) * ginv_h_)));
+  gny_ = std::max(1, static_cast<int>(std::ceil((y1 - y0) * ginv_h_)));
+  std::vector<std::vector<int>> cells(static_cast<size_t>(gnx_) * gny_);
+  for (size_t i = 0; i < cx_.size(); ++i) {
+    const int i0 = std::clamp(static_cast<int>((cx_[i] - r_[i] - gx0_) * ginv_h_), 0, gnx_ - 1);
+    const int i1 = std::clamp(static_cast<int>((cx_[i] + r_[i] - gx0_) * ginv_h_), 0, gnx_ - 1);
+    const int j0 = std::clamp(static_cast<int>((cy_[i] - r_[i] - gy0_) * ginv_h_), 0, gny_ - 1);
+    const int j1 = std::clamp(static_cast<int>((cy_[i] + r_[i] - gy0_) * ginv_h_), 0, gny_ - 1);
+    for (int j = j0; j <= j1; ++j)
+      for (int ii = i0; ii <= i1; ++ii) cells[static_cast<size_t>(j) * gnx_ + ii].push_back(static_cast<int>(i));
+  }
+  cell_start_.assign(cells.size() + 1, 0);
+  cell_items_.clear();
+  for (size_t c = 0; c < cells.size(); ++c) {
+    cell_items_.insert(cell_items_.end(), cells[c].begin(), cells[c].end());
+    cell_start_[c + 1] = static_cast<int>(cell_items_.size());
+  }
+}
+
+double SafeRadiusObstacles::InversePenalty(const double* x, const double* y, int n) const {
+  constexpr double kMinD2 = 1e-12;  // a point on a centre costs 1/1e-6
+  double pen = 0.0;
+  if (cx_.empty()) return pen;
+  for (int k = 0; k < n; ++k) {
+    const double fx = (x[k] - gx0_) * ginv_h_, fy = (y[k] - gy0_) * ginv_h_;
+    // Outside the grid no safe circle can hold the point (NaN fails too).
+    if (!(fx >= 0.0 && fy >= 0.0 && fx < gnx_ && fy < gny_)) continue;
+    const int c = static_cast<int>(fy) * gnx_ + static_cast<int>(fx);
+    for (int q = cell_start_[c]; q < cell_start_[c + 1]; ++q) {
+      const int i = cell_items_[q];
+      const double dx = x[k] - cx_[i], dy = y[k] - cy_[i];
+      const double d2 = dx * dx + dy * dy;
+      if (d2 < r2_[i]) pen += 1.0 / std::sqrt(std::max(d2, kMinD2)) - inv_r_[i];  // (4.28) C3 term
+    }
+  }
+  return pen;
+}
+
+double SafeRadiusObstacles::Margin(double x, double y) const {
+  double m = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < cx_.size(); ++i) m = std::min(m, std::hypot(x - cx_[i], y - cy_[i]) - r_[i]);
+  return m;
+}
+
+SdfGrid::SdfGrid(Eigen::Vector2d origin_m, double cell_m, int nx, int ny, std::vector<double> values,
+                 double safe_distance_m)
+    : origin_(origin_m), h_(cell_m), nx_(nx), ny_(ny), v_(std::move(values)), safe_(safe_distance_m) {
+  if (!origin_.allFinite() || !(h_ > 0.0) || !std::isfinite(h_)) throw PlannerError("SdfGrid: origin and cell size must be finite, cell > 0");
+  if (nx_ < 1 || ny_ < 1 || v_.size() != static_cast<size_t>(nx_) * ny_) {
+    throw PlannerError("SdfGrid: expected nx*ny values");
+  }
+  if (!(safe_ > 0.0) || !std::isfinite(safe_)) throw PlannerError("SdfGrid: safe distance must be > 0");
+  for (double d : v_)
+    if (!std::isfinite(d)) throw PlannerError("SdfGrid: non-finite signed distance sample");
+  floor_m_ = std::min(1e-3, 0.5 * safe_);
+}
+
+double SdfGrid::Distance(double x, double y) const {
+  // Continuous cell coordinates of the sample grid (centres at integers).
+  double gx = (x - origin_.x()) / h_ - 0.5;
+  double gy = (y - origin_.y()) / h_ - 0.5;
+  gx = std::clamp(gx, 0.0, static_cast<double>(nx_ - 1));
+  gy = std::clamp(gy, 0.0, static_cast<double>(ny_ - 1));
+  const int i0 = std::min(static_cast<int>(gx), std::max(nx_ - 2, 0));
+  const int j0 = std::min(static_cast<int>(gy), std::max(ny_ - 2, 0));
+  const int i1 = std::min(i0 + 1, nx_ - 1), j1 = std::min(j0 + 1, ny_ - 1);
+  const double fx = gx - i0, fy = gy - j0;
+  const double* v = v_.data();
+  const double a = v[static_cast<size_t>(j0) * nx_ + i0], b = v[static_cast<size_t>(j0) * nx_ + i1];
+  const double c = v[static_cast<size_t>(j1) * nx_ + i0], d = v[static_cast<size_t>(j1) * nx_ + i1];
+  return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
+}
+
+double SdfGrid::InversePenalty(const double* x, const double* y, int n) const {
+  const double ir = 1.0 / safe_, f = floor_m_;
+  double pen = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double d = Distance(x[k], y[k]);
+    if (d >= safe_) continue;
+    pen += d > f ? 1.0 / d - ir : 1.0 / f - ir + (f - d) / (f * f);
+  }
+  return pen;
+}
+
+}  // namespace mrsim::planners

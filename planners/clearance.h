@@ -1,0 +1,104 @@
+#pragma once
+/// @file
+/// How obstacles reach the trajectory planners: a small interface the planners
+/// own (like OMPL's StateValidityChecker), with the thesis's model (obstacle
+/// centres with a safe radius R_obs) and a sampled 2-D signed-distance grid.
+
+#include <Eigen/Dense>
+#include <vector>
+
+namespace mrsim::planners {
+
+/// Obstacle field seen by VMC costs. Lengths in metres, world frame.
+class ClearanceField {
+ public:
+  virtual ~ClearanceField() = default;
+
+  /// The obstacle penalty of (4.28) summed over the n points (x[k], y[k]):
+  /// sum_k sum_i max(0, 1/d_i(k) - 1/R_i) [1/m].
+  virtual double InversePenalty(const double* x, const double* y, int n) const = 0;
+
+  /// Safety margin min_i (d_i - R_i) [m] at (x, y); >= 0 means the point
+  /// respects every obstacle's safe distance.
+  virtual double Margin(double x, double y) const = 0;
+};
+
+/// The thesis's obstacle model: d_i is the distance from the point to the
+/// centre of obstacle i and R_i its safe radius (Table 4.1: R_obs = 0.16 m).
+/// A uniform grid over the circles' bounding boxes lists, per cell, the
+/// obstacles whose safe circle touches it, so that a point far from every
+/// obstacle costs one lookup.
+class SafeRadiusObstacles final : public ClearanceField {
+ public:
+  SafeRadiusObstacles() = default;
+  /// Throws PlannerError on a non-finite centre or a radius <= 0.
+  void Add(const Eigen::Vector2d& center_m, double radius_m);
+  int size() const { return static_cast<int>(cx_.size()); }
+  Eigen::Vector2d center(int i) const { return {cx_[i], cy_[i]}; }
+  double radius(int i) const { return r_[i]; }
+
+  double InversePenalty(const double* x, const double* y, int n) const override;
+  double Margin(double x, double y) const override;
+
+ private:
+  void RebuildGrid();
+  std::vector<double> cx_, cy_, r_, r2_, inv_r_;
+  // Broadphase grid: cell (i, j) lists obstacles cell_items_[cell_start_[c] .. cell_start_[c+1]).
+  double gx0_ = 0, gy0_ = 0, gh_ = 1, ginv_h_ = 1;
+  int gnx_ = 0, gny_ = 0;
+  std::vector<int> cell_start_, cell_items_;
+};
+
+/// Axis-aligned grid of signed distances to the obstacle surfaces (negative
+/// inside), sampled at cell centres, read by bilinear interpolation. Points
+/// outside the grid read the nearest border value. The penalty uses
+/// d = sdf - 0 with safe distance `safe_distance_m`: max(0, 1/d - 1/R), and
+/// continues linearly below `floor_m` so that deeper points cost more.
+class SdfGrid final : public ClearanceField {
+ public:
+  /// nx x ny cells of size cell_m; cell (i, j) has its centre at
+  /// origin + ((i + 0.5) cell, (j + 0.5) cell). values are row-major in j
+  /// (values[j * nx + i]). Throws PlannerError on bad sizes or non-finite data.
+  SdfGrid(Eigen::Vector2d origin_m, double cell_m, int nx, int ny, std::vector<double> values,
+          double safe_distance_m);
+
+  /// Samples `sdf(x, y)` at every cell centre covering [lo, hi].
+  template <class F>
+  static SdfGrid Sample(const F& sdf, Eigen::Vector2d lo, Eigen::Vector2d hi, double cell_m,
+                        double safe_distance_m);
+
+  /// Interpolated signed distance [m].
+  double Distance(double x, double y) const;
+
+  double InversePenalty(const double* x, const double* y, int n) const override;
+  double Margin(double x, double y) const override { return Distance(x, y) - safe_; }
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  double cell() const { return h_; }
+  Eigen::Vector2d origin() const { return origin_; }
+  const std::vector<double>& values() const { return v_; }
+  double safe_distance() const { return safe_; }
+
+ private:
+  Eigen::Vector2d origin_;
+  double h_;
+  int nx_, ny_;
+  std::vector<double> v_;
+  double safe_;
+  double floor_m_ = 1e-3;
+};
+
+template <class F>
+SdfGrid SdfGrid::Sample(const F& sdf, Eigen::Vector2d lo, Eigen::Vector2d hi, double cell_m,
+                        double safe_distance_m) {
+  const int nx = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / cell_m - 1e-9)));
+  const int ny = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / cell_m - 1e-9)));
+  std::vector<double> v(static_cast<size_t>(nx) * ny);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      v[static_cast<size_t>(j) * nx + i] = sdf(lo.x() + (i + 0.5) * cell_m, lo.y() + (j + 0.5) * cell_m);
+  return SdfGrid(lo, cell_m, nx, ny, std::move(v), safe_distance_m);
+}
+
+}  // namespace mrsim::planners

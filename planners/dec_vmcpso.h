@@ -1,0 +1,107 @@
+#pragma once
+/// @file
+/// Decentralised VMCPSO (SPEC §3.4, thesis Algorithms 7–8): a team of robots
+/// planning in a fixed order for a stationary target, and the global/local
+/// path planning (GPP/LPP) loop for a moving target.
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <numbers>
+#include <optional>
+#include <vector>
+
+#include "planners/tracking.h"
+#include "planners/vmcpso.h"
+
+namespace mrsim::planners {
+
+/// Algorithm 8, stationary target: robot i (in vector order) plans with
+/// VMCPSO, including the collision risk (4.29) against the paths it rebuilds
+/// from the information P_j = (lambda*, x_p, x_r, t_f) broadcast by every robot
+/// j < i, then broadcasts its own. Robot i draws from Rng::Derive(seed, {i}).
+std::vector<PlanResult> PlanDecVmcpso(const std::vector<VmcpsoProblem>& robots, const VmcpsoOptions& options,
+                                      std::uint64_t seed);
+
+/// Algorithm 7's reachable set and boundary-point rule.
+struct BoundaryOptions {
+  double w_h_m = 0.10;  ///< radial step of the candidate grid
+  int m_h = 10;         ///< angular divisions (m_h + 1 angles)
+  int n_h = 20;         ///< radial divisions (n_h + 1 radii)
+  double alpha_min_rad = -std::numbers::pi / 4;
+  double alpha_max_rad = std::numbers::pi / 4;
+  /// Decision (the thesis only says "closeness to the global path"): J_h is
+  /// the distance, in the cost's length unit, from x_h to the point of the
+  /// global path this far (arc length) ahead of the robot, plus the (4.28)
+  /// obstacle penalty of x_h; candidates inside a safe radius rank last.
+  double lookahead_m = 0.5;
+};
+
+/// Candidate terminal points x_h = x + w_h n (cos(alpha + theta), sin(alpha + theta)),
+/// n = 1..n_h+1, alpha from alpha_min to alpha_max in m_h steps; returns the
+/// one of least J_h (first on ties, loop order of Algorithm 7).
+Eigen::Vector2d SetBoundaryPoint(const Pose2& pose, const Eigen::Vector2d& lookahead_point, const CostSpec& spec,
+                                 const BoundaryOptions& options);
+
+/// True when p lies in the reachable set of Algorithm 7 (the sector swept by
+/// its candidate points).
+bool InReachableSet(const Pose2& pose, const Eigen::Vector2d& p, const BoundaryOptions& options);
+
+/// Point at arc length s along a planned path (dense sampling of its
+/// continuous reference); the goal if the path is shorter.
+Eigen::Vector2d PointAtArcLength(const PathReference& ref, double s_m);
+
+/// Settings of the moving-target loop (thesis Sect. 4.3.2: N = 9, M = 2,
+/// S = 50, iter_max = 100 for both plans).
+struct MovingTargetOptions {
+  VmcpsoOptions gpp{9, 50, 100, 2, 1.0};
+  VmcpsoOptions lpp{9, 50, 100, 2, 1.0};
+  BoundaryOptions boundary;
+  /// Aim GPP at the target's predicted position at the desired arrival
+  /// time (constant velocity) instead of its current position.
+  bool predict_target = true;
+};
+
+/// One robot's mission for the moving target.
+struct MovingTargetGoal {
+  double arrival_time_s = 20.0;     ///< absolute t_d
+  double arrival_heading_rad = 0.0;  ///< gamma_d
+};
+
+/// Target state as observed at planning time.
+struct TargetState {
+  Eigen::Vector2d position{0, 0};
+  Eigen::Vector2d velocity{0, 0};
+};
+
+/// One robot's global and local plans of one step.
+struct GppLppPlan {
+  PlanResult global;
+  PlanResult local;              ///< equals `global` when the target is in reach
+  bool target_in_reach = false;  ///< LPP used GPP's objective
+  Eigen::Vector2d boundary_point{0, 0};
+};
+
+/// Algorithm 8 for a moving target: every call is one planning step at time
+/// t for all robots, in index order. Robot i's GPP uses cost (4.31) to the
+/// target with t_d <- t_d - t and the risk against the global plans of robots
+/// j < i; its LPP uses cost (4.30) to the boundary point of Algorithm 7 and
+/// the risk against their local plans. Random streams derive from (seed,
+/// step, robot, plan).
+class MovingTargetPlanner {
+ public:
+  /// `base` carries limits, weights and the (borrowed) obstacle field.
+  MovingTargetPlanner(MovingTargetOptions options, CostSpec base, std::vector<MovingTargetGoal> goals,
+                      std::uint64_t seed);
+  std::vector<GppLppPlan> Step(double t_s, const std::vector<Pose2>& robots, const TargetState& target);
+  const MovingTargetOptions& options() const { return options_; }
+
+ private:
+  MovingTargetOptions options_;
+  CostSpec base_;
+  std::vector<MovingTargetGoal> goals_;
+  std::uint64_t seed_;
+  std::uint64_t step_ = 0;
+  Lgl lgl_gpp_, lgl_lpp_;
+};
+
+}  // namespace mrsim::planners

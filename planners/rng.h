@@ -1,0 +1,101 @@
+#pragma once
+/// @file
+/// Seeded pseudo-random generator used by every stochastic routine of mrsim.
+///
+/// xoshiro256** (Blackman & Vigna 2018) seeded through SplitMix64. The bit
+/// stream and the derived distributions are defined here, not by the standard
+/// library, so a seed gives the same numbers with any compiler or library.
+
+#include <cmath>
+#include <cstdint>
+#include <initializer_list>
+
+namespace mrsim::planners {
+
+class Rng {
+ public:
+  /// Creates a generator from a 64-bit seed.
+  explicit Rng(std::uint64_t seed) { Seed(seed); }
+
+  /// Creates a child stream that depends only on (seed, path...), e.g.
+  /// (experiment seed, episode, agent). Streams with different paths are
+  /// statistically independent.
+  static Rng Derive(std::uint64_t seed, std::initializer_list<std::uint64_t> path) {
+    std::uint64_t h = Mix(seed ^ 0x6a09e667f3bcc909ULL);
+    for (std::uint64_t p : path) h = Mix(h ^ Mix(p + 0x9e3779b97f4a7c15ULL));
+    return Rng(h);
+  }
+
+  /// Next 64 raw bits.
+  std::uint64_t NextU64() {
+    const std::uint64_t result = Rotl(s_[1] * 5, 7) * 9;
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = Rotl(s_[3], 45);
+    return result;
+  }
+
+  /// Uniform double in [0, 1) with 53 random bits.
+  double Uniform() { return static_cast<double>(NextU64() >> 11) * 0x1.0p-53; }
+
+  /// Two uniform doubles in [0, 1) with 32 random bits each, from one draw
+  /// (for hot loops that need many, such as the PSO update).
+  void UniformPair(double* a, double* b) {
+    const std::uint64_t r = NextU64();
+    *a = static_cast<double>(r >> 32) * 0x1.0p-32;
+    *b = static_cast<double>(r & 0xffffffffULL) * 0x1.0p-32;
+  }
+
+  /// Uniform double in [lo, hi).
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+
+  /// Uniform integer in [0, n); n > 0. Lemire's nearly-divisionless method.
+  std::uint64_t UniformInt(std::uint64_t n) {
+    __uint128_t m = static_cast<__uint128_t>(NextU64()) * n;
+    std::uint64_t low = static_cast<std::uint64_t>(m);
+    if (low < n) {
+      const std::uint64_t threshold = (0 - n) % n;
+      while (low < threshold) {
+        m = static_cast<__uint128_t>(NextU64()) * n;
+        low = static_cast<std::uint64_t>(m);
+      }
+    }
+    return static_cast<std::uint64_t>(m >> 64);
+  }
+
+  /// True with probability p.
+  bool Bernoulli(double p) { return Uniform() < p; }
+
+  /// Standard normal deviate (Marsaglia polar method, no cached spare so the
+  /// stream position depends only on the number of calls).
+  double Normal() {
+    for (;;) {
+      const double u = 2.0 * Uniform() - 1.0;
+      const double v = 2.0 * Uniform() - 1.0;
+      const double s = u * u + v * v;
+      if (s > 0.0 && s < 1.0) return u * std::sqrt(-2.0 * std::log(s) / s);
+    }
+  }
+
+ private:
+  static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  static std::uint64_t Mix(std::uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  void Seed(std::uint64_t seed) {
+    std::uint64_t x = seed;
+    for (auto& s : s_) {
+      x += 0x9e3779b97f4a7c15ULL;
+      s = Mix(x);
+    }
+  }
+  std::uint64_t s_[4];
+};
+
+}  // namespace mrsim::planners

@@ -1,0 +1,316 @@
+#include "planners/vmc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "planners/error.h"
+
+namespace mrsim::planners {
+
+double WrapAngle(double a) {
+  constexpr double kPi = std::numbers::pi, k2Pi = 2.0 * std::numbers::pi;
+  if (a > -kPi && a <= kPi) return a;  // the common case, no division
+  if (!std::isfinite(a)) return a;
+  a = std::remainder(a, k2Pi);  // [-pi, pi]
+  return a <= -kPi ? a + k2Pi : a;
+}
+
+double FastAtan2(double y, double x) {
+  constexpr double kPi = std::numbers::pi;
+  const double ax = std::abs(x), ay = std::abs(y);
+  if (ax == 0.0 && ay == 0.0) return std::atan2(y, x);  // signed zeros as libm
+  if (!std::isfinite(ax) || !std::isfinite(ay)) return std::atan2(y, x);
+  const bool swap = ay > ax;
+  double t = swap ? ax / ay : ay / ax;  // in [0, 1]
+  double base = 0.0;
+  constexpr double kTan15 = 0.2679491924311227;  // tan(pi/12)
+  constexpr double kSqrt3 = 1.7320508075688772;
+  if (t > kTan15) {  // atan(t) = pi/6 + atan((sqrt3 t - 1) / (sqrt3 + t))
+    t = (kSqrt3 * t - 1.0) / (kSqrt3 + t);
+    base = kPi / 6.0;
+  }
+  const double t2 = t * t;
+  // atan(t) = t - t^3/3 + t^5/5 - ...; |t| <= 0.268, 11 terms: error < 1e-14.
+  double p = -1.0 / 21.0;
+  p = p * t2 + 1.0 / 19.0;
+  p = p * t2 - 1.0 / 17.0;
+  p = p * t2 + 1.0 / 15.0;
+  p = p * t2 - 1.0 / 13.0;
+  p = p * t2 + 1.0 / 11.0;
+  p = p * t2 - 1.0 / 9.0;
+  p = p * t2 + 1.0 / 7.0;
+  p = p * t2 - 1.0 / 5.0;
+  p = p * t2 + 1.0 / 3.0;
+  p = p * t2 - 1.0;
+  double a = base - p * t;  // atan of the reduced ratio, in [0, pi/4]
+  if (swap) a = kPi / 2.0 - a;
+  if (x < 0.0) a = kPi - a;
+  return y < 0.0 ? -a : a;
+}
+
+Eigen::Vector2d DefaultReferencePoint(const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
+                                      double distance_factor) {
+  const Eigen::Vector2d d = goal - start;
+  const Eigen::Vector2d right(d.y(), -d.x());  // d rotated by -90 deg, |right| = |d|
+  return 0.5 * (start + goal) + distance_factor * right;
+}
+
+Eigen::Vector2d HeadingReferencePoint(const Eigen::Vector2d& start, const Eigen::Vector2d& goal, double gamma) {
+  const Eigen::Vector2d d = goal - start;
+  const double L = d.norm();
+  const Eigen::Vector2d dir = d / L;                 // prey velocity direction (its speed cancels out)
+  const Eigen::Vector2d u(std::cos(gamma), std::sin(gamma));
+  const Eigen::Vector2d a = u - dir;                 // goal - x_r must be parallel to this
+  const Eigen::Vector2d mid = 0.5 * (start + goal);
+  const Eigen::Vector2d perp(dir.y(), -dir.x());
+  // Solve goal + s a = mid + r perp.
+  Eigen::Matrix2d A;
+  A << a.x(), -perp.x(), a.y(), -perp.y();
+  const double det = A.determinant();
+  if (a.norm() < 1e-6 || std::abs(det) < 1e-9 * std::max(1.0, a.norm())) return DefaultReferencePoint(start, goal);
+  const Eigen::Vector2d sr = A.inverse() * (mid - goal);
+  const Eigen::Vector2d xr = mid + sr.y() * perp;
+  if (std::abs(sr.y()) < 0.5 * L || !xr.allFinite()) return DefaultReferencePoint(start, goal);
+  return xr;
+}
+
+void VmcPath::Resize(int n) {
+  for (Eigen::VectorXd* v : {&t, &x, &y, &vx, &vy, &ax, &ay, &v, &theta, &w})
+    if (v->size() != n) v->resize(n);
+}
+
+namespace {
+
+// The node loop of (4.16)–(4.20), (4.25), (4.27) on raw arrays, so that it
+// vectorises (the compiler cannot see through Eigen members here).
+struct PathScalars {
+  double s, s2, T, t0, dxp, dyp, pvx, pvy, rx, ry, sx, sy;
+};
+void PathNodes(int n, const double* __restrict tau, const double* __restrict lam, const double* __restrict dlam,
+               const double* __restrict ddlam, const PathScalars c, double* __restrict ot, double* __restrict ox,
+               double* __restrict oy, double* __restrict ovx, double* __restrict ovy, double* __restrict oax,
+               double* __restrict oay, double* __restrict ov, double* __restrict ow) {
+  for (int k = 0; k < n; ++k) {
+    const double h = 0.5 * (tau[k] + 1.0);
+    const double ex = c.sx + h * c.dxp;  // x_p(k) - x_r
+    const double ey = c.sy + h * c.dyp;
+    const double l = lam[k], l1 = c.s * dlam[k], l2 = c.s2 * ddlam[k];
+    ot[k] = c.t0 + h * c.T;
+    ox[k] = c.rx + l * ex;                    // (4.16)
+    oy[k] = c.ry + l * ey;
+    const double vx = l1 * ex + l * c.pvx;    // (4.19)
+    const double vy = l1 * ey + l * c.pvy;
+    const double ax = l2 * ex + 2.0 * l1 * c.pvx;  // (4.20)
+    const double ay = l2 * ey + 2.0 * l1 * c.pvy;
+    ovx[k] = vx;
+    ovy[k] = vy;
+    oax[k] = ax;
+    oay[k] = ay;
+    const double q = vx * vx + vy * vy;
+    ov[k] = std::sqrt(q);                     // (4.25)
+    // (4.27); where x_a' = 0 the numerator is 0 too and w is defined as 0.
+    ow[k] = (vx * ay - vy * ax) / std::max(q, 1e-300);
+  }
+}
+
+}  // namespace
+
+void EvaluateVmcPathFromDerivatives(const Lgl& lgl, const VmcGeometry& g, const double* lambda,
+                                    const double* dl, const double* ddl, double tf_s, VmcPath* out,
+                                    bool headings) {
+  const int n = lgl.N + 1;
+  out->Resize(n);
+  PathScalars c;
+  c.T = tf_s - g.t0_s;
+  c.t0 = g.t0_s;
+  c.s = 2.0 / c.T;  // d tau / dt (4.15)
+  c.s2 = c.s * c.s;
+  c.dxp = g.goal.x() - g.start.x();
+  c.dyp = g.goal.y() - g.start.y();
+  c.pvx = c.dxp / c.T;  // x_p' (uniform prey), x_p'' = 0
+  c.pvy = c.dyp / c.T;
+  c.rx = g.reference.x();
+  c.ry = g.reference.y();
+  c.sx = g.start.x() - c.rx;
+  c.sy = g.start.y() - c.ry;
+  PathNodes(n, lgl.tau.data(), lambda, dl, ddl, c, out->t.data(), out->x.data(), out->y.data(), out->vx.data(),
+            out->vy.data(), out->ax.data(), out->ay.data(), out->v.data(), out->w.data());
+  for (int k = 0; k < (headings ? n : 1); ++k) out->theta(k) = FastAtan2(out->vy(k), out->vx(k));  // (4.26)
+}
+
+void EvaluateVmcPath(const Lgl& lgl, const VmcGeometry& g, const Eigen::VectorXd& lambda, double tf_s,
+                     VmcPath* out) {
+  if (lambda.size() != lgl.N + 1) throw PlannerError("VMC: lambda must have N+1 entries");
+  if (!(tf_s > g.t0_s)) throw PlannerError("VMC: final time must exceed the initial time");
+  const Eigen::VectorXd dl = lgl.D * lambda;
+  const Eigen::VectorXd ddl = lgl.D2 * lambda;
+  EvaluateVmcPathFromDerivatives(lgl, g, lambda.data(), dl.data(), ddl.data(), tf_s, out);
+}
+
+namespace {
+
+double MaxRateRatio(int n, const double* __restrict v, const double* __restrict w, double iv, double iw) {
+  double r = 1.0;
+  for (int k = 0; k < n; ++k) {
+    const double a = v[k] * iv, b = std::abs(w[k]) * iw;
+    const double m = a > b ? a : b;
+    r = m > r ? m : r;
+  }
+  return r;
+}
+
+void ScaleRates(int n, double t0, double r, double* __restrict t, double* __restrict vx, double* __restrict vy,
+                double* __restrict v, double* __restrict ax, double* __restrict ay, double* __restrict w) {
+  const double ir = 1.0 / r, ir2 = ir * ir;
+  for (int k = 0; k < n; ++k) {
+    t[k] = t0 + (t[k] - t0) * r;
+    vx[k] *= ir;
+    vy[k] *= ir;
+    v[k] *= ir;
+    ax[k] *= ir2;
+    ay[k] *= ir2;
+    w[k] *= ir;
+  }
+}
+
+}  // namespace
+
+double RepairFinalTime(VmcPath* p, double t0, double v_max, double w_max) {
+  const int n = static_cast<int>(p->t.size());
+  double r = MaxRateRatio(n, p->v.data(), p->w.data(), 1.0 / v_max, 1.0 / w_max);
+  if (r <= 1.0) return 1.0;
+  r *= 1.0 + 1e-12;  // land inside the limits despite round-off
+  ScaleRates(n, t0, r, p->t.data(), p->vx.data(), p->vy.data(), p->v.data(), p->ax.data(), p->ay.data(), p->w.data());
+  return r;
+}
+
+double CollisionRisk(const VmcPath& p, const TeammatePath& m, double l, double tau) {
+  constexpr double kCut = 50.0;
+  const double cut2 = (kCut * l) * (kCut * l);
+  const double il = 1.0 / l, it = 1.0 / tau;
+  double sum = 0.0;
+  const Eigen::Index n = p.t.size(), nm = m.t.size();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    for (Eigen::Index j = 0; j < nm; ++j) {
+      const double dx = p.x(k) - m.x(j), dy = p.y(k) - m.y(j);
+      const double d2 = dx * dx + dy * dy;
+      if (d2 >= cut2) continue;
+      const double e = std::sqrt(d2) * il + std::abs(p.t(k) - m.t(j)) * it;
+      if (e < kCut) sum += std::exp(-e);
+    }
+  }
+  return sum;
+}
+
+namespace {
+
+// |wrap(gamma_d - atan2(dy_k, dx_k))| = atan2(|u x d_k|, u . d_k) with
+// u = (cos gamma_d, sin gamma_d), summed over k: FastAtan2's reduction with
+// selects instead of branches so the loop vectorises.
+double AngleErrorSum(int n, const double* __restrict dx, const double* __restrict dy, double ux, double uy) {
+  constexpr double kPi = std::numbers::pi;
+  constexpr double kTan15 = 0.2679491924311227, kSqrt3 = 1.7320508075688772;
+  double sum = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double c = std::abs(ux * dy[k] - uy * dx[k]);  // |sin| part, >= 0
+    const double d = ux * dx[k] + uy * dy[k];            // cos part
+    const double ad = std::abs(d);
+    const double hi = std::max(c, ad), lo = std::min(c, ad);
+    double t = lo / std::max(hi, 1e-300);
+    const bool red = t > kTan15;
+    const double tr = (kSqrt3 * t - 1.0) / (kSqrt3 + t);
+    t = red ? tr : t;
+    const double t2 = t * t;
+    double p = -1.0 / 21.0;
+    p = p * t2 + 1.0 / 19.0;
+    p = p * t2 - 1.0 / 17.0;
+    p = p * t2 + 1.0 / 15.0;
+    p = p * t2 - 1.0 / 13.0;
+    p = p * t2 + 1.0 / 11.0;
+    p = p * t2 - 1.0 / 9.0;
+    p = p * t2 + 1.0 / 7.0;
+    p = p * t2 - 1.0 / 5.0;
+    p = p * t2 + 1.0 / 3.0;
+    p = p * t2 - 1.0;
+    double a = (red ? kPi / 6.0 : 0.0) - p * t;
+    a = c > ad ? kPi / 2.0 - a : a;
+    a = d < 0.0 ? kPi - a : a;
+    sum += a;
+  }
+  return sum;
+}
+
+}  // namespace
+
+double TerminalAngleError(const VmcPath& p, double gamma_d, int n_terms) {
+  return TerminalAngleError(p, Eigen::Vector2d(std::cos(gamma_d), std::sin(gamma_d)), n_terms);
+}
+
+double TerminalAngleError(const VmcPath& p, const Eigen::Vector2d& u, int n_terms) {
+  constexpr int kMaxTerms = 64;
+  const Eigen::Index N = p.t.size() - 1;
+  const Eigen::Index k0 = std::max<Eigen::Index>(0, N - std::min(n_terms, kMaxTerms));
+  double dx[kMaxTerms], dy[kMaxTerms];
+  const int m = static_cast<int>(N - k0);
+  for (int i = 0; i < m; ++i) {
+    dx[i] = p.x(N) - p.x(k0 + i);
+    dy[i] = p.y(N) - p.y(k0 + i);
+  }
+  return AngleErrorSum(m, dx, dy, u.x(), u.y());
+}
+
+CostTerms EvaluateCost(const VmcPath& p, const CostSpec& spec) {
+  const double g = spec.arrival_heading_rad.value_or(0.0);
+  return EvaluateCost(p, spec, Eigen::Vector2d(std::cos(g), std::sin(g)));
+}
+
+CostTerms EvaluateCost(const VmcPath& p, const CostSpec& spec, const Eigen::Vector2d& arrival_unit) {
+  const CostWeights& c = spec.weights;
+  const Eigen::Index n = p.t.size();
+  const double T = p.t(n - 1) - p.t(0);
+  CostTerms r;
+  r.time = spec.arrival_time_s ? c.I_T * std::abs(*spec.arrival_time_s - p.t(n - 1)) : T;
+  if (spec.arrival_heading_rad) {
+    const double g = *spec.arrival_heading_rad;
+    r.angle = c.I_A * TerminalAngleError(p, arrival_unit, c.angle_nodes);
+    if (c.I_F != 0.0) r.angle += c.I_F * std::abs(WrapAngle(g - FastAtan2(p.vy(n - 1), p.vx(n - 1))));
+  }
+  if (spec.start_heading_rad) r.start_heading = c.I_S * std::abs(WrapAngle(p.theta(0) - *spec.start_heading_rad));
+  if (c.C0 != 0.0) {
+    double risk = 0.0;
+    for (const TeammatePath& m : spec.teammates) risk += CollisionRisk(p, m, c.risk_length_m, c.risk_time_s);
+    r.risk = c.C0 * risk;
+  }
+  double sv = 0.0, sw = 0.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    sv += std::max(0.0, std::abs(p.v(k)) - spec.v_max_mps);
+    sw += std::max(0.0, std::abs(p.w(k)) - spec.w_max_radps);
+  }
+  r.speed = c.C1 * sv / c.speed_length_scale_m;
+  r.turn = c.C2 * sw;
+  if (spec.obstacles) {
+    r.obstacle = c.C3 * c.obstacle_length_scale_m *
+                 spec.obstacles->InversePenalty(p.x.data(), p.y.data(), static_cast<int>(n));
+  }
+  return r;
+}
+
+Violations CheckConstraints(const VmcPath& p, const CostSpec& spec) {
+  Violations v;
+  v.min_margin_m = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < p.t.size(); ++k) {
+    const double ev = std::abs(p.v(k)) - spec.v_max_mps;
+    const double ew = std::abs(p.w(k)) - spec.w_max_radps;
+    const double m = spec.obstacles ? spec.obstacles->Margin(p.x(k), p.y(k)) : std::numeric_limits<double>::infinity();
+    v.max_speed_excess_mps = std::max(v.max_speed_excess_mps, ev);
+    v.max_turn_excess_radps = std::max(v.max_turn_excess_radps, ew);
+    v.min_margin_m = std::min(v.min_margin_m, m);
+    // A tiny tolerance absorbs round-off on constraints the optimiser drives to their limit.
+    if (ev > 1e-9 || ew > 1e-9 || m < -1e-9) ++v.violating_nodes;
+  }
+  return v;
+}
+
+}  // namespace mrsim::planners

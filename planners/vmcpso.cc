@@ -1,0 +1,237 @@
+#include "planners/vmcpso.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "planners/error.h"
+
+namespace mrsim::planners {
+namespace {
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw PlannerError("VMCPSO: " + what);
+}
+
+void ValidateProblem(const VmcpsoProblem& p, const VmcpsoOptions& o) {
+  Require(o.nodes >= 2, "nodes (N) must be >= 2, got " + std::to_string(o.nodes));
+  Require(o.particles >= 1, "particles (S) must be >= 1");
+  Require(o.iterations >= 1, "iterations must be >= 1");
+  Require(o.harmonics >= 0, "harmonics (M) must be >= 0");
+  Require(std::isfinite(o.amplitude) && o.amplitude >= 0, "amplitude (A) must be finite and >= 0");
+  Require(std::isfinite(o.lambda_half_width) && o.lambda_half_width >= 0, "lambda_half_width must be >= 0");
+  Require(std::isfinite(o.tf_upper_factor) && o.tf_upper_factor > 1, "tf_upper_factor must be > 1");
+  Require(p.start.allFinite() && p.goal.allFinite(), "start and goal must be finite");
+  Require((p.goal - p.start).norm() > 1e-9, "start and goal must differ");
+  Require(std::isfinite(p.t0_s), "t0 must be finite");
+  if (p.reference_point) Require(p.reference_point->allFinite(), "reference point must be finite");
+  const CostSpec& c = p.cost;
+  Require(std::isfinite(c.v_max_mps) && c.v_max_mps > 0, "v_max must be > 0");
+  Require(std::isfinite(c.w_max_radps) && c.w_max_radps > 0, "w_max must be > 0");
+  if (c.arrival_time_s) Require(std::isfinite(*c.arrival_time_s), "arrival time must be finite");
+  if (c.arrival_heading_rad) Require(std::isfinite(*c.arrival_heading_rad), "arrival heading must be finite");
+  if (c.start_heading_rad) Require(std::isfinite(*c.start_heading_rad), "start heading must be finite");
+  const CostWeights& w = c.weights;
+  for (double v : {w.C0, w.C1, w.C2, w.C3, w.I_T, w.I_A, w.I_S, w.I_F})
+    Require(std::isfinite(v) && v >= 0, "cost weights must be finite and >= 0");
+  Require(w.speed_length_scale_m > 0 && w.obstacle_length_scale_m > 0 && w.risk_length_m > 0 && w.risk_time_s > 0, "cost scales must be > 0");
+  for (const TeammatePath& m : c.teammates) {
+    Require(m.t.size() == m.x.size() && m.t.size() == m.y.size() && m.t.size() > 0, "teammate path sizes differ");
+    Require(m.t.allFinite() && m.x.allFinite() && m.y.allFinite(), "teammate path must be finite");
+  }
+}
+
+}  // namespace
+
+VmcBatchCost::VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const CostSpec& spec,
+                           bool repair_final_time, Eigen::MatrixXd basis)
+    : lgl_(lgl), geometry_(geometry), spec_(spec), repair_(repair_final_time), basis_(std::move(basis)) {
+  const int N = lgl.N;
+  path_.Resize(N + 1);
+  if (spec.arrival_heading_rad) arrival_unit_ = {std::cos(*spec.arrival_heading_rad), std::sin(*spec.arrival_heading_rad)};
+  // Interior-node map: identity (node coordinates) or the harmonic basis.
+  const Eigen::MatrixXd B = basis_.size() ? basis_ : Eigen::MatrixXd::Identity(N - 1, N - 1);
+  Eigen::MatrixXd full = Eigen::MatrixXd::Zero(N + 1, N - 1);  // lambda - 1 at all nodes
+  full.middleRows(1, N - 1) = B;
+  stacked_.resize(3 * (N + 1), N - 1);
+  stacked_.topRows(N + 1) = full;
+  stacked_.middleRows(N + 1, N + 1) = lgl.D * full;
+  stacked_.bottomRows(N + 1) = lgl.D2 * full;
+}
+
+void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, double* tf_s, VmcPath* path) const {
+  const int N = lgl_.N;
+  lambda->resize(N + 1);
+  (*lambda)(0) = 1.0;
+  (*lambda)(N) = 1.0;
+  if (basis_.size()) {
+    lambda->segment(1, N - 1) = (basis_ * x.head(N - 1)).array() + 1.0;
+  } else {
+    lambda->segment(1, N - 1) = x.head(N - 1);
+  }
+  EvaluateVmcPath(lgl_, geometry_, *lambda, x(N - 1), path);
+  if (repair_) RepairFinalTime(path, geometry_.t0_s, spec_.v_max_mps, spec_.w_max_radps);
+  *tf_s = path->t(N);
+}
+
+void VmcBatchCost::operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
+  const int N = lgl_.N;
+  const Eigen::Index S = X.cols();
+  if (out_.cols() != S) out_.resize(3 * (N + 1), S);
+  // All particles' PCP nodes and derivatives (4.15) in one matrix product;
+  // D annihilates constants, so lambda = 1 + B c gives D lambda = (D B) c.
+  out_.noalias() = stacked_ * X.topRows(N - 1);
+  out_.topRows(N + 1).array() += 1.0;
+  for (Eigen::Index s = 0; s < S; ++s) {
+    const double* col = out_.col(s).data();
+    EvaluateVmcPathFromDerivatives(lgl_, geometry_, col, col + (N + 1), col + 2 * (N + 1), X(N - 1, s), &path_,
+                                   /*headings=*/false);
+    if (repair_) RepairFinalTime(&path_, geometry_.t0_s, spec_.v_max_mps, spec_.w_max_radps);
+    J(s) = EvaluateCost(path_, spec_, arrival_unit_).total();
+  }
+}
+
+namespace {
+Eigen::VectorXd WeightFractions(const Lgl& lgl) {
+  Eigen::VectorXd frac(lgl.N + 1);  // w_{0:k} / w_{0:N}
+  double acc = 0.0;
+  const double total = lgl.weights.sum();
+  for (int k = 0; k <= lgl.N; ++k) {
+    acc += lgl.weights(k);
+    frac(k) = acc / total;
+  }
+  return frac;
+}
+}  // namespace
+
+Eigen::MatrixXd HarmonicBasis(const Lgl& lgl) {
+  const int N = lgl.N;
+  Eigen::MatrixXd B(N - 1, N - 1);
+  for (int k = 1; k < N; ++k) {
+    const double h = 0.5 * (lgl.tau(k) + 1.0);  // normalised time of node k
+    for (int m = 1; m < N; ++m) B(k - 1, m - 1) = std::sin(m * std::numbers::pi * h);
+  }
+  return B;
+}
+
+Eigen::MatrixXd HarmonicInitialLambdas(const Lgl& lgl, int particles, int harmonics, double amplitude, Rng& rng) {
+  const int N = lgl.N;
+  const Eigen::VectorXd frac = WeightFractions(lgl);
+  Eigen::MatrixXd L(N - 1, particles);
+  std::vector<double> r(harmonics + 1);
+  for (int s = 0; s < particles; ++s) {
+    for (double& v : r) v = rng.Uniform(-1.0, 1.0);
+    for (int k = 1; k < N; ++k) {
+      double sum = 0.0;
+      for (int m = 0; m <= harmonics; ++m) sum += r[m] * amplitude * std::sin(m * std::numbers::pi * frac(k));
+      L(k - 1, s) = 1.0 + sum;  // (4.22)
+    }
+  }
+  return L;
+}
+
+PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, Rng& rng) {
+  Require(options.nodes >= 2, "nodes (N) must be >= 2, got " + std::to_string(options.nodes));
+  return PlanVmcpso(problem, options, MakeLgl(options.nodes), rng);
+}
+
+PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
+  ValidateProblem(problem, options);
+  Require(lgl.N == options.nodes, "LGL rule does not match options.nodes");
+  const int N = options.nodes;
+  const CostSpec& spec = problem.cost;
+
+  VmcGeometry g;
+  g.start = problem.start;
+  g.goal = problem.goal;
+  g.t0_s = problem.t0_s;
+  if (problem.reference_point) {
+    g.reference = *problem.reference_point;
+  } else if (spec.arrival_heading_rad) {
+    g.reference = HeadingReferencePoint(g.start, g.goal, *spec.arrival_heading_rad);
+  } else {
+    g.reference = DefaultReferencePoint(g.start, g.goal);
+  }
+
+  // Bounds: lambda in 1 ± half-width; t_f from the straight-line time upward.
+  const double prey_length = (g.goal - g.start).norm();
+  const double d_ref = (0.5 * (g.start + g.goal) - g.reference).norm();
+  Require(d_ref > 1e-9, "reference point must not lie on the prey line's midpoint");
+  const double kappa = prey_length / (2.0 * std::max(options.harmonics, 1) * d_ref);  // amplitude decision
+  const double half = options.lambda_half_width > 0
+                          ? options.lambda_half_width
+                          : std::max(2.0 * options.harmonics * options.amplitude * kappa, 1e-6);
+  const double tf_lo = (g.goal - g.start).norm() / spec.v_max_mps;
+  const double target = spec.arrival_time_s ? std::max(tf_lo, *spec.arrival_time_s - g.t0_s) : tf_lo;
+  const double tf_hi = options.tf_upper_factor * target;
+  Eigen::VectorXd lb(N), ub(N);
+  Eigen::MatrixXd X0(N, options.particles);
+  Eigen::MatrixXd basis;
+  if (options.harmonic_coordinates) {
+    // Coordinates c_m of (4.22)'s harmonics; modes m <= M exactly as (4.22),
+    // higher modes with a decaying amplitude.
+    basis = HarmonicBasis(lgl);
+    const int M = std::max(options.harmonics, 1);
+    const double a = options.amplitude * kappa;
+    for (int m = 1; m < N; ++m) {
+      const double am = m <= M ? a : a * std::pow(static_cast<double>(M) / m, options.tail_exponent);
+      lb(m - 1) = -2.0 * std::max(am, 1e-12);
+      ub(m - 1) = 2.0 * std::max(am, 1e-12);
+    }
+    for (int s = 0; s < options.particles; ++s)
+      for (int m = 1; m < N; ++m) X0(m - 1, s) = rng.Uniform(-1.0, 1.0) * 0.5 * ub(m - 1);
+  } else {
+    lb.head(N - 1).setConstant(1.0 - half);
+    ub.head(N - 1).setConstant(1.0 + half);
+    X0.topRows(N - 1) =
+        HarmonicInitialLambdas(lgl, options.particles, options.harmonics, options.amplitude * kappa, rng);
+  }
+  lb(N - 1) = g.t0_s + tf_lo;
+  ub(N - 1) = g.t0_s + tf_hi;
+
+  // Initial t_f uniform around the target duration.
+  const double t_init_lo = std::max(tf_lo, 0.75 * target), t_init_hi = std::max(t_init_lo, 1.5 * target);
+  for (int s = 0; s < options.particles; ++s) X0(N - 1, s) = g.t0_s + rng.Uniform(t_init_lo, t_init_hi);
+
+  VmcBatchCost batch(lgl, g, spec, options.repair_final_time, std::move(basis));
+  PsoOptions po;
+  po.iterations = options.iterations;
+  po.record_particle_history = options.record_particle_history;
+  PsoResult pr = MinimizePso([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& J) { batch(X, J); }, X0, lb, ub,
+                             po, rng);
+
+  PlanResult r;
+  batch.Decode(pr.best, &r.info.lambda, &r.info.tf_s, &r.path);
+  r.info.geometry = g;
+  r.terms = EvaluateCost(r.path, spec);
+  r.cost = r.terms.total();
+  r.violations = CheckConstraints(r.path, spec);
+  if (spec.arrival_time_s) r.t_err_s = *spec.arrival_time_s - r.path.t(N);
+  if (spec.arrival_heading_rad) {
+    r.gamma_err_sum_rad = TerminalAngleError(r.path, *spec.arrival_heading_rad, spec.weights.angle_nodes);
+    r.heading_err_rad = std::abs(WrapAngle(*spec.arrival_heading_rad - r.path.theta(N)));
+  }
+  r.cost_history = std::move(pr.best_cost_history);
+  r.particle_history = std::move(pr.particle_history);
+  r.iterations = pr.iterations;
+  r.evaluations = pr.evaluations;
+  return r;
+}
+
+VmcPath ReconstructVmcPath(const PathInfo& info) {
+  const int N = static_cast<int>(info.lambda.size()) - 1;
+  Require(N >= 2, "path information needs at least 3 PCP nodes");
+  Require(info.lambda.allFinite() && std::isfinite(info.tf_s), "path information must be finite");
+  const Lgl lgl = MakeLgl(N);
+  VmcPath p;
+  EvaluateVmcPath(lgl, info.geometry, info.lambda, info.tf_s, &p);
+  return p;
+}
+
+TeammatePath ReconstructPath(const PathInfo& info) {
+  VmcPath p = ReconstructVmcPath(info);
+  return TeammatePath{std::move(p.t), std::move(p.x), std::move(p.y)};
+}
+
+}  // namespace mrsim::planners

@@ -1,0 +1,142 @@
+#pragma once
+/// @file
+/// VMCPSO: virtual motion camouflage optimised by particle swarm (SPEC §3.2,
+/// thesis Algorithm 5, (4.21)–(4.23)). The decision vector of a particle is
+/// (lambda_1, ..., lambda_{N-1}, t_f): the end nodes are fixed at
+/// lambda_0 = lambda_N = 1 (the path starts at the start and ends at the goal)
+/// and the final time is free.
+
+#include <Eigen/Dense>
+#include <optional>
+#include <vector>
+
+#include "planners/lgl.h"
+#include "planners/pso.h"
+#include "planners/rng.h"
+#include "planners/vmc.h"
+
+namespace mrsim::planners {
+
+/// Optimiser settings; defaults are the thesis's Table 4.1.
+struct VmcpsoOptions {
+  int nodes = 24;          ///< N (N+1 LGL nodes)
+  int particles = 200;     ///< S
+  int iterations = 150;    ///< iter_max
+  int harmonics = 4;       ///< M in (4.22)
+  /// A in (4.22). Decision: A is measured in prey lengths. The printed
+  /// (4.22) with A = 1 spreads lambda over 1 ± M, which with the thesis's
+  /// reference point 13.8 m away puts initial paths tens of metres outside a
+  /// 2 m arena and the swarm never recovers; so the harmonic sum is scaled by
+  /// kappa = L / (2 M d_r) (L = |goal - start|, d_r = distance from the prey
+  /// line's midpoint to x_r): A = 1 lets initial paths stray up to L/2 from
+  /// the prey line, whatever the reference point.
+  double amplitude = 1.0;
+  /// lambda is kept in 1 ± lambda_half_width; 0 means 2 M A kappa (paths up
+  /// to A L away from the prey line).
+  double lambda_half_width = 0.0;
+  /// t_f is kept in [|goal - start| / v_max, tf_upper_factor * max(that, t_d - t0)].
+  double tf_upper_factor = 4.0;
+  bool record_particle_history = false;  ///< Fig. 4.4 (c) data
+  /// Apply RepairFinalTime to every candidate (see vmc.h). Off gives the
+  /// thesis's pure penalty formulation (4.21).
+  bool repair_final_time = true;
+  /// Search the interior PCP nodes in the harmonic coordinates of (4.22):
+  /// lambda_k = 1 + sum_{m=1}^{N-1} c_m sin(m pi h_k) (see HarmonicBasis), a
+  /// one-to-one change of variables of the same PCP vector (see
+  /// HarmonicBasis). The swarm then perturbs path shapes mode by mode
+  /// instead of node by node. Off: particles are the node values.
+  bool harmonic_coordinates = true;
+  /// Harmonic coordinates: modes m > M start at r A kappa (M/m)^tail_exponent
+  /// and are bounded alike, so that the initial PCP vectors are (4.22)'s plus
+  /// a decaying tail. A large exponent gives (4.22) exactly.
+  double tail_exponent = 4.0;
+};
+
+/// One robot's trajectory problem.
+struct VmcpsoProblem {
+  Eigen::Vector2d start{0, 0};
+  Eigen::Vector2d goal{0, 0};
+  std::optional<Eigen::Vector2d> reference_point;  ///< default: DefaultReferencePoint
+  double t0_s = 0.0;
+  CostSpec cost;
+};
+
+/// The path information P = (lambda*, x_p, x_r, t_f) a robot broadcasts in
+/// Dec-VMCPSO (Algorithm 8 line 5); enough to rebuild its nodes and times.
+struct PathInfo {
+  Eigen::VectorXd lambda;  ///< N+1 PCP nodes
+  VmcGeometry geometry;    ///< prey line (start, goal), x_r, t0
+  double tf_s = 0.0;
+};
+
+/// Result of one VMCPSO run.
+struct PlanResult {
+  PathInfo info;                    ///< lambda*, geometry, t_f
+  VmcPath path;                     ///< nodes of the best particle
+  CostTerms terms;                  ///< its cost split into terms
+  double cost = 0.0;                ///< J
+  Violations violations;            ///< constraint check at the nodes
+  std::optional<double> t_err_s;    ///< t_d - t_est(N) when t_d is given
+  std::optional<double> gamma_err_sum_rad;  ///< sum |gamma_err(k)| (4.31) when gamma_d given
+  std::optional<double> heading_err_rad;    ///< |wrap(gamma_d - theta(N))| when gamma_d given
+  std::vector<double> cost_history;  ///< gBest cost per iteration (Fig. 4.4 d)
+  Eigen::MatrixXd particle_history;  ///< pBest cost per iteration and particle (optional)
+  int iterations = 0;
+  long evaluations = 0;
+  bool feasible() const { return violations.feasible(); }
+};
+
+/// Cost of a whole swarm of VMCPSO decision vectors, in one call. Owns its
+/// scratch space: evaluating a swarm allocates nothing after the first call.
+class VmcBatchCost {
+ public:
+  /// basis: (N-1) x (N-1) map from decision coordinates to interior
+  /// lambda - 1 (HarmonicBasis), or empty for node coordinates.
+  VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const CostSpec& spec, bool repair_final_time,
+               Eigen::MatrixXd basis = {});
+  /// X: (N rows = N-1 interior lambdas + t_f) x S. Writes J(s).
+  void operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J);
+  /// Full lambda (N+1) and the final time of one decision vector (after the
+  /// repair, when enabled), with its node-wise path.
+  void Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, double* tf_s, VmcPath* path) const;
+
+ private:
+  const Lgl& lgl_;
+  VmcGeometry geometry_;
+  const CostSpec& spec_;
+  bool repair_;
+  Eigen::MatrixXd basis_;
+  /// Stacked linear map from decision coordinates (N-1 rows of X) to
+  /// [lambda - 1; D lambda; D^2 lambda] at all N+1 nodes: one GEMM per swarm.
+  Eigen::MatrixXd stacked_;
+  Eigen::MatrixXd out_;
+  Eigen::Vector2d arrival_unit_{1, 0};  ///< (cos gamma_d, sin gamma_d)
+  VmcPath path_;
+};
+
+/// B(k-1, m-1) = sin(m pi h_k), h_k = (tau_k + 1) / 2, k, m = 1..N-1: the
+/// harmonics of (4.22) at the interior LGL nodes, in normalised time.
+/// Decision: (4.22)'s fraction w_{0:k} / w_{0:N} approximates h_k but
+/// compresses the ends (for N = 24, 1 - w_{0:N-1}/w_{0:N} = 0.0017 against
+/// 1 - h_{N-1} = 0.0086), which pins lambda'(t_f) near 0 and with it the
+/// arrival heading to the prey line's direction; sin(m pi h) vanishes at both
+/// end nodes and leaves their slopes free.
+Eigen::MatrixXd HarmonicBasis(const Lgl& lgl);
+
+/// Harmonic initialisation (4.22) of the interior PCP nodes: column s is
+/// 1 + sum_{m=0}^{M} r_{m,s} A sin(m pi w_{0:k} / w_{0:N}), r ~ U[-1, 1].
+Eigen::MatrixXd HarmonicInitialLambdas(const Lgl& lgl, int particles, int harmonics, double amplitude, Rng& rng);
+
+/// Runs Algorithm 5 on `problem`. Throws PlannerError on invalid problems or
+/// options (non-finite data, start == goal, v_max <= 0, N < 2, ...).
+PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, Rng& rng);
+/// Same, reusing an LGL rule built for options.nodes.
+PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng);
+
+/// Rebuilds node positions and arrival times from broadcast path information
+/// (Algorithm 8: each robot reconstructs its teammates' paths).
+TeammatePath ReconstructPath(const PathInfo& info);
+/// Full node-wise path from path information.
+VmcPath ReconstructVmcPath(const PathInfo& info);
+
+}  // namespace mrsim::planners

@@ -1,0 +1,23 @@
+# GoogleTest suite, one file per source file, mirroring the code layout.
+function(mrsim_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE mrsim_experiments GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              MRSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  mrsim_target_options(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+mrsim_add_test(planners_test
+  planners/lgl_test.cc
+  planners/pso_test.cc
+  planners/clearance_test.cc
+  planners/vmc_test.cc
+  planners/vmcpso_test.cc
+  planners/dec_vmcpso_test.cc
+  planners/tracking_test.cc
+)
+mrsim_add_test(experiments_test
+  experiments/plan_problem_test.cc
+  experiments/cli_test.cc
+)

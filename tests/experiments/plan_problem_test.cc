@@ -1,0 +1,1 @@
+#include "experiments/plan_problem.h"

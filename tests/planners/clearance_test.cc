@@ -1,0 +1,1 @@
+#include "planners/clearance.h"

@@ -1,0 +1,1 @@
+#include "planners/dec_vmcpso.h"

@@ -1,0 +1,1 @@
+#include "planners/tracking.h"
