@@ -64,6 +64,8 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
     const size_t at = std::min<size_t>(e.byte, text.size());
     const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
     throw InputError(source + ":" + std::to_string(line) + ": invalid JSON: " + e.what());
+  } catch (const json::exception& e) {  // e.g. a number too large for a double
+    throw InputError(source + ": invalid JSON: " + e.what());
   }
   Reader rd(source);
   if (!j.is_object()) rd.Fail("(top level)", "expected a JSON object");

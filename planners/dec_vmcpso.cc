@@ -81,19 +81,23 @@ MovingTargetPlanner::MovingTargetPlanner(MovingTargetOptions options, CostSpec b
       goals_(std::move(goals)),
       seed_(seed),
       lgl_gpp_(MakeLgl(options_.gpp.nodes)),
-      lgl_lpp_(MakeLgl(options_.lpp.nodes)) {
+      lgl_lpp_(MakeLgl(options_.lpp.nodes)),
+      last_global_(goals_.size()),
+      last_local_(goals_.size()) {
   if (!(options_.boundary.w_h_m > 0) || options_.boundary.n_h < 0 || options_.boundary.m_h < 0) {
     throw PlannerError("moving target: boundary grid needs w_h > 0, m_h >= 0, n_h >= 0");
   }
 }
 
 std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Pose2>& robots,
-                                                  const TargetState& target) {
+                                                  const TargetState& target, const std::vector<bool>* active) {
   if (robots.size() != goals_.size()) throw PlannerError("moving target: one pose per robot goal expected");
+  if (active && active->size() != robots.size()) throw PlannerError("moving target: one active flag per robot expected");
   if (!target.position.allFinite() || !target.velocity.allFinite()) throw PlannerError("moving target: target state must be finite");
   std::vector<GppLppPlan> out(robots.size());
-  std::vector<PathInfo> global_info, local_info;
+  std::vector<PathInfo> local_info;
   for (size_t i = 0; i < robots.size(); ++i) {
+    if (active && !(*active)[i]) continue;
     const Pose2& pose = robots[i];
     const MovingTargetGoal& goal = goals_[i];
     const Eigen::Vector2d x(pose.x, pose.y);
@@ -106,34 +110,48 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
     gpp.goal = aim;
     gpp.t0_s = t;
     gpp.cost = base_;
-    gpp.cost.arrival_time_s = goal.arrival_time_s;
+    // Once t_d has (nearly) passed, arrive as soon as possible: minimum time
+    // with the terminal heading, instead of a terminal time in the past.
+    const bool late = goal.arrival_time_s - t < options_.late_margin_s;
+    if (!late) gpp.cost.arrival_time_s = goal.arrival_time_s;
     gpp.cost.arrival_heading_rad = goal.arrival_heading_rad;
-    gpp.cost.start_heading_rad = pose.theta;
-    for (const PathInfo& info : global_info) gpp.cost.teammates.push_back(ReconstructPath(info));
+    gpp.cost.start_heading_rad.reset();  // the global plan need not start along the robot
+    if (!options_.gpp_obstacles) gpp.cost.obstacles = nullptr;
+    // (4.31) has no risk term: teammates aiming at the same target at the same
+    // time is the point of the rendezvous, not a collision to avoid.
+    if (last_global_[i].size()) gpp.initial_guesses.push_back(last_global_[i]);
     Rng rg = Rng::Derive(seed_, {step_, i, 0});
     GppLppPlan& plan = out[i];
+    plan.planned = true;
     plan.global = PlanVmcpso(gpp, options_.gpp, lgl_gpp_, rg);
 
     plan.target_in_reach = InReachableSet(pose, aim, options_.boundary);
+    VmcpsoProblem lpp;
+    lpp.start = x;
+    lpp.t0_s = t;
+    lpp.cost = base_;
+    lpp.cost.start_heading_rad = pose.theta;
     if (plan.target_in_reach) {
-      plan.local = plan.global;  // LPP takes GPP's objective: the same plan
+      // LPP takes GPP's objective (4.31) and terminal point.
+      lpp.goal = aim;
+      if (!late) lpp.cost.arrival_time_s = goal.arrival_time_s;
+      lpp.cost.arrival_heading_rad = goal.arrival_heading_rad;
       plan.boundary_point = aim;
     } else {
       // LPP: (4.30) minimum time to Algorithm 7's boundary point.
       const PathReference gref(plan.global.info);
       const Eigen::Vector2d ahead = PointAtArcLength(gref, options_.boundary.lookahead_m);
       plan.boundary_point = SetBoundaryPoint(pose, ahead, base_, options_.boundary);
-      VmcpsoProblem lpp;
-      lpp.start = x;
       lpp.goal = plan.boundary_point;
-      lpp.t0_s = t;
-      lpp.cost = base_;
-      lpp.cost.start_heading_rad = pose.theta;
-      for (const PathInfo& info : local_info) lpp.cost.teammates.push_back(ReconstructPath(info));
-      Rng rl = Rng::Derive(seed_, {step_, i, 1});
-      plan.local = PlanVmcpso(lpp, options_.lpp, lgl_lpp_, rl);
     }
-    global_info.push_back(plan.global.info);
+    if (!plan.target_in_reach) {  // (4.30): risk against the local plans of robots j < i
+      for (const PathInfo& info : local_info) lpp.cost.teammates.push_back(ReconstructPath(info));
+    }
+    if (last_local_[i].size()) lpp.initial_guesses.push_back(last_local_[i]);
+    Rng rl = Rng::Derive(seed_, {step_, i, 1});
+    plan.local = PlanVmcpso(lpp, options_.lpp, lgl_lpp_, rl);
+    last_global_[i] = plan.global.decision;
+    last_local_[i] = plan.local.decision;
     local_info.push_back(plan.local.info);
   }
   ++step_;

@@ -59,6 +59,15 @@ struct MovingTargetOptions {
   /// Aim GPP at the target's predicted position at the desired arrival
   /// time (constant velocity) instead of its current position.
   bool predict_target = true;
+  /// Let GPP see the obstacles. Decision: off. With N = 9 nodes over the
+  /// whole distance the global plan cannot thread between buildings anyway
+  /// (the thesis: "GPP cannot consider the small obstacle"), and its penalty
+  /// then pushes it onto long detours that ruin the arrival time; LPP, whose
+  /// nodes are dense, avoids the obstacles.
+  bool gpp_obstacles = false;
+  /// Within this time of t_d (or after it) the plans drop the terminal-time
+  /// term and arrive as soon as possible with the terminal heading.
+  double late_margin_s = 0.5;
 };
 
 /// One robot's mission for the moving target.
@@ -75,24 +84,30 @@ struct TargetState {
 
 /// One robot's global and local plans of one step.
 struct GppLppPlan {
+  bool planned = false;          ///< false for robots left out of this step
   PlanResult global;
-  PlanResult local;              ///< equals `global` when the target is in reach
-  bool target_in_reach = false;  ///< LPP used GPP's objective
+  PlanResult local;              ///< the plan the robot tracks
+  bool target_in_reach = false;  ///< LPP used GPP's objective (4.31) to the target
   Eigen::Vector2d boundary_point{0, 0};
 };
 
 /// Algorithm 8 for a moving target: every call is one planning step at time
 /// t for all robots, in index order. Robot i's GPP uses cost (4.31) to the
-/// target with t_d <- t_d - t and the risk against the global plans of robots
-/// j < i; its LPP uses cost (4.30) to the boundary point of Algorithm 7 and
-/// the risk against their local plans. Random streams derive from (seed,
-/// step, robot, plan).
+/// target with t_d <- t_d - t (no risk term: (4.31) has none); its LPP uses
+/// cost (4.30) to the boundary point of Algorithm 7 with the risk against the
+/// local plans of robots j < i, or, once the target is in the reachable set,
+/// GPP's objective (4.31) to the target (with the obstacles). Each plan is
+/// warm-started from the robot's previous one. Random streams derive from
+/// (seed, step, robot, plan).
 class MovingTargetPlanner {
  public:
   /// `base` carries limits, weights and the (borrowed) obstacle field.
   MovingTargetPlanner(MovingTargetOptions options, CostSpec base, std::vector<MovingTargetGoal> goals,
                       std::uint64_t seed);
-  std::vector<GppLppPlan> Step(double t_s, const std::vector<Pose2>& robots, const TargetState& target);
+  /// `active` (optional, one flag per robot) leaves robots out of the step,
+  /// e.g. those that have arrived: they get no plan and broadcast none.
+  std::vector<GppLppPlan> Step(double t_s, const std::vector<Pose2>& robots, const TargetState& target,
+                               const std::vector<bool>* active = nullptr);
   const MovingTargetOptions& options() const { return options_; }
 
  private:
@@ -102,6 +117,8 @@ class MovingTargetPlanner {
   std::uint64_t seed_;
   std::uint64_t step_ = 0;
   Lgl lgl_gpp_, lgl_lpp_;
+  // Each robot's previous global and local decisions: warm starts.
+  std::vector<Eigen::VectorXd> last_global_, last_local_;
 };
 
 }  // namespace mrsim::planners

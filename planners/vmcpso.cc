@@ -68,7 +68,7 @@ void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, dou
   if (basis_.size()) {
     lambda->segment(1, N - 1) = (basis_ * x.head(N - 1)).array() + 1.0;
   } else {
-    lambda->segment(1, N - 1) = x.head(N - 1);
+    lambda->segment(1, N - 1) = x.head(N - 1).array() + 1.0;
   }
   EvaluateVmcPath(lgl_, geometry_, *lambda, x(N - 1), path);
   if (repair_) RepairFinalTime(path, geometry_.t0_s, spec_.v_max_mps, spec_.w_max_radps);
@@ -182,10 +182,11 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
     for (int s = 0; s < options.particles; ++s)
       for (int m = 1; m < N; ++m) X0(m - 1, s) = rng.Uniform(-1.0, 1.0) * 0.5 * ub(m - 1);
   } else {
-    lb.head(N - 1).setConstant(1.0 - half);
-    ub.head(N - 1).setConstant(1.0 + half);
+    // Node coordinates: the decision vector is lambda - 1 at the interior nodes.
+    lb.head(N - 1).setConstant(-half);
+    ub.head(N - 1).setConstant(half);
     X0.topRows(N - 1) =
-        HarmonicInitialLambdas(lgl, options.particles, options.harmonics, options.amplitude * kappa, rng);
+        HarmonicInitialLambdas(lgl, options.particles, options.harmonics, options.amplitude * kappa, rng).array() - 1.0;
   }
   lb(N - 1) = g.t0_s + tf_lo;
   ub(N - 1) = g.t0_s + tf_hi;
@@ -193,6 +194,11 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
   // Initial t_f uniform around the target duration.
   const double t_init_lo = std::max(tf_lo, 0.75 * target), t_init_hi = std::max(t_init_lo, 1.5 * target);
   for (int s = 0; s < options.particles; ++s) X0(N - 1, s) = g.t0_s + rng.Uniform(t_init_lo, t_init_hi);
+  for (size_t i = 0; i < problem.initial_guesses.size() && i < static_cast<size_t>(options.particles); ++i) {
+    const Eigen::VectorXd& x = problem.initial_guesses[i];
+    Require(x.size() == N && x.allFinite(), "initial guess must be a finite decision vector of size N");
+    X0.col(static_cast<Eigen::Index>(i)) = x.cwiseMax(lb).cwiseMin(ub);
+  }
 
   VmcBatchCost batch(lgl, g, spec, options.repair_final_time, std::move(basis));
   PsoOptions po;
@@ -202,6 +208,7 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
                              po, rng);
 
   PlanResult r;
+  r.decision = pr.best;
   batch.Decode(pr.best, &r.info.lambda, &r.info.tf_s, &r.path);
   r.info.geometry = g;
   r.terms = EvaluateCost(r.path, spec);

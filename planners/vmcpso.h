@@ -2,7 +2,8 @@
 /// @file
 /// VMCPSO: virtual motion camouflage optimised by particle swarm (SPEC §3.2,
 /// thesis Algorithm 5, (4.21)–(4.23)). The decision vector of a particle is
-/// (lambda_1, ..., lambda_{N-1}, t_f): the end nodes are fixed at
+/// (c_1, ..., c_{N-1}, t_f) with interior PCP nodes lambda = 1 + B c (B the
+/// harmonic basis, or the identity in node coordinates): the end nodes are fixed at
 /// lambda_0 = lambda_N = 1 (the path starts at the start and ends at the goal)
 /// and the final time is free.
 
@@ -59,6 +60,11 @@ struct VmcpsoProblem {
   std::optional<Eigen::Vector2d> reference_point;  ///< default: DefaultReferencePoint
   double t0_s = 0.0;
   CostSpec cost;
+  /// Warm starts: decision vectors (PlanResult::decision of an earlier plan
+  /// with the same options) that replace the first particles of the initial
+  /// swarm, clamped to the bounds. Re-planning from the previous solution
+  /// keeps successive plans consistent (Sect. 4.2's reactive use).
+  std::vector<Eigen::VectorXd> initial_guesses;
 };
 
 /// The path information P = (lambda*, x_p, x_r, t_f) a robot broadcasts in
@@ -72,6 +78,7 @@ struct PathInfo {
 /// Result of one VMCPSO run.
 struct PlanResult {
   PathInfo info;                    ///< lambda*, geometry, t_f
+  Eigen::VectorXd decision;         ///< gBest decision vector (coordinates, t_f)
   VmcPath path;                     ///< nodes of the best particle
   CostTerms terms;                  ///< its cost split into terms
   double cost = 0.0;                ///< J
@@ -94,7 +101,7 @@ class VmcBatchCost {
   /// lambda - 1 (HarmonicBasis), or empty for node coordinates.
   VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const CostSpec& spec, bool repair_final_time,
                Eigen::MatrixXd basis = {});
-  /// X: (N rows = N-1 interior lambdas + t_f) x S. Writes J(s).
+  /// X: (N rows = N-1 interior coordinates + t_f) x S. Writes J(s).
   void operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J);
   /// Full lambda (N+1) and the final time of one decision vector (after the
   /// repair, when enabled), with its node-wise path.

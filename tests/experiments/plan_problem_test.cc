@@ -1,1 +1,83 @@
 #include "experiments/plan_problem.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace mrsim::experiments {
+namespace {
+
+const char* kMinimal = R"({
+  "start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90
+})";
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParsePlanProblem(text, "p.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PlanProblem, ParsesTheExampleFile) {
+  const PlanProblem p = LoadPlanProblem(MRSIM_SOURCE_DIR "/experiments/problems/urban13_rendezvous.json");
+  EXPECT_EQ(p.obstacles->size(), 13);
+  EXPECT_EQ(p.problem.cost.obstacles, p.obstacles.get());
+  EXPECT_DOUBLE_EQ(p.problem.start.x(), -0.8);
+  EXPECT_DOUBLE_EQ(p.problem.goal.y(), 0.9);
+  EXPECT_DOUBLE_EQ(*p.problem.cost.arrival_time_s, 25.0);
+  EXPECT_NEAR(*p.problem.cost.arrival_heading_rad, std::numbers::pi / 4, 1e-15);
+  EXPECT_NEAR(p.problem.cost.w_max_radps, 135 * std::numbers::pi / 180, 1e-15);
+  EXPECT_EQ(p.options.nodes, 24);
+  EXPECT_EQ(p.options.particles, 200);
+  EXPECT_EQ(p.options.iterations, 150);
+  EXPECT_EQ(p.options.harmonics, 4);
+}
+
+TEST(PlanProblem, DefaultsAndOptionalFields) {
+  const PlanProblem p = ParsePlanProblem(kMinimal, "p.json");
+  EXPECT_FALSE(p.problem.cost.arrival_time_s.has_value());
+  EXPECT_FALSE(p.problem.reference_point.has_value());
+  EXPECT_EQ(p.options.nodes, 24);
+  const PlanProblem q = ParsePlanProblem(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90,
+      "teammates": [[{"t": 0, "x": 0, "y": 1}, {"t": 5, "x": 1, "y": 1}]], "weights": {"C0": 5, "risk_length_m": 0.05}})",
+                                         "q.json");
+  ASSERT_EQ(q.problem.cost.teammates.size(), 1u);
+  EXPECT_EQ(q.problem.cost.teammates[0].t.size(), 2);
+  EXPECT_DOUBLE_EQ(q.problem.cost.weights.C0, 5);
+  EXPECT_DOUBLE_EQ(q.problem.cost.weights.risk_length_m, 0.05);
+}
+
+TEST(PlanProblem, ErrorsNameTheField) {
+  EXPECT_NE(ErrorOf(R"({"goal": [1, 0], "v_max": 0.1, "w_max_deg": 90})").find("start: missing"), std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": "nan", "w_max_deg": 90})").find("v_max"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": -1, "w_max_deg": 90})").find("v_max"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "nodes": 1})").find("nodes"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "nodes": 2.5})").find("nodes"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90,
+                       "obstacles": [{"center": [0.05, 0], "radius": 0.1}]})")
+                .find("start: lies inside the safe radius of obstacles[0]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "speed": 3})").find("speed: unknown field"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90})").find("start"), std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [0, 0], "v_max": 0.1, "w_max_deg": 90})").find("goal"), std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 1e999, "w_max_deg": 90})").find("1e999"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("{\n  \"start\": [0, 0],\n  oops\n}").find("p.json:3: invalid JSON"), std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "arrival_time_s": -1})")
+                .find("arrival_time_s"),
+            std::string::npos);
+}
+
+TEST(PlanProblem, MissingFileIsAnInputError) {
+  EXPECT_THROW(LoadPlanProblem("/nonexistent/problem.json"), InputError);
+}
+
+}  // namespace
+}  // namespace mrsim::experiments

@@ -1,1 +1,97 @@
 #include "planners/clearance.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "planners/error.h"
+#include "planners/rng.h"
+
+namespace mrsim::planners {
+namespace {
+
+TEST(SafeRadiusObstacles, PenaltyMatchesHandComputation) {
+  SafeRadiusObstacles o;
+  o.Add({0, 0}, 0.16);
+  o.Add({1, 0}, 0.2);
+  // (0.08, 0): 1/0.08 - 1/0.16 = 6.25 from the first, outside the second.
+  // (0.9, 0): 1/0.1 - 1/0.2 = 5 from the second.  (0.5, 0): nothing.
+  const double x[] = {0.08, 0.9, 0.5}, y[] = {0, 0, 0};
+  EXPECT_NEAR(o.InversePenalty(x, y, 1), 6.25, 1e-12);
+  EXPECT_NEAR(o.InversePenalty(x + 1, y + 1, 1), 5.0, 1e-12);
+  EXPECT_EQ(o.InversePenalty(x + 2, y + 2, 1), 0.0);
+  EXPECT_NEAR(o.InversePenalty(x, y, 3), 11.25, 1e-12);
+  EXPECT_NEAR(o.Margin(0.08, 0), 0.08 - 0.16, 1e-12);
+  EXPECT_NEAR(o.Margin(0.5, 0), std::min(0.5 - 0.16, 0.5 - 0.2), 1e-12);
+}
+
+TEST(SafeRadiusObstacles, BroadphaseAgreesWithBruteForce) {
+  Rng rng(42);
+  SafeRadiusObstacles o;
+  std::vector<Eigen::Vector3d> obs;
+  for (int i = 0; i < 40; ++i) {
+    const Eigen::Vector3d c(rng.Uniform(-3, 3), rng.Uniform(-2, 2), rng.Uniform(0.05, 0.4));
+    obs.push_back(c);
+    o.Add(c.head<2>(), c.z());
+  }
+  for (int t = 0; t < 20000; ++t) {
+    const double x = rng.Uniform(-4, 4), y = rng.Uniform(-3, 3);
+    double brute = 0;
+    for (const auto& c : obs) {
+      const double d = std::hypot(x - c.x(), y - c.y());
+      if (d < c.z()) brute += 1 / d - 1 / c.z();
+    }
+    ASSERT_NEAR(o.InversePenalty(&x, &y, 1), brute, 1e-9 * (1 + brute)) << x << " " << y;
+  }
+}
+
+TEST(SafeRadiusObstacles, RejectsBadObstacles) {
+  SafeRadiusObstacles o;
+  EXPECT_THROW(o.Add({std::nan(""), 0}, 0.1), PlannerError);
+  EXPECT_THROW(o.Add({0, 0}, 0.0), PlannerError);
+  EXPECT_THROW(o.Add({0, 0}, -1.0), PlannerError);
+  EXPECT_THROW(o.Add({0, 0}, INFINITY), PlannerError);
+  EXPECT_EQ(o.size(), 0);
+}
+
+TEST(SdfGrid, BilinearIsExactOnAffineFields) {
+  const auto f = [](double x, double y) { return 0.3 * x - 0.7 * y + 0.2; };
+  const SdfGrid g = SdfGrid::Sample(f, {-1, -1}, {1, 1}, 0.05, 0.1);
+  EXPECT_EQ(g.nx(), 40);
+  EXPECT_EQ(g.ny(), 40);
+  Rng rng(1);
+  for (int t = 0; t < 1000; ++t) {
+    // Inside the hull of the sample centres, bilinear interpolation of an affine field is exact.
+    const double x = rng.Uniform(-0.975, 0.975), y = rng.Uniform(-0.975, 0.975);
+    ASSERT_NEAR(g.Distance(x, y), f(x, y), 1e-12);
+  }
+}
+
+TEST(SdfGrid, DiscDistanceAndPenalty) {
+  const double R = 0.3;
+  const auto disc = [R](double x, double y) { return std::hypot(x, y) - R; };
+  const SdfGrid g = SdfGrid::Sample(disc, {-1, -1}, {1, 1}, 0.01, 0.1);
+  Rng rng(2);
+  for (int t = 0; t < 1000; ++t) {
+    const double x = rng.Uniform(-0.9, 0.9), y = rng.Uniform(-0.9, 0.9);
+    if (std::hypot(x, y) < 0.05) continue;  // the cone tip is not smooth
+    ASSERT_NEAR(g.Distance(x, y), disc(x, y), 2e-4);
+  }
+  // Point 0.05 m outside the surface, safe distance 0.1: 1/0.05 - 1/0.1 = 10.
+  const double x = R + 0.05, y = 0.0;
+  EXPECT_NEAR(g.InversePenalty(&x, &y, 1), 10.0, 0.05);
+  EXPECT_NEAR(g.Margin(x, y), -0.05, 1e-4);
+  // Deeper inside costs more.
+  const double xi = 0.2, xj = 0.1;
+  EXPECT_GT(g.InversePenalty(&xj, &y, 1), g.InversePenalty(&xi, &y, 1));
+}
+
+TEST(SdfGrid, RejectsBadInput) {
+  EXPECT_THROW(SdfGrid({0, 0}, 0.0, 2, 2, std::vector<double>(4, 1.0), 0.1), PlannerError);
+  EXPECT_THROW(SdfGrid({0, 0}, 0.1, 2, 2, std::vector<double>(3, 1.0), 0.1), PlannerError);
+  EXPECT_THROW(SdfGrid({0, 0}, 0.1, 2, 2, {1, 1, std::nan(""), 1}, 0.1), PlannerError);
+  EXPECT_THROW(SdfGrid({0, 0}, 0.1, 2, 2, std::vector<double>(4, 1.0), -0.1), PlannerError);
+}
+
+}  // namespace
+}  // namespace mrsim::planners

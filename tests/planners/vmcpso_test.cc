@@ -1,1 +1,169 @@
 #include "planners/vmcpso.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "experiments/plan_problem.h"
+#include "planners/error.h"
+
+namespace mrsim::planners {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180;
+
+experiments::PlanProblem Arena() {
+  return experiments::LoadPlanProblem(MRSIM_SOURCE_DIR "/experiments/problems/urban13_min_time.json");
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Thesis arena, Table 4.1 parameters, cost (4.28): minimum time.
+TEST(Vmcpso, MinimumTimeOnTheThesisArenaIsFeasibleAndShort) {
+  experiments::PlanProblem a = Arena();
+  const double straight = (a.problem.goal - a.problem.start).norm() / a.problem.cost.v_max_mps;  // 18.5 s
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    Rng rng(seed);
+    const PlanResult r = PlanVmcpso(a.problem, a.options, rng);
+    EXPECT_TRUE(r.feasible()) << "seed " << seed;
+    EXPECT_GE(r.info.tf_s, straight);
+    EXPECT_LT(r.info.tf_s, 1.15 * straight) << "seed " << seed;
+    EXPECT_NEAR(r.cost, r.info.tf_s, 1e-9);  // feasible: J is the time alone
+    EXPECT_EQ(r.iterations, 150);
+    EXPECT_EQ(r.evaluations, 150 * 200);
+    // The path starts at the start and ends at the goal (lambda_0 = lambda_N = 1).
+    EXPECT_NEAR(r.path.x(0), -0.8, 1e-12);
+    EXPECT_NEAR(r.path.y(24), 0.9, 1e-12);
+  }
+}
+
+// Table 4.2: t_d in {20, 25, 30} s x gamma_d in {0, 45, 90} deg, cost (4.31).
+// Thesis J per cell (same order): its optimiser's results, our bound.
+TEST(Vmcpso, TerminalTimeAndAngleCasesOfTable42) {
+  const double td[] = {20, 25, 30}, gd[] = {0, 45, 90};
+  const double thesis_J[3][3] = {{3.2251, 3.8580, 4.6457}, {9.5107, 7.5441, 10.5731}, {1.7508, 2.1583, 3.4264}};
+  for (int i = 0; i < 3; ++i) {      // gamma
+    for (int j = 0; j < 3; ++j) {    // t_d
+      experiments::PlanProblem a = Arena();
+      a.problem.reference_point.reset();  // heading-aware default
+      a.problem.cost.arrival_time_s = td[j];
+      a.problem.cost.arrival_heading_rad = gd[i] * kDeg;
+      std::vector<double> J, terr;
+      for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        Rng rng(seed);
+        const PlanResult r = PlanVmcpso(a.problem, a.options, rng);
+        EXPECT_TRUE(r.feasible()) << "t_d " << td[j] << " gamma " << gd[i] << " seed " << seed;
+        J.push_back(r.cost);
+        terr.push_back(std::abs(*r.t_err_s));
+      }
+      const std::string where = "t_d " + std::to_string(td[j]) + " gamma " + std::to_string(gd[i]);
+      EXPECT_LT(Median(J), thesis_J[i][j]) << where;
+      // At t_d = 20 s an arrival from due west or south needs more than the
+      // 1.5 s of slack the straight line leaves: the optimum of (4.31) arrives
+      // a fraction of a second late rather than pay 10/rad of heading error.
+      if (td[j] > 20 || gd[i] == 45) {
+        EXPECT_LE(Median(terr), 0.05) << where;
+      }
+    }
+  }
+}
+
+TEST(Vmcpso, SameSeedSamePlan) {
+  experiments::PlanProblem a = Arena();
+  a.options.iterations = 40;
+  Rng r1(3), r2(3), r3(4);
+  const PlanResult p1 = PlanVmcpso(a.problem, a.options, r1);
+  const PlanResult p2 = PlanVmcpso(a.problem, a.options, r2);
+  const PlanResult p3 = PlanVmcpso(a.problem, a.options, r3);
+  EXPECT_EQ(p1.info.lambda, p2.info.lambda);
+  EXPECT_EQ(p1.info.tf_s, p2.info.tf_s);
+  EXPECT_EQ(p1.cost_history, p2.cost_history);
+  EXPECT_NE(p1.info.lambda, p3.info.lambda);
+}
+
+TEST(Vmcpso, NodeCoordinatesAlsoSolveAnOpenProblem) {
+  VmcpsoProblem p;
+  p.start = {0, 0};
+  p.goal = {1, 0};
+  p.cost.v_max_mps = 0.1;
+  VmcpsoOptions o;
+  o.nodes = 10;
+  o.particles = 60;
+  o.iterations = 200;
+  o.harmonic_coordinates = false;
+  Rng rng(1);
+  const PlanResult r = PlanVmcpso(p, o, rng);
+  EXPECT_TRUE(r.feasible());
+  EXPECT_LT(r.info.tf_s, 10.5);  // straight line at 0.1 m/s: 10 s
+}
+
+TEST(Vmcpso, HarmonicBasisIsAChangeOfVariables) {
+  for (int N : {4, 9, 24}) {
+    const Lgl lgl = MakeLgl(N);
+    const Eigen::MatrixXd B = HarmonicBasis(lgl);
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(B);
+    const auto s = svd.singularValues();
+    EXPECT_GT(s(s.size() - 1), 1e-6 * s(0)) << "N=" << N;  // invertible
+  }
+}
+
+TEST(Vmcpso, HarmonicInitialisationFollowsEq422) {
+  const Lgl lgl = MakeLgl(12);
+  Rng rng(5);
+  const Eigen::MatrixXd L = HarmonicInitialLambdas(lgl, 50, 3, 0.2, rng);
+  ASSERT_EQ(L.rows(), 11);
+  // Each column minus one lies in the span of sin(m pi w_{0:k}/w_{0:N}), m = 1..3.
+  Eigen::MatrixXd S(11, 3);
+  double acc = lgl.weights(0);
+  for (int k = 1; k < 12; ++k) {
+    acc += lgl.weights(k);
+    for (int m = 1; m <= 3; ++m) S(k - 1, m - 1) = std::sin(m * std::numbers::pi * acc / 2.0);
+  }
+  for (int s = 0; s < 50; ++s) {
+    const Eigen::VectorXd d = L.col(s).array() - 1.0;
+    const Eigen::VectorXd c = S.colPivHouseholderQr().solve(d);
+    EXPECT_LT((S * c - d).norm(), 1e-12);
+    EXPECT_LE(c.cwiseAbs().maxCoeff(), 0.2 + 1e-12);  // r in [-1, 1] times A
+  }
+}
+
+TEST(Vmcpso, ReconstructedPathEqualsThePlan) {
+  experiments::PlanProblem a = Arena();
+  a.options.iterations = 30;
+  Rng rng(2);
+  const PlanResult r = PlanVmcpso(a.problem, a.options, rng);
+  const TeammatePath m = ReconstructPath(r.info);
+  EXPECT_LT((m.x - r.path.x).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((m.y - r.path.y).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((m.t - r.path.t).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Vmcpso, RejectsInvalidProblems) {
+  VmcpsoProblem p;
+  p.start = {0, 0};
+  p.goal = {1, 0};
+  VmcpsoOptions o;
+  o.iterations = 2;
+  o.particles = 3;
+  Rng rng(1);
+  VmcpsoProblem same = p;
+  same.goal = same.start;
+  EXPECT_THROW(PlanVmcpso(same, o, rng), PlannerError);
+  VmcpsoProblem slow = p;
+  slow.cost.v_max_mps = 0;
+  EXPECT_THROW(PlanVmcpso(slow, o, rng), PlannerError);
+  VmcpsoProblem nan = p;
+  nan.goal.x() = std::nan("");
+  EXPECT_THROW(PlanVmcpso(nan, o, rng), PlannerError);
+  VmcpsoOptions one = o;
+  one.nodes = 1;
+  EXPECT_THROW(PlanVmcpso(p, one, rng), PlannerError);
+}
+
+}  // namespace
+}  // namespace mrsim::planners
