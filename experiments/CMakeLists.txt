@@ -2,9 +2,11 @@
 add_library(mrsim_experiments STATIC
   plan_problem.cc
   cli_plan.cc
+  cli_world.cc
 )
 target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
 mrsim_target_options(mrsim_experiments)
+set_source_files_properties(cli_world.cc PROPERTIES COMPILE_DEFINITIONS MRSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 
 add_executable(mrsim main.cc)
 target_link_libraries(mrsim PRIVATE mrsim_experiments)
@@ -17,6 +19,7 @@ if(MRSIM_BUILD_BENCH)
   add_executable(mrsim_bench
     bench/bench_main.cc
     bench/planners_bench.cc
+    bench/sim_bench.cc
   )
   target_link_libraries(mrsim_bench PRIVATE mrsim_experiments benchmark::benchmark)
   target_compile_definitions(mrsim_bench PRIVATE MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -13,6 +13,9 @@ using Args = std::vector<std::string>;
 /// `mrsim plan PROBLEM.json [--seed N]`: one VMCPSO plan as JSON on stdout.
 int RunPlanCommand(const Args& args);
 
+/// `mrsim world check|info|generate ...` (worlds/README.md).
+int RunWorldCommand(const Args& args);
+
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

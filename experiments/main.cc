@@ -6,6 +6,7 @@
 #include "experiments/cli.h"
 #include "experiments/plan_problem.h"
 #include "planners/error.h"
+#include "sim/error.h"
 
 namespace {
 
@@ -14,6 +15,10 @@ const char* kHelp =
     "\n"
     "usage: mrsim COMMAND [ARGS...]\n"
     "  plan PROBLEM.json [--seed N]   plan one trajectory (VMCPSO), JSON on stdout\n"
+    "  world check FILE...             validate world / URDF files (worlds/README.md)\n"
+    "  world info FILE                 JSON summary of a world: bounds, counts\n"
+    "  world generate --seed N --size WxH --buildings K [--mesh-fraction F] -o FILE\n"
+    "                                  generate an urban world\n"
     "  --help                          this text; COMMAND --help for a command's\n"
     "  --version                       version\n";
 
@@ -38,6 +43,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (cmd == "plan") return RunPlanCommand(rest);
+    if (cmd == "world") return RunWorldCommand(rest);
     std::cerr << "mrsim: unknown command \"" << cmd << "\"\n" << kHelp;
     return 2;
   } catch (const InputError& e) {
@@ -45,6 +51,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const mrsim::planners::PlannerError& e) {
     std::cerr << "mrsim " << cmd << ": " << e.what() << "\n";
+    return 2;
+  } catch (const mrsim::sim::SimError& e) {
+    std::cerr << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "mrsim " << cmd << ": error: " << e.what() << "\n";

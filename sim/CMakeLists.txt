@@ -1,5 +1,27 @@
 # mrsim_sim: world files, URDF, meshes, Bullet physics, FCL geometry (DESIGN.md).
-# Populated by the simulation-core work; until then an interface target that
-# carries the layer rule (sim depends on planners).
-add_library(mrsim_sim INTERFACE)
-target_link_libraries(mrsim_sim INTERFACE mrsim_planners)
+# Never includes render/ or GL.
+find_package(PkgConfig REQUIRED)
+# Bullet: the double-precision build only (PITFALLS: mixing the float
+# libraries with BT_USE_DOUBLE_PRECISION links and returns wrong numbers).
+# pkg-config's Cflags carry -DBT_USE_DOUBLE_PRECISION, so the define is
+# PUBLIC through the imported target; sim/internal/bullet.h static_asserts it.
+pkg_check_modules(MRSIM_BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(MRSIM_URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+pkg_check_modules(MRSIM_ASSIMP REQUIRED IMPORTED_TARGET assimp)
+find_package(fcl REQUIRED)            # after Eigen3 (top level)
+find_package(tinyxml2 REQUIRED)
+
+add_library(mrsim_sim STATIC
+  parse.cc
+  world_def.cc
+  world_file.cc
+  world_generator.cc
+  urdf_model.cc
+  mesh.cc
+  geometry.cc
+)
+target_link_libraries(mrsim_sim
+  PUBLIC mrsim_planners PkgConfig::MRSIM_BULLET
+  PRIVATE fcl PkgConfig::MRSIM_URDFDOM PkgConfig::MRSIM_ASSIMP tinyxml2::tinyxml2)
+target_compile_definitions(mrsim_sim PUBLIC BT_USE_DOUBLE_PRECISION)
+mrsim_target_options(mrsim_sim)

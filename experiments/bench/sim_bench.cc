@@ -1,0 +1,2 @@
+// Simulation benchmarks (issue 3).
+#include <benchmark/benchmark.h>

@@ -1,0 +1,159 @@
+// `mrsim world check|info|generate` (issue 3).
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <set>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "experiments/cli.h"
+#include "experiments/plan_problem.h"
+#include "planners/rng.h"
+#include "sim/error.h"
+#include "sim/geometry.h"
+#include "sim/parse.h"
+#include "sim/world_file.h"
+#include "sim/world_generator.h"
+
+namespace mrsim::experiments {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kWorldUsage =
+    "usage: mrsim world check FILE...      validate world (or URDF) files; one\n"
+    "                                      FILE:LINE: element: message per problem\n"
+    "       mrsim world info FILE          JSON summary: bounds, counts\n"
+    "       mrsim world generate --seed N --size WxH --buildings K\n"
+    "                            [--mesh-fraction F] -o FILE\n"
+    "                                      generate an urban world (same seed, same file)\n"
+    "The format is documented in worlds/README.md.\n";
+
+int Check(const Args& files) {
+  if (files.empty()) throw InputError(std::string("world check: missing FILE\n") + kWorldUsage);
+  bool ok = true;
+  for (const auto& f : files) {
+    const auto diags = sim::CheckFile(f);
+    for (const auto& d : diags) std::cerr << d.ToString() << "\n";
+    ok = ok && diags.empty();
+  }
+  return ok ? 0 : 2;
+}
+
+int Info(const Args& args) {
+  if (args.size() != 1) throw InputError(std::string("world info takes one FILE\n") + kWorldUsage);
+  const sim::WorldDef def = sim::LoadWorldFile(args[0]);
+  Eigen::AlignedBox3d box;
+  box.setEmpty();
+  std::set<std::string> models;
+  for (const auto& o : def.obstacles) {
+    box.extend(sim::ObstacleBounds(o));
+    models.insert(o.name);
+  }
+  nlohmann::json j;
+  j["file"] = args[0];
+  j["name"] = def.name;
+  j["bounds"] = {{"min", {def.arena_min_m.x(), def.arena_min_m.y()}}, {"max", {def.arena_max_m.x(), def.arena_max_m.y()}}};
+  if (!box.isEmpty())
+    j["obstacle_bounds"] = {{"min", {box.min().x(), box.min().y(), box.min().z()}},
+                            {"max", {box.max().x(), box.max().y(), box.max().z()}}};
+  else
+    j["obstacle_bounds"] = nullptr;
+  j["dt_s"] = def.dt_s;
+  j["obstacle_models"] = models.size();
+  j["obstacle_shapes"] = def.obstacles.size();
+  j["obstacles"] = models.size();
+  j["ugvs"] = def.ugvs.size();
+  j["uavs"] = def.uavs.size();
+  j["robots"] = def.ugvs.size() + def.uavs.size();
+  j["threats"] = def.threats.size();
+  j["rendezvous"] = def.mission.rendezvous.size();
+  std::cout << j.dump(2) << "\n";
+  return 0;
+}
+
+fs::path ModelsDir() {
+  const char* env = std::getenv("MRSIM_MODELS_DIR");
+  return env && *env ? fs::path(env) : fs::path(MRSIM_MODELS_DIR);
+}
+
+int Generate(const Args& args) {
+  std::optional<unsigned long long> seed;
+  std::optional<std::pair<double, double>> size;
+  std::optional<int> buildings;
+  double mesh_fraction = 0;
+  std::string out;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw InputError(a + ": missing value");
+      return args[++i];
+    };
+    if (a == "--seed") {
+      seed = ParseSeed("--seed", value());
+    } else if (a == "--size") {
+      const std::string v = value();
+      const auto x = v.find('x');
+      const auto w = x == std::string::npos ? std::nullopt : sim::ParseFinite(std::string_view(v).substr(0, x));
+      const auto h = x == std::string::npos ? std::nullopt : sim::ParseFinite(std::string_view(v).substr(x + 1));
+      if (!w || !h || *w < 0.5 || *h < 0.5 || *w > 1e4 || *h > 1e4)
+        throw InputError("--size: expected WxH in metres, each in [0.5, 10000], got \"" + v + "\"");
+      size = {*w, *h};
+    } else if (a == "--buildings") {
+      const std::string v = value();
+      const auto k = sim::ParseInteger(v);
+      if (!k || *k < 0 || *k > 100000) throw InputError("--buildings: expected an integer in [0, 100000], got \"" + v + "\"");
+      buildings = static_cast<int>(*k);
+    } else if (a == "--mesh-fraction") {
+      const std::string v = value();
+      const auto f = sim::ParseFinite(v);
+      if (!f || *f < 0 || *f > 1) throw InputError("--mesh-fraction: expected a number in [0, 1], got \"" + v + "\"");
+      mesh_fraction = *f;
+    } else if (a == "-o" || a == "--output") {
+      out = value();
+    } else {
+      throw InputError("world generate: unknown argument " + a + "\n" + kWorldUsage);
+    }
+  }
+  if (!seed || !size || !buildings || out.empty())
+    throw InputError(std::string("world generate needs --seed, --size, --buildings and -o\n") + kWorldUsage);
+  sim::UrbanWorldOptions o;
+  o.width_m = size->first;
+  o.height_m = size->second;
+  o.buildings = *buildings;
+  o.mesh_fraction = mesh_fraction;
+  const fs::path models = ModelsDir();
+  for (const char* m : {"building_block.obj", "building_l.obj", "building_tower.obj"})
+    o.mesh_paths.push_back((models / "meshes" / m).string());
+  o.ugv_urdf_path = (models / "epuck.urdf").string();
+  planners::Rng rng = planners::Rng::Derive(*seed, {0x776f726c64ULL});  // "world"
+  sim::WorldDef def = sim::GenerateUrbanWorld(o, rng);
+  def.name = "urban_seed" + std::to_string(*seed);
+  const fs::path out_dir = fs::path(out).parent_path();
+  sim::WriteFileAtomic(out, sim::WorldToSdf(def, out_dir.empty() ? "." : out_dir.string()));
+  return 0;
+}
+
+}  // namespace
+
+int RunWorldCommand(const Args& args) {
+  if (args.empty()) throw InputError(std::string("world: missing subcommand\n") + kWorldUsage);
+  const std::string sub = args[0];
+  const Args rest(args.begin() + 1, args.end());
+  for (const auto& a : rest)
+    if (a == "--help" || a == "-h") {
+      std::cout << kWorldUsage;
+      return 0;
+    }
+  if (sub == "--help" || sub == "-h") {
+    std::cout << kWorldUsage;
+    return 0;
+  }
+  if (sub == "check") return Check(rest);
+  if (sub == "info") return Info(rest);
+  if (sub == "generate") return Generate(rest);
+  throw InputError("world: unknown subcommand \"" + sub + "\"\n" + kWorldUsage);
+}
+
+}  // namespace mrsim::experiments

@@ -1,0 +1,465 @@
+#include "sim/geometry.h"
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <cfloat>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "sim/mesh.h"
+
+namespace mrsim::sim {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kProbeRadius = 1e-6;  // [m] sphere standing in for a point
+
+std::string Fmt(const Eigen::Vector3d& v) {
+  std::ostringstream os;
+  os << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return os.str();
+}
+
+void RequireFinite(const char* fn, const char* what, const Eigen::Vector3d& v) {
+  if (!v.allFinite()) throw SimError(std::string(fn) + ": " + what + " is not finite " + Fmt(v));
+}
+
+void RequireFinite(const char* fn, const char* what, const Eigen::Isometry3d& X) {
+  if (!X.matrix().allFinite()) throw SimError(std::string(fn) + ": pose " + what + " is not finite");
+}
+
+void RequireShape(const char* fn, const RobotShape& s) {
+  if (!(std::isfinite(s.radius_m) && s.radius_m > 0 && std::isfinite(s.height_m) && s.height_m > 0))
+    throw SimError(std::string(fn) + ": robot shape needs a finite radius and height > 0");
+}
+
+// Ray-crossing parity of a closed triangle mesh (Möller–Trumbore), in the
+// mesh frame. The ray direction is irrational-ish so that it rarely grazes an
+// edge of an axis-aligned mesh.
+bool InsideMesh(const TriangleMesh& m, const Eigen::Vector3d& p) {
+  if (!m.bounds.contains(p)) return false;
+  const Eigen::Vector3d d = Eigen::Vector3d(0.5773502691896258, 0.5812381937190965, 0.5734623443633283).normalized();
+  int crossings = 0;
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d& v0 = m.vertices[t[0]];
+    const Eigen::Vector3d e1 = m.vertices[t[1]] - v0, e2 = m.vertices[t[2]] - v0;
+    const Eigen::Vector3d h = d.cross(e2);
+    const double a = e1.dot(h);
+    if (std::abs(a) < 1e-15) continue;
+    const double f = 1.0 / a;
+    const Eigen::Vector3d s = p - v0;
+    const double u = f * s.dot(h);
+    if (u < 0 || u > 1) continue;
+    const Eigen::Vector3d q = s.cross(e1);
+    const double v = f * d.dot(q);
+    if (v < 0 || u + v > 1) continue;
+    if (f * e2.dot(q) > 0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+// Segment a + t d, t in [0, 1], against an AABB (slab test).
+bool SegmentHitsAabb(const Eigen::Vector3d& a, const Eigen::Vector3d& d, const fcl::AABBd& box, double inflate) {
+  double t0 = 0, t1 = 1;
+  for (int i = 0; i < 3; ++i) {
+    const double lo = box.min_[i] - inflate, hi = box.max_[i] + inflate;
+    if (std::abs(d[i]) < 1e-300) {
+      if (a[i] < lo || a[i] > hi) return false;
+      continue;
+    }
+    const double inv = 1.0 / d[i];
+    double ta = (lo - a[i]) * inv, tb = (hi - a[i]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+struct Obstacle {
+  ObstacleDef def;
+  fcl::AABBd tight;  // exact world bounds (FCL's are a bounding sphere's when rotated)
+  std::shared_ptr<fcl::CollisionGeometryd> geom;
+  std::unique_ptr<fcl::CollisionObjectd> obj;
+  std::unique_ptr<TriangleMesh> mesh;  // kMesh: for the inside test
+  int index = 0;
+};
+
+std::shared_ptr<fcl::CollisionGeometryd> MakeShape(const ObstacleDef& o, std::unique_ptr<TriangleMesh>* mesh) {
+  auto positive = [&](double v) { return std::isfinite(v) && v > 0 && v <= 1e6; };
+  const std::string who = "obstacle \"" + o.name + "\"" +
+                          (o.source.file.empty() ? "" : " (" + o.source.file + ":" + std::to_string(o.source.line) + ")");
+  if (!o.X_WS.matrix().allFinite()) throw SimError(who + ": pose is not finite");
+  if (!o.X_WS.linear().isUnitary(1e-9)) throw SimError(who + ": pose rotation is not orthonormal");
+  switch (o.shape) {
+    case ShapeKind::kBox:
+      if (!positive(o.box_size_m.x()) || !positive(o.box_size_m.y()) || !positive(o.box_size_m.z()))
+        throw SimError(who + ": box size must be 3 positive finite numbers");
+      return std::make_shared<fcl::Boxd>(o.box_size_m);
+    case ShapeKind::kCylinder:
+      if (!positive(o.radius_m) || !positive(o.length_m)) throw SimError(who + ": cylinder needs radius, length > 0");
+      return std::make_shared<fcl::Cylinderd>(o.radius_m, o.length_m);
+    case ShapeKind::kSphere:
+      if (!positive(o.radius_m)) throw SimError(who + ": sphere needs radius > 0");
+      return std::make_shared<fcl::Sphered>(o.radius_m);
+    case ShapeKind::kMesh: {
+      *mesh = std::make_unique<TriangleMesh>(
+          LoadMesh(o.mesh_path, o.mesh_scale, Diagnostic{o.source.file, o.source.line, "<mesh><uri>", ""}));
+      auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      std::vector<fcl::Triangle> tris;
+      tris.reserve((*mesh)->triangles.size());
+      for (const auto& t : (*mesh)->triangles) tris.emplace_back(t[0], t[1], t[2]);
+      bvh->beginModel(static_cast<int>(tris.size()), static_cast<int>((*mesh)->vertices.size()));
+      bvh->addSubModel((*mesh)->vertices, tris);
+      bvh->endModel();
+      bvh->computeLocalAABB();
+      return bvh;
+    }
+  }
+  throw SimError(who + ": unknown shape");
+}
+
+}  // namespace
+
+namespace {
+
+// Exact world bounds of a validated shape.
+Eigen::AlignedBox3d TightBounds(const ObstacleDef& o, const TriangleMesh* mesh) {
+  const Eigen::Matrix3d R = o.X_WS.linear();
+  const Eigen::Vector3d c = o.X_WS.translation();
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
+  switch (o.shape) {
+    case ShapeKind::kBox: half = R.cwiseAbs() * (0.5 * o.box_size_m); break;
+    case ShapeKind::kSphere: half.setConstant(o.radius_m); break;
+    case ShapeKind::kCylinder:
+      // Disc of radius r around axis a: extent r sqrt(1 - a_i^2), plus the half length along a.
+      for (int i = 0; i < 3; ++i) {
+        const double a = R(i, 2);
+        half(i) = o.radius_m * std::sqrt(std::max(0.0, 1 - a * a)) + 0.5 * o.length_m * std::abs(a);
+      }
+      break;
+    case ShapeKind::kMesh: {
+      Eigen::AlignedBox3d b;
+      b.setEmpty();
+      for (const auto& v : mesh->vertices) b.extend(o.X_WS * v);
+      return b;
+    }
+  }
+  return Eigen::AlignedBox3d(c - half, c + half);
+}
+
+}  // namespace
+
+Eigen::AlignedBox3d ObstacleBounds(const ObstacleDef& o) {
+  std::unique_ptr<TriangleMesh> mesh;
+  MakeShape(o, &mesh);
+  return TightBounds(o, mesh.get());
+}
+
+struct Geometry::Impl {
+  Options options;
+  std::vector<Obstacle> obstacles;
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+  // Scratch query objects (hence one Geometry per thread).
+  std::shared_ptr<fcl::Capsuled> capsule = std::make_shared<fcl::Capsuled>(1e-4, 1.0);
+  fcl::CollisionObjectd capsule_obj{capsule};
+  std::shared_ptr<fcl::Sphered> probe = std::make_shared<fcl::Sphered>(kProbeRadius);
+  fcl::CollisionObjectd probe_obj{probe};
+  std::shared_ptr<fcl::Cylinderd> robot = std::make_shared<fcl::Cylinderd>(0.035, 0.05);
+  fcl::CollisionObjectd robot_obj{robot};
+};
+
+Geometry::Geometry(const WorldDef& def) : Geometry(def, Options{}) {}
+
+Geometry::Geometry(const WorldDef& def, Options options) : impl_(std::make_unique<Impl>()) {
+  if (!(std::isfinite(options.los_radius_m) && options.los_radius_m > 0))
+    throw SimError("Geometry: los_radius_m must be > 0");
+  impl_->options = options;
+  impl_->capsule->radius = options.los_radius_m;
+  impl_->obstacles.reserve(def.obstacles.size());
+  for (size_t i = 0; i < def.obstacles.size(); ++i) {
+    Obstacle o;
+    o.def = def.obstacles[i];
+    o.index = static_cast<int>(i);
+    o.geom = MakeShape(o.def, &o.mesh);
+    o.obj = std::make_unique<fcl::CollisionObjectd>(o.geom, o.def.X_WS);
+    o.obj->computeAABB();
+    const Eigen::AlignedBox3d tb = TightBounds(o.def, o.mesh.get());
+    o.tight = fcl::AABBd(tb.min(), tb.max());
+    impl_->obstacles.push_back(std::move(o));
+  }
+  std::vector<fcl::CollisionObjectd*> objs;
+  for (auto& o : impl_->obstacles) {
+    o.obj->setUserData(&o);
+    objs.push_back(o.obj.get());
+  }
+  impl_->manager.registerObjects(objs);
+  impl_->manager.setup();
+}
+
+Geometry::~Geometry() = default;
+Geometry::Geometry(Geometry&&) noexcept = default;
+Geometry& Geometry::operator=(Geometry&&) noexcept = default;
+
+int Geometry::obstacle_count() const { return static_cast<int>(impl_->obstacles.size()); }
+
+const std::string& Geometry::obstacle_name(int i) const {
+  if (i < 0 || i >= obstacle_count()) throw SimError("Geometry::obstacle_name: index " + std::to_string(i) + " out of range");
+  return impl_->obstacles[i].def.name;
+}
+
+Eigen::AlignedBox3d Geometry::bounds() const {
+  Eigen::AlignedBox3d b;
+  b.setEmpty();
+  for (const auto& o : impl_->obstacles) b.extend(Eigen::AlignedBox3d(o.tight.min_, o.tight.max_));
+  return b;
+}
+
+namespace {
+
+struct LosData {
+  Eigen::Vector3d a, d;
+  double inflate;
+  std::span<const std::string> ignore;
+  fcl::CollisionRequestd request;
+  bool blocked = false;
+};
+
+bool LosCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data) {
+  auto* q = static_cast<LosData*>(data);
+  fcl::CollisionObjectd* other = o1->getUserData() ? o1 : o2;
+  fcl::CollisionObjectd* query = other == o1 ? o2 : o1;
+  const auto* ob = static_cast<const Obstacle*>(other->getUserData());
+  for (const auto& n : q->ignore)
+    if (n == ob->def.name) return false;
+  // The manager tested the capsule's AABB; test the segment itself first.
+  if (!SegmentHitsAabb(q->a, q->d, ob->tight, q->inflate)) return false;
+  fcl::CollisionResultd result;
+  fcl::collide(query, other, q->request, result);
+  if (result.isCollision()) {
+    q->blocked = true;
+    return true;  // Stop: one blocker is enough.
+  }
+  return false;
+}
+
+}  // namespace
+
+bool Geometry::LineOfSight(const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::span<const std::string> ignore) const {
+  RequireFinite("Geometry::LineOfSight", "point a", a);
+  RequireFinite("Geometry::LineOfSight", "point b", b);
+  if (impl_->obstacles.empty()) return true;
+  const Eigen::Vector3d d = b - a;
+  const double len = d.norm();
+  if (!(len < 1e9)) throw SimError("Geometry::LineOfSight: segment too long");
+  LosData q;
+  q.a = a;
+  q.d = d;
+  q.inflate = impl_->options.los_radius_m;
+  q.ignore = ignore;
+  q.request.gjk_solver_type = fcl::GST_INDEP;
+  Impl& m = *impl_;
+  m.capsule->lz = std::max(len, 1e-12);
+  m.capsule->computeLocalAABB();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = 0.5 * (a + b);
+  if (len > 0) X.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d / len).toRotationMatrix();
+  m.capsule_obj.setTransform(X);
+  m.capsule_obj.computeAABB();
+  try {
+    m.manager.collide(&m.capsule_obj, &q, LosCallback);
+  } catch (const std::logic_error& e) {
+    throw SimError(std::string("Geometry::LineOfSight: FCL failed: ") + e.what());
+  }
+  return !q.blocked;
+}
+
+namespace {
+
+struct SdfData {
+  Eigen::Vector3d p;
+  fcl::DistanceRequestd dreq;
+  fcl::CollisionRequestd creq;
+  double best = kInf;
+};
+
+// Signed distance from the probe (a point) to one obstacle.
+double SignedDistanceTo(fcl::CollisionObjectd* probe, const Obstacle& ob, SdfData* q) {
+  fcl::DistanceResultd dres;
+  const double dist = fcl::distance(probe, ob.obj.get(), q->dreq, dres);
+  if (dist >= DBL_MAX || !std::isfinite(dist)) throw SimError("Geometry: FCL returned no distance for obstacle \"" + ob.def.name + "\"");
+  if (ob.mesh) {
+    // Distance to the surface, sign from the parity test in the mesh frame.
+    const Eigen::Vector3d p_S = ob.def.X_WS.inverse() * q->p;
+    const double d = std::max(dist, 0.0) + kProbeRadius;
+    return InsideMesh(*ob.mesh, p_S) ? -d : d;
+  }
+  if (dist > 0) return dist + kProbeRadius;
+  fcl::CollisionResultd cres;
+  fcl::collide(probe, ob.obj.get(), q->creq, cres);
+  if (cres.numContacts() == 0) return kProbeRadius;  // Touching within FCL's tolerance.
+  return -(cres.getContact(0).penetration_depth - kProbeRadius);
+}
+
+bool SdfCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data, double& dist) {
+  auto* q = static_cast<SdfData*>(data);
+  fcl::CollisionObjectd* other = o1->getUserData() ? o1 : o2;
+  fcl::CollisionObjectd* probe = other == o1 ? o2 : o1;
+  const auto* ob = static_cast<const Obstacle*>(other->getUserData());
+  const double d = SignedDistanceTo(probe, *ob, q);
+  q->best = std::min(q->best, d);
+  dist = std::max(q->best, 0.0);
+  return false;
+}
+
+}  // namespace
+
+double Geometry::SignedDistance(const Eigen::Vector3d& p) const {
+  RequireFinite("Geometry::SignedDistance", "point", p);
+  if (impl_->obstacles.empty()) return kInf;
+  Impl& m = *impl_;
+  SdfData q;
+  q.p = p;
+  q.dreq.gjk_solver_type = fcl::GST_INDEP;
+  q.creq.enable_contact = true;
+  q.creq.num_max_contacts = 1;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = p;
+  m.probe_obj.setTransform(X);
+  m.probe_obj.computeAABB();
+  try {
+    m.manager.distance(&m.probe_obj, &q, SdfCallback);
+  } catch (const std::logic_error& e) {
+    throw SimError(std::string("Geometry::SignedDistance: FCL failed: ") + e.what());
+  }
+  if (!std::isfinite(q.best)) throw SimError("Geometry::SignedDistance: no distance from FCL");
+  return q.best;
+}
+
+double Geometry::Clearance(const Eigen::Vector3d& p) const { return std::max(0.0, SignedDistance(p)); }
+
+namespace {
+
+Eigen::Isometry3d CylinderPose(const Eigen::Isometry3d& X_WR, const RobotShape& s) {
+  Eigen::Isometry3d X = X_WR;
+  X.translation() += X_WR.linear().col(2) * (0.5 * s.height_m);
+  return X;
+}
+
+struct AnyData {
+  fcl::CollisionRequestd req;
+  bool hit = false;
+};
+
+bool AnyCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data) {
+  auto* q = static_cast<AnyData*>(data);
+  fcl::CollisionResultd res;
+  fcl::collide(o1, o2, q->req, res);
+  q->hit = res.isCollision();
+  return q->hit;
+}
+
+struct MinData {
+  fcl::DistanceRequestd req;
+  double best = kInf;
+};
+
+bool MinCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data, double& dist) {
+  auto* q = static_cast<MinData*>(data);
+  fcl::DistanceResultd res;
+  double d = fcl::distance(o1, o2, q->req, res);
+  if (d >= DBL_MAX || !std::isfinite(d)) throw SimError("Geometry: FCL returned no distance (unsupported shape pair)");
+  d = std::max(d, 0.0);
+  q->best = std::min(q->best, d);
+  dist = q->best;
+  return q->best <= 0;
+}
+
+}  // namespace
+
+bool Geometry::RobotCollides(const Eigen::Isometry3d& X_WR, const RobotShape& shape) const {
+  RequireFinite("Geometry::RobotCollides", "X_WR", X_WR);
+  RequireShape("Geometry::RobotCollides", shape);
+  if (impl_->obstacles.empty()) return false;
+  Impl& m = *impl_;
+  m.robot->radius = shape.radius_m;
+  m.robot->lz = shape.height_m;
+  m.robot->computeLocalAABB();
+  m.robot_obj.setTransform(CylinderPose(X_WR, shape));
+  m.robot_obj.computeAABB();
+  AnyData q;
+  q.req.gjk_solver_type = fcl::GST_INDEP;
+  try {
+    m.manager.collide(&m.robot_obj, &q, AnyCallback);
+  } catch (const std::logic_error& e) {
+    throw SimError(std::string("Geometry::RobotCollides: FCL failed: ") + e.what());
+  }
+  return q.hit;
+}
+
+double Geometry::RobotClearance(const Eigen::Isometry3d& X_WR, const RobotShape& shape) const {
+  RequireFinite("Geometry::RobotClearance", "X_WR", X_WR);
+  RequireShape("Geometry::RobotClearance", shape);
+  if (impl_->obstacles.empty()) return kInf;
+  Impl& m = *impl_;
+  m.robot->radius = shape.radius_m;
+  m.robot->lz = shape.height_m;
+  m.robot->computeLocalAABB();
+  m.robot_obj.setTransform(CylinderPose(X_WR, shape));
+  m.robot_obj.computeAABB();
+  MinData q;
+  q.req.gjk_solver_type = fcl::GST_INDEP;
+  try {
+    m.manager.distance(&m.robot_obj, &q, MinCallback);
+  } catch (const std::logic_error& e) {
+    throw SimError(std::string("Geometry::RobotClearance: FCL failed: ") + e.what());
+  }
+  return q.best;
+}
+
+bool Geometry::RobotsCollide(const Eigen::Isometry3d& X_WA, const RobotShape& a, const Eigen::Isometry3d& X_WB,
+                             const RobotShape& b) {
+  RequireFinite("Geometry::RobotsCollide", "X_WA", X_WA);
+  RequireFinite("Geometry::RobotsCollide", "X_WB", X_WB);
+  RequireShape("Geometry::RobotsCollide", a);
+  RequireShape("Geometry::RobotsCollide", b);
+  fcl::CollisionObjectd oa(std::make_shared<fcl::Cylinderd>(a.radius_m, a.height_m), CylinderPose(X_WA, a));
+  fcl::CollisionObjectd ob(std::make_shared<fcl::Cylinderd>(b.radius_m, b.height_m), CylinderPose(X_WB, b));
+  oa.computeAABB();
+  ob.computeAABB();
+  fcl::CollisionRequestd req;
+  req.gjk_solver_type = fcl::GST_INDEP;
+  fcl::CollisionResultd res;
+  try {
+    fcl::collide(&oa, &ob, req, res);
+  } catch (const std::logic_error& e) {
+    throw SimError(std::string("Geometry::RobotsCollide: FCL failed: ") + e.what());
+  }
+  return res.isCollision();
+}
+
+planners::SdfGrid Geometry::SampleSdf2d(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double cell_m, double z_m,
+                                        double safe_distance_m) const {
+  if (!lo.allFinite() || !hi.allFinite() || !std::isfinite(z_m) || !(hi.array() > lo.array()).all())
+    throw SimError("Geometry::SampleSdf2d: bounds must be finite with hi > lo");
+  if (!(std::isfinite(cell_m) && cell_m > 0) || (hi - lo).maxCoeff() / cell_m > 1e4)
+    throw SimError("Geometry::SampleSdf2d: cell size must be > 0 and give at most 1e4 cells per axis");
+  // Beyond 1e3 m (no obstacles) the grid stores a large finite value.
+  return planners::SdfGrid::Sample(
+      [&](double x, double y) { return std::min(SignedDistance(Eigen::Vector3d(x, y, z_m)), 1e3); }, lo, hi, cell_m,
+      safe_distance_m);
+}
+
+}  // namespace mrsim::sim

@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// Geometric queries on the static obstacles with FCL: line of sight, signed
+/// distance / clearance, robot–obstacle and robot–robot collision, and a
+/// sampled 2-D signed-distance grid for the planners (their ClearanceField).
+///
+/// Every input pose and point is checked with std::isfinite before it reaches
+/// FCL (a NaN aborts libfcl) and rejected with a SimError; FCL's
+/// std::logic_error (GJK / EPA) is caught and rethrown as SimError; a
+/// distance of DBL_MAX (unsupported pair) is an error, never an answer.
+/// A Geometry keeps scratch query objects: use one instance per thread.
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "planners/clearance.h"
+#include "sim/error.h"
+#include "sim/world_def.h"
+
+namespace mrsim::sim {
+
+/// Axis-aligned bounds of an obstacle in the world [m] (meshes are loaded).
+/// Throws FileError for a bad mesh, SimError for non-finite poses or sizes.
+Eigen::AlignedBox3d ObstacleBounds(const ObstacleDef& obstacle);
+
+/// Shape of a robot for collision queries: a vertical cylinder standing on
+/// its base point (the e-puck body: radius 0.035 m, height 0.05 m).
+struct RobotShape {
+  double radius_m = 0.035;
+  double height_m = 0.05;
+};
+
+class Geometry {
+ public:
+  struct Options {
+    /// Radius of the capsule swept along a line-of-sight segment: the
+    /// segment counts as blocked when an obstacle comes closer than this.
+    double los_radius_m = 1e-4;
+  };
+
+  /// Builds FCL objects for every obstacle of `def` (meshes as OBBRSS BVH
+  /// models). Throws SimError / FileError on bad obstacles.
+  explicit Geometry(const WorldDef& def);
+  Geometry(const WorldDef& def, Options options);
+  ~Geometry();
+  Geometry(Geometry&&) noexcept;
+  Geometry& operator=(Geometry&&) noexcept;
+
+  int obstacle_count() const;
+  /// Model name of obstacle i (several shapes may share one).
+  const std::string& obstacle_name(int i) const;
+  /// Bounds of all obstacles (empty box if none).
+  Eigen::AlignedBox3d bounds() const;
+
+  /// True if the segment a–b [m, world] touches no obstacle (within
+  /// los_radius_m). Obstacles whose model name is in `ignore` do not block.
+  bool LineOfSight(const Eigen::Vector3d& p_WA, const Eigen::Vector3d& p_WB,
+                   std::span<const std::string> ignore = {}) const;
+
+  /// Signed distance [m] from p to the nearest obstacle surface: positive
+  /// outside, negative inside (depth to the nearest face). +infinity without
+  /// obstacles.
+  double SignedDistance(const Eigen::Vector3d& p_W) const;
+
+  /// max(0, SignedDistance(p)) [m].
+  double Clearance(const Eigen::Vector3d& p_W) const;
+
+  /// True if a robot of `shape` standing at base pose X_WR touches an obstacle.
+  bool RobotCollides(const Eigen::Isometry3d& X_WR, const RobotShape& shape) const;
+
+  /// Distance [m] from the robot's cylinder to the nearest obstacle, 0 if
+  /// touching, +infinity without obstacles.
+  double RobotClearance(const Eigen::Isometry3d& X_WR, const RobotShape& shape) const;
+
+  /// True if two robots' cylinders touch (FCL cylinder–cylinder).
+  static bool RobotsCollide(const Eigen::Isometry3d& X_WA, const RobotShape& a, const Eigen::Isometry3d& X_WB,
+                            const RobotShape& b);
+
+  /// Samples SignedDistance on the plane z = z_m over [lo, hi] with cells of
+  /// cell_m into the planners' grid (safe distance `safe_distance_m`).
+  planners::SdfGrid SampleSdf2d(const Eigen::Vector2d& lo_m, const Eigen::Vector2d& hi_m, double cell_m,
+                                double z_m, double safe_distance_m) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mrsim::sim

@@ -1,0 +1,46 @@
+#pragma once
+/// @file
+/// Triangle meshes read with assimp. Mesh files are untrusted input (assimp
+/// has a long record of heap overflows on malformed OBJ / glTF): only OBJ,
+/// STL and glTF 2 are accepted, the file size and element counts are capped,
+/// assimp validates the data structure and flags invalid data, and every
+/// vertex and index is checked before the mesh leaves this module.
+
+#include <Eigen/Geometry>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "sim/error.h"
+
+namespace mrsim::sim {
+
+/// An indexed triangle mesh in its file's frame, scaled [m].
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;  ///< Indices into vertices, all valid.
+  Eigen::AlignedBox3d bounds;                 ///< Axis-aligned bounds of the vertices.
+};
+
+/// Limits applied to every mesh file.
+struct MeshLimits {
+  long long max_file_bytes = 64LL << 20;
+  long long max_vertices = 2'000'000;
+  long long max_triangles = 2'000'000;
+};
+
+/// Loads `path` (.obj, .stl, .gltf, .glb), applies `scale` per axis.
+/// `referenced_from` (file and line of the element naming the mesh) is where
+/// problems are reported. Throws FileError when the file is missing, too
+/// large, of another format, unreadable, incomplete, holds non-finite or
+/// out-of-range data, or has no triangles.
+TriangleMesh LoadMesh(const std::string& path, const Eigen::Vector3d& scale,
+                      const Diagnostic& referenced_from, const MeshLimits& limits = {});
+
+/// True if the extension of `path` is one LoadMesh accepts (case-insensitive).
+bool IsSupportedMeshFile(const std::string& path);
+
+/// Writes `mesh` as a Wavefront OBJ text (vertices with 17 significant digits).
+std::string ToObj(const TriangleMesh& mesh);
+
+}  // namespace mrsim::sim
