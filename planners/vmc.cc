@@ -137,7 +137,8 @@ void EvaluateVmcPathFromDerivatives(const Lgl& lgl, const VmcGeometry& g, const 
   c.sy = g.start.y() - c.ry;
   PathNodes(n, lgl.tau.data(), lambda, dl, ddl, c, out->t.data(), out->x.data(), out->y.data(), out->vx.data(),
             out->vy.data(), out->ax.data(), out->ay.data(), out->v.data(), out->w.data());
-  for (int k = 0; k < (headings ? n : 1); ++k) out->theta(k) = FastAtan2(out->vy(k), out->vx(k));  // (4.26)
+  if (headings)
+    for (int k = 0; k < n; ++k) out->theta(k) = std::atan2(out->vy(k), out->vx(k));  // (4.26)
 }
 
 void EvaluateVmcPath(const Lgl& lgl, const VmcGeometry& g, const Eigen::VectorXd& lambda, double tf_s,
@@ -277,7 +278,9 @@ CostTerms EvaluateCost(const VmcPath& p, const CostSpec& spec, const Eigen::Vect
     r.angle = c.I_A * TerminalAngleError(p, arrival_unit, c.angle_nodes);
     if (c.I_F != 0.0) r.angle += c.I_F * std::abs(WrapAngle(g - FastAtan2(p.vy(n - 1), p.vx(n - 1))));
   }
-  if (spec.start_heading_rad) r.start_heading = c.I_S * std::abs(WrapAngle(p.theta(0) - *spec.start_heading_rad));
+  if (spec.start_heading_rad) {
+    r.start_heading = c.I_S * std::abs(WrapAngle(FastAtan2(p.vy(0), p.vx(0)) - *spec.start_heading_rad));
+  }
   if (c.C0 != 0.0) {
     double risk = 0.0;
     for (const TeammatePath& m : spec.teammates) risk += CollisionRisk(p, m, c.risk_length_m, c.risk_time_s);

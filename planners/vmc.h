@@ -62,8 +62,8 @@ void EvaluateVmcPath(const Lgl& lgl, const VmcGeometry& g, const Eigen::VectorXd
                      VmcPath* out);
 
 /// Same, from precomputed lambda' and lambda'' in tau (D lambda, D^2 lambda).
-/// With headings = false, theta is filled only at node 0 (the optimiser's hot
-/// path needs no other heading).
+/// With headings = false, theta is left unset (the optimiser's hot path needs
+/// no heading; the cost takes the start heading from x_a'(0) itself).
 void EvaluateVmcPathFromDerivatives(const Lgl& lgl, const VmcGeometry& g, const double* lambda,
                                     const double* dlambda_dtau, const double* d2lambda_dtau2, double tf_s,
                                     VmcPath* out, bool headings = true);
