@@ -19,6 +19,10 @@ add_library(mrsim_sim STATIC
   urdf_model.cc
   mesh.cc
   geometry.cc
+  diff_drive.cc
+  physics.cc
+  bullet_physics.cc
+  kinematic_physics.cc
 )
 target_link_libraries(mrsim_sim
   PUBLIC mrsim_planners PkgConfig::MRSIM_BULLET

@@ -16,8 +16,14 @@ mrsim_add_test(planners_test
   planners/vmcpso_test.cc
   planners/dec_vmcpso_test.cc
   planners/tracking_test.cc
+  planners/cbba_test.cc
 )
 mrsim_add_test(experiments_test
   experiments/plan_problem_test.cc
   experiments/cli_test.cc
+)
+mrsim_add_test(sim_test
+  sim/bullet_physics_test.cc
+  sim/kinematic_physics_test.cc
+  sim/physics_test.cc
 )

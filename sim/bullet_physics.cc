@@ -1,0 +1,358 @@
+#include "sim/bullet_physics.h"
+
+#include <BulletCollision/CollisionShapes/btTriangleMesh.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "sim/error.h"
+#include "sim/internal/ugv_models.h"
+#include "sim/mesh.h"
+
+// PITFALLS: the float and double builds link alike; only one is right.
+static_assert(sizeof(btScalar) == sizeof(double), "mrsim links bullet-float64: BT_USE_DOUBLE_PRECISION must be set");
+
+namespace mrsim::sim {
+
+namespace {
+
+// Collision groups: wheels touch only the ground (obstacles and other robots
+// meet the chassis, which covers the wheels); chassis touch everything but
+// wheels.
+constexpr int kGroupGround = 1, kGroupChassis = 2, kGroupWheel = 4, kGroupStatic = 8;
+// Collision margin of robot shapes [m] (Bullet's default 0.04 m is larger
+// than the e-puck's wheels).
+constexpr double kRobotMargin = 0.0005;
+
+btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d Eg(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+btTransform Bt(const Eigen::Isometry3d& X) {
+  const Eigen::Matrix3d R = X.linear();
+  btMatrix3x3 m(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
+  return btTransform(m, Bt(Eigen::Vector3d(X.translation())));
+}
+Eigen::Isometry3d Eg(const btTransform& T) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  const btMatrix3x3& m = T.getBasis();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) X.linear()(i, j) = m[i][j];
+  X.translation() = Eg(T.getOrigin());
+  return X;
+}
+
+struct Ugv {
+  std::string name;
+  btRigidBody* chassis = nullptr;
+  btRigidBody* wheel[2] = {nullptr, nullptr};  // left, right
+  btHingeConstraint* hinge[2] = {nullptr, nullptr};
+  double axis_sign[2] = {1, 1};
+  Eigen::Isometry3d X_PB = Eigen::Isometry3d::Identity();  // base frame in the chassis body frame
+  std::unique_ptr<DiffDrive> drive;
+  std::unique_ptr<WheelOdometry> odometry;
+  double v_max = 0, w_max = 0, max_impulse = 0;
+};
+
+}  // namespace
+
+struct BulletPhysics::Impl {
+  // Declaration order = reverse destruction order: the world goes first.
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  std::unique_ptr<btDiscreteDynamicsWorld> world;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btTriangleMesh>> meshes;
+  std::vector<std::unique_ptr<btRigidBody>> bodies;  // creation order
+  std::vector<std::unique_ptr<btTypedConstraint>> constraints;
+  std::vector<Ugv> ugvs;
+  double dt = 0, t = 0;
+  std::uint32_t generation = 0;
+
+  ~Impl() {
+    if (world) {
+      for (auto& c : constraints) world->removeConstraint(c.get());
+      for (auto& b : bodies) world->removeRigidBody(b.get());
+    }
+  }
+
+  template <class S, class... A>
+  S* Shape(A&&... a) {
+    auto s = std::make_unique<S>(std::forward<A>(a)...);
+    S* p = s.get();
+    shapes.push_back(std::move(s));
+    return p;
+  }
+
+  btRigidBody* Body(double mass, const btVector3& inertia, btCollisionShape* shape, const btTransform& X, double friction,
+                    int group, int mask) {
+    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape, inertia);
+    info.m_startWorldTransform = X;
+    info.m_friction = friction;
+    info.m_restitution = 0;
+    auto b = std::make_unique<btRigidBody>(info);
+    btRigidBody* p = b.get();
+    world->addRigidBody(p, group, mask);
+    bodies.push_back(std::move(b));
+    return p;
+  }
+
+  btCollisionShape* UrdfShapeOf(const UrdfShape& s) {
+    switch (s.kind) {
+      case ShapeKind::kBox: return Shape<btBoxShape>(Bt(Eigen::Vector3d(0.5 * s.box_size_m)));
+      case ShapeKind::kCylinder: return Shape<btCylinderShapeZ>(btVector3(s.radius_m, s.radius_m, 0.5 * s.length_m));
+      case ShapeKind::kSphere: return Shape<btSphereShape>(s.radius_m);
+      case ShapeKind::kMesh: {
+        // Moving bodies need convex shapes (PITFALLS): the mesh's convex hull.
+        const TriangleMesh mesh = LoadMesh(s.mesh_path, s.mesh_scale, Diagnostic{});
+        auto* hull = Shape<btConvexHullShape>();
+        for (const auto& v : mesh.vertices) hull->addPoint(Bt(v), false);
+        hull->recalcLocalAabb();
+        return hull;
+      }
+    }
+    throw SimError("bullet physics: unknown shape");
+  }
+
+  const Ugv& at(RobotId id) const {
+    if (id.generation != generation || id.index >= ugvs.size())
+      throw SimError("bullet physics: invalid robot id " + std::to_string(id.index));
+    return ugvs[id.index];
+  }
+};
+
+BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options) : impl_(std::make_unique<Impl>()) {
+  const double dt = options.dt_s > 0 ? options.dt_s : def.dt_s;
+  if (!(std::isfinite(dt) && dt > 0 && dt <= 0.1)) throw SimError("bullet physics: dt_s must be in (0, 0.1]");
+  if (!def.gravity_mps2.allFinite()) throw SimError("bullet physics: gravity is not finite");
+  if (!(std::isfinite(def.ground_friction) && def.ground_friction >= 0)) throw SimError("bullet physics: bad ground friction");
+  if (!(options.solver_iterations >= 1 && options.solver_iterations <= 1000)) throw SimError("bullet physics: solver iterations in [1, 1000]");
+  // Everything that can fail on input is read before the world exists.
+  const std::vector<internal::UgvModel> models = internal::LoadUgvModels(def);
+  std::vector<std::unique_ptr<TriangleMesh>> obstacle_meshes(def.obstacles.size());
+  for (size_t i = 0; i < def.obstacles.size(); ++i) {
+    const ObstacleDef& o = def.obstacles[i];
+    if (!o.X_WS.matrix().allFinite()) throw SimError("bullet physics: obstacle \"" + o.name + "\" pose is not finite");
+    if (o.shape == ShapeKind::kMesh)
+      obstacle_meshes[i] = std::make_unique<TriangleMesh>(
+          LoadMesh(o.mesh_path, o.mesh_scale, Diagnostic{o.source.file, o.source.line, "<mesh><uri>", ""}));
+  }
+
+  Impl& m = *impl_;
+  m.dt = dt;
+  m.generation = internal::NextGeneration();
+  m.world = std::make_unique<btDiscreteDynamicsWorld>(&m.dispatcher, &m.broadphase, &m.solver, &m.config);
+  m.world->setGravity(Bt(def.gravity_mps2));
+  btContactSolverInfo& si = m.world->getSolverInfo();
+  si.m_numIterations = options.solver_iterations;
+  // One friction direction per contact, along the sliding velocity (Bullet's
+  // default): isotropic Coulomb friction. SOLVER_USE_2_FRICTION_DIRECTIONS
+  // uses world-fixed directions (a friction pyramid) and made the e-puck's
+  // yaw rate depend on its heading by +-30 %.
+  m.world->getDispatchInfo().m_useContinuous = false;
+
+  // Ground, then obstacles in WorldDef order, then robots by name.
+  btCollisionShape* ground = m.Shape<btStaticPlaneShape>(btVector3(0, 0, 1), 0);
+  m.Body(0, btVector3(0, 0, 0), ground, btTransform::getIdentity(), def.ground_friction, kGroupGround, kGroupChassis | kGroupWheel);
+  for (size_t i = 0; i < def.obstacles.size(); ++i) {
+    const ObstacleDef& o = def.obstacles[i];
+    btCollisionShape* s = nullptr;
+    switch (o.shape) {
+      case ShapeKind::kBox: s = m.Shape<btBoxShape>(Bt(Eigen::Vector3d(0.5 * o.box_size_m))); break;
+      case ShapeKind::kCylinder: s = m.Shape<btCylinderShapeZ>(btVector3(o.radius_m, o.radius_m, 0.5 * o.length_m)); break;
+      case ShapeKind::kSphere: s = m.Shape<btSphereShape>(o.radius_m); break;
+      case ShapeKind::kMesh: {
+        auto tm = std::make_unique<btTriangleMesh>();
+        const TriangleMesh& mesh = *obstacle_meshes[i];
+        for (const auto& t : mesh.triangles)
+          tm->addTriangle(Bt(mesh.vertices[t[0]]), Bt(mesh.vertices[t[1]]), Bt(mesh.vertices[t[2]]));
+        s = m.Shape<btBvhTriangleMeshShape>(tm.get(), true);
+        m.meshes.push_back(std::move(tm));
+        break;
+      }
+    }
+    m.Body(0, btVector3(0, 0, 0), s, Bt(o.X_WS), 0.5, kGroupStatic, kGroupChassis);
+  }
+
+  for (const auto& um : models) {
+    const UrdfModel& urdf = um.urdf;
+    const DiffDriveModel& dd = um.dd;
+    Ugv u;
+    u.name = um.def.name;
+    u.v_max = um.def.v_max_mps;
+    u.w_max = um.def.w_max_radps;
+    u.drive = std::make_unique<DiffDrive>(dd.wheel_radius_m, dd.axle_length_m, dd.wheel_max_speed_radps);
+    const planners::Pose2 start{um.def.pose.xyz_m.x(), um.def.pose.xyz_m.y(), um.def.pose.rpy_rad.z()};
+    u.odometry = std::make_unique<WheelOdometry>(*u.drive, start);
+    u.max_impulse = dd.wheel_max_torque_nm * dt;
+    const Eigen::Isometry3d X_WBase = ToIsometry(um.def.pose);
+
+    // Chassis: the root link and every link fixed to it, merged.
+    struct Part {
+      const UrdfLink* link;
+      Eigen::Isometry3d X_BL;
+    };
+    std::vector<Part> parts = {{&urdf.links[urdf.FindLink(urdf.root_link)], Eigen::Isometry3d::Identity()}};
+    for (size_t i = 0; i < parts.size(); ++i)
+      for (const auto& j : urdf.joints)
+        if (j.parent == parts[i].link->name && j.kind == UrdfJointKind::kFixed)
+          parts.push_back({&urdf.links[urdf.FindLink(j.child)], parts[i].X_BL * j.X_PJ});
+    double mass = 0;
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    for (const auto& p : parts)
+      if (p.link->inertial) {
+        mass += p.link->inertial->mass_kg;
+        com += p.link->inertial->mass_kg * (p.X_BL * p.link->inertial->X_LI.translation());
+      }
+    com /= mass;
+    Eigen::Matrix3d I = Eigen::Matrix3d::Zero();  // about com, base axes
+    for (const auto& p : parts)
+      if (p.link->inertial) {
+        const auto& in = *p.link->inertial;
+        const Eigen::Matrix3d R = (p.X_BL * in.X_LI).linear();
+        const Eigen::Vector3d r = p.X_BL * in.X_LI.translation() - com;
+        I += R * in.inertia_kgm2 * R.transpose() + in.mass_kg * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+      }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
+    Eigen::Matrix3d Rp = es.eigenvectors();
+    if (Rp.determinant() < 0) Rp.col(0) = -Rp.col(0);
+    Eigen::Isometry3d X_BP = Eigen::Isometry3d::Identity();  // principal frame in base
+    X_BP.linear() = Rp;
+    X_BP.translation() = com;
+    u.X_PB = X_BP.inverse();
+    auto* compound = m.Shape<btCompoundShape>();
+    for (const auto& p : parts)
+      for (const auto& s : p.link->collisions) {
+        btCollisionShape* child = m.UrdfShapeOf(s);
+        child->setMargin(kRobotMargin);
+        compound->addChildShape(Bt(Eigen::Isometry3d(u.X_PB * p.X_BL * s.X_LS)), child);
+      }
+    compound->setMargin(kRobotMargin);
+    // Chassis friction 0.5 (plastic on walls and other robots); the casters
+    // never carry load (see the angular factor below).
+    u.chassis = m.Body(mass, Bt(Eigen::Vector3d(es.eigenvalues())), compound, Bt(Eigen::Isometry3d(X_WBase * X_BP)), 0.5,
+                       kGroupChassis, kGroupGround | kGroupStatic | kGroupChassis);
+
+    const int joints[2] = {dd.left_joint, dd.right_joint};
+    u.axis_sign[0] = dd.left_axis_sign;
+    u.axis_sign[1] = dd.right_axis_sign;
+    for (int k = 0; k < 2; ++k) {
+      const UrdfJoint& j = urdf.joints[joints[k]];
+      const UrdfLink& wl = urdf.links[urdf.FindLink(j.child)];
+      const UrdfInertial& in = *wl.inertial;
+      const Eigen::Matrix3d Iw = in.X_LI.linear() * in.inertia_kgm2 * in.X_LI.linear().transpose();
+      // Wheel body frame = joint frame (axis along the joint axis, y in the base).
+      const UrdfShape* cyl = nullptr;
+      for (const auto& s : wl.collisions)
+        if (s.kind == ShapeKind::kCylinder) cyl = &s;
+      // Ground contact of a wheel: a sphere of the wheel's radius, so that the
+      // contact point lies exactly in the wheel's mid-plane (a thin Bullet
+      // cylinder touches the ground at either rim edge, which changes the
+      // effective axle length by up to a wheel width).
+      auto* wheel_shape = m.Shape<btSphereShape>(cyl->radius_m);
+      const Eigen::Isometry3d X_BJ = j.X_PJ;
+      // Align the wheel frame's y with the joint axis expressed in the base.
+      Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
+      X_BW.translation() = X_BJ.translation();
+      const Eigen::Vector3d axis_B = (X_BJ.linear() * j.axis).normalized();
+      X_BW.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitY(), axis_B).toRotationMatrix();
+      const Eigen::Matrix3d Iww = X_BW.linear().transpose() * X_BJ.linear() * Iw * X_BJ.linear().transpose() * X_BW.linear();
+      u.wheel[k] = m.Body(in.mass_kg, btVector3(Iww(0, 0), Iww(1, 1), Iww(2, 2)), wheel_shape, Bt(Eigen::Isometry3d(X_WBase * X_BW)),
+                          1.0, kGroupWheel, kGroupGround);
+      const Eigen::Vector3d pivot_P = u.X_PB * X_BJ.translation();
+      const Eigen::Vector3d axis_P = u.X_PB.linear() * axis_B;
+      auto hinge = std::make_unique<btHingeConstraint>(*u.chassis, *u.wheel[k], Bt(pivot_P), btVector3(0, 0, 0), Bt(axis_P),
+                                                       btVector3(0, 1, 0));
+      hinge->enableAngularMotor(true, 0, u.max_impulse);
+      u.hinge[k] = hinge.get();
+      m.world->addConstraint(hinge.get(), true);
+      m.constraints.push_back(std::move(hinge));
+      u.axis_sign[k] = axis_B.y() > 0 ? 1.0 : -1.0;
+    }
+    // The chassis only yaws: ideal casters (the e-puck's body never tips on
+    // flat ground). Without this the body rocks onto a caster at every speed
+    // change and the wheels lose part of their load.
+    u.chassis->setAngularFactor(btVector3(0, 0, 1));
+    for (btRigidBody* b : {u.chassis, u.wheel[0], u.wheel[1]}) b->setActivationState(DISABLE_DEACTIVATION);
+    m.ugvs.push_back(std::move(u));
+  }
+}
+
+
+BulletPhysics::~BulletPhysics() = default;
+
+int BulletPhysics::ugv_count() const { return static_cast<int>(impl_->ugvs.size()); }
+
+RobotId BulletPhysics::ugv(int i) const {
+  if (i < 0 || i >= ugv_count()) throw SimError("bullet physics: UGV index " + std::to_string(i) + " out of range");
+  return {static_cast<std::uint32_t>(i), impl_->generation};
+}
+
+const std::string& BulletPhysics::ugv_name(RobotId id) const { return impl_->at(id).name; }
+
+void BulletPhysics::SetCommand(RobotId id, double v, double w) {
+  const Ugv& c = impl_->at(id);
+  if (!std::isfinite(v) || !std::isfinite(w)) throw SimError("bullet physics: non-finite command for UGV \"" + c.name + "\"");
+  Ugv& u = impl_->ugvs[id.index];
+  const WheelSpeeds s = u.drive->Inverse(std::clamp(v, -u.v_max, u.v_max), std::clamp(w, -u.w_max, u.w_max));
+  // Bullet's hinge motor drives A relative to B: the negative of the wheel's rate.
+  u.hinge[0]->enableAngularMotor(true, -u.axis_sign[0] * s.left_radps, u.max_impulse);
+  u.hinge[1]->enableAngularMotor(true, -u.axis_sign[1] * s.right_radps, u.max_impulse);
+}
+
+namespace {
+
+// Wheel rotation rate relative to the chassis about the hinge axis, positive forward.
+double WheelRate(const Ugv& u, int k) {
+  const btVector3 axis_W = u.wheel[k]->getWorldTransform().getBasis().getColumn(1);
+  return u.axis_sign[k] * (u.wheel[k]->getAngularVelocity() - u.chassis->getAngularVelocity()).dot(axis_W);
+}
+
+}  // namespace
+
+void BulletPhysics::Step() {
+  Impl& m = *impl_;
+  m.world->stepSimulation(m.dt, 0);
+  m.t += m.dt;
+  for (Ugv& u : m.ugvs) u.odometry->Update(WheelRate(u, 0) * m.dt, WheelRate(u, 1) * m.dt);
+}
+
+UgvState BulletPhysics::ugv_state(RobotId id) const {
+  const Ugv& u = impl_->at(id);
+  const Eigen::Isometry3d X_WP = Eg(u.chassis->getWorldTransform());
+  const Eigen::Isometry3d X_WB = X_WP * u.X_PB;
+  UgvState s;
+  s.p_WB = X_WB.translation();
+  s.R_WB = Eigen::Quaterniond(X_WB.linear());
+  const Eigen::Vector3d x_W = X_WB.linear().col(0);
+  s.pose = {s.p_WB.x(), s.p_WB.y(), std::atan2(x_W.y(), x_W.x())};
+  const Eigen::Vector3d omega = Eg(u.chassis->getAngularVelocity());
+  const Eigen::Vector3d v_B = Eg(u.chassis->getLinearVelocity()) + omega.cross(s.p_WB - X_WP.translation());
+  const Eigen::Vector2d heading(std::cos(s.pose.theta), std::sin(s.pose.theta));
+  s.v_mps = heading.dot(v_B.head<2>());
+  s.w_radps = omega.z();
+  s.odometry = u.odometry->pose();
+  return s;
+}
+
+double BulletPhysics::time_s() const { return impl_->t; }
+double BulletPhysics::dt_s() const { return impl_->dt; }
+
+std::uint64_t BulletPhysics::state_hash() const {
+  internal::Hasher h;
+  h.Add(impl_->t);
+  for (const auto& b : impl_->bodies) {
+    if (b->getInvMass() == 0) continue;
+    const btTransform& T = b->getWorldTransform();
+    for (int i = 0; i < 3; ++i) h.Add(static_cast<double>(T.getOrigin()[i]));
+    const btQuaternion q = T.getRotation();
+    for (int i = 0; i < 4; ++i) h.Add(static_cast<double>(q[i]));
+    for (int i = 0; i < 3; ++i) h.Add(static_cast<double>(b->getLinearVelocity()[i]));
+    for (int i = 0; i < 3; ++i) h.Add(static_cast<double>(b->getAngularVelocity()[i]));
+  }
+  return h.value();
+}
+
+}  // namespace mrsim::sim

@@ -1,0 +1,90 @@
+#pragma once
+/// @file
+/// Physics backends behind one interface: `bullet` (rigid bodies with wheel
+/// contact) and `kinematic` (unicycle integration, FCL collision stops the
+/// robot). Both step with the fixed dt_s of the world, never read a clock,
+/// create bodies in canonical order (robots sorted by name, obstacles in
+/// file order) and hash their state for replay checks. UAVs are not yet
+/// simulated by either backend.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "planners/tracking.h"
+#include "sim/world_def.h"
+
+namespace mrsim::sim {
+
+enum class PhysicsBackend { kBullet, kKinematic };
+
+/// "bullet" or "kinematic".
+const char* PhysicsBackendName(PhysicsBackend b);
+/// Parses a backend name; throws SimError on anything else.
+PhysicsBackend ParsePhysicsBackend(std::string_view name);
+
+/// A robot handle: index in canonical order plus the generation of the world
+/// that issued it (ids from another world are rejected).
+struct RobotId {
+  std::uint32_t index = 0;
+  std::uint32_t generation = 0;
+  friend bool operator==(const RobotId&, const RobotId&) = default;
+};
+
+/// Measured state of a UGV.
+struct UgvState {
+  planners::Pose2 pose;                 ///< Base frame: x, y [m], heading [rad].
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();       ///< Base origin [m].
+  Eigen::Quaterniond R_WB = Eigen::Quaterniond::Identity();
+  double v_mps = 0;       ///< Forward speed of the base origin.
+  double w_radps = 0;     ///< Yaw rate.
+  planners::Pose2 odometry;  ///< Wheel odometry (from the start pose).
+  bool blocked = false;   ///< Kinematic: the last step was stopped by a collision.
+};
+
+struct PhysicsOptions {
+  double dt_s = 0;  ///< Step; 0 takes WorldDef::dt_s.
+  int solver_iterations = 10;  ///< Bullet's sequential-impulse iterations.
+};
+
+class Physics {
+ public:
+  virtual ~Physics() = default;
+  virtual PhysicsBackend backend() const = 0;
+  virtual int ugv_count() const = 0;
+  /// Id of the i-th UGV in canonical (name) order.
+  virtual RobotId ugv(int i) const = 0;
+  virtual const std::string& ugv_name(RobotId id) const = 0;
+  /// Sets the unicycle command held until the next call. Saturated at the
+  /// robot's v_max, w_max. Throws SimError on a non-finite command or bad id.
+  virtual void SetCommand(RobotId id, double v_mps, double w_radps) = 0;
+  /// Advances by dt_s().
+  virtual void Step() = 0;
+  virtual UgvState ugv_state(RobotId id) const = 0;
+  virtual double time_s() const = 0;
+  virtual double dt_s() const = 0;
+  /// Hash of every body's position, orientation, velocities and the time.
+  virtual std::uint64_t state_hash() const = 0;
+};
+
+/// Builds a backend from `def` (URDFs and meshes are loaded again). Throws
+/// FileError / SimError on bad input before any state exists.
+std::unique_ptr<Physics> MakePhysics(PhysicsBackend backend, const WorldDef& def, const PhysicsOptions& options = {});
+
+namespace internal {
+/// FNV-1a over 64-bit words.
+class Hasher {
+ public:
+  void Add(std::uint64_t x);
+  void Add(double x);
+  std::uint64_t value() const { return h_; }
+
+ private:
+  std::uint64_t h_ = 0xcbf29ce484222325ULL;
+};
+/// Next world generation number (ids are valid only in their world).
+std::uint32_t NextGeneration();
+}  // namespace internal
+
+}  // namespace mrsim::sim
