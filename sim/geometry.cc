@@ -269,7 +269,9 @@ bool Geometry::LineOfSight(const Eigen::Vector3d& a, const Eigen::Vector3d& b, s
   q.d = d;
   q.inflate = impl_->options.los_radius_m;
   q.ignore = ignore;
-  q.request.gjk_solver_type = fcl::GST_INDEP;
+  // libccd: FCL's own GJK (GST_INDEP) missed a capsule 2 cm deep in a box in
+  // the random test (tests/sim/geometry_test.cc).
+  q.request.gjk_solver_type = fcl::GST_LIBCCD;
   Impl& m = *impl_;
   m.capsule->lz = std::max(len, 1e-12);
   m.capsule->computeLocalAABB();
@@ -332,7 +334,7 @@ double Geometry::SignedDistance(const Eigen::Vector3d& p) const {
   Impl& m = *impl_;
   SdfData q;
   q.p = p;
-  q.dreq.gjk_solver_type = fcl::GST_INDEP;
+  q.dreq.gjk_solver_type = fcl::GST_LIBCCD;
   q.creq.enable_contact = true;
   q.creq.num_max_contacts = 1;
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -400,7 +402,7 @@ bool Geometry::RobotCollides(const Eigen::Isometry3d& X_WR, const RobotShape& sh
   m.robot_obj.setTransform(CylinderPose(X_WR, shape));
   m.robot_obj.computeAABB();
   AnyData q;
-  q.req.gjk_solver_type = fcl::GST_INDEP;
+  q.req.gjk_solver_type = fcl::GST_LIBCCD;
   try {
     m.manager.collide(&m.robot_obj, &q, AnyCallback);
   } catch (const std::logic_error& e) {
@@ -420,7 +422,7 @@ double Geometry::RobotClearance(const Eigen::Isometry3d& X_WR, const RobotShape&
   m.robot_obj.setTransform(CylinderPose(X_WR, shape));
   m.robot_obj.computeAABB();
   MinData q;
-  q.req.gjk_solver_type = fcl::GST_INDEP;
+  q.req.gjk_solver_type = fcl::GST_LIBCCD;
   try {
     m.manager.distance(&m.robot_obj, &q, MinCallback);
   } catch (const std::logic_error& e) {
@@ -440,7 +442,7 @@ bool Geometry::RobotsCollide(const Eigen::Isometry3d& X_WA, const RobotShape& a,
   oa.computeAABB();
   ob.computeAABB();
   fcl::CollisionRequestd req;
-  req.gjk_solver_type = fcl::GST_INDEP;
+  req.gjk_solver_type = fcl::GST_LIBCCD;
   fcl::CollisionResultd res;
   try {
     fcl::collide(&oa, &ob, req, res);

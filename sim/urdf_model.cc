@@ -391,7 +391,7 @@ UrdfModel ParseUrdf(const std::string& xml, const std::string& file) {
   tinyxml2::XMLDocument doc;
   if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
     std::string why = doc.ErrorStr() ? doc.ErrorStr() : "malformed XML";
-    throw FileError({{file, doc.ErrorLineNum(), "", "XML error: " + why}});
+    throw FileError({{file, std::max(1, doc.ErrorLineNum()), "", "XML error: " + why}});
   }
   const fs::path base = fs::path(file).parent_path();
   DomChecker checker(file, base);

@@ -33,8 +33,17 @@ constexpr double kMaxSize = 1e4;   // [m] any obstacle dimension
 struct Range {
   double lo, hi;
   bool lo_open;
-  const char* words;
+  const char* words;  // "positive number" or "number in [0, 1]": the noun comes first
 };
+
+// "3 positive numbers", "9 numbers in [0, 1]".
+std::string Plural(const char* words, int n) {
+  std::string w = words;
+  if (n == 1) return "a " + w;
+  const auto pos = w.find("number");
+  w.insert(pos + 6, "s");
+  return std::to_string(n) + " " + w;
+}
 constexpr Range kCoord{-kMaxCoord, kMaxCoord, false, "finite number"};
 constexpr Range kPositiveSize{0, kMaxSize, true, "positive number"};
 constexpr Range kAngle{-1e3, 1e3, false, "finite number"};
@@ -140,12 +149,11 @@ class Parser {
     if (ok)
       for (double x : *v) ok = ok && InRange(x, r);
     if (!ok) {
-      std::string want = n == 1 ? std::string("a ") + r.words : std::to_string(n) + " " + r.words + "s";
-      if (std::string(r.words) == "finite number") want += n == 1 ? " with |x| <= " : " with |x| <= ";
+      std::string want = Plural(r.words, n);
       if (std::string(r.words) == "finite number") {
         std::ostringstream os;
         os << r.hi;
-        want += os.str();
+        want += " with |x| <= " + os.str();
       }
       Err(e, "expected " + want + ", got \"" + std::string(Trim(*t)) + "\"");
       return std::nullopt;
@@ -572,7 +580,14 @@ class Parser {
         m = LoadUrdf(path);
       } catch (const FileError& err) {
         for (auto d : err.diagnostics()) {
-          d.message += " (included from " + file_ + ":" + std::to_string(e->GetLineNum()) + ")";
+          if (d.line == 0) {  // About the whole URDF: report it at the <uri>.
+            d.message = "robot model \"" + d.file + "\": " + d.message;
+            d.file = file_;
+            d.line = e->GetLineNum();
+            d.element = Label(e);
+          } else {
+            d.message += " (included from " + file_ + ":" + std::to_string(e->GetLineNum()) + ")";
+          }
           errs_.push_back(d);
         }
       }
@@ -655,7 +670,14 @@ class Parser {
           ExtractDiffDrive(*model);
         } catch (const FileError& err) {
           for (auto d : err.diagnostics()) {
-            d.message += " (included as a UGV from " + file_ + ":" + std::to_string(inc->GetLineNum()) + ")";
+            if (d.line == 0) {
+              d.message = "robot model \"" + d.file + "\": " + d.message;
+              d.file = file_;
+              d.line = inc->GetLineNum();
+              d.element = "<include>";
+            } else {
+              d.message += " (included as a UGV from " + file_ + ":" + std::to_string(inc->GetLineNum()) + ")";
+            }
             errs_.push_back(d);
           }
         }
@@ -878,7 +900,7 @@ WorldDef ParseWorld(const std::string& xml, const std::string& file) {
   tinyxml2::XMLDocument doc;
   if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
     std::string why = doc.ErrorStr() ? doc.ErrorStr() : "malformed XML";
-    throw FileError({{file, doc.ErrorLineNum(), "", "XML error: " + why}});
+    throw FileError({{file, std::max(1, doc.ErrorLineNum()), "", "XML error: " + why}});
   }
   Parser p(file);
   WorldDef def;
@@ -900,7 +922,7 @@ std::vector<Diagnostic> CheckFile(const std::string& path) {
   if (!errs.empty()) return errs;
   tinyxml2::XMLDocument doc;
   if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
-    return {{path, doc.ErrorLineNum(), "", std::string("XML error: ") + (doc.ErrorStr() ? doc.ErrorStr() : "malformed XML")}};
+    return {{path, std::max(1, doc.ErrorLineNum()), "", std::string("XML error: ") + (doc.ErrorStr() ? doc.ErrorStr() : "malformed XML")}};
   }
   try {
     if (doc.RootElement() && std::string(doc.RootElement()->Name()) == "robot") {

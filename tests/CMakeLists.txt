@@ -24,6 +24,7 @@ mrsim_add_test(experiments_test
 )
 mrsim_add_test(sim_test
   sim/bullet_physics_test.cc
+  sim/geometry_test.cc
   sim/kinematic_physics_test.cc
   sim/physics_test.cc
 )

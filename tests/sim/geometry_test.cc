@@ -1,0 +1,212 @@
+#include "sim/geometry.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "planners/rng.h"
+
+namespace mrsim::sim {
+namespace {
+
+using planners::Rng;
+
+Eigen::Isometry3d RandomPose(Rng& rng, double spread) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(rng.Uniform(-spread, spread), rng.Uniform(-spread, spread), rng.Uniform(-spread, spread));
+  Eigen::Quaterniond q(rng.Normal(), rng.Normal(), rng.Normal(), rng.Normal());
+  X.linear() = q.normalized().toRotationMatrix();
+  return X;
+}
+
+// Analytic signed distances in the shape frame.
+double BoxSdf(const Eigen::Vector3d& p, const Eigen::Vector3d& half) {
+  const Eigen::Vector3d q = p.cwiseAbs() - half;
+  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+}
+double CylinderSdf(const Eigen::Vector3d& p, double r, double len) {
+  const double dr = p.head<2>().norm() - r, dz = std::abs(p.z()) - 0.5 * len;
+  return std::hypot(std::max(dr, 0.0), std::max(dz, 0.0)) + std::min(std::max(dr, dz), 0.0);
+}
+
+struct Case {
+  ObstacleDef def;
+  double Sdf(const Eigen::Vector3d& p_W) const {
+    const Eigen::Vector3d p = def.X_WS.inverse() * p_W;
+    switch (def.shape) {
+      case ShapeKind::kBox: return BoxSdf(p, 0.5 * def.box_size_m);
+      case ShapeKind::kCylinder: return CylinderSdf(p, def.radius_m, def.length_m);
+      default: return p.norm() - def.radius_m;
+    }
+  }
+};
+
+Case RandomShape(Rng& rng, ShapeKind kind) {
+  Case c;
+  c.def.name = ShapeKindName(kind);
+  c.def.shape = kind;
+  c.def.X_WS = RandomPose(rng, 0.5);
+  c.def.box_size_m = Eigen::Vector3d(rng.Uniform(0.1, 1), rng.Uniform(0.1, 1), rng.Uniform(0.1, 1));
+  c.def.radius_m = rng.Uniform(0.05, 0.5);
+  c.def.length_m = rng.Uniform(0.1, 1);
+  return c;
+}
+
+class GeometryVsAnalytic : public ::testing::TestWithParam<ShapeKind> {};
+
+TEST_P(GeometryVsAnalytic, SignedDistanceMatchesOnRandomPoses) {
+  Rng rng = Rng::Derive(11, {static_cast<std::uint64_t>(GetParam())});
+  int inside = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Case c = RandomShape(rng, GetParam());
+    WorldDef w;
+    w.obstacles = {c.def};
+    const Geometry g(w);
+    for (int k = 0; k < 50; ++k) {
+      const Eigen::Vector3d p = c.def.X_WS * Eigen::Vector3d(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+      const double want = c.Sdf(p);
+      inside += want < 0;
+      EXPECT_NEAR(g.SignedDistance(p), want, 2e-5) << ShapeKindName(GetParam()) << " trial " << trial;
+      EXPECT_NEAR(g.Clearance(p), std::max(want, 0.0), 2e-5);
+    }
+  }
+  EXPECT_GT(inside, 5);  // the sample covered the inside too
+}
+
+TEST_P(GeometryVsAnalytic, LineOfSightMatchesOnRandomSegments) {
+  Rng rng = Rng::Derive(12, {static_cast<std::uint64_t>(GetParam())});
+  int blocked = 0, visible = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Case c = RandomShape(rng, GetParam());
+    WorldDef w;
+    w.obstacles = {c.def};
+    const Geometry g(w);
+    for (int k = 0; k < 50; ++k) {
+      const Eigen::Vector3d a = c.def.X_WS.translation() + Eigen::Vector3d(rng.Uniform(-1.5, 1.5), rng.Uniform(-1.5, 1.5), rng.Uniform(-1.5, 1.5));
+      const Eigen::Vector3d b = c.def.X_WS.translation() + Eigen::Vector3d(rng.Uniform(-1.5, 1.5), rng.Uniform(-1.5, 1.5), rng.Uniform(-1.5, 1.5));
+      // Minimum of the analytic SDF along the segment (dense sampling, error < 1e-3).
+      double dmin = 1e9;
+      for (int i = 0; i <= 4000; ++i) dmin = std::min(dmin, c.Sdf(a + (b - a) * (i / 4000.0)));
+      if (std::abs(dmin) < 2e-3) continue;  // grazing: too close to call
+      const bool want = dmin > 0;
+      (want ? visible : blocked)++;
+      EXPECT_EQ(g.LineOfSight(a, b), want) << ShapeKindName(GetParam()) << " trial " << trial << " dmin " << dmin;
+    }
+  }
+  EXPECT_GT(blocked, 50);
+  EXPECT_GT(visible, 50);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, GeometryVsAnalytic,
+                         ::testing::Values(ShapeKind::kBox, ShapeKind::kCylinder, ShapeKind::kSphere),
+                         [](const auto& info) { return std::string(ShapeKindName(info.param)); });
+
+TEST(Geometry, LineOfSightIgnoresNamedBodies) {
+  WorldDef w;
+  ObstacleDef b;
+  b.name = "wall";
+  b.box_size_m = Eigen::Vector3d(0.1, 1, 1);
+  w.obstacles = {b};
+  const Geometry g(w);
+  const Eigen::Vector3d a(-1, 0, 0), c(1, 0, 0);
+  EXPECT_FALSE(g.LineOfSight(a, c));
+  const std::string ignore[] = {"wall"};
+  EXPECT_TRUE(g.LineOfSight(a, c, ignore));
+}
+
+TEST(Geometry, RobotCollisionMatchesTheFootprintDistance) {
+  Rng rng(5);
+  WorldDef w;
+  ObstacleDef b;
+  b.name = "b";
+  b.box_size_m = Eigen::Vector3d(0.4, 0.2, 0.3);
+  b.X_WS.translation() = Eigen::Vector3d(0, 0, 0.15);
+  b.X_WS.linear() = Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  w.obstacles = {b};
+  const Geometry g(w);
+  const RobotShape robot;  // r = 0.035, h = 0.05
+  for (int k = 0; k < 300; ++k) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = Eigen::Vector3d(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5), 0);
+    X.linear() = Eigen::AngleAxisd(rng.Uniform(-3, 3), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    // 2-D: distance from the robot's axis to the rotated rectangle minus r.
+    Eigen::Vector3d p = b.X_WS.inverse() * X.translation();
+    p.z() = 0;
+    const double d = BoxSdf(p, Eigen::Vector3d(0.2, 0.1, 1.0)) - robot.radius_m;
+    if (std::abs(d) < 1e-5) continue;
+    EXPECT_EQ(g.RobotCollides(X, robot), d < 0) << "d = " << d;
+    EXPECT_NEAR(g.RobotClearance(X, robot), std::max(d, 0.0), 1e-4);
+  }
+}
+
+TEST(Geometry, RobotsCollideWhenTheirCirclesOverlap) {
+  const RobotShape s;
+  Eigen::Isometry3d A = Eigen::Isometry3d::Identity(), B = Eigen::Isometry3d::Identity();
+  B.translation().x() = 0.069;
+  EXPECT_TRUE(Geometry::RobotsCollide(A, s, B, s));
+  B.translation().x() = 0.071;
+  EXPECT_FALSE(Geometry::RobotsCollide(A, s, B, s));
+}
+
+TEST(Geometry, RejectsNanBeforeFcl) {
+  WorldDef w;
+  w.obstacles.push_back(ObstacleDef{});
+  const Geometry g(w);
+  const double nan = std::nan("");
+  try {
+    g.LineOfSight(Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d::Zero());
+    FAIL() << "no exception";
+  } catch (const SimError& e) {
+    EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(g.SignedDistance(Eigen::Vector3d(0, nan, 0)), SimError);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation().x() = nan;
+  EXPECT_THROW(g.RobotCollides(X, RobotShape{}), SimError);
+  EXPECT_THROW(Geometry::RobotsCollide(X, RobotShape{}, Eigen::Isometry3d::Identity(), RobotShape{}), SimError);
+  WorldDef bad;
+  ObstacleDef o;
+  o.X_WS.translation().y() = INFINITY;
+  bad.obstacles.push_back(o);
+  EXPECT_THROW(Geometry{bad}, SimError);
+}
+
+TEST(Geometry, MeshSignedDistanceHasTheRightSign) {
+  WorldDef w;
+  ObstacleDef m;
+  m.name = "block";
+  m.shape = ShapeKind::kMesh;
+  m.mesh_path = MRSIM_SOURCE_DIR "/models/meshes/building_block.obj";  // unit block, z in [0, 1]
+  m.mesh_scale = Eigen::Vector3d(0.4, 0.2, 0.5);
+  w.obstacles = {m};
+  const Geometry g(w);
+  // Same block as an analytic box: centre (0, 0, 0.25), half sizes (0.2, 0.1, 0.25).
+  Rng rng(3);
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d p(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5), rng.Uniform(-0.2, 0.8));
+    const double want = BoxSdf(p - Eigen::Vector3d(0, 0, 0.25), Eigen::Vector3d(0.2, 0.1, 0.25));
+    EXPECT_NEAR(g.SignedDistance(p), want, 2e-5);
+  }
+}
+
+TEST(Geometry, SdfGridSamplesTheSignedDistance) {
+  WorldDef w;
+  ObstacleDef b;
+  b.box_size_m = Eigen::Vector3d(0.2, 0.2, 0.3);
+  b.X_WS.translation() = Eigen::Vector3d(0.1, -0.1, 0.15);
+  w.obstacles = {b};
+  const Geometry g(w);
+  const planners::SdfGrid grid = g.SampleSdf2d({-1, -1}, {1, 1}, 0.05, 0.1, 0.16);
+  EXPECT_EQ(grid.nx(), 40);
+  EXPECT_EQ(grid.ny(), 40);
+  for (int j = 0; j < grid.ny(); j += 7)
+    for (int i = 0; i < grid.nx(); i += 5) {
+      const double x = -1 + (i + 0.5) * 0.05, y = -1 + (j + 0.5) * 0.05;
+      const double want = BoxSdf(Eigen::Vector3d(x - 0.1, y + 0.1, 0.1 - 0.15), Eigen::Vector3d(0.1, 0.1, 0.15));
+      EXPECT_NEAR(grid.Distance(x, y), want, 2e-5);
+    }
+}
+
+}  // namespace
+}  // namespace mrsim::sim
