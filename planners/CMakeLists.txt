@@ -7,6 +7,7 @@ add_library(mrsim_planners STATIC
   vmcpso.cc
   dec_vmcpso.cc
   tracking.cc
+  cbba.cc
 )
 target_link_libraries(mrsim_planners PUBLIC Eigen3::Eigen)
 mrsim_target_options(mrsim_planners)
