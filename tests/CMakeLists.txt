@@ -27,4 +27,7 @@ mrsim_add_test(sim_test
   sim/geometry_test.cc
   sim/kinematic_physics_test.cc
   sim/physics_test.cc
+  sim/world_file_test.cc
+  sim/world_generator_test.cc
 )
+add_dependencies(sim_test mrsim)  # world_file_test runs the CLI
