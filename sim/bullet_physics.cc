@@ -1,5 +1,6 @@
 #include "sim/bullet_physics.h"
 
+#include <BulletCollision/CollisionDispatch/btSimulationIslandManager.h>
 #include <BulletCollision/CollisionShapes/btTriangleMesh.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -19,8 +20,10 @@ namespace mrsim::sim {
 namespace {
 
 // Collision groups: wheels touch only the ground (obstacles and other robots
-// meet the chassis, which covers the wheels); chassis touch everything but
-// wheels.
+// meet the chassis, which covers the wheels); chassis touch obstacles and
+// other chassis. The chassis never reaches the ground: it cannot tip (see
+// the angular factor) and hangs on its wheels, 0.5 mm above it at the
+// casters, so chassis-ground pairs would only cost time.
 constexpr int kGroupGround = 1, kGroupChassis = 2, kGroupWheel = 4, kGroupStatic = 8;
 // Collision margin of robot shapes [m] (Bullet's default 0.04 m is larger
 // than the e-puck's wheels).
@@ -152,6 +155,11 @@ BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options)
   // uses world-fixed directions (a friction pyramid) and made the e-puck's
   // yaw rate depend on its heading by +-30 %.
   m.world->getDispatchInfo().m_useContinuous = false;
+  // One solver batch for all islands: with split islands, Bullet 3.24 looks
+  // up each island's joints by a linear scan over all joints (quadratic in
+  // the number of robots: 18 % of a 1000-robot step). The islands are
+  // independent, so solving them together gives each the same equations.
+  m.world->getSimulationIslandManager()->setSplitIslands(false);
 
   // Ground, then obstacles in WorldDef order, then robots by name.
   btCollisionShape* ground = m.Shape<btStaticPlaneShape>(btVector3(0, 0, 1), 0);
@@ -233,7 +241,7 @@ BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options)
     // Chassis friction 0.5 (plastic on walls and other robots); the casters
     // never carry load (see the angular factor below).
     u.chassis = m.Body(mass, Bt(Eigen::Vector3d(es.eigenvalues())), compound, Bt(Eigen::Isometry3d(X_WBase * X_BP)), 0.5,
-                       kGroupChassis, kGroupGround | kGroupStatic | kGroupChassis);
+                       kGroupChassis, kGroupStatic | kGroupChassis);
 
     const int joints[2] = {dd.left_joint, dd.right_joint};
     u.axis_sign[0] = dd.left_axis_sign;

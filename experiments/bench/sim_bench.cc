@@ -16,7 +16,8 @@ using namespace mrsim;
 
 // n e-pucks on a square grid 0.25 m apart, each driving a circle of 5 cm
 // radius (v = 0.05 m/s, w = 1 rad/s) so that they never meet; with
-// obstacles, a 0.1 m box sits in the middle of every grid cell.
+// obstacles, a 6 cm box sits in the middle of every grid cell (3 cm clear of
+// every circle).
 sim::WorldDef Crowd(int n, bool obstacles) {
   sim::WorldDef def;
   const int side = static_cast<int>(std::ceil(std::sqrt(n)));
@@ -34,7 +35,7 @@ sim::WorldDef Crowd(int n, bool obstacles) {
     if (obstacles) {
       sim::ObstacleDef b;
       b.name = std::string("b") + name;
-      b.box_size_m = Eigen::Vector3d(0.1, 0.1, 0.1);
+      b.box_size_m = Eigen::Vector3d(0.06, 0.06, 0.1);
       b.X_WS.translation() = u.pose.xyz_m + Eigen::Vector3d(pitch / 2, pitch / 2, 0.05);
       def.obstacles.push_back(b);
     }
