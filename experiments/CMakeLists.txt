@@ -1,7 +1,9 @@
 # The `mrsim` CLI, experiment programs and benchmarks.
 add_library(mrsim_experiments STATIC
   plan_problem.cc
+  json_input.cc
   cli_plan.cc
+  cli_cbba.cc
   cli_world.cc
 )
 target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_sim mrsim_render nlohmann_json::nlohmann_json)

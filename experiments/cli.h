@@ -16,6 +16,9 @@ int RunPlanCommand(const Args& args);
 /// `mrsim world check|info|generate ...` (worlds/README.md).
 int RunWorldCommand(const Args& args);
 
+/// `mrsim cbba INSTANCE.json`: one CBBA auction as JSON on stdout.
+int RunCbbaCommand(const Args& args);
+
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

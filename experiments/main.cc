@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (cmd == "plan") return RunPlanCommand(rest);
+    if (cmd == "cbba") return RunCbbaCommand(rest);
     if (cmd == "world") return RunWorldCommand(rest);
     std::cerr << "mrsim: unknown command \"" << cmd << "\"\n" << kHelp;
     return 2;

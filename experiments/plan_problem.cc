@@ -1,5 +1,7 @@
 #include "experiments/plan_problem.h"
 
+#include "experiments/json_input.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -13,60 +15,10 @@ namespace {
 using nlohmann::json;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-  [[noreturn]] void Fail(const std::string& field, const std::string& msg) const {
-    throw InputError(source_ + ": " + field + ": " + msg);
-  }
-  double Number(const json& j, const std::string& field) const {
-    if (!j.is_number()) Fail(field, "expected a number, got " + std::string(j.type_name()));
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) Fail(field, "expected a finite number");
-    return v;
-  }
-  double Positive(const json& j, const std::string& field) const {
-    const double v = Number(j, field);
-    if (!(v > 0)) Fail(field, "expected a positive number, got " + j.dump());
-    return v;
-  }
-  int Integer(const json& j, const std::string& field, int lo) const {
-    if (!j.is_number_integer()) Fail(field, "expected an integer, got " + j.dump());
-    const long long v = j.get<long long>();
-    if (v < lo || v > 1000000) Fail(field, "expected an integer in [" + std::to_string(lo) + ", 1000000], got " + j.dump());
-    return static_cast<int>(v);
-  }
-  Eigen::Vector2d Point(const json& j, const std::string& field) const {
-    if (!j.is_array() || j.size() != 2) Fail(field, "expected [x, y] in metres");
-    return {Number(j[0], field + "[0]"), Number(j[1], field + "[1]")};
-  }
-  const json& Required(const json& obj, const std::string& key) const {
-    if (!obj.contains(key)) Fail(key, "missing required field");
-    return obj.at(key);
-  }
-  void OnlyKeys(const json& obj, const std::set<std::string>& keys, const std::string& where) const {
-    for (auto it = obj.begin(); it != obj.end(); ++it)
-      if (!keys.count(it.key())) Fail(where + it.key(), "unknown field");
-  }
-
- private:
-  std::string source_;
-};
-
 }  // namespace
 
 PlanProblem ParsePlanProblem(const std::string& text, const std::string& source) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // Report the line of the byte offset nlohmann gives.
-    const size_t at = std::min<size_t>(e.byte, text.size());
-    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
-    throw InputError(source + ":" + std::to_string(line) + ": invalid JSON: " + e.what());
-  } catch (const json::exception& e) {  // e.g. a number too large for a double
-    throw InputError(source + ": invalid JSON: " + e.what());
-  }
+  const json j = ParseJsonText(text, source);
   Reader rd(source);
   if (!j.is_object()) rd.Fail("(top level)", "expected a JSON object");
   rd.OnlyKeys(j,
@@ -177,13 +129,7 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
   return out;
 }
 
-PlanProblem LoadPlanProblem(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ParsePlanProblem(ss.str(), path);
-}
+PlanProblem LoadPlanProblem(const std::string& path) { return ParsePlanProblem(ReadTextFile(path), path); }
 
 nlohmann::json PlanResultToJson(const planners::PlanResult& r, double plan_time_ms) {
   using nlohmann::json;
