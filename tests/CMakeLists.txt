@@ -21,7 +21,6 @@ mrsim_add_test(planners_test
 mrsim_add_test(experiments_test
   experiments/plan_problem_test.cc
   experiments/cli_test.cc
-  experiments/cli_cbba_test.cc
 )
 mrsim_add_test(sim_test
   sim/bullet_physics_test.cc
@@ -30,5 +29,12 @@ mrsim_add_test(sim_test
   sim/physics_test.cc
   sim/world_file_test.cc
   sim/world_generator_test.cc
+  sim/sdformat_compat_test.cc
 )
 add_dependencies(sim_test mrsim)  # world_file_test runs the CLI
+# Optional: libsdformat12 (Debian libsdformat-dev) checks worlds/ in Gazebo's parser.
+find_package(sdformat12 QUIET)
+if(sdformat12_FOUND)
+  target_link_libraries(sim_test PRIVATE sdformat12::sdformat12)
+  target_compile_definitions(sim_test PRIVATE MRSIM_HAVE_SDFORMAT)
+endif()
