@@ -9,6 +9,8 @@
 #include <fstream>
 #include <regex>
 
+#include <nlohmann/json.hpp>
+
 #include "sim/geometry.h"
 
 namespace mrsim::sim {
@@ -28,8 +30,15 @@ TEST(WorldFile, LoadsUrban13WithTheThesisArena) {
   ASSERT_EQ(def.obstacles.size(), 13u);
   EXPECT_EQ(def.arena_min_m, Eigen::Vector2d(-1, -1));
   EXPECT_EQ(def.arena_max_m, Eigen::Vector2d(1, 1));
-  EXPECT_EQ(def.obstacles[0].box_size_m, Eigen::Vector3d(0.14, 0.14, 0.15));
-  EXPECT_NEAR(def.obstacles[0].X_WS.translation().x(), -0.183, 1e-12);
+  // The buildings stand where the planner's problem file has its obstacles.
+  std::ifstream in(kSrc + "/experiments/problems/urban13_min_time.json");
+  const nlohmann::json problem = nlohmann::json::parse(in);
+  ASSERT_EQ(problem["obstacles"].size(), def.obstacles.size());
+  for (size_t i = 0; i < def.obstacles.size(); ++i) {
+    EXPECT_EQ(def.obstacles[i].box_size_m, Eigen::Vector3d(0.14, 0.14, 0.15));
+    EXPECT_NEAR(def.obstacles[i].X_WS.translation().x(), problem["obstacles"][i]["center"][0].get<double>(), 1e-12);
+    EXPECT_NEAR(def.obstacles[i].X_WS.translation().y(), problem["obstacles"][i]["center"][1].get<double>(), 1e-12);
+  }
   ASSERT_EQ(def.ugvs.size(), 1u);
   EXPECT_NEAR(def.ugvs[0].pose.rpy_rad.z(), M_PI / 4, 1e-12);
   ASSERT_TRUE(def.mission.goal_m.has_value());
