@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "experiments/plan_problem.h"
+#include "planners/cbba.h"
 #include "planners/dec_vmcpso.h"
 
 namespace {
@@ -57,5 +58,30 @@ void BM_GppLpp(benchmark::State& state) {
   state.counters["evals_per_s"] = benchmark::Counter(static_cast<double>(evals), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_GppLpp)->Name("GppLpp")->Unit(benchmark::kMillisecond);
+
+// One CBBA auction to convergence on a fully connected network, L_t = 3,
+// random positions on a 30 km square and the thesis's M*.
+void BM_Cbba(benchmark::State& state) {
+  const int n_agents = static_cast<int>(state.range(0)), n_tasks = static_cast<int>(state.range(1));
+  planners::Rng gen(42);
+  std::vector<planners::CbbaAgentSpec> agents;
+  std::vector<planners::CbbaTaskSpec> tasks;
+  for (int i = 0; i < n_agents; ++i)
+    agents.push_back({i, 1 + static_cast<int>(gen.UniformInt(3)), {gen.Uniform(0, 3e4), gen.Uniform(0, 3e4)}});
+  for (int j = 0; j < n_tasks; ++j)
+    tasks.push_back({j, 1 + static_cast<int>(gen.UniformInt(3)), {gen.Uniform(0, 3e4), gen.Uniform(0, 3e4)}});
+  planners::CbbaSettings s;
+  s.max_tasks = 3;
+  s.scoring << 3.48517, 0, 0, 0.464493, 4.23875, 0, 3.15284, 4.93702, 9.29547;
+  int rounds = 0;
+  for (auto _ : state) {
+    planners::Rng rng(1);
+    const planners::CbbaResult r = planners::RunCbba(agents, tasks, s, planners::CbbaNetwork::Full(n_agents), rng);
+    rounds = r.rounds;
+    benchmark::DoNotOptimize(r.total_score);
+  }
+  state.counters["rounds"] = rounds;
+}
+BENCHMARK(BM_Cbba)->Name("Cbba")->Args({6, 20})->Args({20, 100})->Args({100, 1000})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
