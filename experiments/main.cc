@@ -15,6 +15,7 @@ const char* kHelp =
     "\n"
     "usage: mrsim COMMAND [ARGS...]\n"
     "  plan PROBLEM.json [--seed N]   plan one trajectory (VMCPSO), JSON on stdout\n"
+    "  cbba INSTANCE.json              one CBBA task-assignment auction, JSON on stdout\n"
     "  world check FILE...             validate world / URDF files (worlds/README.md)\n"
     "  world info FILE                 JSON summary of a world: bounds, counts\n"
     "  world generate --seed N --size WxH --buildings K [--mesh-fraction F] -o FILE\n"
