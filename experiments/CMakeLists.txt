@@ -5,6 +5,7 @@ add_library(mrsim_experiments STATIC
   cli_plan.cc
   cli_cbba.cc
   cli_world.cc
+  cli_render.cc
 )
 target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
 mrsim_target_options(mrsim_experiments)

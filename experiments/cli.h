@@ -19,6 +19,10 @@ int RunWorldCommand(const Args& args);
 /// `mrsim cbba INSTANCE.json`: one CBBA auction as JSON on stdout.
 int RunCbbaCommand(const Args& args);
 
+/// `mrsim world render FILE -o IMAGE.png [--view top|perspective] [--size WxH]`:
+/// an offscreen picture of a world (issue 4).
+int RunWorldRenderCommand(const Args& args);
+
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

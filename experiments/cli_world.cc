@@ -28,6 +28,8 @@ const char* kWorldUsage =
     "       mrsim world generate --seed N --size WxH --buildings K\n"
     "                            [--mesh-fraction F] -o FILE\n"
     "                                      generate an urban world (same seed, same file)\n"
+    "       mrsim world render FILE -o IMAGE.png [--view top|perspective] [--size WxH]\n"
+    "                                      draw a world offscreen (render --help)\n"
     "The format is documented in worlds/README.md.\n";
 
 int Check(const Args& files) {
@@ -141,6 +143,7 @@ int RunWorldCommand(const Args& args) {
   if (args.empty()) throw InputError(std::string("world: missing subcommand\n") + kWorldUsage);
   const std::string sub = args[0];
   const Args rest(args.begin() + 1, args.end());
+  if (sub == "render") return RunWorldRenderCommand(rest);
   for (const auto& a : rest)
     if (a == "--help" || a == "-h") {
       std::cout << kWorldUsage;

@@ -1,4 +1,26 @@
-# mrsim_render: OSMesa renderer, PNG and MP4 output; reads sim through const
-# references. Populated by the rendering work.
-add_library(mrsim_render INTERFACE)
-target_link_libraries(mrsim_render INTERFACE mrsim_sim)
+# mrsim_render: OSMesa GL 4.5 core renderer, PNG and MP4 output; reads sim
+# through const references and never changes it (DESIGN.md).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MRSIM_OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(MRSIM_RENDER_URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+find_package(ZLIB REQUIRED)
+
+add_library(mrsim_render STATIC
+  camera.cc
+  colormap.cc
+  font.cc
+  gl_context.cc
+  image.cc
+  recorder.cc
+  renderer.cc
+  scene.cc
+  video.cc
+  internal/canvas.cc
+  internal/gl_functions.cc
+  internal/mesh_builder.cc
+  internal/robot_visuals.cc
+)
+target_link_libraries(mrsim_render
+  PUBLIC mrsim_sim
+  PRIVATE PkgConfig::MRSIM_OSMESA PkgConfig::MRSIM_RENDER_URDFDOM ZLIB::ZLIB)
+mrsim_target_options(mrsim_render)

@@ -39,3 +39,14 @@ if(sdformat12_FOUND)
   target_link_libraries(sim_test PRIVATE sdformat12::sdformat12)
   target_compile_definitions(sim_test PRIVATE MRSIM_HAVE_SDFORMAT)
 endif()
+mrsim_add_test(render_test
+  render/camera_test.cc
+  render/cli_render_test.cc
+  render/colormap_test.cc
+  render/font_test.cc
+  render/gl_context_test.cc
+  render/image_test.cc
+  render/renderer_test.cc
+  render/video_test.cc
+)
+add_dependencies(render_test mrsim)  # cli_render_test runs the CLI

@@ -1,0 +1,1127 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numbers>
+#include <unordered_map>
+
+#include "render/colormap.h"
+#include "render/error.h"
+#include "render/font.h"
+#include "render/internal/canvas.h"
+#include "render/internal/gl_functions.h"
+#include "render/internal/mesh_builder.h"
+#include "render/internal/robot_visuals.h"
+#include "sim/error.h"
+#include "sim/mesh.h"
+
+namespace mrsim::render {
+
+namespace {
+
+using internal::Canvas;
+using internal::CanvasVertex;
+using internal::GlFunctions;
+using internal::LitVertex;
+using internal::MeshBuilder;
+
+constexpr const char* kLitVs = R"(#version 450 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec4 a_color;
+uniform mat4 u_vp;
+uniform mat4 u_model;
+uniform mat3 u_normal_matrix;
+uniform vec4 u_body_color;
+uniform vec4 u_override;
+out vec3 v_normal;
+out vec4 v_color;
+void main() {
+  gl_Position = u_vp * (u_model * vec4(a_pos, 1.0));
+  v_normal = u_normal_matrix * a_normal;
+  vec4 c = a_color.a < 0.0 ? u_body_color : a_color;
+  c.rgb = mix(c.rgb, u_override.rgb, u_override.a);
+  v_color = c;
+}
+)";
+
+constexpr const char* kLitFs = R"(#version 450 core
+in vec3 v_normal;
+in vec4 v_color;
+uniform vec3 u_light_dir;
+uniform float u_lighting;
+out vec4 o_color;
+void main() {
+  vec3 n = normalize(v_normal);
+  if (!gl_FrontFacing) n = -n;
+  float diffuse = max(dot(n, u_light_dir), 0.0);
+  float sky = 0.5 + 0.5 * n.z;
+  float k = mix(1.0, 0.34 + 0.56 * diffuse + 0.16 * sky, u_lighting);
+  o_color = vec4(v_color.rgb * k, v_color.a);
+}
+)";
+
+constexpr const char* kGroundVs = R"(#version 450 core
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_vp;
+out vec2 v_xy;
+void main() {
+  gl_Position = u_vp * vec4(a_pos, 1.0);
+  v_xy = a_pos.xy;
+}
+)";
+
+constexpr const char* kGroundFs = R"(#version 450 core
+in vec2 v_xy;
+uniform vec3 u_inside;
+uniform vec3 u_outside;
+uniform vec2 u_arena_min;
+uniform vec2 u_arena_max;
+uniform float u_step;
+uniform float u_major;
+uniform float u_grid;
+out vec4 o_color;
+float LineCoverage(vec2 xy, float step, float half_width_px) {
+  vec2 g = xy / step;
+  vec2 fw = max(fwidth(g), vec2(1e-6));
+  vec2 d = abs(fract(g + 0.5) - 0.5) / fw;  // distance to the nearest line [px]
+  return 1.0 - clamp(min(d.x, d.y) - half_width_px + 0.5, 0.0, 1.0);
+}
+void main() {
+  bool inside = all(greaterThanEqual(v_xy, u_arena_min)) && all(lessThanEqual(v_xy, u_arena_max));
+  vec3 c = inside ? u_inside : u_outside;
+  if (u_grid > 0.5) {
+    float minor = LineCoverage(v_xy, u_step, 0.5);
+    float major = LineCoverage(v_xy, u_step * u_major, 0.9);
+    c = mix(c, c * 0.84, minor);
+    c = mix(c, c * 0.68, major);
+  }
+  o_color = vec4(c, 1.0);
+}
+)";
+
+constexpr const char* kSheetVs = R"(#version 450 core
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_vp;
+uniform vec4 u_rect;  // min x, min y, max x, max y
+uniform float u_z;
+out vec2 v_uv;
+void main() {
+  vec2 xy = mix(u_rect.xy, u_rect.zw, a_pos.xy);
+  gl_Position = u_vp * vec4(xy, u_z, 1.0);
+  v_uv = a_pos.xy;
+}
+)";
+
+constexpr const char* kSheetFs = R"(#version 450 core
+in vec2 v_uv;
+uniform sampler2D u_tex;
+out vec4 o_color;
+void main() {
+  vec4 c = texture(u_tex, v_uv);
+  if (c.a <= 0.0) discard;
+  o_color = c;
+}
+)";
+
+constexpr const char* kOverlayVs = R"(#version 450 core
+layout(location = 0) in vec2 a_xy;
+layout(location = 1) in vec4 a_color;
+uniform vec2 u_size;
+out vec4 v_color;
+void main() {
+  gl_Position = vec4(a_xy.x / u_size.x * 2.0 - 1.0, 1.0 - a_xy.y / u_size.y * 2.0, 0.0, 1.0);
+  v_color = a_color;
+}
+)";
+
+constexpr const char* kOverlayFs = R"(#version 450 core
+in vec4 v_color;
+out vec4 o_color;
+void main() { o_color = v_color; }
+)";
+
+Rgba ThreatColor(int type) {
+  switch (type) {
+    case 1: return Rgba{0.95f, 0.55f, 0.1f, 1};
+    case 2: return Rgba{0.6f, 0.25f, 0.75f, 1};
+    case 3: return Rgba{0.55f, 0.08f, 0.12f, 1};
+    default: return Rgba{0.4f, 0.4f, 0.4f, 1};
+  }
+}
+
+constexpr Rgba kDestroyed{0.25f, 0.25f, 0.25f, 1};
+
+Rgba WithAlpha(Rgba c, float a) {
+  c.a = a;
+  return c;
+}
+
+// 1, 2 or 5 x 10^k closest to x from below.
+double NiceStep(double x) {
+  const double p = std::pow(10.0, std::floor(std::log10(x)));
+  const double m = x / p;
+  return (m >= 5 ? 5 : m >= 2 ? 2 : 1) * p;
+}
+
+std::string FormatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+struct Buffer {
+  GLuint vao = 0, vbo = 0;
+  GLsizei count = 0;
+};
+
+struct RobotModel {
+  Buffer buffer;
+  Eigen::AlignedBox3d bounds;
+};
+
+struct RobotInstance {
+  std::string name;
+  bool uav = false;
+  int type = 1;
+  Eigen::Isometry3d X_WB0 = Eigen::Isometry3d::Identity();
+  const RobotModel* model = nullptr;
+  double radius_m = 0.035;
+};
+
+struct ThreatInstance {
+  std::string name;
+  int type = 1;
+  Eigen::Vector3d p_m = Eigen::Vector3d::Zero();
+  double range_m = 0;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  std::unique_ptr<GlContext> ctx;
+  GlFunctions gl;
+  RendererOptions opt;
+
+  GLuint lit = 0, ground = 0, sheet = 0, overlay = 0;
+  struct {
+    GLint vp, model, normal_matrix, body_color, override_color, light_dir, lighting;
+  } lit_u{};
+  struct {
+    GLint vp, inside, outside, arena_min, arena_max, step, major, grid;
+  } ground_u{};
+  struct {
+    GLint vp, rect, z, tex;
+  } sheet_u{};
+  GLint overlay_size = -1;
+
+  Buffer statics, ground_quad, threat_cone, unit_quad, overlay_buf;
+  std::map<std::string, RobotModel> robot_models;
+  std::vector<RobotInstance> robots;
+  std::unordered_map<std::string, int> robot_index;
+  std::vector<ThreatInstance> threats;
+  std::unordered_map<std::string, int> threat_index;
+  sim::WorldDef world;  // arena, mission, UAV routes (no meshes)
+  Eigen::AlignedBox3d bounds;
+  long long static_triangles = 0;
+  double grid_step = 0.1;
+
+  GLuint fbo_ms = 0, color_ms = 0, depth_ms = 0, fbo = 0, color = 0, depth = 0;
+  int fb_w = 0, fb_h = 0, samples = 0;
+  GLuint grid_tex = 0;
+  std::vector<std::uint8_t> readback, texels;
+  Canvas canvas;
+
+  ~Impl() {
+    if (!ctx) return;
+    ctx->MakeCurrent();
+    DeleteFramebuffer();
+    for (Buffer* b : {&statics, &ground_quad, &threat_cone, &unit_quad, &overlay_buf}) DeleteBuffer(*b);
+    for (auto& [path, m] : robot_models) DeleteBuffer(m.buffer);
+    if (grid_tex) gl.DeleteTextures(1, &grid_tex);
+    for (GLuint p : {lit, ground, sheet, overlay})
+      if (p) gl.DeleteProgram(p);
+  }
+
+  void DeleteBuffer(Buffer& b) {
+    if (b.vbo) gl.DeleteBuffers(1, &b.vbo);
+    if (b.vao) gl.DeleteVertexArrays(1, &b.vao);
+    b = Buffer{};
+  }
+
+  void DeleteFramebuffer() {
+    GLuint fbs[] = {fbo_ms, fbo};
+    GLuint rbs[] = {color_ms, depth_ms, color, depth};
+    for (GLuint f : fbs)
+      if (f) gl.DeleteFramebuffers(1, &f);
+    for (GLuint r : rbs)
+      if (r) gl.DeleteRenderbuffers(1, &r);
+    fbo_ms = color_ms = depth_ms = fbo = color = depth = 0;
+    fb_w = fb_h = 0;
+  }
+
+  GLuint Compile(GLenum type, const char* src, const char* name) {
+    const GLuint s = gl.CreateShader(type);
+    gl.ShaderSource(s, 1, &src, nullptr);
+    gl.CompileShader(s);
+    GLint ok = 0;
+    gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+      char log[2048] = {};
+      gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+      gl.DeleteShader(s);
+      throw RenderError(std::string("Renderer: compiling shader ") + name + " failed: " + log);
+    }
+    return s;
+  }
+
+  GLuint Program(const char* vs, const char* fs, const char* name) {
+    const GLuint v = Compile(GL_VERTEX_SHADER, vs, name);
+    const GLuint f = Compile(GL_FRAGMENT_SHADER, fs, name);
+    const GLuint p = gl.CreateProgram();
+    gl.AttachShader(p, v);
+    gl.AttachShader(p, f);
+    gl.LinkProgram(p);
+    gl.DeleteShader(v);
+    gl.DeleteShader(f);
+    GLint ok = 0;
+    gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+      char log[2048] = {};
+      gl.GetProgramInfoLog(p, sizeof log, nullptr, log);
+      gl.DeleteProgram(p);
+      throw RenderError(std::string("Renderer: linking program ") + name + " failed: " + log);
+    }
+    return p;
+  }
+
+  Buffer UploadLit(const std::vector<LitVertex>& v) {
+    Buffer b;
+    gl.GenVertexArrays(1, &b.vao);
+    gl.BindVertexArray(b.vao);
+    gl.GenBuffers(1, &b.vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, b.vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(LitVertex)), v.data(), GL_STATIC_DRAW);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(LitVertex), reinterpret_cast<void*>(offsetof(LitVertex, p)));
+    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(LitVertex), reinterpret_cast<void*>(offsetof(LitVertex, n)));
+    gl.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, sizeof(LitVertex), reinterpret_cast<void*>(offsetof(LitVertex, c)));
+    for (GLuint i = 0; i < 3; ++i) gl.EnableVertexAttribArray(i);
+    b.count = static_cast<GLsizei>(v.size());
+    return b;
+  }
+
+  Buffer UploadPositions(const std::vector<float>& xyz) {
+    Buffer b;
+    gl.GenVertexArrays(1, &b.vao);
+    gl.BindVertexArray(b.vao);
+    gl.GenBuffers(1, &b.vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, b.vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(xyz.size() * sizeof(float)), xyz.data(), GL_STATIC_DRAW);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(0);
+    b.count = static_cast<GLsizei>(xyz.size() / 3);
+    return b;
+  }
+
+  void Build(const sim::WorldDef& def) {
+    world.name = def.name;
+    world.arena_min_m = def.arena_min_m;
+    world.arena_max_m = def.arena_max_m;
+    world.mission = def.mission;
+    world.uavs = def.uavs;
+    if (!def.arena_min_m.allFinite() || !def.arena_max_m.allFinite() ||
+        !(def.arena_max_m.array() > def.arena_min_m.array()).all())
+      throw RenderError("Renderer: world \"" + def.name + "\" has an empty or non-finite arena");
+    bounds.setEmpty();
+    bounds.extend(Eigen::Vector3d(def.arena_min_m.x(), def.arena_min_m.y(), 0));
+    bounds.extend(Eigen::Vector3d(def.arena_max_m.x(), def.arena_max_m.y(), 0));
+
+    // Static obstacles, baked in world coordinates.
+    MeshBuilder mb;
+    std::map<std::pair<std::string, std::array<double, 3>>, sim::TriangleMesh> meshes;
+    for (size_t i = 0; i < def.obstacles.size(); ++i) {
+      const sim::ObstacleDef& o = def.obstacles[i];
+      if (!o.X_WS.matrix().allFinite())
+        throw RenderError("Renderer: obstacle \"" + o.name + "\" has a non-finite pose");
+      const Rgba c{static_cast<float>(o.rgba[0]), static_cast<float>(o.rgba[1]), static_cast<float>(o.rgba[2]),
+                   static_cast<float>(o.rgba[3])};
+      switch (o.shape) {
+        case sim::ShapeKind::kBox: mb.AddBox(o.box_size_m, o.X_WS, c); break;
+        case sim::ShapeKind::kCylinder: mb.AddCylinder(o.radius_m, o.length_m, o.X_WS, c, 48); break;
+        case sim::ShapeKind::kSphere: mb.AddSphere(o.radius_m, o.X_WS, c, 16, 32); break;
+        case sim::ShapeKind::kMesh: {
+          const auto key = std::make_pair(o.mesh_path, std::array<double, 3>{o.mesh_scale.x(), o.mesh_scale.y(), o.mesh_scale.z()});
+          auto it = meshes.find(key);
+          if (it == meshes.end()) {
+            sim::Diagnostic where;
+            where.file = o.source.file.empty() ? def.source_file : o.source.file;
+            where.line = o.source.line;
+            where.element = "<mesh>";
+            it = meshes.emplace(key, sim::LoadMesh(o.mesh_path, o.mesh_scale, where)).first;
+          }
+          mb.AddMesh(it->second, o.X_WS, c);
+          break;
+        }
+      }
+    }
+    static_triangles = static_cast<long long>(mb.vertices().size() / 3);
+    if (!mb.vertices().empty()) {
+      statics = UploadLit(mb.vertices());
+      bounds.extend(mb.bounds());
+    }
+
+    // Robots: one vertex buffer per URDF, drawn per instance.
+    auto model_for = [&](const std::string& urdf) -> const RobotModel* {
+      auto it = robot_models.find(urdf);
+      if (it != robot_models.end()) return &it->second;
+      MeshBuilder rb;
+      internal::AddRobotVisuals(urdf, &rb);
+      RobotModel m;
+      m.bounds = rb.bounds();
+      if (!rb.vertices().empty()) m.buffer = UploadLit(rb.vertices());
+      return &robot_models.emplace(urdf, m).first->second;
+    };
+    auto add_robot = [&](const std::string& name, bool uav, int type, const sim::PoseDef& pose,
+                         const std::string& urdf) {
+      RobotInstance r;
+      r.name = name;
+      r.uav = uav;
+      r.type = type;
+      r.X_WB0 = sim::ToIsometry(pose);
+      if (!r.X_WB0.matrix().allFinite()) throw RenderError("Renderer: robot \"" + name + "\" has a non-finite pose");
+      r.model = model_for(urdf);
+      if (!r.model->bounds.isEmpty()) {
+        const Eigen::Vector3d s = r.model->bounds.sizes();
+        r.radius_m = 0.5 * std::max(s.x(), s.y());
+      }
+      if (!robot_index.emplace(name, static_cast<int>(robots.size())).second)
+        throw RenderError("Renderer: two robots are called \"" + name + "\"");
+      robots.push_back(r);
+      bounds.extend(r.X_WB0.translation());
+    };
+    for (const auto& u : def.ugvs) add_robot(u.name, false, u.type, u.pose, u.urdf_path);
+    for (const auto& u : def.uavs) {
+      add_robot(u.name, true, u.type, u.pose, u.urdf_path);
+      for (const auto& w : u.waypoints_m) bounds.extend(Eigen::Vector3d(w.x(), w.y(), u.altitude_m));
+    }
+
+    for (const auto& t : def.threats) {
+      ThreatInstance ti;
+      ti.name = t.name;
+      ti.type = t.type;
+      ti.p_m = t.position_m;
+      if (t.type >= 1 && t.type <= 3) ti.range_m = def.mission.engagement.threat_types[t.type - 1].attack_range_m;
+      threat_index.emplace(t.name, static_cast<int>(threats.size()));
+      threats.push_back(ti);
+      bounds.extend(t.position_m);
+    }
+    {
+      MeshBuilder cone;
+      // A pylon: cone on a short base disc (frame at its foot).
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.translation().z() = 0.005;
+      cone.AddCylinder(0.03, 0.01, X, Rgba{1, 1, 1, -1}, 24);
+      X.translation().z() = 0.01;
+      cone.AddCone(0.022, 0.07, X, Rgba{1, 1, 1, -1}, 24);
+      threat_cone = UploadLit(cone.vertices());
+    }
+
+    // Ground: the arena grown by its larger side on every border.
+    const Eigen::Vector2d lo = def.arena_min_m, hi = def.arena_max_m;
+    const double grow = 2 * (hi - lo).maxCoeff();
+    const float x0 = static_cast<float>(lo.x() - grow), y0 = static_cast<float>(lo.y() - grow);
+    const float x1 = static_cast<float>(hi.x() + grow), y1 = static_cast<float>(hi.y() + grow);
+    ground_quad = UploadPositions({x0, y0, 0, x1, y0, 0, x1, y1, 0, x0, y0, 0, x1, y1, 0, x0, y1, 0});
+    unit_quad = UploadPositions({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 0, 1, 0});
+    grid_step = opt.grid_step_m > 0 ? opt.grid_step_m : NiceStep((hi - lo).maxCoeff() / 20);
+
+    // Overlay buffer, refilled every frame.
+    gl.GenVertexArrays(1, &overlay_buf.vao);
+    gl.BindVertexArray(overlay_buf.vao);
+    gl.GenBuffers(1, &overlay_buf.vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, overlay_buf.vbo);
+    gl.VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(CanvasVertex), reinterpret_cast<void*>(offsetof(CanvasVertex, x)));
+    gl.VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(CanvasVertex), reinterpret_cast<void*>(offsetof(CanvasVertex, r)));
+    gl.EnableVertexAttribArray(0);
+    gl.EnableVertexAttribArray(1);
+
+    gl.GenTextures(1, &grid_tex);
+    gl.BindTexture(GL_TEXTURE_2D, grid_tex);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl.BindVertexArray(0);
+    internal::CheckGlError(gl, "Renderer: building buffers for world \"" + def.name + "\"");
+  }
+
+  void EnsureFramebuffer(int w, int h) {
+    if (w == fb_w && h == fb_h && fbo) return;
+    DeleteFramebuffer();
+    GLint max_samples = 0, max_rb = 0;
+    gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    gl.GetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_rb);
+    if (w > max_rb || h > max_rb)
+      throw RenderError("Renderer: image " + std::to_string(w) + "x" + std::to_string(h) +
+                        " exceeds GL_MAX_RENDERBUFFER_SIZE " + std::to_string(max_rb));
+    samples = opt.msaa_samples > 1 ? std::min(opt.msaa_samples, static_cast<int>(max_samples)) : 0;
+    auto make = [&](GLuint* f, GLuint* c, GLuint* d, int s) {
+      gl.GenFramebuffers(1, f);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, *f);
+      gl.GenRenderbuffers(1, c);
+      gl.BindRenderbuffer(GL_RENDERBUFFER, *c);
+      gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, s, GL_RGBA8, w, h);
+      gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, *c);
+      if (d) {
+        gl.GenRenderbuffers(1, d);
+        gl.BindRenderbuffer(GL_RENDERBUFFER, *d);
+        gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, s, GL_DEPTH_COMPONENT24, w, h);
+        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, *d);
+      }
+      const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+      if (status != GL_FRAMEBUFFER_COMPLETE) {
+        char code[16];
+        std::snprintf(code, sizeof code, "0x%04x", status);
+        throw RenderError("Renderer: framebuffer " + std::to_string(w) + "x" + std::to_string(h) + " with " +
+                          std::to_string(s) + " samples is incomplete (status " + code + ")");
+      }
+    };
+    if (samples > 1) {
+      make(&fbo_ms, &color_ms, &depth_ms, samples);
+      make(&fbo, &color, nullptr, 0);
+    } else {
+      make(&fbo, &color, &depth, 0);
+    }
+    fb_w = w;
+    fb_h = h;
+    internal::CheckGlError(gl, "Renderer: making the framebuffer");
+  }
+
+  // ---- 3-D pass ----------------------------------------------------------
+
+  void SetModel(const Eigen::Isometry3d& X) {
+    const Eigen::Matrix4f m = X.matrix().cast<float>();
+    const Eigen::Matrix3f n = X.linear().inverse().transpose().cast<float>();
+    gl.UniformMatrix4fv(lit_u.model, 1, GL_FALSE, m.data());
+    gl.UniformMatrix3fv(lit_u.normal_matrix, 1, GL_FALSE, n.data());
+  }
+
+  void SetColor(GLint loc, const Rgba& c) { gl.Uniform4f(loc, c.r, c.g, c.b, c.a); }
+
+  void DrawScene(const Eigen::Matrix4f& vp, const SceneState& state) {
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LEQUAL);
+    gl.DepthMask(GL_TRUE);
+    gl.Disable(GL_BLEND);
+    gl.Disable(GL_CULL_FACE);
+
+    if (opt.ground) {
+      gl.UseProgram(ground);
+      gl.UniformMatrix4fv(ground_u.vp, 1, GL_FALSE, vp.data());
+      gl.Uniform3f(ground_u.inside, 0.86f, 0.87f, 0.84f);
+      gl.Uniform3f(ground_u.outside, 0.78f, 0.79f, 0.77f);
+      gl.Uniform2f(ground_u.arena_min, static_cast<float>(world.arena_min_m.x()), static_cast<float>(world.arena_min_m.y()));
+      gl.Uniform2f(ground_u.arena_max, static_cast<float>(world.arena_max_m.x()), static_cast<float>(world.arena_max_m.y()));
+      gl.Uniform1f(ground_u.step, static_cast<float>(grid_step));
+      gl.Uniform1f(ground_u.major, 5.0f);
+      gl.Uniform1f(ground_u.grid, opt.grid ? 1.0f : 0.0f);
+      gl.BindVertexArray(ground_quad.vao);
+      gl.DrawArrays(GL_TRIANGLES, 0, ground_quad.count);
+    }
+
+    // Scalar grids lie on the ground: blended, no depth writes.
+    if (!state.grids.empty()) {
+      gl.UseProgram(sheet);
+      gl.UniformMatrix4fv(sheet_u.vp, 1, GL_FALSE, vp.data());
+      gl.Uniform1i(sheet_u.tex, 0);
+      gl.ActiveTexture(GL_TEXTURE0);
+      gl.BindTexture(GL_TEXTURE_2D, grid_tex);
+      gl.Enable(GL_BLEND);
+      gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+      gl.DepthMask(GL_FALSE);
+      gl.BindVertexArray(unit_quad.vao);
+      for (size_t i = 0; i < state.grids.size(); ++i) {
+        const ScalarGrid& g = state.grids[i];
+        const auto [lo, hi] = GridRange(g, i);
+        texels.resize(static_cast<size_t>(g.nx) * g.ny * 4);
+        for (size_t k = 0; k < g.values.size(); ++k) {
+          const double v = g.values[k];
+          const Rgba c = std::isfinite(v) ? MapColor(g.colormap, hi > lo ? (v - lo) / (hi - lo) : 0.5) : Rgba{0, 0, 0, 0};
+          const float a = std::isfinite(v) ? std::clamp(g.alpha, 0.0f, 1.0f) : 0.0f;
+          texels[4 * k + 0] = static_cast<std::uint8_t>(std::lround(c.r * 255));
+          texels[4 * k + 1] = static_cast<std::uint8_t>(std::lround(c.g * 255));
+          texels[4 * k + 2] = static_cast<std::uint8_t>(std::lround(c.b * 255));
+          texels[4 * k + 3] = static_cast<std::uint8_t>(std::lround(a * 255));
+        }
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, g.nx, g.ny, 0, GL_RGBA, GL_UNSIGNED_BYTE, texels.data());
+        gl.Uniform4f(sheet_u.rect, static_cast<float>(g.min_m.x()), static_cast<float>(g.min_m.y()),
+                     static_cast<float>(g.max_m.x()), static_cast<float>(g.max_m.y()));
+        gl.Uniform1f(sheet_u.z, static_cast<float>(g.z_m));
+        gl.DrawArrays(GL_TRIANGLES, 0, unit_quad.count);
+      }
+      gl.DepthMask(GL_TRUE);
+      gl.Disable(GL_BLEND);
+    }
+
+    gl.UseProgram(lit);
+    gl.UniformMatrix4fv(lit_u.vp, 1, GL_FALSE, vp.data());
+    const Eigen::Vector3f light = Eigen::Vector3f(0.35f, -0.5f, 0.8f).normalized();
+    gl.Uniform3f(lit_u.light_dir, light.x(), light.y(), light.z());
+    gl.Uniform1f(lit_u.lighting, opt.lighting ? 1.0f : 0.0f);
+    SetColor(lit_u.override_color, Rgba{0, 0, 0, 0});
+    SetColor(lit_u.body_color, Rgba{0.6f, 0.6f, 0.6f, 1});
+    if (statics.count > 0) {
+      SetModel(Eigen::Isometry3d::Identity());
+      gl.BindVertexArray(statics.vao);
+      gl.DrawArrays(GL_TRIANGLES, 0, statics.count);
+    }
+    gl.BindVertexArray(threat_cone.vao);
+    for (size_t i = 0; i < threats.size(); ++i) {
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.translation() = threats[i].p_m;
+      SetModel(X);
+      SetColor(lit_u.body_color, threat_destroyed[i] ? kDestroyed : ThreatColor(threats[i].type));
+      gl.DrawArrays(GL_TRIANGLES, 0, threat_cone.count);
+    }
+    for (size_t i = 0; i < robots.size(); ++i) {
+      const RobotInstance& r = robots[i];
+      if (r.model->buffer.count == 0) continue;
+      SetModel(robot_pose[i]);
+      SetColor(lit_u.body_color, RobotTypeColor(r.type));
+      SetColor(lit_u.override_color, robot_alive[i] ? Rgba{0, 0, 0, 0} : Rgba{0.22f, 0.22f, 0.22f, 0.85f});
+      gl.BindVertexArray(r.model->buffer.vao);
+      gl.DrawArrays(GL_TRIANGLES, 0, r.model->buffer.count);
+    }
+    SetColor(lit_u.override_color, Rgba{0, 0, 0, 0});
+  }
+
+  std::pair<double, double> GridRange(const ScalarGrid& g, size_t i) const {
+    double lo = g.lo, hi = g.hi;
+    if (std::isnan(lo) || std::isnan(hi)) {
+      double mn = INFINITY, mx = -INFINITY;
+      for (double v : g.values)
+        if (std::isfinite(v)) {
+          mn = std::min(mn, v);
+          mx = std::max(mx, v);
+        }
+      if (!std::isfinite(mn)) mn = mx = 0;
+      if (std::isnan(lo)) lo = mn;
+      if (std::isnan(hi)) hi = mx;
+    }
+    if (!std::isfinite(lo) || !std::isfinite(hi))
+      throw RenderError("Renderer: SceneState.grids[" + std::to_string(i) + "]: lo and hi must be finite or NaN");
+    return {lo, hi};
+  }
+
+  // ---- per-frame state -----------------------------------------------------
+
+  std::vector<Eigen::Isometry3d> robot_pose;
+  std::vector<char> robot_alive, threat_destroyed;
+
+  void ResolveState(const SceneState& state) {
+    robot_pose.resize(robots.size());
+    robot_alive.assign(robots.size(), 1);
+    threat_destroyed.assign(threats.size(), 0);
+    for (size_t i = 0; i < robots.size(); ++i) robot_pose[i] = robots[i].X_WB0;
+    for (const RobotPose& p : state.robots) {
+      const auto it = robot_index.find(p.name);
+      if (it == robot_index.end())
+        throw RenderError("Renderer: SceneState.robots: no robot \"" + p.name + "\" in world \"" + world.name + "\"");
+      if (!p.X_WB.matrix().allFinite())
+        throw RenderError("Renderer: SceneState.robots: robot \"" + p.name + "\" has a non-finite pose");
+      robot_pose[it->second] = p.X_WB;
+      robot_alive[it->second] = p.alive;
+    }
+    for (const std::string& name : state.destroyed) {
+      if (auto it = threat_index.find(name); it != threat_index.end()) threat_destroyed[it->second] = 1;
+      else if (auto r = robot_index.find(name); r != robot_index.end()) robot_alive[r->second] = 0;
+      else
+        throw RenderError("Renderer: SceneState.destroyed: no threat or robot \"" + name + "\" in world \"" +
+                          world.name + "\"");
+    }
+    for (size_t i = 0; i < state.grids.size(); ++i) {
+      const ScalarGrid& g = state.grids[i];
+      const std::string where = "Renderer: SceneState.grids[" + std::to_string(i) + "]";
+      if (g.nx < 1 || g.ny < 1 || g.nx > 8192 || g.ny > 8192)
+        throw RenderError(where + ": nx and ny must be in 1..8192");
+      if (g.values.size() != static_cast<size_t>(g.nx) * g.ny)
+        throw RenderError(where + ": " + std::to_string(g.values.size()) + " values for a " + std::to_string(g.nx) +
+                          "x" + std::to_string(g.ny) + " grid");
+      if (!g.min_m.allFinite() || !g.max_m.allFinite() || !(g.max_m.array() > g.min_m.array()).all() ||
+          !std::isfinite(g.z_m))
+        throw RenderError(where + ": min_m < max_m and z_m must be finite");
+    }
+  }
+
+  // ---- overlay pass ----------------------------------------------------------
+
+  struct Projector {
+    Eigen::Matrix4d vp;
+    int w, h;
+    // Clip-space point; visible in front when w > kNearW.
+    Eigen::Vector4d Clip(const Eigen::Vector3d& p) const { return vp * p.homogeneous(); }
+    Eigen::Vector2f Screen(const Eigen::Vector4d& c) const {
+      return Eigen::Vector2f(static_cast<float>((c.x() / c.w() + 1) / 2 * w),
+                             static_cast<float>((1 - c.y() / c.w()) / 2 * h));
+    }
+    bool Project(const Eigen::Vector3d& p, Eigen::Vector2f* s) const {
+      const Eigen::Vector4d c = Clip(p);
+      if (!(c.w() > 1e-6)) return false;
+      *s = Screen(c);
+      return s->allFinite();
+    }
+  };
+
+  // Visible pieces of a 3-D polyline (clipped at the near side w = eps).
+  std::vector<std::vector<Eigen::Vector2f>> ProjectPolyline(const Projector& pr, const std::vector<Eigen::Vector3d>& pts,
+                                                            bool closed) const {
+    std::vector<std::vector<Eigen::Vector2f>> pieces(1);
+    const size_t n = pts.size();
+    const size_t segments = closed ? n : (n > 0 ? n - 1 : 0);
+    constexpr double kEps = 1e-6;
+    for (size_t i = 0; i < segments; ++i) {
+      Eigen::Vector4d a = pr.Clip(pts[i]), b = pr.Clip(pts[(i + 1) % n]);
+      if (a.w() <= kEps && b.w() <= kEps) {
+        if (!pieces.back().empty()) pieces.emplace_back();
+        continue;
+      }
+      bool cut_start = false;
+      if (a.w() <= kEps) {
+        a = a + (kEps * 2 - a.w()) / (b.w() - a.w()) * (b - a);
+        cut_start = true;
+      }
+      bool cut_end = false;
+      if (b.w() <= kEps) {
+        b = a + (kEps * 2 - a.w()) / (b.w() - a.w()) * (b - a);
+        cut_end = true;
+      }
+      if (cut_start && !pieces.back().empty()) pieces.emplace_back();
+      auto& piece = pieces.back();
+      const Eigen::Vector2f sa = pr.Screen(a);
+      if (piece.empty() || (piece.back() - sa).norm() > 1e-3f) piece.push_back(sa);
+      piece.push_back(pr.Screen(b));
+      if (cut_end) pieces.emplace_back();
+    }
+    if (n == 1) {
+      Eigen::Vector2f s;
+      if (pr.Project(pts[0], &s)) pieces.back().push_back(s);
+    }
+    return pieces;
+  }
+
+  int frame_w = 1, frame_h = 1;
+  std::vector<std::array<float, 4>> placed_labels;  // x0, y0, x1, y1 of this frame's labels
+
+  // Text with its top-left corner at (x, y), moved inside the image.
+  void DrawLabel(float x, float y, const std::string& text, int scale, const Rgba& color, bool background) {
+    const auto size = TextSize(text, scale);
+    const float pad = 3.0f * scale;
+    x = std::clamp(x, pad, std::max(pad, static_cast<float>(frame_w - size[0]) - pad));
+    y = std::clamp(y, pad, std::max(pad, static_cast<float>(frame_h - size[1]) - pad));
+    // Step down past labels already placed in this frame (a few tries).
+    for (int attempt = 0; attempt < 6; ++attempt) {
+      bool hit = false;
+      for (const auto& r : placed_labels)
+        if (x < r[2] && x + size[0] > r[0] && y < r[3] && y + size[1] > r[1]) {
+          y = r[3] + pad;
+          hit = true;
+        }
+      if (!hit) break;
+    }
+    placed_labels.push_back({x - pad / 2, y - pad / 2, x + size[0] + pad / 2, y + size[1] + pad / 2});
+    if (background)
+      canvas.Rect(x - 2 * scale, y - 2 * scale, x + size[0] + 2 * scale, y + size[1] + scale, Rgba{1, 1, 1, 0.7f});
+    canvas.Text(x, y, text, scale, color);
+  }
+
+  void DrawMarker(const Projector& pr, const Marker& m, int hud) {
+    Eigen::Vector2f s;
+    if (!pr.Project(m.p_m, &s)) return;
+    const float r = std::max(1.0f, m.size_px / 2);
+    const Rgba outline{0.05f, 0.05f, 0.05f, m.color.a};
+    if (!m.filled && m.shape != MarkerShape::kCross) {
+      const float lw = std::max(1.5f, r / 5);
+      std::vector<Eigen::Vector2f> pts;
+      switch (m.shape) {
+        case MarkerShape::kDisc:
+          canvas.Ring(s, r, lw + 2, outline);
+          canvas.Ring(s, r, lw, m.color);
+          break;
+        case MarkerShape::kSquare: pts = {{-r, -r}, {r, -r}, {r, r}, {-r, r}}; break;
+        case MarkerShape::kDiamond: pts = {{0, -r}, {r, 0}, {0, r}, {-r, 0}}; break;
+        case MarkerShape::kTriangle: pts = {{0, -1.15f * r}, {r, 0.8f * r}, {-r, 0.8f * r}}; break;
+        case MarkerShape::kCross: break;
+      }
+      for (auto& p : pts) p += s;
+      if (!pts.empty()) {
+        canvas.Polyline(pts, lw + 2, outline, true, false);
+        canvas.Polyline(pts, lw, m.color, true, false);
+      }
+    } else
+    switch (m.shape) {
+      case MarkerShape::kDisc:
+        canvas.Disc(s, r + 1, outline);
+        canvas.Disc(s, r, m.color);
+        break;
+      case MarkerShape::kSquare:
+        canvas.Rect(s.x() - r - 1, s.y() - r - 1, s.x() + r + 1, s.y() + r + 1, outline);
+        canvas.Rect(s.x() - r, s.y() - r, s.x() + r, s.y() + r, m.color);
+        break;
+      case MarkerShape::kDiamond: {
+        const float o = r + 1.5f;
+        canvas.ConvexPolygon({s + Eigen::Vector2f(0, -o), s + Eigen::Vector2f(o, 0), s + Eigen::Vector2f(0, o),
+                              s + Eigen::Vector2f(-o, 0)},
+                             outline);
+        canvas.ConvexPolygon({s + Eigen::Vector2f(0, -r), s + Eigen::Vector2f(r, 0), s + Eigen::Vector2f(0, r),
+                              s + Eigen::Vector2f(-r, 0)},
+                             m.color);
+        break;
+      }
+      case MarkerShape::kCross: {
+        const float w = std::max(2.0f, r / 3);
+        canvas.Line(s + Eigen::Vector2f(-r, -r), s + Eigen::Vector2f(r, r), w, m.color);
+        canvas.Line(s + Eigen::Vector2f(-r, r), s + Eigen::Vector2f(r, -r), w, m.color);
+        break;
+      }
+      case MarkerShape::kTriangle: {
+        const float o = r + 1.5f;
+        canvas.Triangle(s + Eigen::Vector2f(0, -o * 1.15f), s + Eigen::Vector2f(o, o * 0.8f),
+                        s + Eigen::Vector2f(-o, o * 0.8f), outline);
+        canvas.Triangle(s + Eigen::Vector2f(0, -r * 1.15f), s + Eigen::Vector2f(r, r * 0.8f),
+                        s + Eigen::Vector2f(-r, r * 0.8f), m.color);
+        break;
+      }
+    }
+    if (m.heading_rad && std::isfinite(*m.heading_rad)) {
+      Eigen::Vector2f dir;
+      if (ScreenDirection(pr, m.p_m, *m.heading_rad, &dir))
+        canvas.Arrow(s, dir, std::max(2.2f * r, 12.0f), std::max(1.5f, r / 4), Rgba{0.05f, 0.05f, 0.05f, m.color.a});
+    }
+    if (!m.label.empty()) DrawLabel(s.x() + r + 3, s.y() + r + 2, m.label, hud, Rgba{0.05f, 0.05f, 0.05f, 1}, true);
+  }
+
+  // Screen direction of the world heading at p (unit), false if degenerate.
+  bool ScreenDirection(const Projector& pr, const Eigen::Vector3d& p, double heading, Eigen::Vector2f* dir) const {
+    Eigen::Vector2f a, b;
+    const double step = 0.01 * std::max(1e-3, (world.arena_max_m - world.arena_min_m).maxCoeff());
+    if (!pr.Project(p, &a) || !pr.Project(p + step * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0), &b))
+      return false;
+    const Eigen::Vector2f d = b - a;
+    if (!(d.norm() > 1e-4f)) return false;
+    *dir = d.normalized();
+    return true;
+  }
+
+  void DrawOverlays(const Camera& camera, const Projector& pr, const SceneState& state) {
+    canvas.Clear();
+    const int w = pr.w, h = pr.h;
+    frame_w = w;
+    frame_h = h;
+    placed_labels.clear();
+    const int hud = std::max(1, static_cast<int>(std::lround(std::min(w, h) / 300.0)));
+    const Rgba ink{0.05f, 0.05f, 0.05f, 1};
+
+    if (opt.arena_outline) {
+      const Eigen::Vector2d lo = world.arena_min_m, hi = world.arena_max_m;
+      const std::vector<Eigen::Vector3d> rect = {{lo.x(), lo.y(), 0}, {hi.x(), lo.y(), 0}, {hi.x(), hi.y(), 0}, {lo.x(), hi.y(), 0}};
+      for (const auto& piece : ProjectPolyline(pr, rect, true))
+        canvas.Polyline(piece, 1.5f * hud, Rgba{0.3f, 0.3f, 0.32f, 0.9f}, false, false);
+    }
+    auto circle_points = [](const Eigen::Vector3d& c, double r) {
+      std::vector<Eigen::Vector3d> pts(72);
+      for (int k = 0; k < 72; ++k) {
+        const double a = 2 * std::numbers::pi * k / 72;
+        pts[k] = c + r * Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+      }
+      return pts;
+    };
+    auto draw_circle = [&](const Circle& c) {
+      if (!c.center_m.allFinite() || !(c.radius_m > 0) || !std::isfinite(c.radius_m)) return;
+      const auto pts = circle_points(c.center_m, c.radius_m);
+      if (c.fill) {
+        std::vector<Eigen::Vector2f> s;
+        Eigen::Vector2f q;
+        bool all = true;
+        for (const auto& p : pts) {
+          if (!pr.Project(p, &q)) {
+            all = false;
+            break;
+          }
+          s.push_back(q);
+        }
+        if (all) canvas.ConvexPolygon(s, *c.fill);
+      }
+      for (const auto& piece : ProjectPolyline(pr, pts, true)) canvas.Polyline(piece, c.width_px, c.color, false, false);
+    };
+    if (opt.threat_ranges)
+      for (size_t i = 0; i < threats.size(); ++i) {
+        if (!(threats[i].range_m > 0)) continue;
+        Circle c;
+        c.center_m = Eigen::Vector3d(threats[i].p_m.x(), threats[i].p_m.y(), 0.002);
+        c.radius_m = threats[i].range_m;
+        const Rgba tc = threat_destroyed[i] ? kDestroyed : ThreatColor(threats[i].type);
+        c.color = WithAlpha(tc, 0.9f);
+        c.fill = WithAlpha(tc, 0.12f);
+        c.width_px = 1.5f * hud;
+        draw_circle(c);
+      }
+    for (const Circle& c : state.circles) draw_circle(c);
+
+    if (opt.uav_routes)
+      for (const auto& u : world.uavs) {
+        if (u.waypoints_m.size() < 2) continue;
+        std::vector<Eigen::Vector3d> pts;
+        for (const auto& p : u.waypoints_m) pts.emplace_back(p.x(), p.y(), u.altitude_m);
+        for (const auto& piece : ProjectPolyline(pr, pts, u.loop))
+          canvas.Polyline(piece, 1.2f * hud, WithAlpha(RobotTypeColor(u.type), 0.7f), false, true);
+      }
+    for (size_t i = 0; i < state.polylines.size(); ++i) {
+      const Polyline& l = state.polylines[i];
+      for (const auto& p : l.points_m)
+        if (!p.allFinite())
+          throw RenderError("Renderer: SceneState.polylines[" + std::to_string(i) + "] has a non-finite point");
+      for (const auto& piece : ProjectPolyline(pr, l.points_m, l.closed))
+        canvas.Polyline(piece, l.width_px, l.color, false, l.dashed);
+    }
+
+    if (opt.mission) {
+      const auto& m = world.mission;
+      const float size = 9.0f * hud;
+      if (m.start_m) {
+        Marker k;
+        k.p_m = Eigen::Vector3d(m.start_m->x(), m.start_m->y(), 0);
+        k.shape = MarkerShape::kSquare;
+        k.color = Rgba{0.95f, 0.95f, 0.95f, 1};
+        k.filled = false;
+        k.size_px = size * 2;
+        k.label = "start";
+        DrawMarker(pr, k, hud);
+      }
+      if (m.goal_m) {
+        Marker k;
+        k.p_m = Eigen::Vector3d(m.goal_m->x(), m.goal_m->y(), 0);
+        k.shape = MarkerShape::kDiamond;
+        k.color = Rgba{1.0f, 0.85f, 0.1f, 1};
+        k.filled = false;
+        k.size_px = size * 2.2f;
+        k.label = "goal";
+        DrawMarker(pr, k, hud);
+      }
+      const double t = std::isfinite(state.time_s) ? state.time_s : 0.0;
+      for (const auto& r : m.rendezvous) {
+        Marker k;
+        const Eigen::Vector2d p = r.position_m + t * r.velocity_mps;
+        k.p_m = Eigen::Vector3d(p.x(), p.y(), 0);
+        k.shape = MarkerShape::kTriangle;
+        k.color = Rgba{0.1f, 0.75f, 0.8f, 1};
+        k.size_px = size;
+        if (r.velocity_mps.norm() > 0) k.heading_rad = std::atan2(r.velocity_mps.y(), r.velocity_mps.x());
+        for (const auto& a : m.arrivals)  // desired arrival heading, if any
+          if (a.target == r.name && a.heading_rad && !k.heading_rad) k.heading_rad = *a.heading_rad;
+        k.label = r.name;
+        DrawMarker(pr, k, hud);
+      }
+    }
+    for (const Marker& m : state.markers) {
+      if (!m.p_m.allFinite()) throw RenderError("Renderer: SceneState.markers: non-finite position");
+      DrawMarker(pr, m, hud);
+    }
+
+    // Robots: heading arrows, names; destroyed threats crossed out.
+    for (size_t i = 0; i < threats.size(); ++i) {
+      if (!threat_destroyed[i]) continue;
+      Marker k;
+      k.p_m = threats[i].p_m;
+      k.shape = MarkerShape::kCross;
+      k.color = Rgba{0.1f, 0.1f, 0.1f, 0.9f};
+      k.size_px = 10.0f * hud;
+      DrawMarker(pr, k, hud);
+    }
+    for (size_t i = 0; i < robots.size(); ++i) {
+      const Eigen::Vector3d p = robot_pose[i].translation();
+      Eigen::Vector2f s;
+      if (!pr.Project(p, &s)) continue;
+      const double yaw = std::atan2(robot_pose[i](1, 0), robot_pose[i](0, 0));
+      const double px_per_m = PixelsPerMetre(camera, pr, p);
+      const float radius_px = static_cast<float>(robots[i].radius_m * px_per_m);
+      if (opt.robot_headings) {
+        Eigen::Vector2f dir;
+        if (ScreenDirection(pr, p, yaw, &dir))
+          canvas.Arrow(s, dir, std::max(radius_px * 1.7f, 9.0f * hud), 1.5f * hud, Rgba{0.05f, 0.05f, 0.05f, 0.9f});
+      }
+      if (opt.robot_labels)
+        DrawLabel(s.x() + std::max(radius_px, 4.0f) + 3 * hud, s.y() - std::max(radius_px, 4.0f) - 9 * hud,
+                  robots[i].name, hud, ink, true);
+    }
+    for (const Label& l : state.labels) {
+      Eigen::Vector2f s;
+      if (!l.p_m.allFinite()) throw RenderError("Renderer: SceneState.labels: non-finite position");
+      if (!pr.Project(l.p_m, &s)) continue;
+      DrawLabel(s.x() + l.offset_px.x(), s.y() + l.offset_px.y(), l.text, std::max(1, l.scale), l.color, l.background);
+    }
+
+    // Colour bars, right edge, one per grid that asks for it.
+    float right = static_cast<float>(w) - 8.0f * hud;
+    for (size_t i = 0; i < state.grids.size(); ++i) {
+      const ScalarGrid& g = state.grids[i];
+      if (!g.color_bar) continue;
+      const auto [lo, hi] = GridRange(g, i);
+      const std::string top = FormatNumber(hi), bottom = FormatNumber(lo);
+      const int label_w = std::max(TextSize(top, hud)[0], TextSize(bottom, hud)[0]);
+      const float bar_w = 12.0f * hud;
+      const float y0 = 0.2f * h, y1 = 0.75f * h;
+      const float x1 = right - label_w - 4.0f * hud, x0 = x1 - bar_w;
+      canvas.Rect(x0 - 4.0f * hud, y0 - 16.0f * hud, right + 2.0f * hud, y1 + 14.0f * hud, Rgba{1, 1, 1, 0.75f});
+      constexpr int kSteps = 48;
+      for (int k = 0; k < kSteps; ++k) {
+        const float a = y0 + (y1 - y0) * k / kSteps, b = y0 + (y1 - y0) * (k + 1) / kSteps;
+        canvas.GradientRect(x0, a, x1, b, MapColor(g.colormap, 1.0 - static_cast<double>(k) / kSteps),
+                            MapColor(g.colormap, 1.0 - static_cast<double>(k + 1) / kSteps));
+      }
+      canvas.Text(x1 + 3.0f * hud, y0 - 3.0f * hud, top, hud, ink);
+      canvas.Text(x1 + 3.0f * hud, y1 - 5.0f * hud, bottom, hud, ink);
+      if (!g.title.empty()) canvas.Text(x0, y0 - 13.0f * hud, g.title, hud, ink);
+      right = x0 - 10.0f * hud;
+    }
+
+    // HUD: time stamp, scale bar.
+    if (std::isfinite(state.time_s)) {
+      char buf[48];
+      std::snprintf(buf, sizeof buf, "t = %.2f s", state.time_s);
+      DrawLabel(6.0f * hud, 6.0f * hud, buf, hud + (w >= 900 ? 1 : 0), ink, true);
+    }
+    if (opt.scale_bar && camera.projection == ProjectionKind::kOrthographic) {
+      const double mpp = MetresPerPixel(camera, w, h);
+      const double length_m = NiceStep(0.22 * w * mpp);
+      const float length_px = static_cast<float>(length_m / mpp);
+      const float x0 = static_cast<float>(w) - 12.0f * hud - length_px, y = static_cast<float>(h) - 10.0f * hud;
+      char buf[32];
+      if (length_m < 1) std::snprintf(buf, sizeof buf, "%g cm", length_m * 100);
+      else std::snprintf(buf, sizeof buf, "%g m", length_m);
+      canvas.Rect(x0 - 4.0f * hud, y - 16.0f * hud, x0 + length_px + 4.0f * hud, y + 4.0f * hud, Rgba{1, 1, 1, 0.7f});
+      canvas.Rect(x0, y - 2.0f * hud, x0 + length_px, y, ink);
+      canvas.Rect(x0, y - 6.0f * hud, x0 + 1.5f * hud, y, ink);
+      canvas.Rect(x0 + length_px - 1.5f * hud, y - 6.0f * hud, x0 + length_px, y, ink);
+      canvas.Text(x0 + length_px / 2 - TextSize(buf, hud)[0] / 2.0f, y - 14.0f * hud, buf, hud, ink);
+    }
+
+    if (canvas.vertices().empty()) return;
+    gl.Disable(GL_DEPTH_TEST);
+    gl.DepthMask(GL_FALSE);
+    gl.Enable(GL_BLEND);
+    gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    gl.UseProgram(overlay);
+    gl.Uniform2f(overlay_size, static_cast<float>(w), static_cast<float>(h));
+    gl.BindVertexArray(overlay_buf.vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, overlay_buf.vbo);
+    const auto& v = canvas.vertices();
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(CanvasVertex)), v.data(), GL_STREAM_DRAW);
+    gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(v.size()));
+    gl.Disable(GL_BLEND);
+    gl.DepthMask(GL_TRUE);
+  }
+
+  static double PixelsPerMetre(const Camera& camera, const Projector& pr, const Eigen::Vector3d& p) {
+    if (camera.projection == ProjectionKind::kOrthographic) return 1.0 / MetresPerPixel(camera, pr.w, pr.h);
+    const double depth = std::max(1e-6, -(camera.X_WE.inverse(Eigen::Isometry) * p).z());
+    return 1.0 / (MetresPerPixel(camera, pr.w, pr.h) * depth);
+  }
+
+  void Render(const Camera& camera, const SceneState& state, Image* out) {
+    const int w = out->width, h = out->height;
+    if (w < 1 || h < 1 || w > 16384 || h > 16384 || out->rgb.size() != static_cast<size_t>(w) * h * 3)
+      throw RenderError("Renderer::Render: bad image size " + std::to_string(w) + "x" + std::to_string(h));
+    if (!camera.X_WE.matrix().allFinite()) throw RenderError("Renderer::Render: camera pose is not finite");
+    ResolveState(state);
+    ctx->MakeCurrent();
+    EnsureFramebuffer(w, h);
+    const Eigen::Matrix4d vp = ProjectionMatrix(camera, w, h) * ViewMatrix(camera);
+    const Eigen::Matrix4f vpf = vp.cast<float>();
+    gl.BindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? fbo_ms : fbo);
+    gl.Viewport(0, 0, w, h);
+    gl.ClearColor(opt.background.r, opt.background.g, opt.background.b, 1);
+    gl.ClearDepth(1.0);
+    gl.DepthMask(GL_TRUE);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    DrawScene(vpf, state);
+    DrawOverlays(camera, Projector{vp, w, h}, state);
+    if (samples > 1) {
+      gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms);
+      gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+      gl.BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+    gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    readback.resize(static_cast<size_t>(w) * h * 4);
+    gl.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
+    internal::CheckGlError(gl, "Renderer::Render");
+    // GL rows are bottom-up (PITFALLS): flip while dropping alpha.
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* src = readback.data() + static_cast<size_t>(h - 1 - y) * w * 4;
+      std::uint8_t* dst = out->rgb.data() + static_cast<size_t>(y) * w * 3;
+      for (int x = 0; x < w; ++x) {
+        dst[3 * x + 0] = src[4 * x + 0];
+        dst[3 * x + 1] = src[4 * x + 1];
+        dst[3 * x + 2] = src[4 * x + 2];
+      }
+    }
+  }
+};
+
+Renderer::Renderer(const sim::WorldDef& world, const RendererOptions& options, std::unique_ptr<GlContext> context)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.opt = options;
+  m.ctx = context ? std::move(context) : CreateGlContext();
+  m.ctx->MakeCurrent();
+  m.gl = internal::LoadGlFunctions(*m.ctx);
+  auto& gl = m.gl;
+  while (gl.GetError() != GL_NO_ERROR) {
+  }
+  m.lit = m.Program(kLitVs, kLitFs, "lit");
+  m.ground = m.Program(kGroundVs, kGroundFs, "ground");
+  m.sheet = m.Program(kSheetVs, kSheetFs, "sheet");
+  m.overlay = m.Program(kOverlayVs, kOverlayFs, "overlay");
+  m.lit_u = {gl.GetUniformLocation(m.lit, "u_vp"),          gl.GetUniformLocation(m.lit, "u_model"),
+             gl.GetUniformLocation(m.lit, "u_normal_matrix"), gl.GetUniformLocation(m.lit, "u_body_color"),
+             gl.GetUniformLocation(m.lit, "u_override"),    gl.GetUniformLocation(m.lit, "u_light_dir"),
+             gl.GetUniformLocation(m.lit, "u_lighting")};
+  m.ground_u = {gl.GetUniformLocation(m.ground, "u_vp"),        gl.GetUniformLocation(m.ground, "u_inside"),
+                gl.GetUniformLocation(m.ground, "u_outside"),   gl.GetUniformLocation(m.ground, "u_arena_min"),
+                gl.GetUniformLocation(m.ground, "u_arena_max"), gl.GetUniformLocation(m.ground, "u_step"),
+                gl.GetUniformLocation(m.ground, "u_major"),     gl.GetUniformLocation(m.ground, "u_grid")};
+  m.sheet_u = {gl.GetUniformLocation(m.sheet, "u_vp"), gl.GetUniformLocation(m.sheet, "u_rect"),
+               gl.GetUniformLocation(m.sheet, "u_z"), gl.GetUniformLocation(m.sheet, "u_tex")};
+  m.overlay_size = gl.GetUniformLocation(m.overlay, "u_size");
+  m.Build(world);
+}
+
+Renderer::~Renderer() = default;
+
+Image Renderer::Render(const Camera& camera, const SceneState& state, int width, int height) {
+  Image image(width, height);
+  impl_->Render(camera, state, &image);
+  return image;
+}
+
+void Renderer::RenderInto(const Camera& camera, const SceneState& state, Image* out) {
+  if (!out) throw RenderError("Renderer::RenderInto: null image");
+  impl_->Render(camera, state, out);
+}
+
+Camera Renderer::TopView(double margin) const {
+  const Eigen::AlignedBox3d& b = impl_->bounds;
+  const Eigen::AlignedBox2d rect(b.min().head<2>(), b.max().head<2>());
+  return TopDownCamera(rect, margin, std::max(1.0, b.max().z() + 1));
+}
+
+Camera Renderer::PerspectiveView(double aspect) const { return OverviewCamera(impl_->bounds, aspect); }
+
+const Eigen::AlignedBox3d& Renderer::scene_bounds() const { return impl_->bounds; }
+
+long long Renderer::static_triangle_count() const { return impl_->static_triangles; }
+
+}  // namespace mrsim::render

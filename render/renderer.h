@@ -1,0 +1,75 @@
+#pragma once
+/// @file
+/// The offscreen renderer: a world (obstacles as primitives and meshes,
+/// robots from their URDF visuals coloured by type, UAVs, threats, ground
+/// with grid) plus per-frame SceneState overlays, drawn with GL 4.5 core into
+/// a framebuffer object and read back as an Image. The renderer copies what
+/// it needs from the WorldDef at construction and never changes sim state.
+///
+/// Colours: UGVs and UAVs by type (RobotTypeColor); threats orange / purple /
+/// dark red for types 1 / 2 / 3; destroyed objects dark grey. Overlays
+/// (lines, markers, circles, labels, colour bars, the scale bar) are drawn
+/// over the 3-D scene without depth test; scalar grids lie on the ground and
+/// are hidden by buildings.
+
+#include <Eigen/Geometry>
+#include <memory>
+
+#include "render/camera.h"
+#include "render/gl_context.h"
+#include "render/image.h"
+#include "render/scene.h"
+#include "sim/world_def.h"
+
+namespace mrsim::render {
+
+struct RendererOptions {
+  /// Multisample anti-aliasing samples (0 or 1: none; clamped to GL_MAX_SAMPLES).
+  int msaa_samples = 4;
+  Rgba background{0.93f, 0.94f, 0.96f, 1};
+  bool lighting = true;        ///< Directional light + ambient; false: flat colours.
+  bool ground = true;          ///< Ground plane around the arena.
+  bool grid = true;            ///< Grid lines on the ground.
+  double grid_step_m = 0;      ///< Minor grid step; 0 picks 1, 2 or 5 x 10^k for ~20 cells.
+  bool arena_outline = true;   ///< The arena rectangle.
+  bool scale_bar = true;       ///< A scale bar in orthographic views.
+  bool robot_labels = true;    ///< Robot names next to robots.
+  bool robot_headings = true;  ///< Heading arrows on robots.
+  bool threat_ranges = true;   ///< Threat attack-range circles (EngagementDef).
+  bool mission = true;         ///< Start, goal and rendezvous markers (MissionDef).
+  bool uav_routes = true;      ///< Dashed UAV waypoint routes.
+};
+
+class Renderer {
+ public:
+  /// Loads the world's meshes and URDF visuals and builds GPU buffers in
+  /// `context` (a new CreateGlContext() if null); the renderer owns the
+  /// context. Throws RenderError (GL), sim::FileError (URDF, mesh).
+  explicit Renderer(const sim::WorldDef& world, const RendererOptions& options = {},
+                    std::unique_ptr<GlContext> context = nullptr);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Draws the world and `state` seen by `camera` into a width x height image.
+  /// Throws RenderError on bad sizes, unknown robot names or malformed overlays.
+  Image Render(const Camera& camera, const SceneState& state, int width, int height);
+  /// As Render, reusing `out`'s buffer; out->width and out->height give the size.
+  void RenderInto(const Camera& camera, const SceneState& state, Image* out);
+
+  /// The orthographic top-down camera over the arena and all obstacles.
+  Camera TopView(double margin = 0.03) const;
+  /// A perspective overview of the whole scene from the south-west, fitted
+  /// to an image of aspect ratio width / height.
+  Camera PerspectiveView(double aspect = 4.0 / 3.0) const;
+  /// Bounds of the arena (at z = 0), obstacles, robots and UAV routes [m].
+  const Eigen::AlignedBox3d& scene_bounds() const;
+  /// Triangles drawn for the static world (obstacles), for benchmarks.
+  long long static_triangle_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mrsim::render

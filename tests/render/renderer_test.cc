@@ -1,0 +1,301 @@
+#include "render/renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "render/error.h"
+#include "sim/world_file.h"
+
+namespace mrsim::render {
+namespace {
+
+RendererOptions Plain(int msaa) {
+  RendererOptions o;
+  o.msaa_samples = msaa;
+  o.grid = false;
+  o.arena_outline = false;
+  o.scale_bar = false;
+  o.robot_labels = false;
+  o.robot_headings = false;
+  o.mission = false;
+  return o;
+}
+
+sim::ObstacleDef Box(const Eigen::Vector3d& size, const Eigen::Vector3d& center, double yaw, const Eigen::Vector4d& rgba) {
+  sim::ObstacleDef b;
+  b.name = "box";
+  b.box_size_m = size;
+  b.X_WS.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  b.X_WS.translation() = center;
+  b.rgba = rgba;
+  return b;
+}
+
+bool IsRed(const std::uint8_t* p) { return p[0] > 100 && p[1] < 60 && p[2] < 60; }
+bool IsBlue(const std::uint8_t* p) { return p[2] > 100 && p[0] < 60 && p[1] < 60; }
+
+class BoxFootprint : public ::testing::TestWithParam<int> {};
+
+// The top view of one yawed box covers its analytic footprint: pixels whose
+// centres fall inside the rotated rectangle, within 1 % of their number.
+TEST_P(BoxFootprint, MatchesTheAnalyticRectangle) {
+  sim::WorldDef def;
+  const double yaw = 0.5236, a = 0.62, b = 0.31;
+  const Eigen::Vector2d c(0.21, -0.13);
+  def.obstacles.push_back(Box({a, b, 0.2}, {c.x(), c.y(), 0.1}, yaw, {1, 0, 0, 1}));
+  Renderer r(def, Plain(GetParam()));
+  const int w = 400, h = 400;
+  const Image im = r.Render(TopDownCamera(Eigen::AlignedBox2d(Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, 1))), {}, w, h);
+  ASSERT_EQ(im.width, w);
+  ASSERT_EQ(im.height, h);
+  // Coverage of a pixel: its red-minus-green between the ground's (in a
+  // corner, 0) and the box's (at its centre, 1). Without anti-aliasing a
+  // pixel is in or out (GL samples the pixel centre); with it, fractional.
+  auto redness = [&](int i, int j) { return static_cast<double>(im.pixel(i, j)[0]) - im.pixel(i, j)[1]; };
+  const int centre_i = static_cast<int>((c.x() + 1) / 2 * w), centre_j = static_cast<int>((1 - c.y()) / 2 * h);
+  const double ground = redness(2, 2), box = redness(centre_i, centre_j);
+  ASSERT_GT(box - ground, 150);
+  long analytic = 0, mismatched = 0;
+  double covered = 0;
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      const Eigen::Vector2d p(-1 + (i + 0.5) * 2.0 / w, 1 - (j + 0.5) * 2.0 / h);
+      const Eigen::Vector2d q = Eigen::Rotation2Dd(-yaw) * (p - c);
+      const bool inside = std::abs(q.x()) <= a / 2 && std::abs(q.y()) <= b / 2;
+      const double coverage = std::clamp((redness(i, j) - ground) / (box - ground), 0.0, 1.0);
+      analytic += inside;
+      covered += coverage;
+      mismatched += inside != (coverage > 0.5);
+    }
+  const double area_px = a * b / (2.0 / w * 2.0 / h);
+  EXPECT_NEAR(static_cast<double>(analytic), area_px, 0.01 * area_px);  // the pixel-centre reference itself
+  EXPECT_NEAR(covered, area_px, 0.01 * area_px);
+  if (GetParam() <= 1) {
+    EXPECT_LT(static_cast<double>(mismatched), 0.01 * static_cast<double>(analytic));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Msaa, BoxFootprint, ::testing::Values(0, 4));
+
+Eigen::Vector2d Centroid(const Image& im, bool (*pred)(const std::uint8_t*), long* count) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  *count = 0;
+  for (int j = 0; j < im.height; ++j)
+    for (int i = 0; i < im.width; ++i)
+      if (pred(im.pixel(i, j))) {
+        sum += Eigen::Vector2d(i + 0.5, j + 0.5);
+        ++*count;
+      }
+  return *count ? Eigen::Vector2d(sum / static_cast<double>(*count)) : sum;
+}
+
+// A marker at (+x, +y) lands in the upper-right of the top view, one at
+// (+x, -y) in the lower-right (so x and y are not swapped either).
+TEST(Renderer, TopViewOrientation) {
+  sim::WorldDef def;
+  Renderer r(def, Plain(0));
+  SceneState s;
+  Marker m;
+  m.size_px = 16;
+  m.p_m = Eigen::Vector3d(0.5, 0.5, 0);
+  m.color = Rgba{1, 0, 0, 1};
+  s.markers.push_back(m);
+  m.p_m = Eigen::Vector3d(0.5, -0.5, 0);
+  m.color = Rgba{0, 0, 1, 1};
+  s.markers.push_back(m);
+  const int w = 300, h = 200;
+  const Image im = r.Render(r.TopView(0), s, w, h);
+  long n = 0;
+  const Eigen::Vector2d red = Centroid(im, IsRed, &n);
+  ASSERT_GT(n, 50);
+  const Eigen::Vector2d blue = Centroid(im, IsBlue, &n);
+  ASSERT_GT(n, 50);
+  // Arena [-1, 1]^2 onto 300 x 200: 100 px per metre, centred.
+  EXPECT_NEAR(red.x(), 200, 1.0);
+  EXPECT_NEAR(red.y(), 50, 1.0);
+  EXPECT_NEAR(blue.x(), 200, 1.0);
+  EXPECT_NEAR(blue.y(), 150, 1.0);
+}
+
+// Robots are drawn at SceneState poses in their type colour.
+TEST(Renderer, RobotsMoveAndAreColouredByType) {
+  sim::WorldDef def;
+  sim::UgvDef u;
+  u.name = "u2";
+  u.type = 2;
+  u.urdf_path = MRSIM_SOURCE_DIR "/models/epuck.urdf";
+  def.ugvs.push_back(u);
+  Renderer r(def, Plain(0));
+  SceneState s;
+  RobotPose p;
+  p.name = "u2";
+  p.X_WB.translation() = Eigen::Vector3d(-0.5, 0.5, 0);
+  s.robots.push_back(p);
+  const Image im = r.Render(r.TopView(0), s, 200, 200);
+  long n = 0;
+  const Eigen::Vector2d green = Centroid(
+      im, [](const std::uint8_t* q) { return q[1] > 90 && q[0] < 80 && q[2] < 80; }, &n);
+  // Body disc of radius 0.035 m at 100 px/m: about pi * 3.5^2 = 38 px.
+  ASSERT_GT(n, 20);
+  EXPECT_NEAR(green.x(), 50, 1.5);
+  EXPECT_NEAR(green.y(), 50, 1.5);
+  s.robots[0].name = "nobody";
+  EXPECT_THROW(r.Render(r.TopView(0), s, 64, 64), RenderError);
+}
+
+// Depth works: from a camera on a body, the nearer of two boxes on the line
+// of sight hides the farther one; +y of the body is the image's left.
+TEST(Renderer, BodyCameraSeesTheNearestBox) {
+  sim::WorldDef def;
+  def.obstacles.push_back(Box({0.3, 0.3, 0.3}, {1.0, 0, 0.5}, 0, {1, 0, 0, 1}));
+  def.obstacles.push_back(Box({1.0, 2.0, 2.0}, {3.0, 0, 0.5}, 0, {0, 0, 1, 1}));
+  Renderer r(def, Plain(0));
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() = Eigen::Vector3d(0, 0, 0.5);
+  const Image im = r.Render(BodyCamera(X_WB, Eigen::Isometry3d::Identity(), 1.2), {}, 160, 120);
+  // Focal length 60 / tan(0.6) = 87.6 px: the red box's front face (0.15 m
+  // half width at 0.85 m) spans +-15 px, the blue one (1 m at 2.5 m) +-35 px.
+  EXPECT_TRUE(IsRed(im.pixel(80, 60)));
+  EXPECT_TRUE(IsRed(im.pixel(80 + 12, 60)));
+  EXPECT_TRUE(IsBlue(im.pixel(80 + 25, 60)));
+  EXPECT_TRUE(IsBlue(im.pixel(80 - 25, 60)));
+  EXPECT_FALSE(IsBlue(im.pixel(80 + 40, 60)));
+  // Looking back (yaw 180 deg) shows neither box in the centre.
+  X_WB.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Image back = r.Render(BodyCamera(X_WB, Eigen::Isometry3d::Identity(), 1.2), {}, 160, 120);
+  EXPECT_FALSE(IsRed(back.pixel(80, 60)));
+  EXPECT_FALSE(IsBlue(back.pixel(80, 60)));
+}
+
+TEST(Renderer, SmallBoxOnTheLeftOfTheBodyIsOnTheImageLeft) {
+  sim::WorldDef def;
+  def.obstacles.push_back(Box({0.3, 0.3, 0.3}, {2.0, 0.8, 0.5}, 0, {1, 0, 0, 1}));
+  Renderer r(def, Plain(0));
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() = Eigen::Vector3d(0, 0, 0.5);
+  const Image im = r.Render(BodyCamera(X_WB, Eigen::Isometry3d::Identity(), 1.2), {}, 160, 120);
+  long n = 0;
+  const Eigen::Vector2d red = Centroid(im, IsRed, &n);
+  ASSERT_GT(n, 10);
+  EXPECT_LT(red.x(), 80 - 20);
+  EXPECT_NEAR(red.y(), 60, 3);
+}
+
+SceneState Busy(const sim::WorldDef& def) {
+  SceneState s;
+  s.time_s = 12.5;
+  for (size_t i = 0; i < def.ugvs.size(); ++i) {
+    RobotPose p;
+    p.name = def.ugvs[i].name;
+    p.X_WB = sim::ToIsometry(def.ugvs[i].pose);
+    p.X_WB.translation() += Eigen::Vector3d(0.3 * static_cast<double>(i), 0.4, 0);
+    s.robots.push_back(p);
+  }
+  Polyline path;
+  for (int k = 0; k <= 40; ++k) path.points_m.emplace_back(-1.2 + 0.06 * k, -1.2 + 0.05 * k + 0.2 * std::sin(k * 0.3), 0.01);
+  path.color = Rgba{0.1f, 0.3f, 0.9f, 1};
+  path.width_px = 3;
+  s.polylines.push_back(path);
+  path.dashed = true;
+  for (auto& p : path.points_m) p.y() += 0.3;
+  s.polylines.push_back(path);
+  ScalarGrid g;
+  g.min_m = Eigen::Vector2d(-1.5, -1.5);
+  g.max_m = Eigen::Vector2d(1.5, 1.5);
+  g.nx = 30;
+  g.ny = 20;
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int ix = 0; ix < g.nx; ++ix) g.values.push_back(std::exp(-0.01 * ((ix - 15) * (ix - 15) + (iy - 8) * (iy - 8))));
+  g.title = "threat";
+  s.grids.push_back(g);
+  Circle c;
+  c.center_m = Eigen::Vector3d(0.4, 0.4, 0);
+  c.radius_m = 0.3;
+  c.fill = Rgba{1, 0, 0, 0.2f};
+  s.circles.push_back(c);
+  Marker m;
+  m.p_m = Eigen::Vector3d(1, -1, 0);
+  m.heading_rad = 2.0;
+  m.label = "target";
+  s.markers.push_back(m);
+  Label l;
+  l.p_m = Eigen::Vector3d(0, 0, 0.5);
+  l.text = "hello, world!";
+  s.labels.push_back(l);
+  return s;
+}
+
+// Same scene, same pixels: twice with one renderer, once with a fresh one.
+TEST(Renderer, RenderingTwiceGivesIdenticalPixels) {
+  const std::string file = MRSIM_SOURCE_DIR "/worlds/urban_mesh.world";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not in the tree";
+  const sim::WorldDef def = sim::LoadWorldFile(file);
+  const SceneState s = Busy(def);
+  Renderer r(def);
+  for (bool top : {true, false}) {
+    const Camera cam = top ? r.TopView() : r.PerspectiveView(320.0 / 240.0);
+    const Image a = r.Render(cam, s, 320, 240);
+    const Image b = r.Render(cam, s, 320, 240);
+    Renderer fresh(def);
+    const Image c = fresh.Render(cam, s, 320, 240);
+    EXPECT_TRUE(a == b) << (top ? "top" : "perspective");
+    EXPECT_TRUE(a == c) << (top ? "top" : "perspective");
+    // And something was drawn: many distinct colours.
+    long differing = 0;
+    for (size_t i = 3; i < a.rgb.size(); i += 3) differing += a.rgb[i] != a.rgb[i - 3];
+    EXPECT_GT(differing, 1000);
+  }
+}
+
+TEST(Renderer, RejectsMalformedOverlays) {
+  sim::WorldDef def;
+  Renderer r(def, Plain(0));
+  SceneState s;
+  ScalarGrid g;
+  g.nx = 3;
+  g.ny = 2;
+  g.values = {1, 2, 3};
+  s.grids.push_back(g);
+  EXPECT_THROW(r.Render(r.TopView(), s, 32, 32), RenderError);
+  s.grids.clear();
+  Polyline l;
+  l.points_m = {{0, 0, 0}, {std::nan(""), 0, 0}};
+  s.polylines.push_back(l);
+  EXPECT_THROW(r.Render(r.TopView(), s, 32, 32), RenderError);
+  s.polylines.clear();
+  s.destroyed.push_back("ghost");
+  EXPECT_THROW(r.Render(r.TopView(), s, 32, 32), RenderError);
+  EXPECT_THROW(r.Render(r.TopView(), {}, 0, 32), RenderError);
+}
+
+// A grid cell shows its colour-map colour where nothing covers it.
+TEST(Renderer, ScalarGridCellsShowTheirColours) {
+  sim::WorldDef def;
+  RendererOptions o = Plain(0);
+  o.ground = false;
+  o.background = Rgba{0, 0, 0, 1};
+  Renderer r(def, o);
+  SceneState s;
+  ScalarGrid g;
+  g.min_m = Eigen::Vector2d(-1, -1);
+  g.max_m = Eigen::Vector2d(1, 1);
+  g.nx = 2;
+  g.ny = 2;
+  g.values = {0, 1, 2, 3};  // (ix, iy): (0,0)=0 lower-left ... (1,1)=3 upper-right
+  g.colormap = ColorMapKind::kGray;
+  g.alpha = 1;
+  g.color_bar = false;
+  s.grids.push_back(g);
+  const Image im = r.Render(r.TopView(0), s, 100, 100);
+  EXPECT_NEAR(im.pixel(25, 75)[0], 0, 1);    // lower-left: 0
+  EXPECT_NEAR(im.pixel(75, 75)[0], 85, 1);   // lower-right: 1/3
+  EXPECT_NEAR(im.pixel(25, 25)[0], 170, 1);  // upper-left: 2/3
+  EXPECT_NEAR(im.pixel(75, 25)[0], 255, 1);  // upper-right: 1
+}
+
+}  // namespace
+}  // namespace mrsim::render
