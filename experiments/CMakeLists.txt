@@ -23,6 +23,7 @@ if(MRSIM_BUILD_BENCH)
     bench/bench_main.cc
     bench/planners_bench.cc
     bench/sim_bench.cc
+    bench/render_bench.cc
   )
   target_link_libraries(mrsim_bench PRIVATE mrsim_experiments benchmark::benchmark)
   target_compile_definitions(mrsim_bench PRIVATE MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

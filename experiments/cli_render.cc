@@ -39,6 +39,7 @@ int RunWorldRenderCommand(const Args& args) {
   int width = 0, height = 0;
   double time_s = std::numeric_limits<double>::quiet_NaN();
   render::RendererOptions options;
+  options.msaa_samples = 4;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> const std::string& {

@@ -721,16 +721,28 @@ struct Renderer::Impl {
     const float pad = 3.0f * scale;
     x = std::clamp(x, pad, std::max(pad, static_cast<float>(frame_w - size[0]) - pad));
     y = std::clamp(y, pad, std::max(pad, static_cast<float>(frame_h - size[1]) - pad));
-    // Step down past labels already placed in this frame (a few tries).
-    for (int attempt = 0; attempt < 6; ++attempt) {
-      bool hit = false;
+    // Move past labels already placed in this frame: a few steps down, then
+    // a few up; if all collide, keep the asked-for place.
+    auto collides = [&](float yy) {
       for (const auto& r : placed_labels)
-        if (x < r[2] && x + size[0] > r[0] && y < r[3] && y + size[1] > r[1]) {
-          y = r[3] + pad;
-          hit = true;
+        if (x < r[2] && x + size[0] > r[0] && yy < r[3] && yy + size[1] > r[1]) return &r;
+      return static_cast<const std::array<float, 4>*>(nullptr);
+    };
+    const float y_asked = y;
+    bool placed = false;
+    for (int dir : {1, -1}) {
+      y = y_asked;
+      for (int attempt = 0; attempt < 4 && !placed; ++attempt) {
+        const auto* r = collides(y);
+        if (!r) {
+          placed = y >= 0 && y + size[1] <= frame_h;
+          break;
         }
-      if (!hit) break;
+        y = dir > 0 ? (*r)[3] + pad / 2 : (*r)[1] - size[1] - pad / 2;
+      }
+      if (placed) break;
     }
+    if (!placed) y = y_asked;
     placed_labels.push_back({x - pad / 2, y - pad / 2, x + size[0] + pad / 2, y + size[1] + pad / 2});
     if (background)
       canvas.Rect(x - 2 * scale, y - 2 * scale, x + size[0] + 2 * scale, y + size[1] + scale, Rgba{1, 1, 1, 0.7f});
@@ -908,6 +920,8 @@ struct Renderer::Impl {
         k.filled = false;
         k.size_px = size * 2.2f;
         k.label = "goal";
+        for (const auto& r : m.rendezvous)  // a target at the goal names it already
+          if ((r.position_m - *m.goal_m).norm() < 1e-6 && r.velocity_mps.norm() == 0) k.label.clear();
         DrawMarker(pr, k, hud);
       }
       const double t = std::isfinite(state.time_s) ? state.time_s : 0.0;

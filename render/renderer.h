@@ -24,8 +24,10 @@
 namespace mrsim::render {
 
 struct RendererOptions {
-  /// Multisample anti-aliasing samples (0 or 1: none; clamped to GL_MAX_SAMPLES).
-  int msaa_samples = 4;
+  /// Multisample anti-aliasing samples (0 or 1: none; clamped to
+  /// GL_MAX_SAMPLES). 4 looks better for stills but costs about 3x the frame
+  /// time on llvmpipe, so frames for videos default to none.
+  int msaa_samples = 0;
   Rgba background{0.93f, 0.94f, 0.96f, 1};
   bool lighting = true;        ///< Directional light + ambient; false: flat colours.
   bool ground = true;          ///< Ground plane around the arena.

@@ -235,19 +235,23 @@ TEST(Renderer, RenderingTwiceGivesIdenticalPixels) {
   if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not in the tree";
   const sim::WorldDef def = sim::LoadWorldFile(file);
   const SceneState s = Busy(def);
-  Renderer r(def);
-  for (bool top : {true, false}) {
-    const Camera cam = top ? r.TopView() : r.PerspectiveView(320.0 / 240.0);
-    const Image a = r.Render(cam, s, 320, 240);
-    const Image b = r.Render(cam, s, 320, 240);
-    Renderer fresh(def);
-    const Image c = fresh.Render(cam, s, 320, 240);
-    EXPECT_TRUE(a == b) << (top ? "top" : "perspective");
-    EXPECT_TRUE(a == c) << (top ? "top" : "perspective");
-    // And something was drawn: many distinct colours.
-    long differing = 0;
-    for (size_t i = 3; i < a.rgb.size(); i += 3) differing += a.rgb[i] != a.rgb[i - 3];
-    EXPECT_GT(differing, 1000);
+  for (int msaa : {0, 4}) {
+    RendererOptions o;
+    o.msaa_samples = msaa;
+    Renderer r(def, o);
+    for (bool top : {true, false}) {
+      const Camera cam = top ? r.TopView() : r.PerspectiveView(320.0 / 240.0);
+      const Image a = r.Render(cam, s, 320, 240);
+      const Image b = r.Render(cam, s, 320, 240);
+      Renderer fresh(def, o);
+      const Image c = fresh.Render(cam, s, 320, 240);
+      EXPECT_TRUE(a == b) << (top ? "top" : "perspective") << " msaa " << msaa;
+      EXPECT_TRUE(a == c) << (top ? "top" : "perspective") << " msaa " << msaa;
+      // And something was drawn: many distinct colours.
+      long differing = 0;
+      for (size_t i = 3; i < a.rgb.size(); i += 3) differing += a.rgb[i] != a.rgb[i - 3];
+      EXPECT_GT(differing, 1000);
+    }
   }
 }
 
