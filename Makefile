@@ -8,7 +8,7 @@ SUDO  := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 DEB_PACKAGES := cmake make g++ pkg-config libeigen3-dev nlohmann-json3-dev \
   libgtest-dev libbenchmark-dev libbullet-dev libfcl-dev libassimp-dev \
   libosmesa6-dev liburdfdom-dev libtinyxml-dev libtinyxml2-dev ffmpeg \
-  python3-matplotlib libsdformat-dev
+  python3-matplotlib libsdformat-dev zlib1g-dev
 
 .PHONY: all deps configure build test demo bench clean
 
