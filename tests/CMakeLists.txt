@@ -31,6 +31,11 @@ mrsim_add_test(sim_test
   sim/world_file_test.cc
   sim/world_generator_test.cc
   sim/sdformat_compat_test.cc
+  sim/parse_test.cc
+  sim/urdf_model_test.cc
+  sim/mesh_test.cc
+  sim/diff_drive_test.cc
+  sim/world_def_test.cc
 )
 add_dependencies(sim_test mrsim)  # world_file_test runs the CLI
 # Optional: libsdformat12 (Debian libsdformat-dev) checks worlds/ in Gazebo's parser.
