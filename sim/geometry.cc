@@ -10,6 +10,7 @@
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <limits>
@@ -86,6 +87,89 @@ bool SegmentHitsAabb(const Eigen::Vector3d& a, const Eigen::Vector3d& d, const f
     if (t0 > t1) return false;
   }
   return true;
+}
+
+// Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision
+// Detection, 5.1.5).
+Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                  const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + (d1 / (d1 - d3)) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Squared distance between segments p1-q1 and p2-q2 (Ericson 5.1.9).
+double SegmentSegmentDist2(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
+                           const Eigen::Vector3d& q2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (a <= 1e-300 && e <= 1e-300) return r.squaredNorm();
+  if (a <= 1e-300) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-300) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p1 + d1 * s - (p2 + d2 * t)).squaredNorm();
+}
+
+// True if segment p-q comes within r of triangle (a, b, c): they intersect,
+// or the closest pair involves a segment end point or a triangle edge.
+bool SegmentNearTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& a,
+                         const Eigen::Vector3d& b, const Eigen::Vector3d& c, double r) {
+  const double r2 = r * r;
+  // Bounding boxes apart by more than r: no contact.
+  for (int i = 0; i < 3; ++i) {
+    const double tlo = std::min({a[i], b[i], c[i]}), thi = std::max({a[i], b[i], c[i]});
+    if (std::min(p[i], q[i]) > thi + r || std::max(p[i], q[i]) < tlo - r) return false;
+  }
+  // Möller–Trumbore with the segment parameter in [0, 1].
+  const Eigen::Vector3d d = q - p, e1 = b - a, e2 = c - a;
+  const Eigen::Vector3d h = d.cross(e2);
+  const double det = e1.dot(h);
+  if (std::abs(det) > 1e-300) {
+    const double f = 1.0 / det;
+    const Eigen::Vector3d s = p - a;
+    const double u = f * s.dot(h);
+    if (u >= 0 && u <= 1) {
+      const Eigen::Vector3d k = s.cross(e1);
+      const double v = f * d.dot(k);
+      const double t = f * e2.dot(k);
+      if (v >= 0 && u + v <= 1 && t >= 0 && t <= 1) return true;
+    }
+  }
+  if ((ClosestOnTriangle(p, a, b, c) - p).squaredNorm() <= r2) return true;
+  if ((ClosestOnTriangle(q, a, b, c) - q).squaredNorm() <= r2) return true;
+  return SegmentSegmentDist2(p, q, a, b) <= r2 || SegmentSegmentDist2(p, q, b, c) <= r2 ||
+         SegmentSegmentDist2(p, q, c, a) <= r2;
 }
 
 struct Obstacle {
@@ -232,6 +316,7 @@ namespace {
 struct LosData {
   Eigen::Vector3d a, d;
   double inflate;
+  bool fcl_meshes = false;
   std::span<const std::string> ignore;
   fcl::CollisionRequestd request;
   bool blocked = false;
@@ -246,6 +331,19 @@ bool LosCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* dat
     if (n == ob->def.name) return false;
   // The manager tested the capsule's AABB; test the segment itself first.
   if (!SegmentHitsAabb(q->a, q->d, ob->tight, q->inflate)) return false;
+  if (ob->mesh && !q->fcl_meshes) {
+    // Exact segment–triangle distances in the mesh frame (X_WS is rigid).
+    const Eigen::Isometry3d X_SW = ob->def.X_WS.inverse();
+    const Eigen::Vector3d p = X_SW * q->a, e = X_SW * (q->a + q->d);
+    const TriangleMesh& m = *ob->mesh;
+    for (const auto& t : m.triangles) {
+      if (SegmentNearTriangle(p, e, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]], q->inflate)) {
+        q->blocked = true;
+        return true;
+      }
+    }
+    return false;
+  }
   fcl::CollisionResultd result;
   fcl::collide(query, other, q->request, result);
   if (result.isCollision()) {
@@ -268,6 +366,7 @@ bool Geometry::LineOfSight(const Eigen::Vector3d& a, const Eigen::Vector3d& b, s
   q.a = a;
   q.d = d;
   q.inflate = impl_->options.los_radius_m;
+  q.fcl_meshes = impl_->options.los_fcl_meshes;
   q.ignore = ignore;
   // libccd: FCL's own GJK (GST_INDEP) missed a capsule 2 cm deep in a box in
   // the random test (tests/sim/geometry_test.cc).

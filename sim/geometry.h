@@ -40,6 +40,10 @@ class Geometry {
     /// Radius of the capsule swept along a line-of-sight segment: the
     /// segment counts as blocked when an obstacle comes closer than this.
     double los_radius_m = 1e-4;
+    /// Line of sight against mesh obstacles with FCL's capsule–BVH test
+    /// instead of the exact segment–triangle distance test (same answers,
+    /// slower; the reference path for tests).
+    bool los_fcl_meshes = false;
   };
 
   /// Builds FCL objects for every obstacle of `def` (meshes as OBBRSS BVH

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "planners/rng.h"
+#include "sim/world_file.h"
 
 namespace mrsim::sim {
 namespace {
@@ -206,6 +207,39 @@ TEST(Geometry, SdfGridSamplesTheSignedDistance) {
       const double want = BoxSdf(Eigen::Vector3d(x - 0.1, y + 0.1, 0.1 - 0.15), Eigen::Vector3d(0.1, 0.1, 0.15));
       EXPECT_NEAR(grid.Distance(x, y), want, 2e-5);
     }
+}
+
+// The exact segment–triangle path for meshes and FCL's capsule–BVH path give
+// the same answers: random segments across the mesh town, plus short ones
+// starting next to building surfaces (where grazing contacts happen).
+TEST(Geometry, MeshLineOfSightFastPathAgreesWithFcl) {
+  const WorldDef def = LoadWorldFile(MRSIM_SOURCE_DIR "/worlds/urban_mesh.world");
+  const Geometry fast(def);
+  Geometry::Options o;
+  o.los_fcl_meshes = true;
+  const Geometry ref(def, o);
+  Rng rng(11);
+  int visible = 0, blocked = 0;
+  for (int trial = 0; trial < 6000; ++trial) {
+    Eigen::Vector3d a, b;
+    if (trial % 2 == 0) {
+      a = Eigen::Vector3d(rng.Uniform(-1.5, 1.5), rng.Uniform(-1.5, 1.5), rng.Uniform(0.02, 1.5));
+      b = Eigen::Vector3d(rng.Uniform(-1.5, 1.5), rng.Uniform(-1.5, 1.5), rng.Uniform(0.02, 1.5));
+    } else {
+      // A short segment from just outside an obstacle's bounds towards it.
+      const Eigen::AlignedBox3d box = ObstacleBounds(def.obstacles[rng.UniformInt(def.obstacles.size())]);
+      const Eigen::Vector3d c = box.center();
+      const Eigen::Vector3d h = 0.5 * box.sizes();
+      a = c + Eigen::Vector3d(rng.Uniform(-1.2, 1.2) * h.x(), rng.Uniform(-1.2, 1.2) * h.y(), rng.Uniform(-1.2, 1.2) * h.z());
+      b = a + Eigen::Vector3d(rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1));
+    }
+    const bool want = ref.LineOfSight(a, b);
+    EXPECT_EQ(fast.LineOfSight(a, b), want) << "trial " << trial;
+    (want ? visible : blocked)++;
+  }
+  // Both answers occur often: the comparison is not vacuous.
+  EXPECT_GT(visible, 1000);
+  EXPECT_GT(blocked, 1000);
 }
 
 }  // namespace
