@@ -23,6 +23,9 @@ int RunCbbaCommand(const Args& args);
 /// an offscreen picture of a world (issue 4).
 int RunWorldRenderCommand(const Args& args);
 
+/// `mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]`.
+int RunRunCommand(const Args& args);
+
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

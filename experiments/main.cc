@@ -14,6 +14,8 @@ const char* kHelp =
     "mrsim — physics-based 3-D testbed for heterogeneous multi-robot systems\n"
     "\n"
     "usage: mrsim COMMAND [ARGS...]\n"
+    "  run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
+    "                                  the world's rendezvous mission, measured (and filmed)\n"
     "  plan PROBLEM.json [--seed N]   plan one trajectory (VMCPSO), JSON on stdout\n"
     "  cbba INSTANCE.json              one CBBA task-assignment auction, JSON on stdout\n"
     "  world check FILE...             validate world / URDF files (worlds/README.md)\n"
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
     }
     if (cmd == "plan") return RunPlanCommand(rest);
     if (cmd == "cbba") return RunCbbaCommand(rest);
+    if (cmd == "run") return RunRunCommand(rest);
     if (cmd == "world") return RunWorldCommand(rest);
     std::cerr << "mrsim: unknown command \"" << cmd << "\"\n" << kHelp;
     return 2;

@@ -187,8 +187,10 @@ double RepairFinalTime(VmcPath* p, double t0, double v_max, double w_max) {
   return r;
 }
 
-double CollisionRisk(const VmcPath& p, const TeammatePath& m, double l, double tau) {
+double CollisionRisk(const VmcPath& p, const TeammatePath& m, double l, double tau, double ignore_r) {
   constexpr double kCut = 50.0;
+  const Eigen::Index last = p.t.size() - 1;
+  const double gx = p.x(last), gy = p.y(last), ig2 = ignore_r * ignore_r;
   const double cut2 = (kCut * l) * (kCut * l);
   const double il = 1.0 / l, it = 1.0 / tau;
   double sum = 0.0;
@@ -198,6 +200,10 @@ double CollisionRisk(const VmcPath& p, const TeammatePath& m, double l, double t
       const double dx = p.x(k) - m.x(j), dy = p.y(k) - m.y(j);
       const double d2 = dx * dx + dy * dy;
       if (d2 >= cut2) continue;
+      if (ig2 > 0.0) {
+        const double ax = p.x(k) - gx, ay = p.y(k) - gy, bx = m.x(j) - gx, by = m.y(j) - gy;
+        if (ax * ax + ay * ay < ig2 && bx * bx + by * by < ig2) continue;
+      }
       const double e = std::sqrt(d2) * il + std::abs(p.t(k) - m.t(j)) * it;
       if (e < kCut) sum += std::exp(-e);
     }
@@ -283,7 +289,8 @@ CostTerms EvaluateCost(const VmcPath& p, const CostSpec& spec, const Eigen::Vect
   }
   if (c.C0 != 0.0) {
     double risk = 0.0;
-    for (const TeammatePath& m : spec.teammates) risk += CollisionRisk(p, m, c.risk_length_m, c.risk_time_s);
+    for (const TeammatePath& m : spec.teammates)
+      risk += CollisionRisk(p, m, c.risk_length_m, c.risk_time_s, c.risk_ignore_radius_m);
     r.risk = c.C0 * risk;
   }
   double sv = 0.0, sw = 0.0;

@@ -94,6 +94,11 @@ struct CostWeights {
   double obstacle_length_scale_m = 1.0;  ///< length unit of the C3 term (m)
   double risk_length_m = 0.01;   ///< l in (4.29)
   double risk_time_s = 1.0;      ///< tau in (4.29)
+  /// Node pairs that both lie within this distance of the path's own end
+  /// point are left out of (4.29): robots meeting at a common rendezvous point
+  /// must be there together, and the risk of the unavoidable final nodes would
+  /// push their arrival times apart. 0 keeps (4.29) as printed.
+  double risk_ignore_radius_m = 0.0;
   int angle_nodes = 5;           ///< gamma_err summed over k = N-angle_nodes .. N-1
   /// Weight of the arrival tangent error |wrap(gamma_d - theta(N))| (per
   /// radian). Decision: (4.31)'s chords from the last nodes to the goal do
@@ -139,8 +144,10 @@ CostTerms EvaluateCost(const VmcPath& path, const CostSpec& spec);
 CostTerms EvaluateCost(const VmcPath& path, const CostSpec& spec, const Eigen::Vector2d& arrival_unit);
 
 /// (4.29): sum_k sum_k' exp(-(|x_a(k) - x_j(k')| / l + |t(k) - t_j(k')| / tau)).
-/// Pairs whose exponent exceeds 50 are skipped (each contributes < 2e-22).
-double CollisionRisk(const VmcPath& path, const TeammatePath& mate, double risk_length_m, double risk_time_s);
+/// Pairs whose exponent exceeds 50 are skipped (each contributes < 2e-22), and
+/// pairs with both points within ignore_radius_m of the path's end point.
+double CollisionRisk(const VmcPath& path, const TeammatePath& mate, double risk_length_m, double risk_time_s,
+                     double ignore_radius_m = 0.0);
 
 /// Terminal heading error terms: sum over k = max(0, N-n) .. N-1 of
 /// |wrap(gamma_d - atan2(y(N) - y(k), x(N) - x(k)))| [rad].

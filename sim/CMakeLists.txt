@@ -16,6 +16,7 @@ add_library(mrsim_sim STATIC
   world_def.cc
   world_file.cc
   world_generator.cc
+  episode.cc
   urdf_model.cc
   mesh.cc
   geometry.cc

@@ -22,6 +22,7 @@ mrsim_add_test(experiments_test
   experiments/plan_problem_test.cc
   experiments/cli_test.cc
   experiments/cli_cbba_test.cc
+  experiments/cli_run_test.cc
 )
 mrsim_add_test(sim_test
   sim/bullet_physics_test.cc

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <unistd.h>
 
 namespace mrsim::experiments {
 namespace {
@@ -18,7 +19,8 @@ struct CliRun {
 
 // Runs build/mrsim with arguments, capturing stdout and stderr.
 CliRun Mrsim(const std::string& args) {
-  const std::string err_file = ::testing::TempDir() + "/mrsim_cli_err.txt";
+  // One file per process: ctest runs tests in parallel.
+  const std::string err_file = ::testing::TempDir() + "/mrsim_cli_err_" + std::to_string(getpid()) + ".txt";
   const std::string cmd = std::string(MRSIM_BINARY_DIR) + "/mrsim " + args + " 2>" + err_file;
   CliRun r{};
   FILE* p = popen(cmd.c_str(), "r");
@@ -33,7 +35,7 @@ CliRun Mrsim(const std::string& args) {
 }
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name;
+  const std::string path = ::testing::TempDir() + "/" + std::to_string(getpid()) + "_" + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -1,6 +1,7 @@
 #include "sim/world_file.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -134,7 +135,8 @@ struct CliRun {
 };
 
 CliRun Cli(const std::string& args) {
-  const std::string err_file = (fs::temp_directory_path() / "mrsim_cli_err.txt").string();
+  // One file per process: ctest runs tests in parallel.
+  const std::string err_file = (fs::temp_directory_path() / ("mrsim_world_cli_err_" + std::to_string(getpid()) + ".txt")).string();
   const std::string cmd = "timeout 30 " MRSIM_BINARY_DIR "/mrsim " + args + " 2>" + err_file;
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;

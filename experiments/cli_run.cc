@@ -1,0 +1,305 @@
+// `mrsim run WORLD`: the rendezvous mission of a world file (thesis Sect. 4.4),
+// planned with Dec-VMCPSO, driven in Bullet (or kinematic) physics through the
+// tracking controller, measured, and optionally filmed.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include "experiments/cli.h"
+#include "experiments/plan_problem.h"
+#include "planners/team/rendezvous.h"
+#include "render/image.h"
+#include "render/recorder.h"
+#include "render/renderer.h"
+#include "sim/episode.h"
+#include "sim/world_file.h"
+
+namespace mrsim::experiments {
+namespace {
+
+using nlohmann::json;
+constexpr double kRad2Deg = 180.0 / std::numbers::pi;
+
+// Writes text to path atomically (temporary file in the same folder, rename).
+void WriteFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << text;
+    if (!out) throw std::runtime_error("write failed: " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+struct Options {
+  std::string world;
+  std::uint64_t seed = 1;
+  std::string out = "out/run";
+  std::string video;
+  sim::PhysicsBackend physics = sim::PhysicsBackend::kBullet;
+  std::vector<double> snapshots;
+};
+
+Options ParseArgs(const Args& args) {
+  static const char* kUsage =
+      "usage: mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
+      "                 [--snapshots T1,T2,...]\n"
+      "Plans the world's rendezvous mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
+      "controller and writes DIR/summary.json and DIR/trajectory.csv (README).\n";
+  Options o;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw InputError(a + ": missing value\n" + kUsage);
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else if (a == "--seed") {
+      o.seed = ParseSeed("--seed", value());
+    } else if (a == "--out") {
+      o.out = value();
+    } else if (a == "--video") {
+      o.video = value();
+    } else if (a == "--physics") {
+      const std::string& v = value();
+      if (v == "bullet") o.physics = sim::PhysicsBackend::kBullet;
+      else if (v == "kinematic") o.physics = sim::PhysicsBackend::kKinematic;
+      else throw InputError("--physics: expected bullet or kinematic, got \"" + v + "\"");
+    } else if (a == "--snapshots") {
+      std::stringstream ss(value());
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        char* end = nullptr;
+        const double t = std::strtod(item.c_str(), &end);
+        if (item.empty() || *end != '\0' || !std::isfinite(t) || t < 0) {
+          throw InputError("--snapshots: expected times in seconds separated by commas, got \"" + item + "\"");
+        }
+        o.snapshots.push_back(t);
+      }
+    } else if (!a.empty() && a[0] == '-') {
+      throw InputError("unknown option " + a + "\n" + kUsage);
+    } else if (o.world.empty()) {
+      o.world = a;
+    } else {
+      throw InputError(std::string("run takes one world file\n") + kUsage);
+    }
+  }
+  if (o.world.empty()) throw InputError(std::string("missing WORLD\n") + kUsage);
+  return o;
+}
+
+struct Arrival {
+  double time_s = -1;
+  double heading_rad = 0;
+};
+
+}  // namespace
+
+int RunRunCommand(const Args& args) {
+  const Options opt = ParseArgs(args);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const sim::WorldDef def = sim::LoadWorldFile(opt.world);
+  std::unique_ptr<sim::Physics> physics = sim::MakePhysics(opt.physics, def);
+  const int n = physics->ugv_count();
+  if (n == 0) throw InputError(opt.world + ": the world has no UGVs");
+
+  // The mission: one arrival per UGV, at a stationary rendezvous target.
+  std::map<std::string, const sim::RendezvousDef*> targets;
+  for (const auto& r : def.mission.rendezvous) targets[r.name] = &r;
+  std::map<std::string, const sim::UgvDef*> ugv_defs;
+  for (const auto& u : def.ugvs) ugv_defs[u.name] = &u;
+  std::vector<planners::team::RendezvousRobot> robots(n);
+  std::vector<std::string> names(n);
+  double duration = def.mission.duration_s.value_or(0.0);
+  for (int i = 0; i < n; ++i) {
+    names[i] = physics->ugv_name(physics->ugv(i));
+    const sim::ArrivalDef* arrival = nullptr;
+    for (const auto& a : def.mission.arrivals)
+      if (a.robot == names[i]) arrival = &a;
+    if (!arrival) throw InputError(opt.world + ": <mrsim:mission>: no <mrsim:arrival> for robot " + names[i]);
+    const auto t = targets.find(arrival->target);
+    if (t == targets.end()) throw InputError(opt.world + ": <mrsim:arrival>: unknown target " + arrival->target);
+    if (t->second->velocity_mps.norm() > 0) {
+      throw InputError(opt.world + ": <mrsim:rendezvous> " + t->first +
+                       ": moving targets are not run by `mrsim run` yet (stationary targets only)");
+    }
+    robots[i].target = t->second->position_m;
+    robots[i].arrival_time_s = arrival->time_s;
+    robots[i].arrival_heading_rad = arrival->heading_rad;
+    robots[i].v_max_mps = ugv_defs.at(names[i])->v_max_mps;
+    robots[i].w_max_radps = ugv_defs.at(names[i])->w_max_radps;
+    duration = std::max(duration, arrival->time_s.value_or(0.0) + 15.0);
+  }
+  if (duration <= 0) duration = 60.0;
+
+  // Obstacles for the planners: the FCL signed distance on a 1 cm grid at
+  // half the robot's height, safe distance 6 cm from every surface
+  // (e-puck radius 3.5 cm + 2.5 cm margin).
+  const sim::Geometry geometry(def);
+  const planners::SdfGrid sdf = geometry.SampleSdf2d(def.arena_min_m, def.arena_max_m, 0.01, 0.025, 0.06);
+
+  planners::team::RendezvousOptions ro;
+  // (4.31) with the risk term of (4.30) so that crossing robots keep apart:
+  // 10 cm risk length (the thesis's 1 cm acts only within a few cm), and the
+  // final approach to the common target left out of it.
+  ro.weights.C0 = 100.0;
+  ro.weights.risk_length_m = 0.1;
+  ro.weights.risk_ignore_radius_m = 2.0 * ro.arrival_radius_m;
+  planners::team::RendezvousTeam team(robots, &sdf, ro, opt.seed);
+
+  std::filesystem::create_directories(opt.out);
+  std::ostringstream csv;
+  csv << "t,robot,x,y,theta,v,w,x_d,y_d,theta_d\n";
+  std::vector<Arrival> arrivals(n);
+  std::vector<std::vector<Eigen::Vector3d>> trails(n);
+  double first_plan_ms = 0;
+  bool planned = false;
+
+  std::unique_ptr<render::EpisodeRecorder> recorder;
+  std::unique_ptr<render::Renderer> still;
+  std::vector<double> pending = opt.snapshots;
+  std::sort(pending.begin(), pending.end());
+  auto scene_at = [&](double t, const std::vector<sim::UgvState>& states) {
+    render::SceneState s;
+    s.time_s = t;
+    const render::Rgba colors[] = {{0.85f, 0.1f, 0.1f, 1}, {0.1f, 0.6f, 0.1f, 1}, {0.1f, 0.2f, 0.85f, 1}};
+    for (int i = 0; i < n; ++i) {
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.translation() = states[i].p_WB;
+      X.linear() = states[i].R_WB.toRotationMatrix();
+      s.robots.push_back({names[i], X, true});
+      const render::Rgba c = colors[i % 3];
+      if (!team.plans().empty()) {  // planned path (dashed) and executed trail (solid)
+        const planners::PathReference ref(team.plans()[i].info);
+        render::Polyline plan;
+        for (int k = 0; k <= 100; ++k) {
+          const planners::DesiredState d = ref.At(ref.t0() + (ref.tf() - ref.t0()) * k / 100);
+          plan.points_m.emplace_back(d.x, d.y, 0.002);
+        }
+        plan.color = {c.r, c.g, c.b, 0.7f};
+        plan.dashed = true;
+        s.polylines.push_back(plan);
+      }
+      render::Polyline trail;
+      trail.points_m = trails[i];
+      trail.color = c;
+      s.polylines.push_back(trail);
+      render::Marker m;
+      m.p_m = Eigen::Vector3d(robots[i].target.x(), robots[i].target.y(), 0.003);
+      m.shape = render::MarkerShape::kTriangle;
+      m.color = c;
+      m.filled = false;
+      m.size_px = 14;
+      if (robots[i].arrival_heading_rad) m.heading_rad = *robots[i].arrival_heading_rad;
+      s.markers.push_back(m);
+    }
+    return s;
+  };
+  if (!opt.video.empty()) {
+    const auto parent = std::filesystem::path(opt.video).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    render::RecorderOptions rec;
+    rec.video.fps = 20;
+    recorder = std::make_unique<render::EpisodeRecorder>(def, opt.video, rec);
+  }
+  if (!pending.empty()) still = std::make_unique<render::Renderer>(def);
+
+  const double control_dt = 0.05;
+  int frame_counter = 0;
+  auto controller = [&](double t, const std::vector<sim::UgvState>& states) {
+    std::vector<planners::Pose2> poses(n);
+    for (int i = 0; i < n; ++i) poses[i] = states[i].pose;
+    const auto c0 = std::chrono::steady_clock::now();
+    const std::vector<planners::team::Command> cmd = team.Act(t, poses);
+    if (!planned) {
+      first_plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count();
+      planned = true;
+    }
+    sim::UgvCommands out(n);
+    for (int i = 0; i < n; ++i) out[i] = {cmd[i].v_mps, cmd[i].w_radps};
+    return out;
+  };
+  auto observer = [&](double t, const std::vector<sim::UgvState>& states, const sim::UgvCommands&) {
+    for (int i = 0; i < n; ++i) {
+      const planners::Pose2& p = states[i].pose;
+      trails[i].emplace_back(p.x, p.y, 0.002);
+      const planners::DesiredState d = team.plans().empty() ? planners::DesiredState{p.x, p.y, p.theta, 0, 0}
+                                                           : team.Desired(i, t);
+      char row[256];
+      std::snprintf(row, sizeof row, "%.3f,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t, names[i].c_str(), p.x, p.y,
+                    p.theta, states[i].v_mps, states[i].w_radps, d.x, d.y, d.theta);
+      csv << row;
+      if (arrivals[i].time_s < 0 && (Eigen::Vector2d(p.x, p.y) - robots[i].target).norm() < ro.arrival_radius_m) {
+        arrivals[i] = {t, p.theta};
+      }
+    }
+    if (recorder) recorder->AddFrame(scene_at(t, states));
+    while (still && !pending.empty() && t + 1e-9 >= pending.front()) {
+      const render::Image img = still->Render(still->TopView(), scene_at(t, states), 800, 800);
+      char name[64];
+      std::snprintf(name, sizeof name, "/snapshot_t%05.1f.png", pending.front());
+      render::WritePng(img, opt.out + name);
+      pending.erase(pending.begin());
+    }
+    ++frame_counter;
+  };
+  auto done = [&](double, const std::vector<sim::UgvState>&) {
+    for (int i = 0; i < n; ++i)
+      if (arrivals[i].time_s < 0) return false;
+    return pending.empty();
+  };
+  sim::EpisodeOptions eo;
+  eo.control_dt_s = control_dt;
+  eo.duration_s = duration;
+  const sim::EpisodeResult er = sim::RunEpisode(*physics, geometry, eo, controller, observer, done);
+  if (recorder) recorder->Close();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  json summary;
+  summary["world"] = opt.world;
+  summary["seed"] = opt.seed;
+  summary["physics"] = sim::PhysicsBackendName(opt.physics);
+  summary["arrival_radius_m"] = ro.arrival_radius_m;
+  summary["sim_time_s"] = er.end_time_s;
+  summary["wall_time_s"] = wall;
+  summary["real_time_factor"] = er.end_time_s / wall;
+  summary["replans"] = team.replans();
+  summary["robots"] = json::array();
+  for (int i = 0; i < n; ++i) {
+    const planners::PlanResult& p = team.first_plans()[i];
+    json r;
+    r["name"] = names[i];
+    r["arrival_time_s"] = arrivals[i].time_s >= 0 ? json(arrivals[i].time_s) : json(nullptr);
+    r["t_err_planned_s"] = p.t_err_s ? json(*p.t_err_s) : json(nullptr);
+    r["t_err_executed_s"] = robots[i].arrival_time_s && arrivals[i].time_s >= 0
+                                ? json(*robots[i].arrival_time_s - arrivals[i].time_s)
+                                : json(nullptr);
+    r["heading_err_planned_deg"] = p.heading_err_rad ? json(*p.heading_err_rad * kRad2Deg) : json(nullptr);
+    r["heading_err_executed_deg"] =
+        robots[i].arrival_heading_rad && arrivals[i].time_s >= 0
+            ? json(std::abs(planners::WrapAngle(*robots[i].arrival_heading_rad - arrivals[i].heading_rad)) * kRad2Deg)
+            : json(nullptr);
+    r["min_clearance_m"] = er.robots[i].min_clearance_m;
+    r["min_robot_distance_m"] = er.robots[i].min_robot_distance_m;
+    r["collisions"] = er.robots[i].collisions;
+    r["path_length_m"] = er.robots[i].path_length_m;
+    r["plan_time_ms"] = first_plan_ms;
+    r["plan_feasible"] = p.feasible();
+    summary["robots"].push_back(r);
+  }
+  WriteFileAtomic(opt.out + "/trajectory.csv", csv.str());
+  WriteFileAtomic(opt.out + "/summary.json", summary.dump(2) + "\n");
+  std::cout << summary.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace mrsim::experiments

@@ -1,0 +1,71 @@
+#pragma once
+/// @file
+/// Rendezvous team behaviour (thesis Sect. 4.3–4.4, Algorithm 8, stationary
+/// target): the robots plan with Dec-VMCPSO in index order, then each tracks
+/// its path with the exact reference of Algorithm 6's conditions and the
+/// Kanayama controller; the team re-plans from the measured poses when a
+/// robot drifts beyond a tolerance. Sees plain poses, returns (v, w).
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "planners/dec_vmcpso.h"
+#include "planners/tracking.h"
+
+namespace mrsim::planners::team {
+
+/// One robot's mission.
+struct RendezvousRobot {
+  Eigen::Vector2d target{0, 0};
+  std::optional<double> arrival_time_s;       ///< absolute t_d; absent: minimum time
+  std::optional<double> arrival_heading_rad;  ///< gamma_d
+  double v_max_mps = 0.13;
+  double w_max_radps = 2.356194490192345;
+};
+
+struct RendezvousOptions {
+  VmcpsoOptions vmcpso;       ///< Table 4.1 by default
+  CostWeights weights;        ///< (4.31) weights; C0 = 0: (4.31) has no risk term
+  KanayamaGains gains;        ///< v_max, w_max are taken per robot
+  double replan_tolerance_m = 0.05;  ///< re-plan when a robot is this far from its reference
+  double arrival_radius_m = 0.10;    ///< a robot this close to its target has arrived and stops
+  double min_replan_interval_s = 1.0;
+  double freeze_replan_s = 2.0;  ///< no re-plan in the last seconds before t_d
+};
+
+/// A robot's command.
+struct Command {
+  double v_mps = 0, w_radps = 0;
+};
+
+class RendezvousTeam {
+ public:
+  /// `obstacles` is borrowed (may be null).
+  RendezvousTeam(std::vector<RendezvousRobot> robots, const ClearanceField* obstacles, RendezvousOptions options,
+                 std::uint64_t seed);
+  /// Commands for the measured poses at time t (one per robot).
+  std::vector<Command> Act(double t_s, const std::vector<Pose2>& poses);
+  /// The reference robot i tracks at time t (its target at rest once arrived).
+  DesiredState Desired(int i, double t_s) const;
+  bool arrived(int i) const { return arrived_[i]; }
+  const std::vector<PlanResult>& plans() const { return plans_; }
+  /// Plans of the first planning round (what the robots set out with).
+  const std::vector<PlanResult>& first_plans() const { return first_plans_; }
+  int replans() const { return replans_; }
+
+ private:
+  void Plan(double t, const std::vector<Pose2>& poses);
+  std::vector<RendezvousRobot> robots_;
+  const ClearanceField* obstacles_;
+  RendezvousOptions options_;
+  std::uint64_t seed_;
+  std::vector<PlanResult> plans_, first_plans_;
+  std::vector<PathReference> refs_;
+  std::vector<bool> arrived_;
+  double last_plan_t_ = -1e9;
+  int replans_ = -1;
+};
+
+}  // namespace mrsim::planners::team
