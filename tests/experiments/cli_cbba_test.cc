@@ -3,42 +3,18 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <array>
-#include <cstdio>
+#include "tests/experiments/cli_runner.h"
+
 #include <fstream>
 #include <set>
 #include <string>
-#include <unistd.h>
 
 namespace mrsim::experiments {
 namespace {
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun Mrsim(const std::string& args) {
-  // One file per process: ctest runs tests in parallel.
-  const std::string err_file = ::testing::TempDir() + "/mrsim_cbba_err_" + std::to_string(getpid()) + ".txt";
-  const std::string cmd = std::string(MRSIM_BINARY_DIR) + "/mrsim " + args + " 2>" + err_file;
-  CliRun r{};
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  return r;
-}
-
-std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + std::to_string(getpid()) + "_" + name;
-  std::ofstream(path) << text;
-  return path;
-}
+using test::CliRun;
+using test::Mrsim;
+using test::WriteTemp;
 
 TEST(CliCbba, AssignsTheExampleInstanceByIds) {
   const CliRun r = Mrsim("cbba " MRSIM_SOURCE_DIR "/experiments/problems/cbba_example.json");

@@ -1,0 +1,43 @@
+#pragma once
+// Test helper: runs build/mrsim and captures its exit code, stdout and stderr.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+namespace mrsim::experiments::test {
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+// Runs `build/mrsim ARGS`; stderr goes through a file of this process's own
+// (ctest runs tests in parallel processes).
+inline CliRun Mrsim(const std::string& args) {
+  const std::string err_file = ::testing::TempDir() + "/mrsim_cli_err_" + std::to_string(getpid()) + ".txt";
+  const std::string cmd = std::string(MRSIM_BINARY_DIR) + "/mrsim " + args + " 2>" + err_file;
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(err_file);
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  return r;
+}
+
+// Writes text to a temporary file of this process and returns its path.
+inline std::string WriteTemp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + std::to_string(getpid()) + "_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace mrsim::experiments::test
