@@ -263,6 +263,9 @@ struct Geometry::Impl {
   fcl::CollisionObjectd probe_obj{probe};
   std::shared_ptr<fcl::Cylinderd> robot = std::make_shared<fcl::Cylinderd>(0.035, 0.05);
   fcl::CollisionObjectd robot_obj{robot};
+
+  /// Shapes and places the robot cylinder for a query.
+  void PlaceRobot(const Eigen::Isometry3d& X_WR, const RobotShape& shape);
 };
 
 Geometry::Geometry(const WorldDef& def) : Geometry(def, Options{}) {}
@@ -490,16 +493,20 @@ bool MinCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* dat
 
 }  // namespace
 
+void Geometry::Impl::PlaceRobot(const Eigen::Isometry3d& X_WR, const RobotShape& shape) {
+  robot->radius = shape.radius_m;
+  robot->lz = shape.height_m;
+  robot->computeLocalAABB();
+  robot_obj.setTransform(CylinderPose(X_WR, shape));
+  robot_obj.computeAABB();
+}
+
 bool Geometry::RobotCollides(const Eigen::Isometry3d& X_WR, const RobotShape& shape) const {
   RequireFinite("Geometry::RobotCollides", "X_WR", X_WR);
   RequireShape("Geometry::RobotCollides", shape);
   if (impl_->obstacles.empty()) return false;
   Impl& m = *impl_;
-  m.robot->radius = shape.radius_m;
-  m.robot->lz = shape.height_m;
-  m.robot->computeLocalAABB();
-  m.robot_obj.setTransform(CylinderPose(X_WR, shape));
-  m.robot_obj.computeAABB();
+  m.PlaceRobot(X_WR, shape);
   AnyData q;
   q.req.gjk_solver_type = fcl::GST_LIBCCD;
   try {
@@ -515,11 +522,7 @@ double Geometry::RobotClearance(const Eigen::Isometry3d& X_WR, const RobotShape&
   RequireShape("Geometry::RobotClearance", shape);
   if (impl_->obstacles.empty()) return kInf;
   Impl& m = *impl_;
-  m.robot->radius = shape.radius_m;
-  m.robot->lz = shape.height_m;
-  m.robot->computeLocalAABB();
-  m.robot_obj.setTransform(CylinderPose(X_WR, shape));
-  m.robot_obj.computeAABB();
+  m.PlaceRobot(X_WR, shape);
   MinData q;
   q.req.gjk_solver_type = fcl::GST_LIBCCD;
   try {
