@@ -214,7 +214,6 @@ int RunRunCommand(const Args& args) {
   if (!pending.empty()) still = std::make_unique<render::Renderer>(def);
 
   const double control_dt = 0.05;
-  int frame_counter = 0;
   auto controller = [&](double t, const std::vector<sim::UgvState>& states) {
     std::vector<planners::Pose2> poses(n);
     for (int i = 0; i < n; ++i) poses[i] = states[i].pose;
@@ -250,7 +249,6 @@ int RunRunCommand(const Args& args) {
       render::WritePng(img, opt.out + name);
       pending.erase(pending.begin());
     }
-    ++frame_counter;
   };
   auto done = [&](double, const std::vector<sim::UgvState>&) {
     for (int i = 0; i < n; ++i)
