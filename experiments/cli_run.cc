@@ -102,6 +102,25 @@ struct Arrival {
   double heading_rad = 0;
 };
 
+// Arrival on a planned path, by the same rule as the executed one: the first
+// time the reference is within `radius` of `target` (1 ms steps, then the
+// crossing interpolated); heading there. time_s < 0 if it never is.
+Arrival PlannedArrival(const planners::PathInfo& info, const Eigen::Vector2d& target, double radius) {
+  const planners::PathReference ref(info);
+  double prev_t = ref.t0(), prev_d = std::numeric_limits<double>::infinity();
+  for (double t = ref.t0(); t <= ref.tf() + 1e-9; t += 1e-3) {
+    const planners::DesiredState d = ref.At(t);
+    const double dist = std::hypot(d.x - target.x(), d.y - target.y());
+    if (dist <= radius) {
+      const double f = prev_d > dist && std::isfinite(prev_d) ? (prev_d - radius) / (prev_d - dist) : 1.0;
+      return {prev_t + (t - prev_t) * std::clamp(f, 0.0, 1.0), d.theta};
+    }
+    prev_t = t;
+    prev_d = dist;
+  }
+  return {};
+}
+
 }  // namespace
 
 int RunRunCommand(const Args& args) {
@@ -148,18 +167,31 @@ int RunRunCommand(const Args& args) {
   const planners::SdfGrid sdf = geometry.SampleSdf2d(def.arena_min_m, def.arena_max_m, 0.01, 0.025, 0.06);
 
   planners::team::RendezvousOptions ro;
-  // (4.31) with the risk term of (4.30) so that crossing robots keep apart:
-  // 10 cm risk length (the thesis's 1 cm acts only within a few cm), and the
-  // final approach to the common target left out of it.
+  // (4.31) plus the teammate term of (4.30) as a separation penalty (README
+  // "Rendezvous runs"): robots planned earlier are moving obstacles that the
+  // later ones keep 8.5 cm (centre to centre, 1.5 cm between the 7 cm
+  // bodies) from at every instant, and the buildings' margin holds between
+  // the nodes too. Robots
+  // stop 15 cm short of the common target on their arrival heading, so the
+  // three stand-off points are 11.5 cm apart when the headings differ by 45°.
   ro.weights.C0 = 100.0;
-  ro.weights.risk_length_m = 0.1;
-  ro.weights.risk_ignore_radius_m = 2.0 * ro.arrival_radius_m;
+  ro.weights.risk_model = planners::CostWeights::RiskModel::kSeparation;
+  ro.weights.separation_m = 0.085;
+  ro.weights.dense_obstacles = true;
+  ro.standoff_m = 0.15;
+  // Best of four swarms per robot (one swarm of Table 4.1 misses the 19.5 s
+  // arrival by seconds on some seeds), and the planning order of least total
+  // J: the later robot of a crossing pair gives way (README "Rendezvous runs").
+  ro.vmcpso.restarts = 4;
+  ro.search_planning_order = true;
+  ro.arrival_radius_m = ro.standoff_m + 0.003;
   planners::team::RendezvousTeam team(robots, &sdf, ro, opt.seed);
 
   std::filesystem::create_directories(opt.out);
   std::ostringstream csv;
   csv << "t,robot,x,y,theta,v,w,x_d,y_d,theta_d\n";
   std::vector<Arrival> arrivals(n);
+  std::vector<double> last_dist(n, std::numeric_limits<double>::infinity());
   std::vector<std::vector<Eigen::Vector3d>> trails(n);
   double first_plan_ms = 0;
   bool planned = false;
@@ -194,7 +226,7 @@ int RunRunCommand(const Args& args) {
       trail.color = c;
       s.polylines.push_back(trail);
       render::Marker m;
-      m.p_m = Eigen::Vector3d(robots[i].target.x(), robots[i].target.y(), 0.003);
+      m.p_m = Eigen::Vector3d(team.goal(i).x(), team.goal(i).y(), 0.003);
       m.shape = render::MarkerShape::kTriangle;
       m.color = c;
       m.filled = false;
@@ -237,9 +269,13 @@ int RunRunCommand(const Args& args) {
       std::snprintf(row, sizeof row, "%.3f,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t, names[i].c_str(), p.x, p.y,
                     p.theta, states[i].v_mps, states[i].w_radps, d.x, d.y, d.theta);
       csv << row;
-      if (arrivals[i].time_s < 0 && (Eigen::Vector2d(p.x, p.y) - robots[i].target).norm() < ro.arrival_radius_m) {
-        arrivals[i] = {t, p.theta};
+      const double dist = (Eigen::Vector2d(p.x, p.y) - robots[i].target).norm();
+      if (arrivals[i].time_s < 0 && dist <= ro.arrival_radius_m) {
+        // Crossing time interpolated between the two control samples.
+        const double f = last_dist[i] > dist ? (last_dist[i] - ro.arrival_radius_m) / (last_dist[i] - dist) : 1.0;
+        arrivals[i] = {t - control_dt * (1.0 - std::clamp(f, 0.0, 1.0)), p.theta};
       }
+      last_dist[i] = dist;
     }
     if (recorder) recorder->AddFrame(scene_at(t, states));
     while (still && !pending.empty() && t + 1e-9 >= pending.front()) {
@@ -267,21 +303,32 @@ int RunRunCommand(const Args& args) {
   summary["seed"] = opt.seed;
   summary["physics"] = sim::PhysicsBackendName(opt.physics);
   summary["arrival_radius_m"] = ro.arrival_radius_m;
+  summary["standoff_m"] = ro.standoff_m;
   summary["sim_time_s"] = er.end_time_s;
   summary["wall_time_s"] = wall;
   summary["real_time_factor"] = er.end_time_s / wall;
   summary["replans"] = team.replans();
+  summary["planning_order"] = json::array();
+  for (int i : team.planning_order()) summary["planning_order"].push_back(names[i]);
   summary["robots"] = json::array();
   for (int i = 0; i < n; ++i) {
     const planners::PlanResult& p = team.first_plans()[i];
     json r;
     r["name"] = names[i];
     r["arrival_time_s"] = arrivals[i].time_s >= 0 ? json(arrivals[i].time_s) : json(nullptr);
-    r["t_err_planned_s"] = p.t_err_s ? json(*p.t_err_s) : json(nullptr);
+    const Arrival planned = PlannedArrival(p.info, robots[i].target, ro.arrival_radius_m);
+    r["planned_arrival_time_s"] = planned.time_s >= 0 ? json(planned.time_s) : json(nullptr);
+    r["t_err_planned_s"] = robots[i].arrival_time_s && planned.time_s >= 0
+                               ? json(*robots[i].arrival_time_s - planned.time_s)
+                               : json(nullptr);
+    r["t_err_plan_terminal_s"] = p.t_err_s ? json(*p.t_err_s) : json(nullptr);
     r["t_err_executed_s"] = robots[i].arrival_time_s && arrivals[i].time_s >= 0
                                 ? json(*robots[i].arrival_time_s - arrivals[i].time_s)
                                 : json(nullptr);
-    r["heading_err_planned_deg"] = p.heading_err_rad ? json(*p.heading_err_rad * kRad2Deg) : json(nullptr);
+    r["heading_err_planned_deg"] =
+        robots[i].arrival_heading_rad && planned.time_s >= 0
+            ? json(std::abs(planners::WrapAngle(*robots[i].arrival_heading_rad - planned.heading_rad)) * kRad2Deg)
+            : json(nullptr);
     r["heading_err_executed_deg"] =
         robots[i].arrival_heading_rad && arrivals[i].time_s >= 0
             ? json(std::abs(planners::WrapAngle(*robots[i].arrival_heading_rad - arrivals[i].heading_rad)) * kRad2Deg)

@@ -8,17 +8,29 @@
 namespace mrsim::planners {
 
 std::vector<PlanResult> PlanDecVmcpso(const std::vector<VmcpsoProblem>& robots, const VmcpsoOptions& options,
-                                      std::uint64_t seed) {
+                                      std::uint64_t seed, int sweeps) {
+  if (sweeps < 1) throw PlannerError("Dec-VMCPSO: sweeps must be >= 1");
   const Lgl lgl = MakeLgl(options.nodes);
   std::vector<PlanResult> plans;
-  std::vector<PathInfo> broadcast;  // what the network carries
+  std::vector<TeammatePath> broadcast;  // what the network carries, rebuilt by the receivers
   plans.reserve(robots.size());
   for (size_t i = 0; i < robots.size(); ++i) {
     VmcpsoProblem p = robots[i];
-    for (const PathInfo& info : broadcast) p.cost.teammates.push_back(ReconstructPath(info));  // receive P_j, j < i
+    for (const TeammatePath& m : broadcast) p.cost.teammates.push_back(m);  // receive P_j, j < i
     Rng rng = Rng::Derive(seed, {i});
     plans.push_back(PlanVmcpso(p, options, lgl, rng));
-    broadcast.push_back(plans.back().info);  // broadcast P_i
+    broadcast.push_back(ReconstructPath(plans.back().info));  // broadcast P_i
+  }
+  for (int r = 1; r < sweeps; ++r) {
+    for (size_t i = 0; i < robots.size(); ++i) {
+      VmcpsoProblem p = robots[i];
+      for (size_t j = 0; j < robots.size(); ++j)
+        if (j != i) p.cost.teammates.push_back(broadcast[j]);
+      p.initial_guesses.push_back(plans[i].decision);
+      Rng rng = Rng::Derive(seed, {i, static_cast<std::uint64_t>(r)});
+      plans[i] = PlanVmcpso(p, options, lgl, rng);
+      broadcast[i] = ReconstructPath(plans[i].info);
+    }
   }
   return plans;
 }

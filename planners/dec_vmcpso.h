@@ -19,8 +19,13 @@ namespace mrsim::planners {
 /// VMCPSO, including the collision risk (4.29) against the paths it rebuilds
 /// from the information P_j = (lambda*, x_p, x_r, t_f) broadcast by every robot
 /// j < i, then broadcasts its own. Robot i draws from Rng::Derive(seed, {i}).
+/// sweeps > 1 (mrsim extension): further rounds in the same order in which
+/// robot i re-plans against the latest paths of all other robots, warm
+/// started from its current decision, so that an earlier robot can also
+/// give way; round r draws from Rng::Derive(seed, {i, r}).
 std::vector<PlanResult> PlanDecVmcpso(const std::vector<VmcpsoProblem>& robots, const VmcpsoOptions& options,
-                                      std::uint64_t seed);
+                                      std::uint64_t seed,
+                                      int sweeps = 1);
 
 /// Algorithm 7's reachable set and boundary-point rule.
 struct BoundaryOptions {

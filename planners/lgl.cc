@@ -71,4 +71,35 @@ Lgl MakeLgl(int N) {
   return r;
 }
 
+Eigen::VectorXd BarycentricWeights(const Lgl& lgl) {
+  Eigen::VectorXd b(lgl.N + 1);
+  for (int j = 0; j <= lgl.N; ++j) {
+    double p = 1.0;
+    for (int k = 0; k <= lgl.N; ++k)
+      if (k != j) p *= lgl.tau(j) - lgl.tau(k);
+    b(j) = 1.0 / p;
+  }
+  return b;
+}
+
+Eigen::MatrixXd InterpolationMatrix(const Lgl& lgl, const Eigen::VectorXd& tau_out) {
+  const Eigen::VectorXd bary = BarycentricWeights(lgl);
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(tau_out.size(), lgl.N + 1);
+  for (Eigen::Index m = 0; m < tau_out.size(); ++m) {
+    double den = 0.0;
+    int exact = -1;
+    for (int j = 0; j <= lgl.N; ++j) {
+      const double diff = tau_out(m) - lgl.tau(j);
+      if (diff == 0.0) exact = j;
+      else den += bary(j) / diff;
+    }
+    if (exact >= 0) {
+      E(m, exact) = 1.0;
+      continue;
+    }
+    for (int j = 0; j <= lgl.N; ++j) E(m, j) = bary(j) / (tau_out(m) - lgl.tau(j)) / den;
+  }
+  return E;
+}
+
 }  // namespace mrsim::planners

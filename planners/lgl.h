@@ -22,6 +22,14 @@ struct Lgl {
 /// N < 2.
 Lgl MakeLgl(int N);
 
+/// Barycentric weights 1 / prod_{k != j} (tau_j - tau_k) of the nodes.
+Eigen::VectorXd BarycentricWeights(const Lgl& lgl);
+
+/// Lagrange interpolation matrix from the LGL nodes to the points tau_out:
+/// (E f)(m) = the degree-N interpolant of the node values f at tau_out(m)
+/// (barycentric form), so polynomials of degree <= N are reproduced exactly.
+Eigen::MatrixXd InterpolationMatrix(const Lgl& lgl, const Eigen::VectorXd& tau_out);
+
 /// Legendre polynomial P_n(x) and its derivative, by the three-term recurrence.
 void LegendreP(int n, double x, double* p, double* dp);
 

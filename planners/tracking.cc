@@ -70,13 +70,7 @@ PathReference::PathReference(const PathInfo& info) : info_(info) {
     throw PlannerError("PathReference: path information must be finite with t_f > t0");
   }
   lgl_ = MakeLgl(N);
-  bary_.resize(N + 1);
-  for (int j = 0; j <= N; ++j) {
-    double p = 1.0;
-    for (int k = 0; k <= N; ++k)
-      if (k != j) p *= lgl_.tau(j) - lgl_.tau(k);
-    bary_(j) = 1.0 / p;
-  }
+  bary_ = BarycentricWeights(lgl_);
   dl_ = lgl_.D * info.lambda;
   ddl_ = lgl_.D2 * info.lambda;
 }

@@ -211,6 +211,63 @@ double CollisionRisk(const VmcPath& p, const TeammatePath& m, double l, double t
   return sum;
 }
 
+Eigen::Vector2d TeammatePath::At(double t_s) const {
+  const Eigen::Index M = dense_x.size();
+  if (M == 1) return {dense_x(0), dense_y(0)};
+  if (M > 1 && dense_dt_s > 0) {
+    const double f = std::clamp((t_s - dense_t0_s) / dense_dt_s, 0.0, static_cast<double>(M - 1));
+    const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(f), M - 2);
+    const double a = f - static_cast<double>(i);
+    return {dense_x(i) + a * (dense_x(i + 1) - dense_x(i)), dense_y(i) + a * (dense_y(i + 1) - dense_y(i))};
+  }
+  const Eigen::Index n = t.size();
+  if (t_s <= t(0)) return {x(0), y(0)};
+  if (t_s >= t(n - 1)) return {x(n - 1), y(n - 1)};
+  const Eigen::Index k = std::upper_bound(t.data(), t.data() + n, t_s) - t.data();  // t(k-1) <= t_s < t(k)
+  const double a = (t_s - t(k - 1)) / (t(k) - t(k - 1));
+  return {x(k - 1) + a * (x(k) - x(k - 1)), y(k - 1) + a * (y(k) - y(k - 1))};
+}
+
+double SeparationRisk(const VmcPath& p, const TeammatePath& m, double separation_m) {
+  const double inv_sep = 1.0 / separation_m;
+  auto term = [&](double t, double x, double y) {
+    const Eigen::Vector2d q = m.At(t);
+    const double d = std::max(1e-3, std::hypot(x - q.x(), y - q.y()));
+    return std::max(0.0, 1.0 / d - inv_sep);
+  };
+  double sum = 0.0;
+  const Eigen::Index n = p.t.size();
+  if (p.dense_x.size() > 1) {
+    const Eigen::Index M = p.dense_x.size();
+    const double t0 = p.t(0), T = p.t(n - 1) - p.t(0);
+    for (Eigen::Index k = 0; k < M; ++k)
+      sum += term(t0 + T * static_cast<double>(k) / static_cast<double>(M - 1), p.dense_x(k), p.dense_y(k));
+  } else {
+    for (Eigen::Index k = 0; k < n; ++k) sum += term(p.t(k), p.x(k), p.y(k));
+  }
+  return sum;
+}
+
+Eigen::MatrixXd DenseInterpolation(const Lgl& lgl) {
+  Eigen::VectorXd tau(kDenseSamples);
+  for (int m = 0; m < kDenseSamples; ++m) tau(m) = -1.0 + 2.0 * m / (kDenseSamples - 1);
+  return InterpolationMatrix(lgl, tau);
+}
+
+void EvaluateDensePositions(const VmcGeometry& g, const double* lambda_dense, VmcPath* out) {
+  if (out->dense_x.size() != kDenseSamples) {
+    out->dense_x.resize(kDenseSamples);
+    out->dense_y.resize(kDenseSamples);
+  }
+  const Eigen::Vector2d d = g.goal - g.start;
+  for (int m = 0; m < kDenseSamples; ++m) {
+    const double h = static_cast<double>(m) / (kDenseSamples - 1);  // x_p uniform in time
+    const double px = g.start.x() + h * d.x(), py = g.start.y() + h * d.y();
+    out->dense_x(m) = g.reference.x() + lambda_dense[m] * (px - g.reference.x());  // (4.16)
+    out->dense_y(m) = g.reference.y() + lambda_dense[m] * (py - g.reference.y());
+  }
+}
+
 namespace {
 
 // |wrap(gamma_d - atan2(dy_k, dx_k))| = atan2(|u x d_k|, u . d_k) with
@@ -289,8 +346,11 @@ CostTerms EvaluateCost(const VmcPath& p, const CostSpec& spec, const Eigen::Vect
   }
   if (c.C0 != 0.0) {
     double risk = 0.0;
-    for (const TeammatePath& m : spec.teammates)
-      risk += CollisionRisk(p, m, c.risk_length_m, c.risk_time_s, c.risk_ignore_radius_m);
+    for (const TeammatePath& m : spec.teammates) {
+      risk += c.risk_model == CostWeights::RiskModel::kSeparation
+                  ? SeparationRisk(p, m, c.separation_m)
+                  : CollisionRisk(p, m, c.risk_length_m, c.risk_time_s, c.risk_ignore_radius_m);
+    }
     r.risk = c.C0 * risk;
   }
   double sv = 0.0, sw = 0.0;
@@ -301,8 +361,11 @@ CostTerms EvaluateCost(const VmcPath& p, const CostSpec& spec, const Eigen::Vect
   r.speed = c.C1 * sv / c.speed_length_scale_m;
   r.turn = c.C2 * sw;
   if (spec.obstacles) {
-    r.obstacle = c.C3 * c.obstacle_length_scale_m *
-                 spec.obstacles->InversePenalty(p.x.data(), p.y.data(), static_cast<int>(n));
+    double pen = spec.obstacles->InversePenalty(p.x.data(), p.y.data(), static_cast<int>(n));
+    if (c.dense_obstacles && p.dense_x.size() > 0) {
+      pen += spec.obstacles->InversePenalty(p.dense_x.data(), p.dense_y.data(), static_cast<int>(p.dense_x.size()));
+    }
+    r.obstacle = c.C3 * c.obstacle_length_scale_m * pen;
   }
   return r;
 }
@@ -319,6 +382,13 @@ Violations CheckConstraints(const VmcPath& p, const CostSpec& spec) {
     v.min_margin_m = std::min(v.min_margin_m, m);
     // A tiny tolerance absorbs round-off on constraints the optimiser drives to their limit.
     if (ev > 1e-9 || ew > 1e-9 || m < -1e-9) ++v.violating_nodes;
+  }
+  if (spec.obstacles && spec.weights.dense_obstacles) {
+    for (Eigen::Index k = 0; k < p.dense_x.size(); ++k) {
+      const double m = spec.obstacles->Margin(p.dense_x(k), p.dense_y(k));
+      v.min_margin_m = std::min(v.min_margin_m, m);
+      if (m < -1e-9) ++v.violating_nodes;
+    }
   }
   return v;
 }

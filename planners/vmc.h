@@ -52,8 +52,20 @@ struct VmcPath {
   Eigen::VectorXd v;        ///< speed (4.25) [m/s]
   Eigen::VectorXd theta;    ///< heading atan2(y', x') (4.26) [rad]
   Eigen::VectorXd w;        ///< turn rate (4.27) [rad/s]
+  /// Positions at kDenseSamples points uniform in tau (so uniform in time
+  /// from t(0) to t(N)), from the exact lambda interpolant and (4.16); empty
+  /// unless a cost needs them (the separation risk, CostWeights::RiskModel).
+  Eigen::VectorXd dense_x, dense_y;
   void Resize(int n_nodes);
 };
+
+/// Number of uniform-in-time samples of a path for the separation risk.
+inline constexpr int kDenseSamples = 64;
+/// kDenseSamples x (N+1) map from node values of lambda to its values at the
+/// uniform points tau_m = -1 + 2 m / (kDenseSamples - 1).
+Eigen::MatrixXd DenseInterpolation(const Lgl& lgl);
+/// Fills out->dense_x, dense_y from lambda at the dense points, (4.16).
+void EvaluateDensePositions(const VmcGeometry& g, const double* lambda_dense, VmcPath* out);
 
 /// Evaluates (4.15)–(4.20) and (4.25)–(4.27) at every node for the PCP vector
 /// lambda (N+1 values) and final time tf > t0. Allocates only if `out` has the
@@ -83,6 +95,19 @@ double RepairFinalTime(VmcPath* path, double t0_s, double v_max_mps, double w_ma
 /// radius costs only 3.75 and the optimum cuts through buildings, against the
 /// thesis's result that no trajectory collides.
 struct CostWeights {
+  /// Teammate risk of (4.30). kKernel: (4.29) as printed, over all node
+  /// pairs. kSeparation (mrsim decision for physical robots): teammates are
+  /// moving obstacles, C0 sum_m max(0, 1/d_m - 1/separation_m) with d_m the
+  /// distance to the teammate at the same time t_m, over kDenseSamples
+  /// points of the path; see README "Planner decisions".
+  enum class RiskModel { kKernel, kSeparation };
+  RiskModel risk_model = RiskModel::kKernel;
+  double separation_m = 0.10;  ///< centre distance below which kSeparation penalises
+  /// Also apply the obstacle term (and the feasibility check) at the path's
+  /// dense samples, not only at the nodes (mrsim decision): with N = 24 the
+  /// middle nodes lie ~15 cm apart, and a path feasible at its nodes can cut
+  /// a building's corner between them. Off: (4.28) as printed.
+  bool dense_obstacles = false;
   double C0 = 100.0;  ///< collision risk with teammates (4.30)
   double C1 = 100.0;  ///< speed limit penalty
   double C2 = 100.0;  ///< turn-rate limit penalty (rad/s)
@@ -111,6 +136,13 @@ struct CostWeights {
 /// A teammate's reconstructed node positions and arrival times (Dec-VMCPSO).
 struct TeammatePath {
   Eigen::VectorXd t, x, y;
+  /// The teammate's position every dense_dt_s from dense_t0_s (optional;
+  /// before the first sample it is at its start, after the last at rest at
+  /// its goal). Used by the separation risk; empty: interpolate the nodes.
+  double dense_t0_s = 0, dense_dt_s = 0;
+  Eigen::VectorXd dense_x, dense_y;
+  /// Position at time t [s] (clamped to the path's time span).
+  Eigen::Vector2d At(double t_s) const;
 };
 
 /// What the cost asks of a path.
@@ -148,6 +180,11 @@ CostTerms EvaluateCost(const VmcPath& path, const CostSpec& spec, const Eigen::V
 /// pairs with both points within ignore_radius_m of the path's end point.
 double CollisionRisk(const VmcPath& path, const TeammatePath& mate, double risk_length_m, double risk_time_s,
                      double ignore_radius_m = 0.0);
+
+/// Separation risk (CostWeights::kSeparation): sum over the path's dense
+/// samples (its nodes when it has none) of max(0, 1/d - 1/separation_m), d the
+/// distance to the teammate at the same time (floored at 1 mm).
+double SeparationRisk(const VmcPath& path, const TeammatePath& mate, double separation_m);
 
 /// Terminal heading error terms: sum over k = max(0, N-n) .. N-1 of
 /// |wrap(gamma_d - atan2(y(N) - y(k), x(N) - x(k)))| [rad].

@@ -6,9 +6,12 @@
 #include <string>
 
 #include "planners/error.h"
+#include "planners/tracking.h"
 
 namespace mrsim::planners {
 namespace {
+
+constexpr double kTeammateSampleDt = 0.05;  // [s] dense teammate samples (separation risk)
 
 void Require(bool ok, const std::string& what) {
   if (!ok) throw PlannerError("VMCPSO: " + what);
@@ -35,7 +38,8 @@ void ValidateProblem(const VmcpsoProblem& p, const VmcpsoOptions& o) {
   const CostWeights& w = c.weights;
   for (double v : {w.C0, w.C1, w.C2, w.C3, w.I_T, w.I_A, w.I_S, w.I_F})
     Require(std::isfinite(v) && v >= 0, "cost weights must be finite and >= 0");
-  Require(w.speed_length_scale_m > 0 && w.obstacle_length_scale_m > 0 && w.risk_length_m > 0 && w.risk_time_s > 0, "cost scales must be > 0");
+  Require(w.speed_length_scale_m > 0 && w.obstacle_length_scale_m > 0 && w.risk_length_m > 0 && w.risk_time_s > 0 &&
+              w.separation_m > 0, "cost scales must be > 0");
   for (const TeammatePath& m : c.teammates) {
     Require(m.t.size() == m.x.size() && m.t.size() == m.y.size() && m.t.size() > 0, "teammate path sizes differ");
     Require(m.t.allFinite() && m.x.allFinite() && m.y.allFinite(), "teammate path must be finite");
@@ -54,10 +58,15 @@ VmcBatchCost::VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const Co
   const Eigen::MatrixXd B = basis_.size() ? basis_ : Eigen::MatrixXd::Identity(N - 1, N - 1);
   Eigen::MatrixXd full = Eigen::MatrixXd::Zero(N + 1, N - 1);  // lambda - 1 at all nodes
   full.middleRows(1, N - 1) = B;
-  stacked_.resize(3 * (N + 1), N - 1);
+  const CostWeights& w = spec.weights;
+  const bool dense = (w.risk_model == CostWeights::RiskModel::kSeparation && w.C0 != 0.0 && !spec.teammates.empty()) ||
+                     (w.dense_obstacles && spec.obstacles != nullptr);
+  if (dense) dense_ = DenseInterpolation(lgl);
+  stacked_.resize(3 * (N + 1) + dense_.rows(), N - 1);
   stacked_.topRows(N + 1) = full;
   stacked_.middleRows(N + 1, N + 1) = lgl.D * full;
-  stacked_.bottomRows(N + 1) = lgl.D2 * full;
+  stacked_.middleRows(2 * (N + 1), N + 1) = lgl.D2 * full;
+  if (dense) stacked_.bottomRows(dense_.rows()) = dense_ * full;
 }
 
 void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, double* tf_s, VmcPath* path) const {
@@ -71,6 +80,10 @@ void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, dou
     lambda->segment(1, N - 1) = x.head(N - 1).array() + 1.0;
   }
   EvaluateVmcPath(lgl_, geometry_, *lambda, x(N - 1), path);
+  if (dense_.size()) {
+    const Eigen::VectorXd ld = dense_ * *lambda;
+    EvaluateDensePositions(geometry_, ld.data(), path);
+  }
   if (repair_) RepairFinalTime(path, geometry_.t0_s, spec_.v_max_mps, spec_.w_max_radps);
   *tf_s = path->t(N);
 }
@@ -78,15 +91,17 @@ void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, dou
 void VmcBatchCost::operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   const int N = lgl_.N;
   const Eigen::Index S = X.cols();
-  if (out_.cols() != S) out_.resize(3 * (N + 1), S);
+  if (out_.cols() != S) out_.resize(stacked_.rows(), S);
   // All particles' PCP nodes and derivatives (4.15) in one matrix product;
   // D annihilates constants, so lambda = 1 + B c gives D lambda = (D B) c.
   out_.noalias() = stacked_ * X.topRows(N - 1);
   out_.topRows(N + 1).array() += 1.0;
+  if (dense_.size()) out_.bottomRows(dense_.rows()).array() += 1.0;  // interpolation reproduces constants
   for (Eigen::Index s = 0; s < S; ++s) {
     const double* col = out_.col(s).data();
     EvaluateVmcPathFromDerivatives(lgl_, geometry_, col, col + (N + 1), col + 2 * (N + 1), X(N - 1, s), &path_,
                                    /*headings=*/false);
+    if (dense_.size()) EvaluateDensePositions(geometry_, col + 3 * (N + 1), &path_);
     if (repair_) RepairFinalTime(&path_, geometry_.t0_s, spec_.v_max_mps, spec_.w_max_radps);
     J(s) = EvaluateCost(path_, spec_, arrival_unit_).total();
   }
@@ -131,12 +146,31 @@ Eigen::MatrixXd HarmonicInitialLambdas(const Lgl& lgl, int particles, int harmon
   return L;
 }
 
+// One swarm of Algorithm 5 (PlanVmcpso runs options.restarts of them).
+PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng);
+
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, Rng& rng) {
   Require(options.nodes >= 2, "nodes (N) must be >= 2, got " + std::to_string(options.nodes));
   return PlanVmcpso(problem, options, MakeLgl(options.nodes), rng);
 }
 
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
+  Require(options.restarts >= 1, "restarts must be >= 1, got " + std::to_string(options.restarts));
+  if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng);
+  const std::uint64_t base = rng.NextU64();
+  PlanResult best;
+  long evaluations = 0;
+  for (int r = 0; r < options.restarts; ++r) {
+    Rng stream = Rng::Derive(base, {static_cast<std::uint64_t>(r)});
+    PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream);
+    evaluations += p.evaluations;
+    if (r == 0 || p.cost < best.cost) best = std::move(p);
+  }
+  best.evaluations = evaluations;
+  return best;
+}
+
+PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   ValidateProblem(problem, options);
   Require(lgl.N == options.nodes, "LGL rule does not match options.nodes");
   const int N = options.nodes;
@@ -238,7 +272,24 @@ VmcPath ReconstructVmcPath(const PathInfo& info) {
 
 TeammatePath ReconstructPath(const PathInfo& info) {
   VmcPath p = ReconstructVmcPath(info);
-  return TeammatePath{std::move(p.t), std::move(p.x), std::move(p.y)};
+  TeammatePath m;
+  m.t = std::move(p.t);
+  m.x = std::move(p.x);
+  m.y = std::move(p.y);
+  // Dense samples of the exact continuous path for the separation risk.
+  const PathReference ref(info);
+  const double T = ref.tf() - ref.t0();
+  const int n = std::max(2, static_cast<int>(std::ceil(T / kTeammateSampleDt)) + 1);
+  m.dense_t0_s = ref.t0();
+  m.dense_dt_s = T / (n - 1);
+  m.dense_x.resize(n);
+  m.dense_y.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const DesiredState d = ref.At(ref.t0() + m.dense_dt_s * i);
+    m.dense_x(i) = d.x;
+    m.dense_y(i) = d.y;
+  }
+  return m;
 }
 
 }  // namespace mrsim::planners

@@ -51,6 +51,11 @@ struct VmcpsoOptions {
   /// and are bounded alike, so that the initial PCP vectors are (4.22)'s plus
   /// a decaying tail. A large exponent gives (4.22) exactly.
   double tail_exponent = 4.0;
+  /// Independent swarms run one after another, each from its own stream
+  /// derived from the caller's Rng; the lowest J wins (ties: the first).
+  /// 1 is Algorithm 5 as printed; more trade planning time for robustness
+  /// against a swarm converging to a poor local minimum.
+  int restarts = 1;
 };
 
 /// One robot's trajectory problem.
@@ -117,6 +122,9 @@ class VmcBatchCost {
   /// [lambda - 1; D lambda; D^2 lambda] at all N+1 nodes: one GEMM per swarm.
   Eigen::MatrixXd stacked_;
   Eigen::MatrixXd out_;
+  /// lambda at the dense points (kDenseSamples x (N+1)) when the separation
+  /// risk needs them, else empty; its rows follow stacked_'s first 3(N+1).
+  Eigen::MatrixXd dense_;
   Eigen::Vector2d arrival_unit_{1, 0};  ///< (cos gamma_d, sin gamma_d)
   VmcPath path_;
 };

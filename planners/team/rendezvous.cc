@@ -1,6 +1,8 @@
 #include "planners/team/rendezvous.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "planners/error.h"
 
@@ -11,16 +13,24 @@ RendezvousTeam::RendezvousTeam(std::vector<RendezvousRobot> robots, const Cleara
     : robots_(std::move(robots)), obstacles_(obstacles), options_(std::move(options)), seed_(seed),
       arrived_(robots_.size(), false) {
   if (robots_.empty()) throw PlannerError("rendezvous: no robots");
+  if (!(options_.standoff_m >= 0) || !std::isfinite(options_.standoff_m) || !(options_.arrival_radius_m > 0)) {
+    throw PlannerError("rendezvous: stand-off must be >= 0 and the arrival radius > 0");
+  }
+}
+
+Eigen::Vector2d RendezvousTeam::goal(int i) const {
+  const RendezvousRobot& r = robots_[i];
+  if (!r.arrival_heading_rad || options_.standoff_m == 0.0) return r.target;
+  const double g = *r.arrival_heading_rad;
+  return r.target - options_.standoff_m * Eigen::Vector2d(std::cos(g), std::sin(g));
 }
 
 void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
-  std::vector<VmcpsoProblem> problems;
-  std::vector<int> who;
+  std::vector<VmcpsoProblem> problems(robots_.size());
   for (size_t i = 0; i < robots_.size(); ++i) {
-    if (arrived_[i]) continue;
-    VmcpsoProblem p;
+    VmcpsoProblem& p = problems[i];
     p.start = {poses[i].x, poses[i].y};
-    p.goal = robots_[i].target;
+    p.goal = goal(static_cast<int>(i));
     p.t0_s = t;
     p.cost.v_max_mps = robots_[i].v_max_mps;
     p.cost.w_max_radps = robots_[i].w_max_radps;
@@ -29,16 +39,49 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
     // A terminal time already (nearly) past becomes a minimum-time arrival.
     if (robots_[i].arrival_time_s && *robots_[i].arrival_time_s > t + 0.5) p.cost.arrival_time_s = robots_[i].arrival_time_s;
     p.cost.arrival_heading_rad = robots_[i].arrival_heading_rad;
-    problems.push_back(p);
-    who.push_back(static_cast<int>(i));
   }
-  if (problems.empty()) return;
   // Each planning round draws from its own stream of the run's seed.
   const std::uint64_t round_seed = Rng::Derive(seed_, {static_cast<std::uint64_t>(replans_ + 1)}).NextU64();
-  const std::vector<PlanResult> r = PlanDecVmcpso(problems, options_.vmcpso, round_seed);
+  // Plans the robots not yet arrived in `order`; returns their plans by robot index and the total J.
+  auto plan_in = [&](const std::vector<int>& order, std::vector<PlanResult>* by_robot) {
+    std::vector<VmcpsoProblem> ps;
+    std::vector<int> who;
+    for (int i : order) {
+      if (arrived_[i]) continue;
+      ps.push_back(problems[i]);
+      who.push_back(i);
+    }
+    const std::vector<PlanResult> r = PlanDecVmcpso(ps, options_.vmcpso, round_seed, options_.sweeps);
+    double total = 0.0;
+    for (size_t a = 0; a < who.size(); ++a) {
+      (*by_robot)[who[a]] = r[a];
+      total += r[a].cost;
+    }
+    return total;
+  };
+  if (order_.empty()) {
+    order_.resize(robots_.size());
+    for (size_t i = 0; i < order_.size(); ++i) order_[i] = static_cast<int>(i);
+  }
   if (plans_.empty()) plans_.resize(robots_.size());
+  std::vector<PlanResult> next = plans_;
+  if (options_.search_planning_order && replans_ < 0 && robots_.size() <= 4) {
+    std::vector<int> perm = order_;  // ascending: the first permutation
+    double best = std::numeric_limits<double>::infinity();
+    do {
+      std::vector<PlanResult> trial = plans_;
+      const double total = plan_in(perm, &trial);
+      if (total < best) {
+        best = total;
+        order_ = perm;
+        next = std::move(trial);
+      }
+    } while (std::next_permutation(perm.begin(), perm.end()));
+  } else {
+    plan_in(order_, &next);
+  }
+  plans_ = std::move(next);
   refs_.clear();
-  for (size_t a = 0; a < who.size(); ++a) plans_[who[a]] = r[a];
   for (const PlanResult& p : plans_) refs_.emplace_back(p.info);
   if (first_plans_.empty()) first_plans_ = plans_;
   last_plan_t_ = t;

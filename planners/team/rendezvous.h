@@ -30,7 +30,21 @@ struct RendezvousOptions {
   CostWeights weights;        ///< (4.31) weights; C0 = 0: (4.31) has no risk term
   KanayamaGains gains;        ///< v_max, w_max are taken per robot
   double replan_tolerance_m = 0.05;  ///< re-plan when a robot is this far from its reference
-  double arrival_radius_m = 0.10;    ///< a robot this close to its target has arrived and stops
+  /// Robots with an arrival heading aim at the stand-off point
+  /// target - standoff_m (cos gamma_d, sin gamma_d): they come in along
+  /// gamma_d and stop short of the common point, which three 7 cm robots
+  /// cannot share (README "Rendezvous runs"). 0: the target itself.
+  double standoff_m = 0.0;
+  /// A robot this close to the target has arrived and stops. Keep it a few
+  /// millimetres above standoff_m so that the stand-off point counts.
+  double arrival_radius_m = 0.10;
+  /// Dec-VMCPSO plans in a fixed order, and a later robot must give way to
+  /// the earlier ones. With this set, the first planning round tries every
+  /// order (teams of up to 4 robots; larger teams keep index order) and keeps
+  /// the one with the least total J (ties: the lexicographically first);
+  /// re-plans keep that order.
+  bool search_planning_order = false;
+  int sweeps = 1;  ///< Dec-VMCPSO rounds (PlanDecVmcpso)
   double min_replan_interval_s = 1.0;
   double freeze_replan_s = 2.0;  ///< no re-plan in the last seconds before t_d
 };
@@ -50,10 +64,14 @@ class RendezvousTeam {
   /// The reference robot i tracks at time t (its target at rest once arrived).
   DesiredState Desired(int i, double t_s) const;
   bool arrived(int i) const { return arrived_[i]; }
+  /// Where robot i's path ends: its stand-off point (or the target).
+  Eigen::Vector2d goal(int i) const;
   const std::vector<PlanResult>& plans() const { return plans_; }
   /// Plans of the first planning round (what the robots set out with).
   const std::vector<PlanResult>& first_plans() const { return first_plans_; }
   int replans() const { return replans_; }
+  /// Planning order used (robot indices, first planned first).
+  const std::vector<int>& planning_order() const { return order_; }
 
  private:
   void Plan(double t, const std::vector<Pose2>& poses);
@@ -64,6 +82,7 @@ class RendezvousTeam {
   std::vector<PlanResult> plans_, first_plans_;
   std::vector<PathReference> refs_;
   std::vector<bool> arrived_;
+  std::vector<int> order_;
   double last_plan_t_ = -1e9;
   int replans_ = -1;
 };
