@@ -33,10 +33,12 @@ build: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# The main job: the thesis's rendezvous experiment (Sect. 4.4) planned with
+# Dec-VMCPSO and driven in Bullet; summary, trajectory, video and snapshots.
 demo: build
-	./$(BUILD)/mrsim plan experiments/problems/urban13_rendezvous.json --seed 1 > $(BUILD)/demo_plan.json
-	@mkdir -p out && cp $(BUILD)/demo_plan.json out/demo_plan.json
-	@echo "make demo: planned path written to out/demo_plan.json"
+	./$(BUILD)/mrsim run worlds/rendezvous.world --seed 1 --out out/demo \
+	  --video out/demo/rendezvous.mp4 --snapshots 0,5,10,15,19
+	@echo "make demo: out/demo/summary.json, trajectory.csv, rendezvous.mp4, snapshot_t*.png"
 
 bench: build
 	./$(BUILD)/mrsim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -17,6 +17,7 @@ mrsim_add_test(planners_test
   planners/dec_vmcpso_test.cc
   planners/tracking_test.cc
   planners/cbba_test.cc
+  planners/separation_test.cc
 )
 mrsim_add_test(experiments_test
   experiments/plan_problem_test.cc

@@ -6,7 +6,11 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <map>
+#include <sstream>
+#include <vector>
 #include <string>
 
 namespace mrsim::experiments {
@@ -49,6 +53,50 @@ TEST(CliRun, WritesSummaryAndTrajectoryAndRepeatsWithTheSameSeed) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header, "t,robot,x,y,theta,v,w,x_d,y_d,theta_d");
+  fs::remove_all(dir);
+}
+
+// The demo's claims (issue: make demo): in Bullet, seed 1, every robot
+// arrives collision-free with |t_err| <= 0.5 s and heading error <= 10 deg;
+// the closest approach recomputed from trajectory.csv agrees with the
+// summary and never brings two 7 cm bodies into contact.
+TEST(CliRun, DemoRendezvousInBulletMeetsTheArrivalTolerances) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_run_bullet_" + std::to_string(getpid()));
+  ASSERT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous.world --seed 1 --out " + dir.string()), 0);
+  const nlohmann::json s = ReadJson(dir / "summary.json");
+  EXPECT_EQ(s["physics"], "bullet");
+  ASSERT_EQ(s["robots"].size(), 3u);
+  double min_distance_summary = INFINITY;
+  for (const auto& r : s["robots"]) {
+    ASSERT_FALSE(r["arrival_time_s"].is_null()) << r["name"];
+    EXPECT_EQ(r["collisions"], 0) << r["name"];
+    EXPECT_LE(std::abs(r["t_err_executed_s"].get<double>()), 0.5) << r["name"];
+    EXPECT_LE(r["heading_err_executed_deg"].get<double>(), 10.0) << r["name"];
+    min_distance_summary = std::min(min_distance_summary, r["min_robot_distance_m"].get<double>());
+  }
+  // Closest approach from the trajectory rows (t, robot, x, y, ...).
+  std::ifstream csv(dir / "trajectory.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::map<std::string, std::vector<std::pair<double, double>>> at_time;
+  while (std::getline(csv, line)) {
+    std::stringstream ss(line);
+    std::string t, name, x, y;
+    std::getline(ss, t, ',');
+    std::getline(ss, name, ',');
+    std::getline(ss, x, ',');
+    std::getline(ss, y, ',');
+    at_time[t].emplace_back(std::stod(x), std::stod(y));
+  }
+  double min_distance_csv = INFINITY;
+  for (const auto& [t, pts] : at_time) {
+    ASSERT_EQ(pts.size(), 3u) << t;
+    for (size_t i = 0; i < 3; ++i)
+      for (size_t j = i + 1; j < 3; ++j)
+        min_distance_csv = std::min(min_distance_csv, std::hypot(pts[i].first - pts[j].first, pts[i].second - pts[j].second));
+  }
+  EXPECT_GT(min_distance_csv, 0.07);  // e-puck diameter
+  EXPECT_NEAR(min_distance_csv, min_distance_summary, 0.01);  // the summary also sees physics steps between rows
   fs::remove_all(dir);
 }
 

@@ -7,25 +7,15 @@
 #include <numbers>
 
 #include "experiments/plan_problem.h"
+#include "tests/planners/closest_approach.h"
 
 namespace mrsim::planners {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180;
+using test_util::ClosestApproach;
+using test_util::SmallSwarm;
 
-// Closest approach over time between two planned paths, sampled densely on
-// their continuous references.
-double ClosestApproach(const PlanResult& a, const PlanResult& b) {
-  const PathReference ra(a.info), rb(b.info);
-  const double t1 = std::max(a.info.tf_s, b.info.tf_s);
-  double best = INFINITY;
-  for (int i = 0; i <= 2000; ++i) {
-    const double t = t1 * i / 2000;
-    const DesiredState p = ra.At(t), q = rb.At(t);
-    best = std::min(best, std::hypot(p.x - q.x, p.y - q.y));
-  }
-  return best;
-}
+constexpr double kDeg = std::numbers::pi / 180;
 
 std::vector<VmcpsoProblem> Crossing(double C0) {
   // Three robots whose straight lines meet at the origin at the same time.
@@ -46,10 +36,7 @@ std::vector<VmcpsoProblem> Crossing(double C0) {
 }
 
 TEST(DecVmcpso, RiskTermKeepsRobotsApartOnACrossing) {
-  VmcpsoOptions o;
-  o.nodes = 16;
-  o.particles = 100;
-  o.iterations = 120;
+  const VmcpsoOptions o = SmallSwarm(16, 100, 120);
   double without = INFINITY, with = INFINITY;
   const auto plain = PlanDecVmcpso(Crossing(0.0), o, 7);
   const auto risk = PlanDecVmcpso(Crossing(100.0), o, 7);

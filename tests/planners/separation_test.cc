@@ -1,0 +1,220 @@
+// Dense path samples, the separation risk, the between-node obstacle check,
+// best-of-N swarms and Dec-VMCPSO sweeps (planners/vmc.h, vmcpso.h,
+// dec_vmcpso.h; README "Rendezvous runs").
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "planners/dec_vmcpso.h"
+#include "tests/planners/closest_approach.h"
+#include "planners/error.h"
+#include "planners/team/rendezvous.h"
+
+namespace mrsim::planners {
+namespace {
+
+using test_util::ClosestApproach;
+using test_util::SmallSwarm;
+
+// A dynamic vector from values (fixed-size temporaries trip GCC 12's
+// -Warray-bounds inside Eigen's AVX loads).
+Eigen::VectorXd V(std::initializer_list<double> values) {
+  Eigen::VectorXd v(static_cast<Eigen::Index>(values.size()));
+  Eigen::Index i = 0;
+  for (double x : values) v(i++) = x;
+  return v;
+}
+
+TEST(Lgl, InterpolationMatrixReproducesPolynomialsUpToDegreeN) {
+  const Lgl lgl = MakeLgl(8);
+  Eigen::VectorXd tau_out(7);
+  tau_out << -1.0, -0.93, -0.4, 0.0, 0.123, 0.77, 1.0;
+  const Eigen::MatrixXd E = InterpolationMatrix(lgl, tau_out);
+  auto poly = [](double x) { return 0.3 - 1.7 * x + 0.5 * std::pow(x, 3) + 2.0 * std::pow(x, 8); };  // degree 8
+  Eigen::VectorXd f(lgl.N + 1);
+  for (int k = 0; k <= lgl.N; ++k) f(k) = poly(lgl.tau(k));
+  const Eigen::VectorXd g = E * f;
+  for (Eigen::Index m = 0; m < tau_out.size(); ++m) EXPECT_NEAR(g(m), poly(tau_out(m)), 1e-12) << tau_out(m);
+  // Rows are partitions of unity (constants are reproduced).
+  for (Eigen::Index m = 0; m < E.rows(); ++m) EXPECT_NEAR(E.row(m).sum(), 1.0, 1e-13);
+}
+
+TEST(TeammatePath, InterpolatesDenseSamplesAndClampsOutsideTheirSpan) {
+  TeammatePath m;
+  m.t = V({0.0, 10.0});
+  m.x = V({0.0, 1.0});
+  m.y = V({0.0, 0.0});
+  EXPECT_NEAR(m.At(2.5).x(), 0.25, 1e-15);  // node interpolation
+  m.dense_t0_s = 1.0;
+  m.dense_dt_s = 0.5;
+  m.dense_x = V({0.0, 1.0, 3.0});
+  m.dense_y = V({0.0, -1.0, -1.0});
+  EXPECT_NEAR(m.At(1.25).x(), 0.5, 1e-15);
+  EXPECT_NEAR(m.At(1.75).x(), 2.0, 1e-15);
+  EXPECT_NEAR(m.At(1.75).y(), -1.0, 1e-15);
+  EXPECT_EQ(m.At(-4.0), Eigen::Vector2d(0.0, 0.0));   // at its start before it sets off
+  EXPECT_EQ(m.At(40.0), Eigen::Vector2d(3.0, -1.0));  // at rest at its goal afterwards
+}
+
+// A straight path along y = 0 from x = -1 to 1 over 10 s (lambda = 1).
+VmcPath StraightPath(const Lgl& lgl, VmcGeometry* g) {
+  g->start = {-1.0, 0.0};
+  g->goal = {1.0, 0.0};
+  g->reference = {0.0, -5.0};
+  VmcPath p;
+  const Eigen::VectorXd lambda = Eigen::VectorXd::Ones(lgl.N + 1);
+  EvaluateVmcPath(lgl, *g, lambda, 10.0, &p);
+  const Eigen::VectorXd ld = DenseInterpolation(lgl) * lambda;
+  EvaluateDensePositions(*g, ld.data(), &p);
+  return p;
+}
+
+TEST(SeparationRisk, MatchesTheHingeAtTheDistanceOfEachInstant) {
+  const Lgl lgl = MakeLgl(6);
+  VmcGeometry g;
+  const VmcPath p = StraightPath(lgl, &g);
+  ASSERT_EQ(p.dense_x.size(), kDenseSamples);
+  // Dense samples are uniform in time on the straight line: x = -1 + 2 h.
+  for (int m = 0; m < kDenseSamples; ++m) EXPECT_NEAR(p.dense_x(m), -1.0 + 2.0 * m / (kDenseSamples - 1), 1e-12);
+  // A teammate standing 5 cm beside the line at x = 0: only the samples
+  // closer than 10 cm count, each max(0, 1/d - 1/0.1).
+  TeammatePath still;
+  still.t = V({0.0, 100.0});
+  still.x = V({0.0, 0.0});
+  still.y = V({0.05, 0.05});
+  double expected = 0.0;
+  for (int m = 0; m < kDenseSamples; ++m) {
+    const double x = -1.0 + 2.0 * m / (kDenseSamples - 1);
+    expected += std::max(0.0, 1.0 / std::hypot(x, 0.05) - 10.0);
+  }
+  EXPECT_GT(expected, 0.0);
+  EXPECT_NEAR(SeparationRisk(p, still, 0.10), expected, 1e-9);
+  // A teammate that moves alongside 20 cm away at the same speed: no risk;
+  // the same teammate 20 cm away but 5 cm to the side of the path: 5 cm.
+  TeammatePath beside;
+  beside.t = V({0.0, 10.0});
+  beside.x = V({-1.0, 1.0});
+  beside.y = V({0.2, 0.2});
+  EXPECT_EQ(SeparationRisk(p, beside, 0.10), 0.0);
+  beside.y = V({0.05, 0.05});
+  EXPECT_NEAR(SeparationRisk(p, beside, 0.10), kDenseSamples * (1.0 / 0.05 - 10.0), 1e-6);
+  // A teammate crossing our line at x = 0: at t = 5 s it meets us there; at
+  // t = 15 s, after we stopped at x = 1, it is 1 m away: separation is
+  // between positions at the same time.
+  TeammatePath crossing;
+  crossing.t = V({0.0, 10.0});
+  crossing.x = V({0.0, 0.0});
+  crossing.y = V({-1.0, 1.0});
+  double meet = 0.0;  // at sample m both are at distance |-1 + 2h| from the origin, h = m / 63
+  for (int m = 0; m < kDenseSamples; ++m) {
+    const double c = -1.0 + 2.0 * m / (kDenseSamples - 1);
+    meet += std::max(0.0, 1.0 / std::max(1e-3, std::sqrt(2.0) * std::abs(c)) - 10.0);
+  }
+  EXPECT_GT(meet, 50.0);
+  EXPECT_NEAR(SeparationRisk(p, crossing, 0.10), meet, 1e-9);
+  crossing.t = V({10.0, 20.0});
+  EXPECT_EQ(SeparationRisk(p, crossing, 0.10), 0.0);
+}
+
+TEST(DenseObstacles, CatchAPathThatCutsAnObstacleBetweenItsNodes) {
+  const Lgl lgl = MakeLgl(4);  // nodes at x = -1, -0.65, 0, 0.65, 1
+  VmcGeometry g;
+  const VmcPath p = StraightPath(lgl, &g);
+  SafeRadiusObstacles obstacles;
+  obstacles.Add({0.33, 0.0}, 0.1);  // between nodes 2 and 3, more than 0.3 m from both
+  CostSpec spec;
+  spec.v_max_mps = 1.0;  // the path runs at 0.2 m/s
+  spec.obstacles = &obstacles;
+  EXPECT_TRUE(CheckConstraints(p, spec).feasible());
+  EXPECT_EQ(EvaluateCost(p, spec).obstacle, 0.0);
+  spec.weights.dense_obstacles = true;
+  EXPECT_FALSE(CheckConstraints(p, spec).feasible());
+  EXPECT_LT(CheckConstraints(p, spec).min_margin_m, -0.09);  // a sample within 1 cm of the centre
+  EXPECT_GT(EvaluateCost(p, spec).obstacle, 0.0);
+}
+
+std::vector<VmcpsoProblem> Swap(CostWeights::RiskModel model, double C0) {
+  // Two robots swapping places on a line: their straight paths meet
+  // head-on at the origin at t = 9 s.
+  std::vector<VmcpsoProblem> team(2);
+  team[0].start = {-0.9, 0.0};
+  team[0].goal = {0.9, 0.0};
+  team[1].start = {0.9, 0.02};
+  team[1].goal = {-0.9, 0.02};
+  for (VmcpsoProblem& p : team) {
+    p.cost.v_max_mps = 0.13;
+    p.cost.arrival_time_s = 18.0;
+    p.cost.weights.C0 = C0;
+    p.cost.weights.risk_model = model;
+    p.cost.weights.separation_m = 0.10;
+  }
+  return team;
+}
+
+TEST(DecVmcpso, SeparationRiskKeepsTheSeparationAtEveryInstant) {
+  const VmcpsoOptions o = SmallSwarm(16, 100, 120);
+  const auto plain = PlanDecVmcpso(Swap(CostWeights::RiskModel::kSeparation, 0.0), o, 5);
+  const auto sep = PlanDecVmcpso(Swap(CostWeights::RiskModel::kSeparation, 100.0), o, 5);
+  EXPECT_LT(ClosestApproach(plain[0], plain[1]), 0.05);  // without the term they meet
+  // With it the second robot keeps ~10 cm at every instant (dense samples
+  // every 0.3 s leave a few mm of slack), and both still arrive on time.
+  EXPECT_GT(ClosestApproach(sep[0], sep[1]), 0.09);
+  for (const auto& r : sep) {
+    EXPECT_TRUE(r.feasible());
+    EXPECT_LT(std::abs(*r.t_err_s), 1.0);
+  }
+}
+
+TEST(DecVmcpso, ExtraSweepsSeeEveryTeammateAndRepeat) {
+  const VmcpsoOptions o = SmallSwarm(12, 60, 60);
+  const auto team = Swap(CostWeights::RiskModel::kSeparation, 100.0);
+  const auto a = PlanDecVmcpso(team, o, 9, 2), b = PlanDecVmcpso(team, o, 9, 2);
+  ASSERT_EQ(a.size(), 2u);
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].decision, b[i].decision);
+  EXPECT_GT(ClosestApproach(a[0], a[1]), 0.09);
+  EXPECT_THROW(PlanDecVmcpso(team, o, 9, 0), PlannerError);
+}
+
+TEST(Vmcpso, RestartsRunIndependentSwarmsAndKeepTheBest) {
+  VmcpsoProblem p;
+  p.start = {-0.5, -0.5};
+  p.goal = {0.5, 0.4};
+  p.cost.arrival_time_s = 12.0;
+  p.cost.arrival_heading_rad = std::numbers::pi / 2;
+  VmcpsoOptions o;
+  o.nodes = 10;
+  o.particles = 30;
+  o.iterations = 40;
+  Rng r1(4);
+  const PlanResult one = PlanVmcpso(p, o, r1);
+  o.restarts = 3;
+  Rng r3(4), r3b(4);
+  const PlanResult three = PlanVmcpso(p, o, r3), again = PlanVmcpso(p, o, r3b);
+  EXPECT_EQ(three.evaluations, 3 * one.evaluations);
+  EXPECT_EQ(three.decision, again.decision);
+  EXPECT_NEAR(three.cost, EvaluateCost(three.path, p.cost).total(), 1e-9);  // the kept swarm's own J
+  o.restarts = 0;
+  Rng r0(4);
+  EXPECT_THROW(PlanVmcpso(p, o, r0), PlannerError);
+}
+
+TEST(RendezvousTeam, AimsAtStandOffPointsOnTheArrivalHeadings) {
+  std::vector<team::RendezvousRobot> robots(2);
+  robots[0].target = robots[1].target = {1.0, 2.0};
+  robots[0].arrival_heading_rad = std::numbers::pi;      // arrives moving west: stops east of the target
+  robots[1].arrival_heading_rad = std::numbers::pi / 2;  // moving north: stops south of it
+  team::RendezvousOptions o;
+  o.standoff_m = 0.15;
+  o.arrival_radius_m = 0.153;
+  const team::RendezvousTeam t(robots, nullptr, o, 1);
+  EXPECT_NEAR(t.goal(0).x(), 1.15, 1e-12);
+  EXPECT_NEAR(t.goal(0).y(), 2.0, 1e-12);
+  EXPECT_NEAR(t.goal(1).x(), 1.0, 1e-12);
+  EXPECT_NEAR(t.goal(1).y(), 1.85, 1e-12);
+  o.standoff_m = -0.1;
+  EXPECT_THROW(team::RendezvousTeam(robots, nullptr, o, 1), PlannerError);
+}
+
+}  // namespace
+}  // namespace mrsim::planners
