@@ -26,6 +26,13 @@ int RunWorldRenderCommand(const Args& args);
 /// `mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]`.
 int RunRunCommand(const Args& args);
 
+/// `mrsim exp NAME ...`: dispatches to the experiment subcommands below.
+int RunExpCommand(const Args& args);
+
+/// `mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE]`: threat
+/// visibility maps as PNGs (Fig. 2.7) and DIR/agreement.json (issue 7).
+int RunExpVisibilityCommand(const Args& args);
+
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

@@ -16,6 +16,9 @@ const char* kHelp =
     "usage: mrsim COMMAND [ARGS...]\n"
     "  run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
     "                                  the world's rendezvous mission, measured (and filmed)\n"
+    "  exp NAME [ARGS...]              thesis experiments (mrsim exp --help):\n"
+    "      visibility WORLD --out DIR [--cell M] [--threats FILE]\n"
+    "                                  visibility maps (Fig. 2.7) and agreement with FCL\n"
     "  plan PROBLEM.json [--seed N]   plan one trajectory (VMCPSO), JSON on stdout\n"
     "  cbba INSTANCE.json              one CBBA task-assignment auction, JSON on stdout\n"
     "  world check FILE...             validate world / URDF files (worlds/README.md)\n"
@@ -49,6 +52,7 @@ int main(int argc, char** argv) {
     if (cmd == "cbba") return RunCbbaCommand(rest);
     if (cmd == "run") return RunRunCommand(rest);
     if (cmd == "world") return RunWorldCommand(rest);
+    if (cmd == "exp") return RunExpCommand(rest);
     std::cerr << "mrsim: unknown command \"" << cmd << "\"\n" << kHelp;
     return 2;
   } catch (const InputError& e) {

@@ -20,6 +20,7 @@ add_library(mrsim_sim STATIC
   urdf_model.cc
   mesh.cc
   geometry.cc
+  visibility_reference.cc
   diff_drive.cc
   physics.cc
   bullet_physics.cc

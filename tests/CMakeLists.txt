@@ -56,3 +56,8 @@ mrsim_add_test(render_test
   render/video_test.cc
 )
 add_dependencies(render_test mrsim)  # cli_render_test runs the CLI
+# Visibility maps (issue 7): the sweep against closed forms and against FCL ray casting.
+mrsim_add_test(visibility_test
+  planners/visibility_test.cc
+  sim/visibility_agreement_test.cc
+)

@@ -1,0 +1,96 @@
+// Visibility-map benchmarks (issue 7). Goals: one 200 x 200 sweep <= 1 ms;
+// the sweep >= 50x faster than brute-force FCL ray casting of the same map
+// (counter speedup on VisibilityBruteForce); the common map over 20 threats.
+// All on the urban13 arena (2 m x 2 m): cell 0.01 m -> 200 x 200,
+// 0.005 m -> 400 x 400, in the plane z = 0.025 m.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "planners/rng.h"
+#include "planners/visibility.h"
+#include "sim/geometry.h"
+#include "sim/visibility_reference.h"
+#include "sim/world_file.h"
+
+namespace {
+
+using namespace mrsim;
+
+constexpr double kPlaneZ = 0.025;
+const Eigen::Vector2d kVantage(0.3, 0.3);  // a street crossing of urban13
+
+struct Urban13 {
+  sim::WorldDef def = sim::LoadWorldFile(MRSIM_SOURCE_DIR "/worlds/urban13.world");
+  sim::Geometry geometry{def};
+  planners::SdfGrid Grid(int n) const {
+    return geometry.SampleSdf2d(def.arena_min_m, def.arena_max_m, (def.arena_max_m.x() - def.arena_min_m.x()) / n,
+                                kPlaneZ, 0.06);
+  }
+};
+
+const Urban13& World() {
+  static const Urban13 w;
+  return w;
+}
+
+void BM_VisibilitySweep(benchmark::State& state) {
+  const planners::SdfGrid sdf = World().Grid(static_cast<int>(state.range(0)));
+  planners::VisibilityMap m;
+  planners::ComputeVisibility(sdf, kVantage, &m);
+  for (auto _ : state) {
+    planners::ComputeVisibility(sdf, kVantage, &m);
+    benchmark::DoNotOptimize(m.visible.data());
+  }
+  state.counters["cells"] = static_cast<double>(m.nx) * m.ny;
+}
+BENCHMARK(BM_VisibilitySweep)->Name("VisibilitySweep")->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+
+// The same map by FCL line of sight from every cell centre; `speedup` is
+// this map's time over the median of 21 sweeps of the same grid.
+void BM_VisibilityBruteForce(benchmark::State& state) {
+  const planners::SdfGrid sdf = World().Grid(static_cast<int>(state.range(0)));
+  planners::VisibilityMap m;
+  std::vector<double> sweep_s;
+  for (int k = 0; k < 21; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    planners::ComputeVisibility(sdf, kVantage, &m);
+    sweep_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(sweep_s.begin(), sweep_s.begin() + 10, sweep_s.end());
+  double total_s = 0;
+  sim::VisibilityAgreement agreement;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto exact = sim::ExactVisibility(World().geometry, sdf, kVantage, kPlaneZ);
+    total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    agreement = sim::CompareVisibility(exact, m.visible, m.nx, m.ny);
+  }
+  state.counters["speedup"] = total_s / static_cast<double>(state.iterations()) / sweep_s[10];
+  state.counters["agreement"] = agreement.fraction();
+}
+BENCHMARK(BM_VisibilityBruteForce)->Name("VisibilityBruteForce")->Arg(200)->Arg(400)->Unit(benchmark::kMillisecond);
+
+// 20 threats at random street positions: 20 sweeps + the common map (2.15).
+void BM_CommonVisibility20(benchmark::State& state) {
+  const planners::SdfGrid sdf = World().Grid(static_cast<int>(state.range(0)));
+  planners::Rng rng(7);
+  std::vector<Eigen::Vector2d> threats;
+  while (threats.size() < 20) {
+    const Eigen::Vector2d p(rng.Uniform(-0.95, 0.95), rng.Uniform(-0.95, 0.95));
+    if (sdf.Distance(p.x(), p.y()) > 0.05) threats.push_back(p);
+  }
+  std::vector<planners::VisibilityMap> maps(threats.size());
+  const std::vector<std::uint8_t> alive(threats.size(), 1);
+  std::vector<std::uint8_t> common;
+  for (auto _ : state) {
+    for (size_t j = 0; j < threats.size(); ++j) planners::ComputeVisibility(sdf, threats[j], &maps[j]);
+    planners::CommonVisibility(maps, alive, &common);
+    benchmark::DoNotOptimize(common.data());
+  }
+}
+BENCHMARK(BM_CommonVisibility20)->Name("CommonVisibility20")->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+
+}  // namespace

@@ -1,0 +1,31 @@
+// `mrsim exp NAME ...`: the thesis experiments (README). One subcommand per
+// file (cli_exp_<name>.cc); this file only dispatches.
+#include <iostream>
+
+#include "experiments/cli.h"
+#include "experiments/plan_problem.h"
+
+namespace mrsim::experiments {
+
+namespace {
+
+const char* kExpUsage =
+    "usage: mrsim exp NAME [ARGS...]   (mrsim exp NAME --help for one experiment)\n"
+    "  visibility WORLD --out DIR [--cell M] [--threats FILE]\n"
+    "                 visibility maps per threat and common (Fig. 2.7), agreement with FCL\n";
+
+}  // namespace
+
+int RunExpCommand(const Args& args) {
+  if (args.empty()) throw InputError(std::string("exp needs an experiment NAME\n") + kExpUsage);
+  const std::string& name = args[0];
+  const Args rest(args.begin() + 1, args.end());
+  if (name == "--help" || name == "-h") {
+    std::cout << kExpUsage;
+    return 0;
+  }
+  if (name == "visibility") return RunExpVisibilityCommand(rest);
+  throw InputError("exp: unknown experiment \"" + name + "\"\n" + kExpUsage);
+}
+
+}  // namespace mrsim::experiments

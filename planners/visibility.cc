@@ -1,0 +1,156 @@
+#include "planners/visibility.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "planners/error.h"
+
+namespace mrsim::planners {
+
+bool VisibilityMap::VisibleAt(const Eigen::Vector2d& p_m) const {
+  const int i = std::clamp(static_cast<int>(std::floor((p_m.x() - origin_m.x()) / cell_m)), 0, nx - 1);
+  const int j = std::clamp(static_cast<int>(std::floor((p_m.y() - origin_m.y()) / cell_m)), 0, ny - 1);
+  return Visible(i, j);
+}
+
+namespace {
+
+// The sweep of Algorithm 1 in index coordinates: cell (i, j) sits at (i, j),
+// the vantage point at (a, b). A cell's upwind point x'_v is where the ray
+// from the cell towards the vantage point crosses the next grid line (a
+// column when |dx| >= |dy|, a row otherwise); it lies between two cells one
+// step closer to the vantage point, whose rho_h is interpolated linearly.
+// Within one step of the vantage point the ray reaches x_o first and
+// x'_v = x_o (Algorithm 1 line 2: rho(x_o) = varrho(x_o)).
+class Sweep {
+ public:
+  Sweep(const double* phi, double* rho, int nx, int ny, double a, double b, double rho_o, double band)
+      : phi_(phi), rho_(rho), nx_(nx), ny_(ny), a_(a), b_(b), rho_o_(std::clamp(rho_o, -band, band)), band_(band) {}
+
+  // (2.14) at cell (i, j); its upwind neighbours must be done.
+  void Update(int i, int j) const {
+    const double dx = i - a_, dy = j - b_;
+    const double adx = std::abs(dx), ady = std::abs(dy);
+    double prev;
+    if (adx >= ady) {
+      if (adx < 1) {
+        prev = rho_o_;
+      } else {
+        const int i1 = dx > 0 ? i - 1 : i + 1;
+        const double t = ady / adx;  // where the ray crosses column i1, in rows from j
+        const double r1 = rho_[j * nx_ + i1];
+        const int j2 = dy > 0 ? j - 1 : j + 1;
+        prev = (t > 0 && j2 >= 0 && j2 < ny_) ? r1 + t * (rho_[j2 * nx_ + i1] - r1) : r1;
+      }
+    } else {
+      if (ady < 1) {
+        prev = rho_o_;
+      } else {
+        const int j1 = dy > 0 ? j - 1 : j + 1;
+        const double t = adx / ady;
+        const double r1 = rho_[j1 * nx_ + i];
+        const int i2 = dx > 0 ? i - 1 : i + 1;
+        prev = (t > 0 && i2 >= 0 && i2 < nx_) ? r1 + t * (rho_[j1 * nx_ + i2] - r1) : r1;
+      }
+    }
+    const int k = j * nx_ + i;
+    rho_[k] = std::min(prev, std::clamp(phi_[k], -band_, band_));
+  }
+
+  // Column i, rows outward from b (up first, then down): in-column
+  // neighbours come before the cells that read them.
+  void Column(int i) const {
+    for (int j = row_up_; j < ny_; ++j) Update(i, j);
+    for (int j = row_up_ - 1; j >= 0; --j) Update(i, j);
+  }
+
+  void Run() {
+    row_up_ = std::clamp(static_cast<int>(std::ceil(b_)), 0, ny_);
+    // The columns within one step of the vantage point (|i - a| < 1) read
+    // each other across x = a: sweep them together, row by row.
+    const int s_lo = std::max(0, static_cast<int>(std::floor(a_ - 1)) + 1);
+    const int s_hi = std::min(nx_ - 1, static_cast<int>(std::ceil(a_ + 1)) - 1);
+    for (int j = row_up_; j < ny_; ++j)
+      for (int i = s_lo; i <= s_hi; ++i) Update(i, j);
+    for (int j = row_up_ - 1; j >= 0; --j)
+      for (int i = s_lo; i <= s_hi; ++i) Update(i, j);
+    // Then outward column by column on either side.
+    for (int i = s_hi + 1; i < nx_; ++i) Column(i);
+    for (int i = s_lo - 1; i >= 0; --i) Column(i);
+  }
+
+ private:
+  const double* phi_;
+  double* rho_;
+  int nx_, ny_;
+  double a_, b_, rho_o_, band_;
+  int row_up_ = 0;
+};
+
+}  // namespace
+
+void ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m, VisibilityMap* out,
+                       const VisibilityOptions& options) {
+  if (!(options.band_cells > 0)) throw PlannerError("ComputeVisibility: band_cells must be > 0 (infinity: no truncation)");
+  const double h = sdf.cell();
+  const Eigen::Vector2d lo = sdf.origin();
+  const Eigen::Vector2d hi = lo + h * Eigen::Vector2d(sdf.nx(), sdf.ny());
+  if (!vantage_m.allFinite() || (vantage_m.array() < lo.array()).any() || (vantage_m.array() > hi.array()).any())
+    throw PlannerError("ComputeVisibility: vantage point (" + std::to_string(vantage_m.x()) + ", " +
+                       std::to_string(vantage_m.y()) + ") must be finite and inside the grid [" +
+                       std::to_string(lo.x()) + ", " + std::to_string(hi.x()) + "] x [" + std::to_string(lo.y()) +
+                       ", " + std::to_string(hi.y()) + "]");
+  VisibilityMap& m = *out;
+  m.origin_m = lo;
+  m.cell_m = h;
+  m.nx = sdf.nx();
+  m.ny = sdf.ny();
+  m.vantage_m = vantage_m;
+  const size_t n = static_cast<size_t>(m.nx) * m.ny;
+  m.rho_m.resize(n);
+  m.visible.resize(n);
+  const double a = (vantage_m.x() - lo.x()) / h - 0.5;
+  const double b = (vantage_m.y() - lo.y()) / h - 0.5;
+  Sweep sweep(sdf.values().data(), m.rho_m.data(), m.nx, m.ny, a, b, sdf.Distance(vantage_m.x(), vantage_m.y()),
+              options.band_cells * h);
+  sweep.Run();
+  for (size_t k = 0; k < n; ++k) m.visible[k] = m.rho_m[k] >= 0 ? 1 : 0;
+}
+
+VisibilityMap ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m,
+                                const VisibilityOptions& options) {
+  VisibilityMap m;
+  ComputeVisibility(sdf, vantage_m, &m, options);
+  return m;
+}
+
+void CommonVisibility(std::span<const VisibilityMap> maps, std::span<const std::uint8_t> alive,
+                      std::vector<std::uint8_t>* out) {
+  if (alive.size() != maps.size())
+    throw PlannerError("CommonVisibility: " + std::to_string(maps.size()) + " maps but " +
+                       std::to_string(alive.size()) + " alive flags");
+  if (maps.empty()) throw PlannerError("CommonVisibility: needs at least one map for the grid layout");
+  const int nx = maps[0].nx, ny = maps[0].ny;
+  for (const auto& m : maps)
+    if (m.nx != nx || m.ny != ny || m.visible.size() != static_cast<size_t>(nx) * ny)
+      throw PlannerError("CommonVisibility: maps of different sizes (" + std::to_string(nx) + "x" +
+                         std::to_string(ny) + " and " + std::to_string(m.nx) + "x" + std::to_string(m.ny) + ")");
+  const size_t n = static_cast<size_t>(nx) * ny;
+  out->assign(n, 0);
+  std::uint8_t* e = out->data();
+  // (2.15): rho_e = 0 iff rho_j < 0 for every live threat j.
+  for (size_t j = 0; j < maps.size(); ++j) {
+    if (!alive[j]) continue;
+    const std::uint8_t* v = maps[j].visible.data();
+    for (size_t k = 0; k < n; ++k) e[k] |= v[k];
+  }
+}
+
+std::vector<std::uint8_t> CommonVisibility(std::span<const VisibilityMap> maps, std::span<const std::uint8_t> alive) {
+  std::vector<std::uint8_t> out;
+  CommonVisibility(maps, alive, &out);
+  return out;
+}
+
+}  // namespace mrsim::planners

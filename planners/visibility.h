@@ -1,0 +1,82 @@
+#pragma once
+/// @file
+/// Visibility maps on a sampled signed-distance grid (thesis Sect. 2.4,
+/// SPEC §1.3): the implicit ray casting of Tsai et al. 2004 [58].
+///
+/// rho(x; x_o) = min over the segment x_o -> x of the signed distance
+/// varrho (2.12); x is visible from the vantage point x_o iff rho >= 0.
+/// On the grid, rho_h(x_v) = min(rho_h(x'_v), varrho(x_v)) (2.14), x'_v the
+/// point one grid line closer to x_o on the ray, linearly interpolated
+/// between its two upwind neighbours; the cells are swept outward from x_o so
+/// that both neighbours are known (Algorithm 1). The common threat map (2.15)
+/// marks a cell hidden when no live threat sees it.
+///
+/// The map is planar: the vantage point and the cells lie in the plane the
+/// SdfGrid was sampled in. First-order accurate: the answer differs from
+/// exact ray casting only along shadow boundaries.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "planners/clearance.h"
+
+namespace mrsim::planners {
+
+/// One visibility map: rho_h (2.14) and the visible flag per cell, on the
+/// layout of the SdfGrid it was computed from (cell (i, j) at index
+/// j * nx + i, centre origin + ((i + 0.5) cell, (j + 0.5) cell)).
+struct VisibilityMap {
+  Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();
+  double cell_m = 1;
+  int nx = 0, ny = 0;
+  Eigen::Vector2d vantage_m = Eigen::Vector2d::Zero();
+  /// rho_h [m]: min signed distance along the ray, truncated to
+  /// [-w h, w h] (VisibilityOptions::band_cells).
+  std::vector<double> rho_m;
+  std::vector<std::uint8_t> visible;   ///< 1 iff rho_h >= 0.
+
+  int index(int i, int j) const { return j * nx + i; }
+  bool Visible(int i, int j) const { return visible[static_cast<size_t>(index(i, j))] != 0; }
+  double Rho(int i, int j) const { return rho_m[static_cast<size_t>(index(i, j))]; }
+  /// Visible flag of the cell containing p (nearest cell if p is outside).
+  bool VisibleAt(const Eigen::Vector2d& p_m) const;
+};
+
+/// How the sweep is run.
+struct VisibilityOptions {
+  /// Truncation band w in cells: the sweep propagates clamp(rho, -w h, w h)
+  /// instead of rho. Clamping commutes with the min of (2.14), so the
+  /// visible set is the thesis's; it only changes what the linear
+  /// interpolation carries. Untruncated, the kink of rho at a shadow edge
+  /// (slopes differ on the two sides near a box corner) is smeared by the
+  /// interpolation like first-order upwind advection, and the edge drifts by
+  /// O(sqrt(L h)) after a distance L; a band of about a cell keeps a
+  /// symmetric step that does not drift. Infinity: plain (2.14).
+  double band_cells = 1.0;
+};
+
+/// The visibility map of `sdf` seen from `vantage_m` (Algorithm 1, (2.14)).
+/// Throws PlannerError if the vantage point is not finite or lies outside
+/// the grid's rectangle [origin, origin + (nx, ny) cell].
+VisibilityMap ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m,
+                                const VisibilityOptions& options = {});
+
+/// As ComputeVisibility, into `out`, reusing its buffers: no allocation once
+/// `out` has held a map of this size.
+void ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m, VisibilityMap* out,
+                       const VisibilityOptions& options = {});
+
+/// The common threat visibility map (2.15): 1 where at least one live threat
+/// (alive[j] != 0) sees the cell (its map says visible), 0 where the cell is
+/// hidden from every live threat (so everything is 0 without live threats).
+/// Layout of the maps. Throws PlannerError if `maps` is empty, the maps
+/// differ in size or alive.size() != maps.size().
+std::vector<std::uint8_t> CommonVisibility(std::span<const VisibilityMap> maps, std::span<const std::uint8_t> alive);
+
+/// As CommonVisibility, into `out` (resized to nx * ny).
+void CommonVisibility(std::span<const VisibilityMap> maps, std::span<const std::uint8_t> alive,
+                      std::vector<std::uint8_t>* out);
+
+}  // namespace mrsim::planners

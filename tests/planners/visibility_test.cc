@@ -1,0 +1,306 @@
+#include "planners/visibility.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include "planners/error.h"
+
+namespace mrsim::planners {
+namespace {
+
+using Eigen::Vector2d;
+
+// The thesis's scheme without truncation: rho_h is (2.14) itself.
+VisibilityOptions Untruncated() {
+  VisibilityOptions o;
+  o.band_cells = std::numeric_limits<double>::infinity();
+  return o;
+}
+
+struct Disc {
+  Vector2d c;
+  double r;
+  double Sdf(const Vector2d& p) const { return (p - c).norm() - r; }
+  // Closed form of (2.12): min over the segment a-b of |p - c| - r is the
+  // distance from c to the segment minus r.
+  double RhoExact(const Vector2d& a, const Vector2d& b) const {
+    const Vector2d d = b - a;
+    const double t = d.squaredNorm() > 0 ? std::clamp((c - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    return (a + t * d - c).norm() - r;
+  }
+  bool Blocks(const Vector2d& a, const Vector2d& b) const { return RhoExact(a, b) < 0; }
+};
+
+struct Box {
+  Vector2d lo, hi;
+  double Sdf(const Vector2d& p) const {
+    const Vector2d c = 0.5 * (lo + hi), e = 0.5 * (hi - lo);
+    const Vector2d q = (p - c).cwiseAbs() - e;
+    return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+  }
+  // Slab test: does the segment a-b meet the closed box?
+  bool Blocks(const Vector2d& a, const Vector2d& b) const {
+    double t0 = 0, t1 = 1;
+    const Vector2d d = b - a;
+    for (int k = 0; k < 2; ++k) {
+      if (std::abs(d[k]) < 1e-300) {
+        if (a[k] < lo[k] || a[k] > hi[k]) return false;
+        continue;
+      }
+      double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      if (t0 > t1) return false;
+    }
+    return true;
+  }
+};
+
+using SdfFn = std::function<double(const Vector2d&)>;
+using BlockFn = std::function<bool(const Vector2d&, const Vector2d&)>;
+
+SdfGrid Grid(const SdfFn& sdf, double h, Vector2d lo = {-1, -1}, Vector2d hi = {1, 1}) {
+  return SdfGrid::Sample([&](double x, double y) { return sdf({x, y}); }, lo, hi, h, 0.06);  // the safe distance is not used by visibility
+}
+
+Vector2d Centre(const VisibilityMap& m, int i, int j) {
+  return m.origin_m + m.cell_m * Vector2d(i + 0.5, j + 0.5);
+}
+
+// The exact map: cell centre to vantage point, segment against the shapes.
+std::vector<std::uint8_t> Exact(const VisibilityMap& m, const BlockFn& blocked) {
+  std::vector<std::uint8_t> v(static_cast<size_t>(m.nx) * m.ny);
+  for (int j = 0; j < m.ny; ++j)
+    for (int i = 0; i < m.nx; ++i) v[m.index(i, j)] = blocked(Centre(m, i, j), m.vantage_m) ? 0 : 1;
+  return v;
+}
+
+struct Stats {
+  long cells = 0, disagree = 0, off_boundary = 0;
+};
+
+// Disagreements and those not within one cell (8-neighbourhood) of a
+// visible/hidden transition of the exact map.
+Stats Compare(const VisibilityMap& m, const std::vector<std::uint8_t>& exact) {
+  Stats s;
+  s.cells = static_cast<long>(exact.size());
+  for (int j = 0; j < m.ny; ++j)
+    for (int i = 0; i < m.nx; ++i) {
+      const int k = m.index(i, j);
+      if (m.visible[k] == exact[k]) continue;
+      ++s.disagree;
+      bool edge = false;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int ii = i + di, jj = j + dj;
+          if (ii >= 0 && jj >= 0 && ii < m.nx && jj < m.ny && exact[m.index(ii, jj)] != exact[k]) edge = true;
+        }
+      if (!edge) ++s.off_boundary;
+    }
+  return s;
+}
+
+TEST(Visibility, DiscShadowMatchesClosedForm) {
+  const Disc disc{{0.2, 0.1}, 0.15};
+  const SdfGrid sdf = Grid([&](const Vector2d& p) { return disc.Sdf(p); }, 0.01);
+  for (const Vector2d& v : {Vector2d(-0.5, -0.3), Vector2d(0.83, -0.61), Vector2d(0.2, 0.6), Vector2d(-0.9, 0.1)}) {
+    const VisibilityMap m = ComputeVisibility(sdf, v);
+    ASSERT_EQ(m.nx, 200);
+    ASSERT_EQ(m.ny, 200);
+    const auto exact = Exact(m, [&](const Vector2d& a, const Vector2d& b) { return disc.Blocks(a, b); });
+    const Stats s = Compare(m, exact);
+    EXPECT_LE(s.disagree, s.cells / 100) << "vantage " << v.transpose();
+    EXPECT_EQ(s.off_boundary, 0) << "vantage " << v.transpose();
+    // The shadow is really there: about (area behind the disc) hidden.
+    long hidden = 0;
+    for (auto e : exact) hidden += e == 0;
+    EXPECT_GT(hidden, 1000);
+  }
+}
+
+TEST(Visibility, RhoIsFirstOrderAccurateAwayFromShadowEdges) {
+  // rho_h against the closed form min_t |x_o + t (x - x_o) - c| - r, on
+  // cells whose exact rho is clear of 0: the error is O(h).
+  const Disc disc{{0.1, -0.05}, 0.2};
+  const Vector2d v(-0.55, 0.35);
+  double err_coarse = 0, err_fine = 0;
+  for (double h : {0.02, 0.005}) {
+    const SdfGrid sdf = Grid([&](const Vector2d& p) { return disc.Sdf(p); }, h);
+    const VisibilityMap m = ComputeVisibility(sdf, v, Untruncated());
+    const VisibilityMap truncated = ComputeVisibility(sdf, v);
+    double err = 0;
+    for (int j = 0; j < m.ny; ++j)
+      for (int i = 0; i < m.nx; ++i) {
+        const double exact = disc.RhoExact(v, Centre(m, i, j));
+        err = std::max(err, std::abs(m.Rho(i, j) - exact));
+        // The truncated map carries clamp(rho, -h, h).
+        EXPECT_NEAR(truncated.Rho(i, j), std::clamp(exact, -h, h), 3 * h);
+      }
+    (h > 0.01 ? err_coarse : err_fine) = err;
+    EXPECT_LT(err, 3 * h) << "h = " << h;
+  }
+  EXPECT_LT(err_fine, 0.5 * err_coarse);
+}
+
+TEST(Visibility, BoxShadowMatchesSlabTest) {
+  const Box a{{-0.3, 0.1}, {-0.1, 0.45}}, b{{0.25, -0.5}, {0.6, -0.35}};
+  auto sdf_fn = [&](const Vector2d& p) { return std::min(a.Sdf(p), b.Sdf(p)); };
+  const SdfGrid sdf = Grid(sdf_fn, 0.01);
+  for (const Vector2d& v : {Vector2d(0.05, 0.0), Vector2d(-0.8, -0.8), Vector2d(0.9, 0.7)}) {
+    const VisibilityMap m = ComputeVisibility(sdf, v);
+    const auto exact = Exact(m, [&](const Vector2d& p, const Vector2d& q) { return a.Blocks(p, q) || b.Blocks(p, q); });
+    const Stats s = Compare(m, exact);
+    EXPECT_LE(s.disagree, s.cells / 100) << "vantage " << v.transpose();
+    EXPECT_EQ(s.off_boundary, 0) << "vantage " << v.transpose();
+  }
+}
+
+TEST(Visibility, DisagreementShrinksWithCellSize) {
+  // SPEC §1.3: first order, the disagreeing fraction of plain (2.14) falls
+  // about linearly with h.
+  const Disc disc{{0.15, 0.2}, 0.18};
+  const Vector2d v(-0.6, -0.45);
+  std::vector<double> frac;
+  for (double h : {0.02, 0.01, 0.005}) {
+    const SdfGrid sdf = Grid([&](const Vector2d& p) { return disc.Sdf(p); }, h);
+    const VisibilityMap m = ComputeVisibility(sdf, v, Untruncated());
+    const auto exact = Exact(m, [&](const Vector2d& p, const Vector2d& q) { return disc.Blocks(p, q); });
+    const Stats s = Compare(m, exact);
+    EXPECT_EQ(s.off_boundary, 0) << "h = " << h;
+    // The default (truncated) map stays within 0.1 % and on the boundary.
+    const Stats st = Compare(ComputeVisibility(sdf, v), exact);
+    EXPECT_EQ(st.off_boundary, 0) << "h = " << h;
+    EXPECT_LE(st.disagree, st.cells / 1000) << "h = " << h;
+    frac.push_back(static_cast<double>(s.disagree) / static_cast<double>(s.cells));
+  }
+  EXPECT_LT(frac[1], 0.75 * frac[0]);
+  EXPECT_LT(frac[2], 0.75 * frac[1]);
+}
+
+TEST(Visibility, EmptyWorldIsAllVisible) {
+  const SdfGrid sdf = Grid([](const Vector2d&) { return 1e3; }, 0.05);
+  const VisibilityMap m = ComputeVisibility(sdf, {0.13, -0.71}, Untruncated());
+  const VisibilityMap t = ComputeVisibility(sdf, {0.13, -0.71});
+  for (size_t k = 0; k < m.visible.size(); ++k) {
+    EXPECT_EQ(m.visible[k], 1);
+    EXPECT_DOUBLE_EQ(m.rho_m[k], 1e3);
+    EXPECT_EQ(t.visible[k], 1);
+    EXPECT_DOUBLE_EQ(t.rho_m[k], 0.05);  // band of one cell
+  }
+}
+
+TEST(Visibility, VantageInsideAnObstacleSeesNothing) {
+  const Disc disc{{0, 0}, 0.3};
+  const SdfGrid sdf = Grid([&](const Vector2d& p) { return disc.Sdf(p); }, 0.02);
+  const VisibilityMap m = ComputeVisibility(sdf, {0.05, 0.02});
+  for (auto v : m.visible) EXPECT_EQ(v, 0);
+}
+
+TEST(Visibility, SymmetricSceneGivesSymmetricMap) {
+  // Vantage at a cell centre and at a cell corner, four discs placed
+  // symmetrically about it: the map is symmetric under both mirror flips.
+  for (const Vector2d& v : {Vector2d(0.005, 0.005), Vector2d(0.0, 0.0)}) {
+    std::vector<Disc> discs;
+    for (double sx : {-1.0, 1.0})
+      for (double sy : {-1.0, 1.0}) discs.push_back({v + Vector2d(sx * 0.3, sy * 0.12), 0.07});
+    discs.push_back({v + Vector2d(0, 0.5), 0.1});
+    discs.push_back({v + Vector2d(0, -0.5), 0.1});
+    auto sdf_fn = [&](const Vector2d& p) {
+      double d = 1e3;
+      for (const auto& c : discs) d = std::min(d, c.Sdf(p));
+      return d;
+    };
+    // Grid symmetric about v: cells [v - 1, v + 1] (200 x 200 when v is a corner).
+    const SdfGrid sdf = Grid(sdf_fn, 0.01, v - Vector2d(1, 1), v + Vector2d(1, 1));
+    const VisibilityMap m = ComputeVisibility(sdf, v);
+    long hidden = 0;
+    for (int j = 0; j < m.ny; ++j)
+      for (int i = 0; i < m.nx; ++i) {
+        hidden += !m.Visible(i, j);
+        ASSERT_EQ(m.Visible(i, j), m.Visible(m.nx - 1 - i, j)) << i << ", " << j << " vantage " << v.transpose();
+        ASSERT_EQ(m.Visible(i, j), m.Visible(i, m.ny - 1 - j)) << i << ", " << j << " vantage " << v.transpose();
+      }
+    EXPECT_GT(hidden, 2000);
+  }
+}
+
+TEST(Visibility, VantageOnTheGridEdgeWorks) {
+  const Box box{{-0.2, -0.2}, {0.2, 0.2}};
+  const SdfGrid sdf = Grid([&](const Vector2d& p) { return box.Sdf(p); }, 0.01);
+  for (const Vector2d& v : {Vector2d(-1, -1), Vector2d(1, 0.3), Vector2d(-0.4, 1)}) {
+    const VisibilityMap m = ComputeVisibility(sdf, v);
+    const auto exact = Exact(m, [&](const Vector2d& p, const Vector2d& q) { return box.Blocks(p, q); });
+    const Stats s = Compare(m, exact);
+    EXPECT_LE(s.disagree, s.cells / 100) << "vantage " << v.transpose();
+    EXPECT_EQ(s.off_boundary, 0) << "vantage " << v.transpose();
+  }
+}
+
+TEST(Visibility, RejectsVantageOutsideTheGridAndBadBand) {
+  const SdfGrid sdf = Grid([](const Vector2d&) { return 1.0; }, 0.1);
+  EXPECT_THROW(ComputeVisibility(sdf, {1.01, 0}), PlannerError);
+  EXPECT_THROW(ComputeVisibility(sdf, {0, std::nan("")}), PlannerError);
+  VisibilityOptions o;
+  o.band_cells = 0;
+  EXPECT_THROW(ComputeVisibility(sdf, {0, 0}, o), PlannerError);
+}
+
+TEST(Visibility, ReusedBuffersGiveTheSameMap) {
+  const Disc disc{{0.3, 0.3}, 0.2};
+  const SdfGrid sdf = Grid([&](const Vector2d& p) { return disc.Sdf(p); }, 0.02);
+  VisibilityMap m;
+  ComputeVisibility(sdf, {-0.5, 0.6}, &m);
+  ComputeVisibility(sdf, {0.7, -0.2}, &m);
+  const VisibilityMap fresh = ComputeVisibility(sdf, {0.7, -0.2});
+  EXPECT_EQ(m.rho_m, fresh.rho_m);
+  EXPECT_EQ(m.visible, fresh.visible);
+}
+
+TEST(CommonVisibility, HiddenOnlyWhereEveryLiveThreatIsBlocked) {
+  // A wall along x = 0; threat A west of it, threat B east. (2.15).
+  const Box wall{{-0.05, -0.6}, {0.05, 0.6}};
+  const SdfGrid sdf = Grid([&](const Vector2d& p) { return wall.Sdf(p); }, 0.02);
+  std::vector<VisibilityMap> maps = {ComputeVisibility(sdf, {-0.5, 0}), ComputeVisibility(sdf, {0.5, 0})};
+  auto cell = [&](const Vector2d& p) {
+    return maps[0].index(static_cast<int>((p.x() + 1) / 0.02), static_cast<int>((p.y() + 1) / 0.02));
+  };
+  const Vector2d east(0.7, 0.05), west(-0.7, 0.05), inside(0.0, 0.0);
+  {
+    const auto e = CommonVisibility(maps, std::vector<std::uint8_t>{1, 1});
+    EXPECT_EQ(e[cell(east)], 1);
+    EXPECT_EQ(e[cell(west)], 1);
+    EXPECT_EQ(e[cell(inside)], 0);
+  }
+  {
+    // Threat B destroyed: the east side is hidden from the only live threat.
+    const auto e = CommonVisibility(maps, std::vector<std::uint8_t>{1, 0});
+    EXPECT_EQ(e[cell(east)], 0);
+    EXPECT_EQ(e[cell(west)], 1);
+  }
+  {
+    const auto e = CommonVisibility(maps, std::vector<std::uint8_t>{0, 0});
+    EXPECT_EQ(std::count(e.begin(), e.end(), 0), static_cast<long>(e.size()));
+  }
+  // Cell by cell: 0 exactly where both maps say hidden.
+  const auto e = CommonVisibility(maps, std::vector<std::uint8_t>{1, 1});
+  for (size_t k = 0; k < e.size(); ++k) EXPECT_EQ(e[k] == 0, !maps[0].visible[k] && !maps[1].visible[k]);
+}
+
+TEST(CommonVisibility, RejectsMismatchedInput) {
+  const SdfGrid a = Grid([](const Vector2d&) { return 1.0; }, 0.1);
+  const SdfGrid b = Grid([](const Vector2d&) { return 1.0; }, 0.2);
+  std::vector<VisibilityMap> maps = {ComputeVisibility(a, {0, 0}), ComputeVisibility(b, {0, 0})};
+  EXPECT_THROW(CommonVisibility(maps, std::vector<std::uint8_t>{1, 1}), PlannerError);
+  maps.pop_back();
+  EXPECT_THROW(CommonVisibility(maps, std::vector<std::uint8_t>{1, 1}), PlannerError);
+  EXPECT_THROW(CommonVisibility({}, {}), PlannerError);
+}
+
+}  // namespace
+}  // namespace mrsim::planners
