@@ -60,4 +60,6 @@ add_dependencies(render_test mrsim)  # cli_render_test runs the CLI
 mrsim_add_test(visibility_test
   planners/visibility_test.cc
   sim/visibility_agreement_test.cc
+  experiments/cli_exp_visibility_test.cc
 )
+add_dependencies(visibility_test mrsim)  # cli_exp_visibility_test runs the CLI
