@@ -35,6 +35,7 @@ nlohmann::json AgreementJson(const sim::VisibilityAgreement& a) {
           {"agree", a.agree},
           {"agreement", a.fraction()},
           {"disagree", a.disagree},
+          {"false_visible", a.false_visible},
           {"off_boundary_disagree", a.off_boundary}};
 }
 

@@ -26,6 +26,7 @@ VisibilityAgreement& VisibilityAgreement::operator+=(const VisibilityAgreement& 
   cells += o.cells;
   agree += o.agree;
   disagree += o.disagree;
+  false_visible += o.false_visible;
   off_boundary += o.off_boundary;
   max_boundary_distance = std::max(max_boundary_distance, o.max_boundary_distance);
   return *this;
@@ -51,6 +52,7 @@ VisibilityAgreement CompareVisibility(std::span<const std::uint8_t> exact, std::
         continue;
       }
       ++r.disagree;
+      if (approx[k] != 0) ++r.false_visible;
       // Distance to the nearest cell of the other exact value, ring by ring.
       int dist = kMaxRing + 1;
       for (int ring = 1; ring <= kMaxRing && dist > kMaxRing; ++ring)

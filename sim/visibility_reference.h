@@ -27,6 +27,7 @@ struct VisibilityAgreement {
   long cells = 0;
   long agree = 0;
   long disagree = 0;
+  long false_visible = 0;  ///< Disagreeing cells that `approx` calls visible.
   /// Disagreeing cells that are not on a shadow boundary of the exact map,
   /// i.e. whose 8 neighbours all have the cell's own exact value.
   long off_boundary = 0;

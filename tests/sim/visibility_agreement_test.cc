@@ -79,10 +79,10 @@ void Check(const std::string& world, const std::string& threats_json, const std:
   ::testing::Test::RecordProperty(tag + "_agreement_default", std::to_string(a.fraction()));
   ::testing::Test::RecordProperty(tag + "_agreement_half", std::to_string(half.fraction()));
   for (const auto& [h, r] : {std::pair{kDefaultCell, a}, std::pair{kDefaultCell / 2, half}})
-    std::printf("%s: %zu vantages, h = %.4g m: %ld / %ld cells agree (%.3f %%), %ld disagree, %ld of them more than "
-                "one cell from a shadow boundary (at most %d cells)\n",
-                tag.c_str(), vantages.size(), h, r.agree, r.cells, 100 * r.fraction(), r.disagree, r.off_boundary,
-                r.max_boundary_distance);
+    std::printf("%s: %zu vantages, h = %.4g m: %ld / %ld cells agree (%.3f %%), %ld disagree (%ld called visible "
+                "by the sweep), %ld of them more than one cell from a shadow boundary (at most %d cells)\n",
+                tag.c_str(), vantages.size(), h, r.agree, r.cells, 100 * r.fraction(), r.disagree, r.false_visible,
+                r.off_boundary, r.max_boundary_distance);
 }
 
 TEST(VisibilityAgreement, Urban13SweepMatchesFclRayCasting) {
@@ -108,6 +108,7 @@ TEST(VisibilityAgreement, CompareCountsBoundaryAndOffBoundaryCells) {
   EXPECT_EQ(a.agree, 30);
   EXPECT_EQ(a.disagree, 2);
   EXPECT_EQ(a.off_boundary, 1);
+  EXPECT_EQ(a.false_visible, 2);
   EXPECT_THROW(CompareVisibility(exact, approx, nx, ny + 1), SimError);
 }
 
