@@ -12,8 +12,12 @@
 /// marks a cell hidden when no live threat sees it.
 ///
 /// The map is planar: the vantage point and the cells lie in the plane the
-/// SdfGrid was sampled in. First-order accurate: the answer differs from
-/// exact ray casting only along shadow boundaries.
+/// SdfGrid was sampled in; rho(x_o) = varrho(x_o) is read bilinearly
+/// (Algorithm 1 line 2). First-order accurate: it differs from exact ray
+/// casting along shadow edges, mostly within one cell of them; building
+/// corners are rounded by a fraction of a cell, so behind a corner close to
+/// the vantage point an edge can end a few cells off (README "Visibility
+/// maps" has the measured figures).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -47,19 +51,20 @@ struct VisibilityMap {
 /// How the sweep is run.
 struct VisibilityOptions {
   /// Truncation band w in cells: the sweep propagates clamp(rho, -w h, w h)
-  /// instead of rho. Clamping commutes with the min of (2.14), so the
-  /// visible set is the thesis's; it only changes what the linear
-  /// interpolation carries. Untruncated, the kink of rho at a shadow edge
-  /// (slopes differ on the two sides near a box corner) is smeared by the
-  /// interpolation like first-order upwind advection, and the edge drifts by
-  /// O(sqrt(L h)) after a distance L; a band of about a cell keeps a
-  /// symmetric step that does not drift. Infinity: plain (2.14).
+  /// instead of rho. Clamping commutes with the min of (2.14); only the
+  /// values the linear interpolation mixes change, so the visible sets
+  /// differ only along shadow edges. Untruncated, the kink of rho at a
+  /// shadow edge (slopes differ on the two sides near a box corner) is
+  /// smeared by the interpolation like first-order upwind advection and the
+  /// edge drifts over long distances; truncated, a nearly symmetric step is
+  /// carried. Infinity: plain (2.14). Must be > 0.
   double band_cells = 1.0;
 };
 
 /// The visibility map of `sdf` seen from `vantage_m` (Algorithm 1, (2.14)).
 /// Throws PlannerError if the vantage point is not finite or lies outside
-/// the grid's rectangle [origin, origin + (nx, ny) cell].
+/// the grid's rectangle [origin, origin + (nx, ny) cell], or if
+/// options.band_cells is not > 0.
 VisibilityMap ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m,
                                 const VisibilityOptions& options = {});
 
@@ -70,8 +75,8 @@ void ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m, Vis
 
 /// The common threat visibility map (2.15): 1 where at least one live threat
 /// (alive[j] != 0) sees the cell (its map says visible), 0 where the cell is
-/// hidden from every live threat (so everything is 0 without live threats).
-/// Layout of the maps. Throws PlannerError if `maps` is empty, the maps
+/// hidden from every live threat (so everything is 0 without live threats);
+/// same layout as the maps. Throws PlannerError if `maps` is empty, the maps
 /// differ in size or alive.size() != maps.size().
 std::vector<std::uint8_t> CommonVisibility(std::span<const VisibilityMap> maps, std::span<const std::uint8_t> alive);
 
