@@ -26,6 +26,12 @@ int RunWorldRenderCommand(const Args& args);
 /// `mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]`.
 int RunRunCommand(const Args& args);
 
+/// `mrsim exp NAME ...`: dispatches to the experiment subcommands.
+int RunExpCommand(const std::vector<std::string>& args);
+
+/// `mrsim exp epo --out DIR ...` (README "EPO experiment").
+int RunExpEpoCommand(const Args& args);
+
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

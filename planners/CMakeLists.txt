@@ -8,6 +8,7 @@ add_library(mrsim_planners STATIC
   dec_vmcpso.cc
   tracking.cc
   cbba.cc
+  epo.cc
   team/rendezvous.cc
 )
 target_link_libraries(mrsim_planners PUBLIC Eigen3::Eigen)

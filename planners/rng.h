@@ -6,6 +6,7 @@
 /// stream and the derived distributions are defined here, not by the standard
 /// library, so a seed gives the same numbers with any compiler or library.
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
@@ -24,6 +25,18 @@ class Rng {
     std::uint64_t h = Mix(seed ^ 0x6a09e667f3bcc909ULL);
     for (std::uint64_t p : path) h = Mix(h ^ Mix(p + 0x9e3779b97f4a7c15ULL));
     return Rng(h);
+  }
+
+  /// The generator's full internal state (for checkpoints).
+  std::array<std::uint64_t, 4> state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+
+  /// A generator continuing exactly from a state() taken earlier. The
+  /// all-zero state is invalid for xoshiro256** and is replaced by Rng(0).
+  static Rng FromState(const std::array<std::uint64_t, 4>& state) {
+    Rng r(0);
+    if ((state[0] | state[1] | state[2] | state[3]) != 0)
+      for (int i = 0; i < 4; ++i) r.s_[i] = state[i];
+    return r;
   }
 
   /// Next 64 raw bits.

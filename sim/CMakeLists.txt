@@ -24,6 +24,8 @@ add_library(mrsim_sim STATIC
   physics.cc
   bullet_physics.cc
   kinematic_physics.cc
+  engagement.cc
+  epo_scenario.cc
 )
 target_link_libraries(mrsim_sim
   PUBLIC mrsim_planners PkgConfig::MRSIM_BULLET

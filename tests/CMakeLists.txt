@@ -56,3 +56,11 @@ mrsim_add_test(render_test
   render/video_test.cc
 )
 add_dependencies(render_test mrsim)  # cli_render_test runs the CLI
+# Engagement model, EPO scenario, EPO and `mrsim exp epo` (issue 6).
+mrsim_add_test(epo_test
+  sim/engagement_test.cc
+  sim/epo_scenario_test.cc
+  planners/epo_test.cc
+  experiments/cli_exp_epo_test.cc
+)
+add_dependencies(epo_test mrsim)  # cli_exp_epo_test runs the CLI

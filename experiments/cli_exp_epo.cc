@@ -1,0 +1,451 @@
+// `mrsim exp epo`: EPO of the CBBA scoring matrix on the Sect. 3.3 scenario
+// (Algorithm 4), with checkpoints, held-out evaluation, Fig. 3.2 / 3.3.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "experiments/cli.h"
+#include "experiments/json_input.h"
+#include "planners/epo.h"
+#include "render/image.h"
+#include "render/renderer.h"
+#include "sim/epo_scenario.h"
+#include "sim/parse.h"
+
+namespace mrsim::experiments {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const char* kEpoUsage =
+    "usage: mrsim exp epo --out DIR [--particles 10] [--episodes 100] [--iterations 50]\n"
+    "                     [--jobs N] [--seed S] [--heldout 1000] [--resume] [--no-images]\n"
+    "  Optimises the CBBA scoring matrix M with EPO (thesis Algorithm 4, Table 3.1) on\n"
+    "  the Sect. 3.3 battlefield and evaluates M*, M = ones (distance only) and random M\n"
+    "  on held-out episodes. Writes DIR/results.json, DIR/survivability.csv,\n"
+    "  DIR/heldout.csv, DIR/epo_survivability.png (needs python3-matplotlib),\n"
+    "  DIR/allocation_mstar.png and DIR/allocation_distance.png (Fig. 3.3), and\n"
+    "  DIR/checkpoint.json after every iteration (--resume continues from it).\n"
+    "  --jobs   worker threads (default: all cores); results do not depend on it\n";
+
+// Training episodes, held-out episodes and the random matrices of the held-out
+// comparison come from disjoint streams of the seed.
+constexpr std::uint64_t kTrainStream = 0, kHeldOutStream = 1, kRandomMStream = 2;
+
+const Eigen::Matrix3d kThesisMStar = (Eigen::Matrix3d() << 3.48517, 0, 0, 0.464493, 4.23875, 0, 3.15284, 4.93702,
+                                      9.29547)
+                                         .finished();
+
+int ParseCount(const std::string& flag, const std::string& v, int lo, int hi) {
+  const auto n = sim::ParseInteger(v);
+  if (!n || *n < lo || *n > hi)
+    throw InputError(flag + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got \"" + v + "\"");
+  return static_cast<int>(*n);
+}
+
+json MatrixJson(const Eigen::Matrix3d& M) {
+  json j = json::array();
+  for (int r = 0; r < 3; ++r) j.push_back({M(r, 0), M(r, 1), M(r, 2)});
+  return j;
+}
+
+// Writes text to path atomically: a temporary file in the same directory,
+// flushed, then renamed over the target.
+void WriteAtomic(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp." + std::to_string(getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    f << text;
+    f.flush();
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+}
+
+json ScenarioJson(const sim::EpoScenarioParams& p) {
+  json starts = json::array();
+  for (const auto& s : p.robot_starts_m) starts.push_back({s.x(), s.y()});
+  json ranges_u = json::array(), ranges_t = json::array(), cool_u = json::array(), cool_t = json::array();
+  for (int k = 0; k < 3; ++k) {
+    ranges_u.push_back(p.engagement.ugv_types[k].attack_range_m);
+    ranges_t.push_back(p.engagement.threat_types[k].attack_range_m);
+    cool_u.push_back(p.engagement.ugv_types[k].cooldown_s);
+    cool_t.push_back(p.engagement.threat_types[k].cooldown_s);
+  }
+  json ugv_kill = json::array(), threat_kill = json::array();
+  for (int a = 0; a < 3; ++a) {
+    ugv_kill.push_back({p.engagement.ugv_kill[a][0], p.engagement.ugv_kill[a][1], p.engagement.ugv_kill[a][2]});
+    threat_kill.push_back({p.engagement.threat_kill[a][0], p.engagement.threat_kill[a][1], p.engagement.threat_kill[a][2]});
+  }
+  return {{"arena_m", {p.arena_min_m.x(), p.arena_min_m.y(), p.arena_max_m.x(), p.arena_max_m.y()}},
+          {"robot_types", p.robot_types},
+          {"robot_starts_m", starts},
+          {"goal_m", {p.goal_m.x(), p.goal_m.y()}},
+          {"threat_count", p.threat_count},
+          {"start_clearance_m", p.start_clearance_m},
+          {"robot_speed_mps", p.robot_speed_mps},
+          {"dt_s", p.dt_s},
+          {"mission_time_s", p.mission_time_s},
+          {"standoff_fraction", p.standoff_fraction},
+          {"max_tasks", p.max_tasks},
+          {"robots_engage_only_target", p.robots_engage_only_target},
+          {"idle_to_goal", p.idle_to_goal},
+          {"ugv_attack_range_m", ranges_u},
+          {"threat_attack_range_m", ranges_t},
+          {"ugv_cooldown_s", cool_u},
+          {"threat_cooldown_s", cool_t},
+          {"ugv_kill", ugv_kill},
+          {"threat_kill", threat_kill}};
+}
+
+// ---- checkpoint -----------------------------------------------------------
+
+json MatrixXdJson(const Eigen::MatrixXd& A) {
+  json j = json::array();
+  for (Eigen::Index c = 0; c < A.cols(); ++c) {
+    json col = json::array();
+    for (Eigen::Index r = 0; r < A.rows(); ++r) col.push_back(A(r, c));
+    j.push_back(col);
+  }
+  return j;
+}
+
+Eigen::MatrixXd MatrixXdOf(const json& j, Eigen::Index rows) {
+  Eigen::MatrixXd A(rows, static_cast<Eigen::Index>(j.size()));
+  for (size_t c = 0; c < j.size(); ++c) {
+    if (static_cast<Eigen::Index>(j[c].size()) != rows) throw std::runtime_error("bad matrix column");
+    for (Eigen::Index r = 0; r < rows; ++r) A(r, static_cast<Eigen::Index>(c)) = j[c][r].get<double>();
+  }
+  return A;
+}
+
+json RunKey(const planners::EpoOptions& o, std::uint64_t seed, int heldout) {
+  return {{"particles", o.particles}, {"episodes", o.episodes}, {"iterations", o.iterations},
+          {"seed", seed},             {"heldout", heldout}};
+}
+
+json CheckpointJson(const planners::EpoState& st, const json& key) {
+  json pc = json::array();
+  for (Eigen::Index s = 0; s < st.swarm.pbest_cost.size(); ++s) {
+    const double c = st.swarm.pbest_cost(s);
+    pc.push_back(std::isfinite(c) ? json(c) : json(nullptr));
+  }
+  json positions = json::array();
+  for (const auto& it : st.positions) {
+    json row = json::array();
+    for (const auto& p : it) row.push_back(p);
+    positions.push_back(row);
+  }
+  return {{"format", "mrsim-epo-checkpoint-1"},
+          {"run", key},
+          {"iteration", st.iteration},
+          {"swarm",
+           {{"X", MatrixXdJson(st.swarm.X)},
+            {"V", MatrixXdJson(st.swarm.V)},
+            {"pbest", MatrixXdJson(st.swarm.pbest)},
+            {"pbest_cost", pc},
+            {"gbest", st.swarm.gbest},
+            {"iteration", st.swarm.iteration}}},
+          {"rng", {st.rng[0], st.rng[1], st.rng[2], st.rng[3]}},
+          {"values", st.values},
+          {"positions", positions},
+          {"gbest_value", st.gbest_value}};
+}
+
+planners::EpoState StateOf(const json& j) {
+  planners::EpoState st;
+  const json& sw = j.at("swarm");
+  st.swarm.X = MatrixXdOf(sw.at("X"), 9);
+  st.swarm.V = MatrixXdOf(sw.at("V"), 9);
+  st.swarm.pbest = MatrixXdOf(sw.at("pbest"), 9);
+  const json& pc = sw.at("pbest_cost");
+  st.swarm.pbest_cost.resize(static_cast<Eigen::Index>(pc.size()));
+  for (size_t s = 0; s < pc.size(); ++s)
+    st.swarm.pbest_cost(static_cast<Eigen::Index>(s)) =
+        pc[s].is_null() ? std::numeric_limits<double>::infinity() : pc[s].get<double>();
+  st.swarm.gbest = sw.at("gbest").get<Eigen::Index>();
+  st.swarm.iteration = sw.at("iteration").get<int>();
+  for (int i = 0; i < 4; ++i) st.rng[i] = j.at("rng").at(i).get<std::uint64_t>();
+  st.iteration = j.at("iteration").get<int>();
+  st.values = j.at("values").get<std::vector<std::vector<double>>>();
+  for (const auto& row : j.at("positions")) st.positions.push_back(row.get<std::vector<std::array<double, 9>>>());
+  st.gbest_value = j.at("gbest_value").get<std::vector<double>>();
+  return st;
+}
+
+// ---- held-out statistics ----------------------------------------------------
+
+json Summary(const std::vector<double>& r) {
+  const double n = static_cast<double>(r.size());
+  double sum = 0;
+  for (double x : r) sum += x;
+  const double mean = sum / n;
+  double ss = 0;
+  for (double x : r) ss += (x - mean) * (x - mean);
+  const double sd = r.size() > 1 ? std::sqrt(ss / (n - 1)) : 0.0;
+  const double half = 1.959963984540054 * sd / std::sqrt(n);  // normal approximation
+  return {{"mean", mean}, {"std", sd}, {"ci95", {mean - half, mean + half}}, {"episodes", r.size()}};
+}
+
+// ---- Fig. 3.3 ---------------------------------------------------------------
+
+std::string TypeLabel(char side, int type) {
+  std::string s(2, side);
+  s[1] = static_cast<char>('0' + type);
+  return s;
+}
+
+void RenderAllocation(const sim::EpoScenarioParams& p, const sim::EpoInitialCondition& ic, const Eigen::Matrix3d& M,
+                      const std::string& title, const fs::path& out, render::Renderer& renderer) {
+  const int nu = static_cast<int>(p.robot_types.size());
+  const auto paths = sim::EpoAssign(p, ic, p.robot_starts_m, std::vector<bool>(nu, true),
+                                    std::vector<bool>(ic.threat_types.size(), true), M);
+  render::SceneState scene;
+  for (int i = 0; i < nu; ++i) {
+    const render::Rgba col = render::RobotTypeColor(p.robot_types[i]);
+    render::Polyline line;
+    line.points_m.push_back(Eigen::Vector3d(p.robot_starts_m[i].x(), p.robot_starts_m[i].y(), 1));
+    for (int j : paths[i]) line.points_m.push_back(Eigen::Vector3d(ic.threat_positions_m[j].x(), ic.threat_positions_m[j].y(), 1));
+    line.color = col;
+    line.width_px = 3;
+    if (line.points_m.size() > 1) scene.polylines.push_back(line);
+    render::Marker m;
+    m.p_m = line.points_m.front();
+    m.color = col;
+    m.shape = render::MarkerShape::kDisc;
+    m.size_px = 16;
+    m.label = TypeLabel('U', p.robot_types[i]);
+    scene.markers.push_back(m);
+  }
+  for (size_t j = 0; j < ic.threat_types.size(); ++j) {
+    render::Marker m;
+    m.p_m = Eigen::Vector3d(ic.threat_positions_m[j].x(), ic.threat_positions_m[j].y(), 1);
+    m.color = render::RobotTypeColor(ic.threat_types[j]);
+    m.shape = render::MarkerShape::kTriangle;
+    m.size_px = 14;
+    m.label = TypeLabel('T', ic.threat_types[j]);
+    scene.markers.push_back(m);
+  }
+  render::Label l;
+  l.p_m = Eigen::Vector3d(p.arena_min_m.x(), p.arena_max_m.y(), 1);
+  l.text = title;
+  l.offset_px = Eigen::Vector2f(8, 8);
+  scene.labels.push_back(l);
+  render::WritePng(renderer.Render(renderer.TopView(), scene, 800, 800), out.string());
+}
+
+// Runs experiments/plots/epo.py with a python3 that has matplotlib. Returns
+// false (and says why) if there is none.
+bool RunPlotScript(const fs::path& out_dir) {
+  const std::string script = std::string(MRSIM_PLOTS_DIR) + "/epo.py";
+  for (const char* py : {"python3", "/usr/bin/python3"}) {
+    const std::string probe = std::string(py) + " -c 'import matplotlib' >/dev/null 2>&1";
+    if (std::system(probe.c_str()) != 0) continue;
+    const std::string cmd = std::string(py) + " '" + script + "' '" + out_dir.string() + "'";
+    if (std::system(cmd.c_str()) == 0) return true;
+    std::cerr << "mrsim exp epo: the plot script failed: " << cmd << "\n";
+    return false;
+  }
+  std::cerr << "mrsim exp epo: python3-matplotlib not found; wrote the data (survivability.csv, results.json) "
+               "but no plot\n";
+  return false;
+}
+
+}  // namespace
+
+int RunExpEpoCommand(const Args& args) {
+  planners::EpoOptions opt;  // Table 3.1
+  opt.jobs = std::max(1u, std::thread::hardware_concurrency());
+  std::uint64_t seed = 1;
+  int heldout = 1000;
+  bool resume = false, images = true;
+  std::string out;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw InputError("exp epo: " + a + ": missing value");
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::cout << kEpoUsage;
+      return 0;
+    } else if (a == "--out") {
+      out = value();
+    } else if (a == "--particles") {
+      opt.particles = ParseCount(a, value(), 1, 10000);
+    } else if (a == "--episodes") {
+      opt.episodes = ParseCount(a, value(), 1, 1000000);
+    } else if (a == "--iterations") {
+      opt.iterations = ParseCount(a, value(), 1, 100000);
+    } else if (a == "--jobs") {
+      opt.jobs = ParseCount(a, value(), 1, 1024);
+    } else if (a == "--heldout") {
+      heldout = ParseCount(a, value(), 2, 1000000);
+    } else if (a == "--seed") {
+      seed = ParseSeed(a, value());
+    } else if (a == "--resume") {
+      resume = true;
+    } else if (a == "--no-images") {
+      images = false;
+    } else {
+      throw InputError("exp epo: unknown argument " + a + "\n" + kEpoUsage);
+    }
+  }
+  if (out.empty()) throw InputError(std::string("exp epo needs --out DIR\n") + kEpoUsage);
+  const fs::path dir(out);
+  fs::create_directories(dir);
+  const fs::path checkpoint = dir / "checkpoint.json";
+  const bool tty = isatty(STDERR_FILENO);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+
+  // One scenario runner (Geometry + Engagement) per worker thread.
+  const sim::EpoScenarioParams params;
+  std::vector<std::unique_ptr<sim::EpoEpisodeRunner>> runners;
+  for (int w = 0; w < opt.jobs; ++w) runners.push_back(std::make_unique<sim::EpoEpisodeRunner>(params, seed));
+  const planners::EpisodeEvaluator train = [&](const Eigen::Matrix3d& M, int n, int w) {
+    return runners[w]->Run(M, kTrainStream, n).survivability;
+  };
+
+  const json key = RunKey(opt, seed, heldout);
+  std::unique_ptr<planners::Epo> epo;
+  if (resume && fs::exists(checkpoint)) {
+    const json cj = ParseJsonText(ReadTextFile(checkpoint.string()), checkpoint.string());
+    if (cj.value("format", "") != "mrsim-epo-checkpoint-1")
+      throw InputError(checkpoint.string() + ": not an mrsim EPO checkpoint");
+    if (cj.at("run") != key)
+      throw InputError(checkpoint.string() + ": run " + cj.at("run").dump() + " does not match the options " + key.dump());
+    epo = std::make_unique<planners::Epo>(opt, train, StateOf(cj));
+    if (tty) std::cerr << "exp epo: resuming after iteration " << epo->state().iteration << "\n";
+  } else {
+    epo = std::make_unique<planners::Epo>(opt, train, seed);
+  }
+  epo->Run([&](const planners::Epo& e) {
+    WriteAtomic(checkpoint, CheckpointJson(e.state(), key).dump());
+    if (tty) {
+      const auto& v = e.state().values.back();
+      double mean = 0;
+      for (double x : v) mean += x;
+      mean /= static_cast<double>(v.size());
+      std::fprintf(stderr, "\rexp epo: iteration %d/%d  mean %.3f  best %.3f  [%.1f s]   ", e.state().iteration,
+                   opt.iterations, mean, e.state().gbest_value.back(), elapsed());
+    }
+  });
+  if (tty) std::cerr << "\n";
+  const Eigen::Matrix3d Mstar = epo->best();
+
+  // Held-out evaluation on episodes never used in training (their own stream).
+  if (tty) std::cerr << "exp epo: held-out evaluation on " << heldout << " episodes\n";
+  const planners::EpisodeEvaluator test = [&](const Eigen::Matrix3d& M, int n, int w) {
+    return runners[w]->Run(M, kHeldOutStream, n).survivability;
+  };
+  auto random_matrix = [&](int n) {  // one uniform M in [lb, ub]^9 per episode
+    planners::Rng r = planners::Rng::Derive(seed, {kRandomMStream, static_cast<std::uint64_t>(n)});
+    Eigen::Matrix3d M;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) M(a, b) = r.Uniform(opt.lower, opt.upper);
+    return M;
+  };
+  const planners::EpisodeEvaluator test_random = [&](const Eigen::Matrix3d&, int n, int w) {
+    return runners[w]->Run(random_matrix(n), kHeldOutStream, n).survivability;
+  };
+  const auto R = planners::EvaluateEpisodes(test, {Mstar, Eigen::Matrix3d::Ones(), kThesisMStar}, 0, heldout, opt.jobs);
+  const auto Rr = planners::EvaluateEpisodes(test_random, {Eigen::Matrix3d::Zero()}, 0, heldout, opt.jobs);
+  std::vector<double> diff(heldout);
+  for (int n = 0; n < heldout; ++n) diff[n] = R[0][n] - R[1][n];
+
+  // results.json: deterministic (no timings), the source of truth.
+  const auto& st = epo->state();
+  json iterations = json::array();
+  for (int it = 0; it < st.iteration; ++it) {
+    const auto& v = st.values[it];
+    double mean = 0;
+    for (double x : v) mean += x;
+    iterations.push_back({{"iteration", it + 1},
+                          {"survivability", v},
+                          {"mean", mean / static_cast<double>(v.size())},
+                          {"gbest", st.gbest_value[it]}});
+  }
+  json results = {{"experiment", "epo"},
+                  {"seed", seed},
+                  {"particles", opt.particles},
+                  {"episodes", opt.episodes},
+                  {"iterations", opt.iterations},
+                  {"bounds", {opt.lower, opt.upper}},
+                  {"heldout_episodes", heldout},
+                  {"scenario", ScenarioJson(params)},
+                  {"M_star", MatrixJson(Mstar)},
+                  {"M_star_training_survivability", epo->best_value()},
+                  {"thesis_M_star", MatrixJson(kThesisMStar)},
+                  {"per_iteration", iterations},
+                  {"heldout",
+                   {{"M_star", Summary(R[0])},
+                    {"distance_only", Summary(R[1])},
+                    {"random_M", Summary(Rr[0])},
+                    {"thesis_M_star", Summary(R[2])},
+                    {"M_star_minus_distance_only", Summary(diff)}}}};
+  WriteAtomic(dir / "results.json", results.dump(2) + "\n");
+  {
+    std::ostringstream csv;
+    csv.precision(17);
+    csv << "iteration,particle,survivability,m11,m12,m13,m21,m22,m23,m31,m32,m33\n";
+    for (int it = 0; it < st.iteration; ++it)
+      for (int s = 0; s < opt.particles; ++s) {
+        csv << it + 1 << "," << s << "," << st.values[it][s];
+        for (double m : st.positions[it][s]) csv << "," << m;
+        csv << "\n";
+      }
+    WriteAtomic(dir / "survivability.csv", csv.str());
+    std::ostringstream h;
+    h << "episode,M_star,distance_only,random_M,thesis_M_star\n";
+    for (int n = 0; n < heldout; ++n) h << n << "," << R[0][n] << "," << R[1][n] << "," << Rr[0][n] << "," << R[2][n] << "\n";
+    WriteAtomic(dir / "heldout.csv", h.str());
+  }
+  const double train_s = elapsed();
+
+  RunPlotScript(dir);
+  if (images) {
+    try {
+      sim::WorldDef world;  // an empty battlefield; everything is overlay
+      world.name = "epo";
+      world.arena_min_m = params.arena_min_m;
+      world.arena_max_m = params.arena_max_m;
+      render::RendererOptions ro;
+      ro.msaa_samples = 4;
+      render::Renderer renderer(world, ro);
+      sim::EpoEpisodeRunner r0(params, seed);
+      const sim::EpoInitialCondition ic = r0.InitialCondition(kHeldOutStream, 0);
+      RenderAllocation(params, ic, Mstar, "CBBA with M* (held-out episode 0)", dir / "allocation_mstar.png", renderer);
+      RenderAllocation(params, ic, Eigen::Matrix3d::Ones(), "CBBA, distance only (M = ones)",
+                       dir / "allocation_distance.png", renderer);
+    } catch (const std::exception& e) {
+      std::cerr << "mrsim exp epo: no allocation images: " << e.what() << "\n";
+    }
+  }
+  WriteAtomic(dir / "timing.json", json({{"wall_time_s", elapsed()}, {"optimisation_and_heldout_s", train_s},
+                                         {"jobs", opt.jobs}})
+                                       .dump(2) + "\n");
+  const json& h = results["heldout"];
+  std::printf("M* = %s\nheld-out survivability (%d episodes): M* %.3f, distance only %.3f, random M %.3f, thesis M* %.3f\n"
+              "wall time %.1f s (jobs %d); results in %s\n",
+              MatrixJson(Mstar).dump().c_str(), heldout, h["M_star"]["mean"].get<double>(),
+              h["distance_only"]["mean"].get<double>(), h["random_M"]["mean"].get<double>(),
+              h["thesis_M_star"]["mean"].get<double>(), elapsed(), opt.jobs, (dir / "results.json").c_str());
+  return 0;
+}
+
+}  // namespace mrsim::experiments

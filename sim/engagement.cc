@@ -1,0 +1,163 @@
+#include "sim/engagement.h"
+
+#include <cmath>
+#include <string>
+
+namespace mrsim::sim {
+namespace {
+
+void CheckProbability(double p, const std::string& what) {
+  if (!(p >= 0.0 && p <= 1.0)) throw SimError("engagement: " + what + " must be a probability in [0, 1], got " + std::to_string(p));
+}
+
+void CheckTypeDef(const EngagementTypeDef& t, const std::string& what) {
+  if (!(t.attack_range_m >= 0.0) || !std::isfinite(t.attack_range_m))
+    throw SimError("engagement: " + what + " attack range must be finite and >= 0");
+  if (!(t.cooldown_s >= 0.0) || !std::isfinite(t.cooldown_s))
+    throw SimError("engagement: " + what + " cooldown must be finite and >= 0");
+}
+
+void CheckType(int type) {
+  if (type < 1 || type > 3) throw SimError("engagement: unit type must be 1..3, got " + std::to_string(type));
+}
+
+}  // namespace
+
+Engagement::Engagement(const EngagementDef& def, const Geometry& geometry, EngagementOptions options)
+    : def_(def), geometry_(&geometry), options_(std::move(options)) {
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      CheckProbability(def_.ugv_kill[a][b], "ugv_kill[" + std::to_string(a) + "][" + std::to_string(b) + "]");
+      CheckProbability(def_.threat_kill[a][b], "threat_kill[" + std::to_string(a) + "][" + std::to_string(b) + "]");
+    }
+    CheckTypeDef(def_.ugv_types[a], "UGV type " + std::to_string(a + 1));
+    CheckTypeDef(def_.threat_types[a], "threat type " + std::to_string(a + 1));
+  }
+  if (!(options_.vision_range_m >= 0.0)) throw SimError("engagement: vision range must be >= 0");
+}
+
+double Engagement::KillProbability(Side attacker_side, int attacker_type, int target_type) const {
+  CheckType(attacker_type);
+  CheckType(target_type);
+  // Table 2.1 is indexed [robot][threat], Table 2.2 [threat][robot].
+  return attacker_side == Side::kRobot ? def_.ugv_kill[attacker_type - 1][target_type - 1]
+                                       : def_.threat_kill[attacker_type - 1][target_type - 1];
+}
+
+double Engagement::AttackRange(Side side, int type) const {
+  CheckType(type);
+  return side == Side::kRobot ? def_.ugv_types[type - 1].attack_range_m : def_.threat_types[type - 1].attack_range_m;
+}
+
+double Engagement::Cooldown(Side side, int type) const {
+  CheckType(type);
+  return side == Side::kRobot ? def_.ugv_types[type - 1].cooldown_s : def_.threat_types[type - 1].cooldown_s;
+}
+
+bool Engagement::LineOfSight(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+  return geometry_->LineOfSight(a, b, options_.los_ignore);
+}
+
+bool Engagement::InRangeAndSight(Side side, const EngagementUnit& me, const EngagementUnit& enemy) const {
+  const double r = AttackRange(side, me.type);
+  if ((enemy.p_W - me.p_W).squaredNorm() > r * r) return false;
+  return LineOfSight(me.p_W, enemy.p_W);
+}
+
+void Engagement::UpdateStatus(double t_s, std::vector<EngagementUnit>& robots,
+                              std::vector<EngagementUnit>& threats) const {
+  const double vis2 = options_.vision_range_m * options_.vision_range_m;
+  auto update = [&](Side side, std::vector<EngagementUnit>& mine, const std::vector<EngagementUnit>& enemies) {
+    for (EngagementUnit& u : mine) {
+      if (!u.status.S) {
+        u.status.W = u.status.A = u.status.V = false;
+        continue;
+      }
+      u.status.W = !(t_s - u.status.t_attack_s > Cooldown(side, u.type));  // (2.9)
+      u.status.A = false;
+      u.status.V = false;
+      for (const EngagementUnit& e : enemies) {
+        if (!e.status.S) continue;
+        if (!u.status.A && InRangeAndSight(side, u, e)) u.status.A = true;
+        if (!u.status.V) {
+          const double d2 = (e.p_W - u.p_W).squaredNorm();
+          if ((std::isinf(options_.vision_range_m) || d2 <= vis2) && LineOfSight(e.p_W, u.p_W)) u.status.V = true;
+        }
+        if (u.status.A && u.status.V) break;
+      }
+    }
+  };
+  update(Side::kRobot, robots, threats);
+  update(Side::kThreat, threats, robots);
+}
+
+int Engagement::ChooseTarget(Side side, const EngagementUnit& me, const std::vector<EngagementUnit>& enemies,
+                             int preferred, bool only_preferred) const {
+  auto eligible = [&](int j) {
+    const EngagementUnit& e = enemies[j];
+    return e.status.S && e.status.V && KillProbability(side, me.type, e.type) > 0.0 && InRangeAndSight(side, me, e);
+  };
+  if (preferred >= 0 && preferred < static_cast<int>(enemies.size()) && eligible(preferred)) return preferred;
+  if (only_preferred) return -1;
+  int best = -1;
+  double best_mu = 0.0, best_d2 = 0.0;
+  for (int j = 0; j < static_cast<int>(enemies.size()); ++j) {
+    if (!eligible(j)) continue;
+    const double mu = KillProbability(side, me.type, enemies[j].type);
+    const double d2 = (enemies[j].p_W - me.p_W).squaredNorm();
+    if (best < 0 || mu > best_mu || (mu == best_mu && d2 < best_d2)) {
+      best = j;
+      best_mu = mu;
+      best_d2 = d2;
+    }
+  }
+  return best;
+}
+
+int Engagement::Step(double t_s, std::vector<EngagementUnit>& robots, std::vector<EngagementUnit>& threats,
+                     planners::Rng& rng, std::vector<EngagementEvent>* log, const std::vector<int>& robot_targets,
+                     const std::vector<int>& threat_targets) const {
+  UpdateStatus(t_s, robots, threats);
+  struct Shot {
+    Side side;
+    int attacker, target;
+    double mu;
+  };
+  std::vector<Shot> shots;
+  auto aim = [&](Side side, std::vector<EngagementUnit>& mine, const std::vector<EngagementUnit>& enemies,
+                 const std::vector<int>& preferred) {
+    for (int i = 0; i < static_cast<int>(mine.size()); ++i) {
+      EngagementUnit& u = mine[i];
+      if (!u.status.S || u.status.W || !u.status.A) continue;  // (2.7)/(2.8): S = 1, W = 0, A = 1
+      const int pref = i < static_cast<int>(preferred.size()) ? preferred[i] : -1;
+      const int j =
+          ChooseTarget(side, u, enemies, pref, side == Side::kRobot && options_.robots_fire_only_at_preferred);
+      if (j < 0) continue;
+      shots.push_back({side, i, j, KillProbability(side, u.type, enemies[j].type)});
+    }
+  };
+  aim(Side::kRobot, robots, threats, robot_targets);
+  aim(Side::kThreat, threats, robots, threat_targets);
+
+  int destroyed = 0;
+  std::vector<std::pair<Side, int>> kills;
+  for (const Shot& s : shots) {
+    std::vector<EngagementUnit>& mine = s.side == Side::kRobot ? robots : threats;
+    mine[s.attacker].status.t_attack_s = t_s;  // t_a <- t (2.9)
+    mine[s.attacker].status.W = true;
+    const bool killed = rng.Bernoulli(s.mu);  // Bern(S_j = 0 | mu): P(S -> 0) = mu
+    if (killed) kills.emplace_back(s.side, s.target);
+    if (log) log->push_back({t_s, s.side, s.attacker, s.target, s.mu, killed});
+  }
+  for (const auto& [side, target] : kills) {
+    EngagementUnit& victim = side == Side::kRobot ? threats[target] : robots[target];
+    if (victim.status.S) {
+      victim.status.S = false;
+      victim.status.W = victim.status.A = victim.status.V = false;
+      ++destroyed;
+    }
+  }
+  return destroyed;
+}
+
+}  // namespace mrsim::sim

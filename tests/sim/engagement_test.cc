@@ -1,0 +1,227 @@
+#include "sim/engagement.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace mrsim::sim {
+namespace {
+
+EngagementUnit Unit(int type, double x, double y = 0.0) {
+  EngagementUnit u;
+  u.type = type;
+  u.p_W = Eigen::Vector3d(x, y, 0.5);
+  return u;
+}
+
+EngagementDef Def(double range_m = 10.0) {
+  EngagementDef d;  // Tables 2.1-2.3
+  for (auto& t : d.ugv_types) t.attack_range_m = range_m;
+  for (auto& t : d.threat_types) t.attack_range_m = range_m;
+  return d;
+}
+
+TEST(Engagement, KillProbabilitiesAreTables21And22) {
+  const Geometry g{WorldDef{}};
+  const Engagement e(Def(), g);
+  // Table 2.1 (rows U1..U3, columns T1..T3), with the SPEC decision U3 = 0.8 everywhere.
+  const double ugv[3][3] = {{0.8, 0, 0}, {0.8, 0.8, 0}, {0.8, 0.8, 0.8}};
+  // Table 2.2 (rows T1..T3, columns U1..U3).
+  const double thr[3][3] = {{0.5, 0, 0}, {0.5, 0.5, 0}, {0, 0.5, 0.5}};
+  for (int a = 1; a <= 3; ++a)
+    for (int b = 1; b <= 3; ++b) {
+      EXPECT_EQ(e.KillProbability(Side::kRobot, a, b), ugv[a - 1][b - 1]) << a << b;
+      EXPECT_EQ(e.KillProbability(Side::kThreat, a, b), thr[a - 1][b - 1]) << a << b;
+    }
+  // Table 2.3 cooldowns.
+  EXPECT_EQ(e.Cooldown(Side::kRobot, 1), 5.0);
+  EXPECT_EQ(e.Cooldown(Side::kRobot, 2), 3.0);
+  EXPECT_EQ(e.Cooldown(Side::kThreat, 3), 8.0);
+  EXPECT_THROW(e.KillProbability(Side::kRobot, 4, 1), SimError);
+}
+
+TEST(Engagement, RejectsBadTables) {
+  const Geometry g{WorldDef{}};
+  EngagementDef d = Def();
+  d.ugv_kill[0][0] = 1.5;
+  EXPECT_THROW(Engagement(d, g), SimError);
+  d = Def();
+  d.threat_types[1].attack_range_m = -1;
+  EXPECT_THROW(Engagement(d, g), SimError);
+}
+
+TEST(Engagement, StatusFollowsRangeAndCooldown) {
+  const Geometry g{WorldDef{}};
+  const Engagement e(Def(10.0), g);
+  std::vector<EngagementUnit> robots{Unit(3, 0)}, threats{Unit(1, 9.0), Unit(1, 30.0)};
+  e.UpdateStatus(0.0, robots, threats);
+  EXPECT_FALSE(robots[0].status.W);  // never fired: ready
+  EXPECT_TRUE(robots[0].status.A);   // threat 0 at 9 m < 10 m
+  EXPECT_TRUE(robots[0].status.S);
+  EXPECT_TRUE(robots[0].status.V);   // unlimited vision, clear sight
+  EXPECT_TRUE(threats[0].status.A);
+  EXPECT_FALSE(threats[1].status.A);  // 30 m away
+  // (2.9): after an attack at t_a = 2 the weapon is cold while |t - t_a| <= t_ac = 8 (U3).
+  robots[0].status.t_attack_s = 2.0;
+  e.UpdateStatus(10.0, robots, threats);
+  EXPECT_TRUE(robots[0].status.W);
+  e.UpdateStatus(10.5, robots, threats);
+  EXPECT_FALSE(robots[0].status.W);
+}
+
+TEST(Engagement, NoAttackWithoutConditionsOf27And28) {
+  const Geometry g{WorldDef{}};
+  const Engagement e(Def(10.0), g);
+  planners::Rng rng(1);
+  // U1 cannot hurt T3 and T3 cannot hurt U1 (mu = 0): nobody fires.
+  std::vector<EngagementUnit> robots{Unit(1, 0)}, threats{Unit(3, 5)};
+  std::vector<EngagementEvent> log;
+  for (int t = 0; t < 100; ++t) e.Step(t, robots, threats, rng, &log);
+  EXPECT_TRUE(log.empty());
+  // Out of range: nobody fires either.
+  robots = {Unit(3, 0)};
+  threats = {Unit(3, 50)};
+  for (int t = 0; t < 100; ++t) e.Step(t, robots, threats, rng, &log);
+  EXPECT_TRUE(log.empty());
+}
+
+TEST(Engagement, CooldownSpacesTheShots) {
+  const Geometry g{WorldDef{}};
+  EngagementDef d = Def(10.0);
+  d.ugv_kill[1][1] = 0.0;  // shots that never kill, so the duel lasts
+  d.ugv_kill[1][0] = 1e-300;
+  const Engagement e(d, g);
+  planners::Rng rng(3);
+  std::vector<EngagementUnit> robots{Unit(2, 0)}, threats{Unit(1, 5)};  // T1 cannot hurt U2
+  std::vector<EngagementEvent> log;
+  for (int t = 0; t <= 12; ++t) e.Step(t, robots, threats, rng, &log);
+  // U2: t_ac = 3 s, fires when t - t_a > 3: at 0, 4, 8, 12.
+  ASSERT_EQ(log.size(), 4u);
+  for (size_t k = 0; k < log.size(); ++k) {
+    EXPECT_EQ(log[k].t_s, 4.0 * k);
+    EXPECT_EQ(log[k].attacker_side, Side::kRobot);
+    EXPECT_EQ(log[k].attacker, 0);
+    EXPECT_EQ(log[k].target, 0);
+  }
+}
+
+// Kill frequencies match mu within 4 binomial standard deviations.
+TEST(Engagement, KillFrequenciesMatchProbabilities) {
+  const Geometry g{WorldDef{}};
+  const Engagement e(Def(10.0), g);
+  planners::Rng rng(12345);
+  struct Case {
+    Side side;
+    int attacker, target;
+  };
+  for (const Case c : {Case{Side::kRobot, 2, 1}, Case{Side::kThreat, 3, 2}, Case{Side::kThreat, 1, 1}}) {
+    const double mu = e.KillProbability(c.side, c.attacker, c.target);
+    const int n = 20000;
+    int kills = 0, shots = 0;
+    for (int k = 0; k < n; ++k) {
+      // A fresh duel with only one side able to fire.
+      std::vector<EngagementUnit> robots, threats;
+      if (c.side == Side::kRobot) {
+        robots = {Unit(c.attacker, 0)};
+        threats = {Unit(c.target, 5)};
+      } else {
+        threats = {Unit(c.attacker, 5)};
+        robots = {Unit(c.target, 0)};
+      }
+      // The victim's weapon is cooling down so it cannot fire back.
+      (c.side == Side::kRobot ? threats : robots)[0].status.t_attack_s = 0.0;
+      std::vector<EngagementEvent> log;
+      e.Step(0.5, robots, threats, rng, &log);
+      ASSERT_EQ(log.size(), 1u);
+      ++shots;
+      kills += log[0].killed;
+      const bool victim_dead = !(c.side == Side::kRobot ? threats : robots)[0].status.S;
+      EXPECT_EQ(victim_dead, log[0].killed);
+    }
+    const double sd = std::sqrt(n * mu * (1 - mu));
+    EXPECT_NEAR(kills, n * mu, 4 * sd) << "mu " << mu;
+    EXPECT_EQ(shots, n);
+  }
+}
+
+TEST(Engagement, SimultaneousFireCanDestroyBoth) {
+  const Geometry g{WorldDef{}};
+  EngagementDef d = Def(10.0);
+  d.ugv_kill[2][2] = 1.0;
+  d.threat_kill[2][2] = 1.0;
+  const Engagement e(d, g);
+  planners::Rng rng(1);
+  std::vector<EngagementUnit> robots{Unit(3, 0)}, threats{Unit(3, 5)};
+  std::vector<EngagementEvent> log;
+  EXPECT_EQ(e.Step(0, robots, threats, rng, &log), 2);
+  EXPECT_FALSE(robots[0].status.S);
+  EXPECT_FALSE(threats[0].status.S);
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[0].attacker_side, Side::kRobot);  // robots draw first
+}
+
+TEST(Engagement, PreferredTargetAndOnlyPreferred) {
+  const Geometry g{WorldDef{}};
+  const Engagement any(Def(10.0), g);
+  EngagementOptions only;
+  only.robots_fire_only_at_preferred = true;
+  const Engagement strict(Def(10.0), g, only);
+  planners::Rng rng(2);
+  // U3 with T1 nearer and T3 preferred: it shoots the preferred one.
+  std::vector<EngagementUnit> robots{Unit(3, 0)}, threats{Unit(1, 2), Unit(3, 8)};
+  threats[0].status.t_attack_s = threats[1].status.t_attack_s = 0.0;  // threats cooling down
+  std::vector<EngagementEvent> log;
+  any.Step(0.5, robots, threats, rng, &log, {1});
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_EQ(log[0].target, 1);
+  // Without a preference it picks the highest mu (both 0.8), then the nearest.
+  robots = {Unit(3, 0)};
+  log.clear();
+  any.Step(0.5, robots, threats, rng, &log);
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_EQ(log[0].target, 0);
+  // Only-preferred with the preferred target out of range: no shot.
+  robots = {Unit(3, 0)};
+  threats = {Unit(1, 2), Unit(3, 80)};
+  threats[0].status.t_attack_s = threats[1].status.t_attack_s = 0.0;
+  log.clear();
+  strict.Step(0.5, robots, threats, rng, &log, {1});
+  EXPECT_TRUE(log.empty());
+}
+
+TEST(Engagement, ObstacleBlocksLineOfSightAndAttack) {
+  WorldDef world;
+  ObstacleDef wall;  // a 1 m thick, 4 m tall wall across x = 5
+  wall.name = "wall";
+  wall.shape = ShapeKind::kBox;
+  wall.box_size_m = Eigen::Vector3d(1.0, 20.0, 4.0);
+  wall.X_WS.translation() = Eigen::Vector3d(5.0, 0.0, 2.0);
+  world.obstacles.push_back(wall);
+  const Geometry g(world);
+  EngagementDef d = Def(10.0);
+  d.ugv_kill[2][2] = 1.0;
+  d.threat_kill[2][2] = 1.0;
+  const Engagement e(d, g);
+  planners::Rng rng(1);
+  std::vector<EngagementUnit> robots{Unit(3, 0)}, threats{Unit(3, 9)};  // in range, wall between
+  std::vector<EngagementEvent> log;
+  for (int t = 0; t < 20; ++t) e.Step(t, robots, threats, rng, &log);
+  EXPECT_TRUE(log.empty());
+  EXPECT_FALSE(robots[0].status.A);
+  EXPECT_FALSE(robots[0].status.V);
+  EXPECT_TRUE(robots[0].status.S && threats[0].status.S);
+  // Beside the wall (y = 15, past its end at y = 10) the line is clear.
+  robots = {Unit(3, 0, 15)};
+  threats = {Unit(3, 9, 15)};
+  e.Step(0, robots, threats, rng, &log);
+  EXPECT_EQ(log.size(), 2u);
+  // The line-of-sight ignore list lets the wall through.
+  EngagementOptions o;
+  o.los_ignore = {"wall"};
+  const Engagement through(d, g, o);
+  EXPECT_TRUE(through.LineOfSight(Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d(9, 0, 0.5)));
+  EXPECT_FALSE(e.LineOfSight(Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d(9, 0, 0.5)));
+}
+
+}  // namespace
+}  // namespace mrsim::sim
