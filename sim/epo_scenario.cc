@@ -127,14 +127,16 @@ EpoEpisodeResult RunEpoEpisode(const EpoScenarioParams& p, const EpoInitialCondi
   EpoEpisodeResult res;
   std::vector<int> target(nu, -1);
   std::vector<bool> robot_alive(nu, true), threat_alive(nt, true);
-  std::vector<EngagementEvent>* log = log_events ? &res.events : nullptr;
-  std::vector<EngagementEvent> scratch_log;
-  bool replan = false;
-  {
+  // Shots are always logged (a shot is activity); kept only if asked for.
+  std::vector<EngagementEvent> step_log;
+  // Sect. 3.1: the live robots auction the live threats; each heads for the
+  // first task of its path.
+  auto assign = [&] {
     const auto paths = EpoAssign(p, ic, pos, robot_alive, threat_alive, scoring);
     for (int i = 0; i < nu; ++i) target[i] = paths[i].empty() ? -1 : paths[i].front();
-    res.cbba_runs = 1;
-  }
+    ++res.cbba_runs;
+  };
+  assign();
   int robots_left = nu, threats_left = nt;
   double last_activity_s = 0.0;
   const double step_m = p.robot_speed_mps * p.dt_s;
@@ -154,24 +156,16 @@ EpoEpisodeResult RunEpoEpisode(const EpoScenarioParams& p, const EpoInitialCondi
       res.end_reason = EpoEndReason::kQuiescent;
       break;
     }
-    const size_t events_before = log ? log->size() : 0;
-    scratch_log.clear();
-    const int destroyed = engagement.Step(t, robots, threats, rng, log ? log : &scratch_log, target);
-    const bool fired = log ? log->size() > events_before : !scratch_log.empty();
-    if (fired) last_activity_s = t;
+    step_log.clear();
+    const int destroyed = engagement.Step(t, robots, threats, rng, &step_log, target);
+    if (!step_log.empty()) last_activity_s = t;
+    if (log_events) res.events.insert(res.events.end(), step_log.begin(), step_log.end());
     if (destroyed > 0) {
       for (int i = 0; i < nu; ++i)
         if (robot_alive[i] && !robots[i].status.S) robot_alive[i] = false, --robots_left;
       for (int j = 0; j < nt; ++j)
         if (threat_alive[j] && !threats[j].status.S) threat_alive[j] = false, ++res.threats_destroyed, --threats_left;
-      replan = robots_left > 0 && threats_left > 0;
-    }
-    if (replan) {  // Sect. 3.1: the survivors re-auction the remaining threats
-      const auto paths = EpoAssign(p, ic, pos, robot_alive, threat_alive, scoring);
-      for (int i = 0; i < nu; ++i) target[i] = paths[i].empty() ? -1 : paths[i].front();
-      ++res.cbba_runs;
-      replan = false;
-      last_activity_s = t;
+      if (robots_left > 0 && threats_left > 0) assign();  // re-auction after every loss
     }
     // Kinematics: straight to the first task's stand-off point, else to the goal.
     for (int i = 0; i < nu; ++i) {

@@ -75,7 +75,7 @@ int CheckpointIteration(const fs::path& f) {
 }
 
 TEST(CliExpEpo, KilledRunResumesToTheSameResult) {
-  const std::string sizes = " --particles 4 --episodes 40 --iterations 8 --heldout 20 --seed 9 --jobs 1 --no-images";
+  const std::string sizes = " --particles 4 --episodes 40 --iterations 12 --heldout 20 --seed 9 --jobs 1 --no-images";
   const fs::path whole = FreshDir("whole"), killed = FreshDir("killed");
   const CliRun ref = Mrsim("exp epo --out " + whole.string() + sizes);
   ASSERT_EQ(ref.code, 0) << ref.err;
@@ -110,7 +110,7 @@ TEST(CliExpEpo, KilledRunResumesToTheSameResult) {
   ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed";
   at = CheckpointIteration(cp);
   ASSERT_GE(at, 3);
-  ASSERT_LT(at, 8);
+  ASSERT_LT(at, 12);
   EXPECT_FALSE(fs::exists(killed / "results.json"));
 
   const CliRun res = Mrsim("exp epo --out " + killed.string() + sizes + " --resume");
@@ -118,7 +118,7 @@ TEST(CliExpEpo, KilledRunResumesToTheSameResult) {
   EXPECT_EQ(Slurp(killed / "results.json"), Slurp(whole / "results.json"));
   EXPECT_EQ(Slurp(killed / "checkpoint.json"), Slurp(whole / "checkpoint.json"));
   // --resume of a different run is refused.
-  EXPECT_EQ(Mrsim("exp epo --out " + killed.string() + " --particles 5 --episodes 40 --iterations 8 --heldout 20 "
+  EXPECT_EQ(Mrsim("exp epo --out " + killed.string() + " --particles 5 --episodes 40 --iterations 12 --heldout 20 "
                   "--seed 9 --no-images --resume")
                 .code,
             2);
