@@ -32,7 +32,8 @@ int RunExpCommand(const Args& args);
 /// `mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE]`: threat
 /// visibility maps as PNGs (Fig. 2.7) and DIR/agreement.json (issue 7).
 int RunExpVisibilityCommand(const Args& args);
-
+/// `mrsim exp epo --out DIR ...` (README "EPO experiment").
+int RunExpEpoCommand(const Args& args);
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

@@ -12,7 +12,9 @@ namespace {
 const char* kExpUsage =
     "usage: mrsim exp NAME [ARGS...]   (mrsim exp NAME --help for one experiment)\n"
     "  visibility WORLD --out DIR [--cell M] [--threats FILE]\n"
-    "                 visibility maps per threat and common (Fig. 2.7), agreement with FCL\n";
+    "                 visibility maps per threat and common (Fig. 2.7), agreement with FCL\n"
+    "  epo --out DIR [--particles 10] [--episodes 100] [--iterations 50] [--jobs N] [--seed S] [--resume]\n"
+    "                 episodic parameter optimisation of the CBBA scoring matrix (Sect. 3.3)\n";
 
 }  // namespace
 
@@ -25,6 +27,7 @@ int RunExpCommand(const Args& args) {
     return 0;
   }
   if (name == "visibility") return RunExpVisibilityCommand(rest);
+  if (name == "epo") return RunExpEpoCommand(rest);
   throw InputError("exp: unknown experiment \"" + name + "\"\n" + kExpUsage);
 }
 

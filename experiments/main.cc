@@ -19,6 +19,8 @@ const char* kHelp =
     "  exp NAME [ARGS...]              thesis experiments (mrsim exp --help):\n"
     "      visibility WORLD --out DIR [--cell M] [--threats FILE]\n"
     "                                  visibility maps (Fig. 2.7) and agreement with FCL\n"
+    "      epo --out DIR [--particles P] [--episodes E] [--iterations I] [--jobs N] [--resume]\n"
+    "                                  EPO of the CBBA scoring matrix (Sect. 3.3, Fig. 3.2)\n"
     "  plan PROBLEM.json [--seed N]   plan one trajectory (VMCPSO), JSON on stdout\n"
     "  cbba INSTANCE.json              one CBBA task-assignment auction, JSON on stdout\n"
     "  world check FILE...             validate world / URDF files (worlds/README.md)\n"

@@ -9,6 +9,7 @@ add_library(mrsim_planners STATIC
   tracking.cc
   cbba.cc
   visibility.cc
+  epo.cc
   team/rendezvous.cc
 )
 target_link_libraries(mrsim_planners PUBLIC Eigen3::Eigen)
