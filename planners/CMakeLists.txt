@@ -9,6 +9,8 @@ add_library(mrsim_planners STATIC
   tracking.cc
   cbba.cc
   team/rendezvous.cc
+  limit_cycle.cc
+  threat_map.cc
 )
 target_link_libraries(mrsim_planners PUBLIC Eigen3::Eigen)
 mrsim_target_options(mrsim_planners)

@@ -24,6 +24,9 @@ add_library(mrsim_sim STATIC
   physics.cc
   bullet_physics.cc
   kinematic_physics.cc
+  uav.cc
+  camera.cc
+  c2.cc
 )
 target_link_libraries(mrsim_sim
   PUBLIC mrsim_planners PkgConfig::MRSIM_BULLET

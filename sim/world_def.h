@@ -64,6 +64,19 @@ struct UgvDef {
   SourceLocation source;
 };
 
+/// A UAV's gimbal camera (`<mrsim:camera>`, thesis Sect. 2.3; sim/camera.h).
+struct CameraDef {
+  double fov_x_rad = 1.2;      ///< Horizontal field of view; the vertical one follows from the resolution.
+  int width_px = 640;          ///< Image width (rendered frames; vertical fov).
+  int height_px = 480;         ///< Image height.
+  double range_m = 3.0;        ///< Detection range from the camera centre.
+  double position_sigma_m = 0;        ///< Std. dev. of the reported x, y of a detection.
+  double miss_probability = 0;        ///< P(a visible threat is not reported) per pass.
+  double false_alarm_probability = 0; ///< P(one spurious detection in the footprint) per pass.
+  /// Gimbal target: the camera points at this world point [m]; unset: straight down.
+  std::optional<Eigen::Vector3d> look_at_m;
+};
+
 /// A UAV flying at constant altitude and speed through waypoints (2.1).
 struct UavDef {
   std::string name;
@@ -74,6 +87,7 @@ struct UavDef {
   double speed_mps = 0.2;                 ///< Constant ground speed v.
   std::vector<Eigen::Vector2d> waypoints_m;  ///< Waypoints (x, y), visited in order.
   bool loop = true;                       ///< Restart at the first waypoint after the last.
+  CameraDef camera;
   SourceLocation source;
 };
 

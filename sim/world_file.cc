@@ -709,12 +709,57 @@ class Parser {
             if (auto v = Bool(c)) u.loop = *v;
         } else if (Is(c, "mrsim:waypoint")) {
           if (auto v = Vec2(c, kCoord)) u.waypoints_m.push_back(*v);
+        } else if (Is(c, "mrsim:camera")) {
+          if (s.Once(c)) ParseCamera(c, &u.camera);
         } else {
-          Unknown(c, "<mrsim:type>, <mrsim:altitude>, <mrsim:speed>, <mrsim:loop>, <mrsim:waypoint>");
+          Unknown(c, "<mrsim:type>, <mrsim:altitude>, <mrsim:speed>, <mrsim:loop>, <mrsim:waypoint>, <mrsim:camera>");
         }
       }
       if (!s.Has("mrsim:waypoint") && u.waypoints_m.empty()) Err(uav_e, "missing <mrsim:waypoint> (at least one)");
       def->uavs.push_back(std::move(u));
+    }
+  }
+
+  // <mrsim:camera> of a UAV (sim/camera.h, worlds/README.md).
+  void ParseCamera(const XMLElement* e, CameraDef* cam) {
+    static constexpr Range kFov{0, 3.0, true, "number in (0, 3] (radians)"};
+    static constexpr Range kSigma{0, kMaxSize, false, "number >= 0"};
+    Attrs(e, {}, {});
+    Seen s{this, {}};
+    for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+      CheckNs(c);
+      if (Is(c, "mrsim:fov")) {
+        if (s.Once(c))
+          if (auto v = Number(c, kFov)) cam->fov_x_rad = *v;
+      } else if (Is(c, "mrsim:resolution")) {
+        if (s.Once(c))
+          if (auto v = Numbers(c, 2, Range{1, 8192, false, "number in [1, 8192]"})) {
+            if ((*v)[0] != std::floor((*v)[0]) || (*v)[1] != std::floor((*v)[1])) {
+              Err(c, "expected 2 integers in [1, 8192] (width height)");
+            } else {
+              cam->width_px = static_cast<int>((*v)[0]);
+              cam->height_px = static_cast<int>((*v)[1]);
+            }
+          }
+      } else if (Is(c, "mrsim:range")) {
+        if (s.Once(c))
+          if (auto v = Number(c, kPositiveSize)) cam->range_m = *v;
+      } else if (Is(c, "mrsim:position_sigma")) {
+        if (s.Once(c))
+          if (auto v = Number(c, kSigma)) cam->position_sigma_m = *v;
+      } else if (Is(c, "mrsim:miss_probability")) {
+        if (s.Once(c))
+          if (auto v = Number(c, kUnit)) cam->miss_probability = *v;
+      } else if (Is(c, "mrsim:false_alarm_probability")) {
+        if (s.Once(c))
+          if (auto v = Number(c, kUnit)) cam->false_alarm_probability = *v;
+      } else if (Is(c, "mrsim:look_at")) {
+        if (s.Once(c))
+          if (auto v = Vec3(c, kCoord)) cam->look_at_m = *v;
+      } else {
+        Unknown(c, "<mrsim:fov>, <mrsim:resolution>, <mrsim:range>, <mrsim:position_sigma>, "
+                   "<mrsim:miss_probability>, <mrsim:false_alarm_probability>, <mrsim:look_at>");
+      }
     }
   }
 
@@ -1040,6 +1085,17 @@ std::string WorldToSdf(const WorldDef& def, const std::string& output_dir) {
       << "</mrsim:type>\n        <mrsim:altitude>" << Num(u.altitude_m) << "</mrsim:altitude>\n        <mrsim:speed>"
       << Num(u.speed_mps) << "</mrsim:speed>\n        <mrsim:loop>" << (u.loop ? "true" : "false") << "</mrsim:loop>\n";
     for (const auto& w : u.waypoints_m) o << "        <mrsim:waypoint>" << Nums({w.x(), w.y()}) << "</mrsim:waypoint>\n";
+    {
+      const CameraDef& c = u.camera;
+      o << "        <mrsim:camera>\n          <mrsim:fov>" << Num(c.fov_x_rad) << "</mrsim:fov>\n          <mrsim:resolution>"
+        << c.width_px << " " << c.height_px << "</mrsim:resolution>\n          <mrsim:range>" << Num(c.range_m)
+        << "</mrsim:range>\n          <mrsim:position_sigma>" << Num(c.position_sigma_m)
+        << "</mrsim:position_sigma>\n          <mrsim:miss_probability>" << Num(c.miss_probability)
+        << "</mrsim:miss_probability>\n          <mrsim:false_alarm_probability>" << Num(c.false_alarm_probability)
+        << "</mrsim:false_alarm_probability>\n";
+      if (c.look_at_m) o << "          <mrsim:look_at>" << Nums({c.look_at_m->x(), c.look_at_m->y(), c.look_at_m->z()}) << "</mrsim:look_at>\n";
+      o << "        </mrsim:camera>\n";
+    }
     o << "      </mrsim:uav>\n    </include>\n";
   }
   for (const ThreatDef& t : def.threats) {

@@ -56,3 +56,7 @@ mrsim_add_test(render_test
   render/video_test.cc
 )
 add_dependencies(render_test mrsim)  # cli_render_test runs the CLI
+# Surveillance: UAVs, gimbal cameras, the C2 vehicle's threat map (issue 7).
+mrsim_add_test(surveillance_test
+  sim/uav_test.cc
+)
