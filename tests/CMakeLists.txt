@@ -59,4 +59,5 @@ add_dependencies(render_test mrsim)  # cli_render_test runs the CLI
 # Surveillance: UAVs, gimbal cameras, the C2 vehicle's threat map (issue 7).
 mrsim_add_test(surveillance_test
   sim/uav_test.cc
+  sim/camera_test.cc
 )
