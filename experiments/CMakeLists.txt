@@ -7,6 +7,8 @@ add_library(mrsim_experiments STATIC
   cli_run.cc
   cli_world.cc
   cli_render.cc
+  cli_exp.cc
+  cli_exp_surveillance.cc
 )
 target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
 mrsim_target_options(mrsim_experiments)
@@ -25,6 +27,7 @@ if(MRSIM_BUILD_BENCH)
     bench/planners_bench.cc
     bench/sim_bench.cc
     bench/render_bench.cc
+    bench/surveillance_bench.cc
   )
   target_link_libraries(mrsim_bench PRIVATE mrsim_experiments benchmark::benchmark)
   target_compile_definitions(mrsim_bench PRIVATE MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -26,6 +26,13 @@ int RunWorldRenderCommand(const Args& args);
 /// `mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]`.
 int RunRunCommand(const Args& args);
 
+/// `mrsim exp NAME ...`: dispatches to the thesis experiments (experiments/cli_exp.cc).
+int RunExpCommand(const std::vector<std::string>& args);
+
+/// `mrsim exp surveillance WORLD [--out DIR] [--video FILE] [--seed N] [--duration S] [--grid RxC]`
+/// (issue 7): UAV patrols, camera detections and the C2 threat map.
+int RunExpSurveillanceCommand(const Args& args);
+
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

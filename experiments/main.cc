@@ -22,6 +22,8 @@ const char* kHelp =
     "  world info FILE                 JSON summary of a world: bounds, counts\n"
     "  world generate --seed N --size WxH --buildings K [--mesh-fraction F] -o FILE\n"
     "                                  generate an urban world\n"
+    "  exp NAME [ARGS...]              thesis experiments: exp surveillance WORLD [--out DIR]\n"
+    "                                  [--video FILE.mp4] [--seed N] [--duration S] (exp --help)\n"
     "  --help                          this text; COMMAND --help for a command's\n"
     "  --version                       version\n";
 
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
     if (cmd == "cbba") return RunCbbaCommand(rest);
     if (cmd == "run") return RunRunCommand(rest);
     if (cmd == "world") return RunWorldCommand(rest);
+    if (cmd == "exp") return RunExpCommand(rest);
     std::cerr << "mrsim: unknown command \"" << cmd << "\"\n" << kHelp;
     return 2;
   } catch (const InputError& e) {

@@ -7,8 +7,11 @@
 
 namespace mrsim::planners {
 
-ThreatMap::ThreatMap(const Eigen::Vector2d& min_m, const Eigen::Vector2d& max_m, int rows, int cols)
-    : min_(min_m), max_(max_m) {
+ThreatMap::ThreatMap(const Eigen::Vector2d& min_m, const Eigen::Vector2d& max_m, int rows, int cols,
+                     const ThreatMapOptions& options)
+    : min_(min_m), max_(max_m), opt_(options) {
+  if (!(std::isfinite(opt_.prior_level) && opt_.prior_level > 0 && opt_.prior_level <= 1))
+    throw PlannerError("threat map: prior_level must be in (0, 1]");
   if (!min_.allFinite() || !max_.allFinite() || !(max_.array() > min_.array()).all())
     throw PlannerError("threat map: bounds must be finite with max > min");
   if (rows < 1 || cols < 1 || rows > 100000 || cols > 100000)
@@ -17,11 +20,13 @@ ThreatMap::ThreatMap(const Eigen::Vector2d& min_m, const Eigen::Vector2d& max_m,
   xc_ = min_.x() + (Eigen::ArrayXd::LinSpaced(cols, 0, cols - 1) + 0.5) * cell_.x();
   yc_ = min_.y() + (Eigen::ArrayXd::LinSpaced(rows, 0, rows - 1) + 0.5) * cell_.y();
   p_.resize(rows, cols);
+  if (!opt_.literal) level_.resize(rows, cols);
   Reset();
 }
 
 void ThreatMap::Reset() {
   p_.setConstant(1.0 / static_cast<double>(p_.size()));  // Step 1: uniform
+  if (!opt_.literal) level_.setConstant(opt_.prior_level);
   updates_ = 0;
 }
 
@@ -40,6 +45,7 @@ void ThreatMap::Update(const CellMask& observed, std::span<const ThreatEstimate>
     if (!t.p_m.allFinite() || !(std::isfinite(t.sigma_m) && t.sigma_m > 0))
       throw PlannerError("threat map: detected threats need finite positions and sigma > 0");
   // (2.10): observed cells take the sum of the detected threats' Gaussians.
+  Eigen::ArrayXXd& v = opt_.literal ? p_ : level_;
   for (int c = 0; c < cols(); ++c)
     for (int r = 0; r < rows(); ++r) {
       if (!observed(r, c)) continue;
@@ -48,12 +54,12 @@ void ThreatMap::Update(const CellMask& observed, std::span<const ThreatEstimate>
         const double dx = xc_[c] - t.p_m.x(), dy = yc_[r] - t.p_m.y();
         sum += std::exp(-(dx * dx + dy * dy) / (2.0 * t.sigma_m * t.sigma_m));
       }
-      p_(r, c) = sum;
+      v(r, c) = sum;
     }
   // (2.11): normalise over the whole grid.
-  const double total = p_.sum();
+  const double total = v.sum();
   if (total > 0 && std::isfinite(total)) {
-    p_ /= total;
+    p_ = v / total;
   } else {
     p_.setConstant(1.0 / static_cast<double>(p_.size()));
   }

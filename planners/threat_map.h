@@ -9,6 +9,16 @@
 /// (unobserved cells keep their value), then the whole grid is normalised to
 /// sum 1 (2.11).
 ///
+/// Decision (SPEC §1.2 leaves it open): by default (2.10) is applied to an
+/// unnormalised threat level l(x_c) in [0, 1] — uniform prior_level at start,
+/// observed cells take the Gaussian sum, unobserved cells keep their level —
+/// and (2.11) gives p = l / sum l. Applied literally to the normalised p
+/// (ThreatMapOptions::literal = true), the raw Gaussian sums (order 1 per
+/// cell) meet unobserved values of order 1 / N_cells, and every update
+/// divides the unobserved cells by about the Gaussian mass in view (~10-30
+/// for one threat in a 40 x 40 map): the map forgets everything outside the
+/// current footprints within a few seconds.
+///
 /// Decisions (SPEC §1.2): "detected j" is the list of threats known so far
 /// (position estimate and sigma_j), so that an observed cell next to a known
 /// threat outside the current view keeps that threat's tail. If the update
@@ -30,10 +40,17 @@ struct ThreatEstimate {
 /// Observed-cell mask: rows x cols, true = observed in this update.
 using CellMask = Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic>;
 
+struct ThreatMapOptions {
+  bool literal = false;      ///< (2.10) on the normalised p itself (see above).
+  double prior_level = 0.1;  ///< Level of a never-observed cell, in (0, 1] (a threat's peak is 1).
+};
+
 class ThreatMap {
  public:
-  /// Throws PlannerError on non-finite or empty bounds or rows, cols < 1.
-  ThreatMap(const Eigen::Vector2d& min_m, const Eigen::Vector2d& max_m, int rows, int cols);
+  /// Throws PlannerError on non-finite or empty bounds, rows, cols < 1 or a
+  /// prior level outside (0, 1].
+  ThreatMap(const Eigen::Vector2d& min_m, const Eigen::Vector2d& max_m, int rows, int cols,
+            const ThreatMapOptions& options = {});
 
   /// One step of (2.10)–(2.11). `observed` must be rows() x cols(); every
   /// sigma_m > 0 and finite. Throws PlannerError otherwise. Allocates nothing.
@@ -55,7 +72,9 @@ class ThreatMap {
 
  private:
   Eigen::Vector2d min_, max_, cell_;
+  ThreatMapOptions opt_;
   Eigen::ArrayXXd p_;
+  Eigen::ArrayXXd level_;  // unnormalised threat level (not literal)
   Eigen::ArrayXd xc_, yc_;  // cell-centre coordinates of columns / rows
   int updates_ = 0;
 };

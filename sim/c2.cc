@@ -19,7 +19,7 @@ const C2Options& Checked(const C2Options& o) {
 }  // namespace
 
 C2Vehicle::C2Vehicle(const WorldDef& world, const C2Options& options)
-    : opt_(Checked(options)), map_(world.arena_min_m, world.arena_max_m, options.rows, options.cols) {
+    : opt_(Checked(options)), map_(world.arena_min_m, world.arena_max_m, options.rows, options.cols, options.map) {
   for (int k = 0; k < 3; ++k) {
     sigma_[k] = opt_.sigma_scale * world.mission.engagement.threat_types[k].attack_range_m;
     if (!(std::isfinite(sigma_[k]) && sigma_[k] > 0)) throw SimError("C2: threat attack ranges must be > 0");

@@ -26,6 +26,7 @@ struct C2Options {
   double association_radius_m = 0.15;
   double sigma_scale = 0.5;          ///< sigma_j = sigma_scale * attack range of type k_j.
   int rows = 40, cols = 40;          ///< N_ROW x N_COL.
+  planners::ThreatMapOptions map;    ///< (2.10) on levels (default) or literally on p.
 };
 
 /// A threat as known to the C2 vehicle.

@@ -226,9 +226,15 @@ TEST(ThreatMapC2, UniformAtStartSumsToOneAndPeaksAtDetectedThreats) {
   const double sigma = o.sigma_scale * w.mission.engagement.threat_types[1].attack_range_m;
   const Eigen::Vector2d x0 = map.CellCenter(3, 4);  // observed; (3, 20) is not
   const double p0 = std::exp(-(x0 - Eigen::Vector2d(-0.5, 0.32)).squaredNorm() / (2 * sigma * sigma));
-  EXPECT_NEAR(map.p()(3, 4) / map.p()(3, 20), p0 / before(3, 20), 1e-9 * p0 / before(3, 20));
-  // A second update without detections keeps the known threat on the map.
-  c2.Update(2.0, {}, obs);
+  EXPECT_NEAR(map.p()(3, 4) / map.p()(3, 20), p0 / o.map.prior_level, 1e-9 * p0 / o.map.prior_level);
+  EXPECT_NEAR(before(3, 20), 1.0 / 500, 1e-18);
+  // A second update without detections, the other half in view, keeps the
+  // known threat on the map (its level is remembered) and the never-seen
+  // cells on the left at the prior's share.
+  const Eigen::Vector2i pk = map.CellOf({-0.5, 0.32});
+  const double ratio = map.p()(pk.x(), pk.y()) / map.p()(10, 2);
+  c2.Update(2.0, {}, !obs);
+  EXPECT_NEAR(map.p()(pk.x(), pk.y()) / map.p()(10, 2), ratio, 1e-9 * ratio);
   EXPECT_NEAR(map.p().sum(), 1.0, 1e-12);
   map.p().maxCoeff(&r, &c);
   EXPECT_EQ(Eigen::Vector2i(r, c), map.CellOf({-0.5, 0.32}));
@@ -242,6 +248,24 @@ TEST(ThreatMapC2, UniformAtStartSumsToOneAndPeaksAtDetectedThreats) {
   c2.SetAlive(0, false);
   c2.Update(4.0, {}, planners::CellMask::Constant(map.rows(), map.cols(), true));
   EXPECT_NEAR((map.p() - 1.0 / 500).abs().maxCoeff(), 0, 1e-15);
+}
+
+TEST(ThreatMap, LiteralFormulaSumsToOneAndPeaksAtTheThreat) {
+  planners::ThreatMapOptions lit;
+  lit.literal = true;
+  planners::ThreatMap map({0, 0}, {2, 1}, 10, 20, lit);
+  EXPECT_NEAR(map.p().sum(), 1.0, 1e-12);
+  planners::CellMask obs = planners::CellMask::Constant(10, 20, false);
+  obs.block(0, 0, 10, 10).setConstant(true);  // x < 1
+  const std::vector<planners::ThreatEstimate> threats = {{{0.55, 0.45}, 0.1}};
+  map.Update(obs, threats);
+  EXPECT_NEAR(map.p().sum(), 1.0, 1e-12);
+  Eigen::Index r, c;
+  map.p().maxCoeff(&r, &c);
+  EXPECT_EQ(Eigen::Vector2i(r, c), Eigen::Vector2i(4, 5));
+  // (2.10)-(2.11) by hand: observed cell (4, 5) holds exp(-|x_c - x_j|^2 / 2 sigma^2)
+  // = 1 (its centre is the threat), an unobserved cell 1/200, before normalising.
+  EXPECT_NEAR(map.p()(4, 5) / map.p()(4, 15), 200.0, 1e-9);
 }
 
 TEST(ThreatMapC2, ObservedCellsStopAtBuildings) {
