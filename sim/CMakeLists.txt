@@ -4,7 +4,7 @@ find_package(PkgConfig REQUIRED)
 # Bullet: the double-precision build only (PITFALLS: mixing the float
 # libraries with BT_USE_DOUBLE_PRECISION links and returns wrong numbers).
 # pkg-config's Cflags carry -DBT_USE_DOUBLE_PRECISION, so the define is
-# PUBLIC through the imported target; sim/internal/bullet.h static_asserts it.
+# PUBLIC through the imported target; sim/internal/bullet_convert.h static_asserts it.
 pkg_check_modules(MRSIM_BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(MRSIM_URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 pkg_check_modules(MRSIM_ASSIMP REQUIRED IMPORTED_TARGET assimp)
@@ -27,6 +27,7 @@ add_library(mrsim_sim STATIC
   uav.cc
   camera.cc
   c2.cc
+  internal/bullet_world.cc
 )
 target_link_libraries(mrsim_sim
   PUBLIC mrsim_planners PkgConfig::MRSIM_BULLET

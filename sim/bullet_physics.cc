@@ -9,13 +9,14 @@
 #include <cmath>
 
 #include "sim/error.h"
+#include "sim/internal/bullet_world.h"
 #include "sim/internal/ugv_models.h"
 #include "sim/mesh.h"
 
-// PITFALLS: the float and double builds link alike; only one is right.
-static_assert(sizeof(btScalar) == sizeof(double), "mrsim links bullet-float64: BT_USE_DOUBLE_PRECISION must be set");
-
 namespace mrsim::sim {
+
+using internal::FromBt;
+using internal::ToBt;
 
 namespace {
 
@@ -28,22 +29,6 @@ constexpr int kGroupGround = 1, kGroupChassis = 2, kGroupWheel = 4, kGroupStatic
 // Collision margin of robot shapes [m] (Bullet's default 0.04 m is larger
 // than the e-puck's wheels).
 constexpr double kRobotMargin = 0.0005;
-
-btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d Eg(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-btTransform Bt(const Eigen::Isometry3d& X) {
-  const Eigen::Matrix3d R = X.linear();
-  btMatrix3x3 m(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2));
-  return btTransform(m, Bt(Eigen::Vector3d(X.translation())));
-}
-Eigen::Isometry3d Eg(const btTransform& T) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  const btMatrix3x3& m = T.getBasis();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) X.linear()(i, j) = m[i][j];
-  X.translation() = Eg(T.getOrigin());
-  return X;
-}
 
 struct Ugv {
   std::string name;
@@ -59,59 +44,21 @@ struct Ugv {
 
 }  // namespace
 
-struct BulletPhysics::Impl {
-  // Declaration order = reverse destruction order: the world goes first.
-  btDefaultCollisionConfiguration config;
-  btCollisionDispatcher dispatcher{&config};
-  btDbvtBroadphase broadphase;
-  btSequentialImpulseConstraintSolver solver;
-  std::unique_ptr<btDiscreteDynamicsWorld> world;
-  std::vector<std::unique_ptr<btCollisionShape>> shapes;
-  std::vector<std::unique_ptr<btTriangleMesh>> meshes;
-  std::vector<std::unique_ptr<btRigidBody>> bodies;  // creation order
-  std::vector<std::unique_ptr<btTypedConstraint>> constraints;
+struct BulletPhysics::Impl : internal::BulletWorld {
   std::vector<Ugv> ugvs;
   double dt = 0, t = 0;
   std::uint32_t generation = 0;
 
-  ~Impl() {
-    if (world) {
-      for (auto& c : constraints) world->removeConstraint(c.get());
-      for (auto& b : bodies) world->removeRigidBody(b.get());
-    }
-  }
-
-  template <class S, class... A>
-  S* Shape(A&&... a) {
-    auto s = std::make_unique<S>(std::forward<A>(a)...);
-    S* p = s.get();
-    shapes.push_back(std::move(s));
-    return p;
-  }
-
-  btRigidBody* Body(double mass, const btVector3& inertia, btCollisionShape* shape, const btTransform& X, double friction,
-                    int group, int mask) {
-    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape, inertia);
-    info.m_startWorldTransform = X;
-    info.m_friction = friction;
-    info.m_restitution = 0;
-    auto b = std::make_unique<btRigidBody>(info);
-    btRigidBody* p = b.get();
-    world->addRigidBody(p, group, mask);
-    bodies.push_back(std::move(b));
-    return p;
-  }
-
   btCollisionShape* UrdfShapeOf(const UrdfShape& s) {
     switch (s.kind) {
-      case ShapeKind::kBox: return Shape<btBoxShape>(Bt(Eigen::Vector3d(0.5 * s.box_size_m)));
+      case ShapeKind::kBox: return Shape<btBoxShape>(ToBt(Eigen::Vector3d(0.5 * s.box_size_m)));
       case ShapeKind::kCylinder: return Shape<btCylinderShapeZ>(btVector3(s.radius_m, s.radius_m, 0.5 * s.length_m));
       case ShapeKind::kSphere: return Shape<btSphereShape>(s.radius_m);
       case ShapeKind::kMesh: {
         // Moving bodies need convex shapes (PITFALLS): the mesh's convex hull.
         const TriangleMesh mesh = LoadMesh(s.mesh_path, s.mesh_scale, Diagnostic{});
         auto* hull = Shape<btConvexHullShape>();
-        for (const auto& v : mesh.vertices) hull->addPoint(Bt(v), false);
+        for (const auto& v : mesh.vertices) hull->addPoint(ToBt(v), false);
         hull->recalcLocalAabb();
         return hull;
       }
@@ -134,20 +81,12 @@ BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options)
   if (!(options.solver_iterations >= 1 && options.solver_iterations <= 1000)) throw SimError("bullet physics: solver iterations in [1, 1000]");
   // Everything that can fail on input is read before the world exists.
   const std::vector<internal::UgvModel> models = internal::LoadUgvModels(def);
-  std::vector<std::unique_ptr<TriangleMesh>> obstacle_meshes(def.obstacles.size());
-  for (size_t i = 0; i < def.obstacles.size(); ++i) {
-    const ObstacleDef& o = def.obstacles[i];
-    if (!o.X_WS.matrix().allFinite()) throw SimError("bullet physics: obstacle \"" + o.name + "\" pose is not finite");
-    if (o.shape == ShapeKind::kMesh)
-      obstacle_meshes[i] = std::make_unique<TriangleMesh>(
-          LoadMesh(o.mesh_path, o.mesh_scale, Diagnostic{o.source.file, o.source.line, "<mesh><uri>", ""}));
-  }
+  const std::vector<std::unique_ptr<TriangleMesh>> obstacle_meshes = internal::LoadObstacleMeshes(def, "bullet physics");
 
   Impl& m = *impl_;
   m.dt = dt;
   m.generation = internal::NextGeneration();
-  m.world = std::make_unique<btDiscreteDynamicsWorld>(&m.dispatcher, &m.broadphase, &m.solver, &m.config);
-  m.world->setGravity(Bt(def.gravity_mps2));
+  m.CreateWorld(def.gravity_mps2);
   btContactSolverInfo& si = m.world->getSolverInfo();
   si.m_numIterations = options.solver_iterations;
   // One friction direction per contact, along the sliding velocity (Bullet's
@@ -164,25 +103,7 @@ BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options)
   // Ground, then obstacles in WorldDef order, then robots by name.
   btCollisionShape* ground = m.Shape<btStaticPlaneShape>(btVector3(0, 0, 1), 0);
   m.Body(0, btVector3(0, 0, 0), ground, btTransform::getIdentity(), def.ground_friction, kGroupGround, kGroupChassis | kGroupWheel);
-  for (size_t i = 0; i < def.obstacles.size(); ++i) {
-    const ObstacleDef& o = def.obstacles[i];
-    btCollisionShape* s = nullptr;
-    switch (o.shape) {
-      case ShapeKind::kBox: s = m.Shape<btBoxShape>(Bt(Eigen::Vector3d(0.5 * o.box_size_m))); break;
-      case ShapeKind::kCylinder: s = m.Shape<btCylinderShapeZ>(btVector3(o.radius_m, o.radius_m, 0.5 * o.length_m)); break;
-      case ShapeKind::kSphere: s = m.Shape<btSphereShape>(o.radius_m); break;
-      case ShapeKind::kMesh: {
-        auto tm = std::make_unique<btTriangleMesh>();
-        const TriangleMesh& mesh = *obstacle_meshes[i];
-        for (const auto& t : mesh.triangles)
-          tm->addTriangle(Bt(mesh.vertices[t[0]]), Bt(mesh.vertices[t[1]]), Bt(mesh.vertices[t[2]]));
-        s = m.Shape<btBvhTriangleMeshShape>(tm.get(), true);
-        m.meshes.push_back(std::move(tm));
-        break;
-      }
-    }
-    m.Body(0, btVector3(0, 0, 0), s, Bt(o.X_WS), 0.5, kGroupStatic, kGroupChassis);
-  }
+  m.AddObstacles(def, obstacle_meshes, 0.5, kGroupStatic, kGroupChassis);
 
   for (const auto& um : models) {
     const UrdfModel& urdf = um.urdf;
@@ -235,12 +156,12 @@ BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options)
       for (const auto& s : p.link->collisions) {
         btCollisionShape* child = m.UrdfShapeOf(s);
         child->setMargin(kRobotMargin);
-        compound->addChildShape(Bt(Eigen::Isometry3d(u.X_PB * p.X_BL * s.X_LS)), child);
+        compound->addChildShape(ToBt(Eigen::Isometry3d(u.X_PB * p.X_BL * s.X_LS)), child);
       }
     compound->setMargin(kRobotMargin);
     // Chassis friction 0.5 (plastic on walls and other robots); the casters
     // never carry load (see the angular factor below).
-    u.chassis = m.Body(mass, Bt(Eigen::Vector3d(es.eigenvalues())), compound, Bt(Eigen::Isometry3d(X_WBase * X_BP)), 0.5,
+    u.chassis = m.Body(mass, ToBt(Eigen::Vector3d(es.eigenvalues())), compound, ToBt(Eigen::Isometry3d(X_WBase * X_BP)), 0.5,
                        kGroupChassis, kGroupStatic | kGroupChassis);
 
     const int joints[2] = {dd.left_joint, dd.right_joint};
@@ -267,11 +188,11 @@ BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options)
       const Eigen::Vector3d axis_B = (X_BJ.linear() * j.axis).normalized();
       X_BW.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitY(), axis_B).toRotationMatrix();
       const Eigen::Matrix3d Iww = X_BW.linear().transpose() * X_BJ.linear() * Iw * X_BJ.linear().transpose() * X_BW.linear();
-      u.wheel[k] = m.Body(in.mass_kg, btVector3(Iww(0, 0), Iww(1, 1), Iww(2, 2)), wheel_shape, Bt(Eigen::Isometry3d(X_WBase * X_BW)),
+      u.wheel[k] = m.Body(in.mass_kg, btVector3(Iww(0, 0), Iww(1, 1), Iww(2, 2)), wheel_shape, ToBt(Eigen::Isometry3d(X_WBase * X_BW)),
                           1.0, kGroupWheel, kGroupGround);
       const Eigen::Vector3d pivot_P = u.X_PB * X_BJ.translation();
       const Eigen::Vector3d axis_P = u.X_PB.linear() * axis_B;
-      auto hinge = std::make_unique<btHingeConstraint>(*u.chassis, *u.wheel[k], Bt(pivot_P), btVector3(0, 0, 0), Bt(axis_P),
+      auto hinge = std::make_unique<btHingeConstraint>(*u.chassis, *u.wheel[k], ToBt(pivot_P), btVector3(0, 0, 0), ToBt(axis_P),
                                                        btVector3(0, 1, 0));
       hinge->enableAngularMotor(true, 0, u.max_impulse);
       u.hinge[k] = hinge.get();
@@ -329,15 +250,15 @@ void BulletPhysics::Step() {
 
 UgvState BulletPhysics::ugv_state(RobotId id) const {
   const Ugv& u = impl_->at(id);
-  const Eigen::Isometry3d X_WP = Eg(u.chassis->getWorldTransform());
+  const Eigen::Isometry3d X_WP = FromBt(u.chassis->getWorldTransform());
   const Eigen::Isometry3d X_WB = X_WP * u.X_PB;
   UgvState s;
   s.p_WB = X_WB.translation();
   s.R_WB = Eigen::Quaterniond(X_WB.linear());
   const Eigen::Vector3d x_W = X_WB.linear().col(0);
   s.pose = {s.p_WB.x(), s.p_WB.y(), std::atan2(x_W.y(), x_W.x())};
-  const Eigen::Vector3d omega = Eg(u.chassis->getAngularVelocity());
-  const Eigen::Vector3d v_B = Eg(u.chassis->getLinearVelocity()) + omega.cross(s.p_WB - X_WP.translation());
+  const Eigen::Vector3d omega = FromBt(u.chassis->getAngularVelocity());
+  const Eigen::Vector3d v_B = FromBt(u.chassis->getLinearVelocity()) + omega.cross(s.p_WB - X_WP.translation());
   const Eigen::Vector2d heading(std::cos(s.pose.theta), std::sin(s.pose.theta));
   s.v_mps = heading.dot(v_B.head<2>());
   s.w_radps = omega.z();

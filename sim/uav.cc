@@ -1,13 +1,12 @@
 #include "sim/uav.h"
 
-#include <BulletCollision/CollisionShapes/btTriangleMesh.h>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
 
+#include "sim/camera.h"
 #include "sim/error.h"
-#include "sim/internal/bullet_convert.h"
+#include "sim/internal/bullet_world.h"
 #include "sim/mesh.h"
 #include "sim/physics.h"
 #include "sim/urdf_model.h"
@@ -116,42 +115,12 @@ struct Uav {
 
 }  // namespace
 
-struct UavSim::Impl {
-  btDefaultCollisionConfiguration config;
-  btCollisionDispatcher dispatcher{&config};
-  btDbvtBroadphase broadphase;
-  btSequentialImpulseConstraintSolver solver;
-  std::unique_ptr<btDiscreteDynamicsWorld> world;
-  std::vector<std::unique_ptr<btCollisionShape>> shapes;
-  std::vector<std::unique_ptr<btTriangleMesh>> meshes;
-  std::vector<std::unique_ptr<btRigidBody>> bodies;
+struct UavSim::Impl : internal::BulletWorld {
   std::vector<Uav> uavs;
   UavControlOptions opt;
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);
   double dt = 0, t = 0;
 
-  ~Impl() {
-    if (world)
-      for (auto& b : bodies) world->removeRigidBody(b.get());
-  }
-  template <class S, class... A>
-  S* Shape(A&&... a) {
-    auto s = std::make_unique<S>(std::forward<A>(a)...);
-    S* p = s.get();
-    shapes.push_back(std::move(s));
-    return p;
-  }
-  btRigidBody* Body(double mass, const btVector3& inertia, btCollisionShape* shape, const btTransform& X, int group,
-                    int mask) {
-    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape, inertia);
-    info.m_startWorldTransform = X;
-    info.m_friction = 0.5;
-    auto b = std::make_unique<btRigidBody>(info);
-    btRigidBody* p = b.get();
-    world->addRigidBody(p, group, mask);
-    bodies.push_back(std::move(b));
-    return p;
-  }
   const Uav& at(int i) const {
     if (i < 0 || i >= static_cast<int>(uavs.size())) throw SimError("uav sim: UAV index " + std::to_string(i) + " out of range");
     return uavs[i];
@@ -190,41 +159,19 @@ UavSim::UavSim(const WorldDef& def, double dt_s, const UavControlOptions& option
     if (!(std::isfinite(d.altitude_m) && d.altitude_m > 0)) throw SimError(where + "altitude must be > 0");
     if (!(std::isfinite(d.speed_mps) && d.speed_mps > 0)) throw SimError(where + "speed must be > 0");
     if (d.waypoints_m.empty()) throw SimError(where + "no waypoints");
+    try {
+      const CameraSensor check(d.camera);
+    } catch (const SimError& e) {
+      throw SimError(where + e.what());
+    }
     if (!models.count(d.urdf_path)) models.emplace(d.urdf_path, LoadQuadrotorModel(d.urdf_path));
   }
-  std::vector<std::unique_ptr<TriangleMesh>> obstacle_meshes(def.obstacles.size());
-  for (size_t i = 0; i < def.obstacles.size(); ++i) {
-    const ObstacleDef& o = def.obstacles[i];
-    if (!o.X_WS.matrix().allFinite()) throw SimError("uav sim: obstacle \"" + o.name + "\" pose is not finite");
-    if (o.shape == ShapeKind::kMesh)
-      obstacle_meshes[i] = std::make_unique<TriangleMesh>(
-          LoadMesh(o.mesh_path, o.mesh_scale, Diagnostic{o.source.file, o.source.line, "<mesh><uri>", ""}));
-  }
+  const std::vector<std::unique_ptr<TriangleMesh>> obstacle_meshes = internal::LoadObstacleMeshes(def, "uav sim");
 
-  m.world = std::make_unique<btDiscreteDynamicsWorld>(&m.dispatcher, &m.broadphase, &m.solver, &m.config);
-  m.world->setGravity(ToBt(def.gravity_mps2));
-  m.Body(0, btVector3(0, 0, 0), m.Shape<btStaticPlaneShape>(btVector3(0, 0, 1), 0), btTransform::getIdentity(), kGroupStatic,
-         kGroupUav);
-  for (size_t i = 0; i < def.obstacles.size(); ++i) {
-    const ObstacleDef& o = def.obstacles[i];
-    btCollisionShape* s = nullptr;
-    if (o.shape == ShapeKind::kBox) {
-      s = m.Shape<btBoxShape>(ToBt(Eigen::Vector3d(0.5 * o.box_size_m)));
-    } else if (o.shape == ShapeKind::kCylinder) {
-      s = m.Shape<btCylinderShapeZ>(btVector3(o.radius_m, o.radius_m, 0.5 * o.length_m));
-    } else if (o.shape == ShapeKind::kSphere) {
-      s = m.Shape<btSphereShape>(o.radius_m);
-    } else {
-      auto tm = std::make_unique<btTriangleMesh>();
-      for (const auto& tri : obstacle_meshes[i]->triangles) {
-        const auto& v = obstacle_meshes[i]->vertices;
-        tm->addTriangle(ToBt(v[tri[0]]), ToBt(v[tri[1]]), ToBt(v[tri[2]]));
-      }
-      s = m.Shape<btBvhTriangleMeshShape>(tm.get(), true);
-      m.meshes.push_back(std::move(tm));
-    }
-    m.Body(0, btVector3(0, 0, 0), s, ToBt(o.X_WS), kGroupStatic, kGroupUav);
-  }
+  m.CreateWorld(def.gravity_mps2);
+  m.Body(0, btVector3(0, 0, 0), m.Shape<btStaticPlaneShape>(btVector3(0, 0, 1), 0), btTransform::getIdentity(), 0.5,
+         kGroupStatic, kGroupUav);
+  m.AddObstacles(def, obstacle_meshes, 0.5, kGroupStatic, kGroupUav);
   const double g = -def.gravity_mps2.z();
   for (const UavDef& d : defs) {
     Uav u;
@@ -244,7 +191,7 @@ UavSim::UavSim(const WorldDef& def, double dt_s, const UavControlOptions& option
     Eigen::Isometry3d X_WCo = X_WB;
     X_WCo.translation() = X_WB * q.com_B;
     u.body = m.Body(q.mass_kg, btVector3(q.inertia_kgm2(0, 0), q.inertia_kgm2(1, 1), q.inertia_kgm2(2, 2)), compound,
-                    ToBt(X_WCo), kGroupUav, kGroupStatic | kGroupUav);
+                    ToBt(X_WCo), 0.5, kGroupUav, kGroupStatic | kGroupUav);
     u.body->setActivationState(DISABLE_DEACTIVATION);
     // Mixer: [T, tau_x, tau_y, tau_z] = A f with rotor positions about the CoM.
     Eigen::Matrix4d A;

@@ -60,4 +60,6 @@ add_dependencies(render_test mrsim)  # cli_render_test runs the CLI
 mrsim_add_test(surveillance_test
   sim/uav_test.cc
   sim/camera_test.cc
+  experiments/cli_exp_surveillance_test.cc
 )
+add_dependencies(surveillance_test mrsim)  # cli_exp_surveillance_test runs the CLI

@@ -1,0 +1,60 @@
+#pragma once
+// Private to sim/: a btDiscreteDynamicsWorld with the objects it needs and
+// owns (shapes, meshes, bodies, constraints), the ground and the static
+// obstacles of a WorldDef. Shared by BulletPhysics (e-pucks) and UavSim.
+#include <btBulletDynamicsCommon.h>
+
+#include <memory>
+#include <vector>
+
+#include "sim/internal/bullet_convert.h"
+#include "sim/mesh.h"
+#include "sim/world_def.h"
+
+class btTriangleMesh;
+
+namespace mrsim::sim::internal {
+
+struct BulletWorld {
+  // Declaration order = reverse destruction order: the world goes first.
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  std::unique_ptr<btDiscreteDynamicsWorld> world;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btTriangleMesh>> meshes;
+  std::vector<std::unique_ptr<btRigidBody>> bodies;  // creation order
+  std::vector<std::unique_ptr<btTypedConstraint>> constraints;
+
+  BulletWorld();
+  ~BulletWorld();
+  BulletWorld(const BulletWorld&) = delete;
+  BulletWorld& operator=(const BulletWorld&) = delete;
+
+  /// Creates `world` with this gravity.
+  void CreateWorld(const Eigen::Vector3d& gravity_mps2);
+
+  template <class S, class... A>
+  S* Shape(A&&... a) {
+    auto s = std::make_unique<S>(std::forward<A>(a)...);
+    S* p = s.get();
+    shapes.push_back(std::move(s));
+    return p;
+  }
+
+  /// Adds a rigid body (mass 0: static) to the world; restitution 0.
+  btRigidBody* Body(double mass, const btVector3& inertia, btCollisionShape* shape, const btTransform& X, double friction,
+                    int group, int mask);
+
+  /// Adds the obstacles of `def` in WorldDef order as static bodies; meshes
+  /// come from LoadObstacleMeshes (same indices), as static triangle meshes.
+  void AddObstacles(const WorldDef& def, const std::vector<std::unique_ptr<TriangleMesh>>& obstacle_meshes,
+                    double friction, int group, int mask);
+};
+
+/// Checks every obstacle pose is finite and loads the mesh obstacles (others:
+/// null). `who` names the caller in messages. Throws SimError / FileError.
+std::vector<std::unique_ptr<TriangleMesh>> LoadObstacleMeshes(const WorldDef& def, const char* who);
+
+}  // namespace mrsim::sim::internal
