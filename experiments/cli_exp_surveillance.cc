@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/cli.h"
+#include "experiments/cli_args.h"
 #include "experiments/plan_problem.h"
 #include "planners/rng.h"
 #include "render/image.h"
@@ -61,40 +62,33 @@ double ParsePositive(const std::string& flag, const std::string& v) {
 
 Options ParseArgs(const Args& args) {
   Options o;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw InputError(a + ": missing value\n" + kUsage);
-      return args[++i];
-    };
+  ArgCursor cur(args, kUsage);
+  while (cur.Next()) {
+    const std::string& a = cur.arg();
     if (a == "--help" || a == "-h") {
       std::cout << kUsage;
       std::exit(0);
     } else if (a == "--out") {
-      o.out = value();
+      o.out = cur.Value();
     } else if (a == "--video") {
-      o.video = value();
+      o.video = cur.Value();
     } else if (a == "--seed") {
-      o.seed = ParseSeed("--seed", value());
+      o.seed = ParseSeed("--seed", cur.Value());
     } else if (a == "--duration") {
-      o.duration_s = ParsePositive("--duration", value());
+      o.duration_s = ParsePositive("--duration", cur.Value());
     } else if (a == "--grid") {
-      const std::string& v = value();
+      const std::string& v = cur.Value();
       int r = 0, c = 0;
       char x = 0, extra = 0;
       if (std::sscanf(v.c_str(), "%d%c%d%c", &r, &x, &c, &extra) != 3 || x != 'x' || r < 1 || c < 1 || r > 1000 || c > 1000)
         throw InputError("--grid: expected ROWSxCOLS with 1..1000 each, got \"" + v + "\"");
       o.rows = r;
       o.cols = c;
-    } else if (!a.empty() && a[0] == '-') {
-      throw InputError("unknown option " + a + "\n" + kUsage);
-    } else if (o.world.empty()) {
-      o.world = a;
     } else {
-      throw InputError(std::string("surveillance takes one world file\n") + kUsage);
+      cur.Positional(&o.world, "surveillance", "world file");
     }
   }
-  if (o.world.empty()) throw InputError(std::string("missing WORLD\n") + kUsage);
+  cur.Require(o.world, "WORLD");
   return o;
 }
 

@@ -4,8 +4,8 @@
 /// contact) and `kinematic` (unicycle integration, FCL collision stops the
 /// robot). Both step with the fixed dt_s of the world, never read a clock,
 /// create bodies in canonical order (robots sorted by name, obstacles in
-/// file order) and hash their state for replay checks. UAVs are not yet
-/// simulated by either backend.
+/// file order) and hash their state for replay checks. UAVs are simulated
+/// by sim/uav.h (UavSim, its own Bullet world stepped with the same dt).
 
 #include <cstdint>
 #include <memory>

@@ -189,6 +189,17 @@ TEST(Camera, WorldFileCameraElementAndErrors) {
   EXPECT_EQ(c.range_m, 2.5);
   EXPECT_EQ(c.position_sigma_m, 0.02);
   EXPECT_EQ(c.miss_probability, 0.1);
+  // Written back by WorldToSdf and read again: the same camera.
+  const std::string dir = ::testing::TempDir();
+  const WorldDef again = ParseWorld(WorldToSdf(def, dir), dir + "/again.world");
+  const CameraDef& c2 = again.uavs.at(0).camera;
+  EXPECT_EQ(c2.fov_x_rad, c.fov_x_rad);
+  EXPECT_EQ(c2.width_px, c.width_px);
+  EXPECT_EQ(c2.height_px, c.height_px);
+  EXPECT_EQ(c2.range_m, c.range_m);
+  EXPECT_EQ(c2.position_sigma_m, c.position_sigma_m);
+  EXPECT_EQ(c2.miss_probability, c.miss_probability);
+  EXPECT_FALSE(c2.look_at_m.has_value());
   try {
     ParseWorld(head + "<mrsim:camera>\n<mrsim:miss_probability>1.5</mrsim:miss_probability></mrsim:camera>\n" + tail,
                kSrc + "/worlds/x.world");
