@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "render/camera.h"
 #include "sim/c2.h"
 #include "sim/world_file.h"
 
@@ -97,6 +98,26 @@ std::string OcclusionWorld(bool building) {
   w += "<mrsim:threat name=\"t1\"><mrsim:type>1</mrsim:type><mrsim:position>0.2 0 0.02</mrsim:position></mrsim:threat>\n"
        "</world>\n</sdf>\n";
   return w;
+}
+
+TEST(Camera, RenderedFramesShowExactlyWhatTheSensorHasInView) {
+  // render::BodyCamera at the sensor's frame with its vertical fov: a point
+  // projects inside the W x H image iff the sensor's frustum contains it.
+  const CameraSensor cam(Def(1.1, 640, 360, 1e3));
+  const Eigen::Isometry3d X = CameraAt({0.2, -0.1, 1.3}, {0.3, 0.2, -1}, {1, 0, 0});
+  const render::Camera view = render::BodyCamera(X, Eigen::Isometry3d::Identity(), cam.fov_y_rad(), 0.01, 1e3);
+  planners::Rng rng(3);
+  int inside = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::Vector3d p(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-0.5, 1.0));
+    Eigen::Vector2d uv(-1, -1);
+    const bool front = render::ProjectToPixel(view, 640, 360, p, &uv);
+    const bool in_image = front && uv.x() >= 0 && uv.x() <= 640 && uv.y() >= 0 && uv.y() <= 360;
+    if (front && std::abs(std::min({uv.x(), 640 - uv.x(), uv.y(), 360 - uv.y()})) < 1e-6) continue;  // border
+    EXPECT_EQ(in_image, cam.InView(X, p)) << p.transpose();
+    inside += in_image;
+  }
+  EXPECT_GT(inside, 500);
 }
 
 TEST(Camera, ABuildingHidesTheThreatThatIsSeenWithoutIt) {
