@@ -91,9 +91,12 @@ QuadrotorModel LoadQuadrotorModel(const std::string& path) {
   q.X_BR = roll.X_PJ;
   q.X_RT = tilt.X_PJ;
   q.X_TC = cam.X_PJ;
-  // urdfdom's limits are not kept in UrdfJoint; the URDF loader checked they exist.
-  q.roll_limit_rad[0] = q.tilt_limit_rad[0] = -0.8;
-  q.roll_limit_rad[1] = q.tilt_limit_rad[1] = 0.8;
+  q.roll_limit_rad[0] = roll.lower_limit;
+  q.roll_limit_rad[1] = roll.upper_limit;
+  q.tilt_limit_rad[0] = tilt.lower_limit;
+  q.tilt_limit_rad[1] = tilt.upper_limit;
+  if (!(q.roll_limit_rad[0] < 0 && q.roll_limit_rad[1] > 0 && q.tilt_limit_rad[0] < 0 && q.tilt_limit_rad[1] > 0))
+    throw UrdfProblem(path, "the gimbal joints' <limit lower upper> must contain 0");
 
   return q;
 }

@@ -489,6 +489,8 @@ UrdfModel ParseUrdf(const std::string& xml, const std::string& file) {
     if (j->limits) {
       joint.effort_limit = j->limits->effort;
       joint.velocity_limit = j->limits->velocity;
+      joint.lower_limit = j->limits->lower;
+      joint.upper_limit = j->limits->upper;
     }
     if (j->dynamics) joint.damping = j->dynamics->damping;
     out.joints.push_back(joint);

@@ -52,6 +52,7 @@ struct UrdfJoint {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();         ///< Unit axis in the joint frame.
   double effort_limit = 0;    ///< [N m] or [N]; 0 if not given.
   double velocity_limit = 0;  ///< [rad/s] or [m/s]; 0 if not given.
+  double lower_limit = 0, upper_limit = 0;  ///< Revolute / prismatic range [rad] or [m]; 0 if not given.
   double damping = 0;
   int line = 0;
 };

@@ -44,6 +44,9 @@ TEST(QuadrotorModel, UrdfLoadsWithGimbalCameraAndFourRotors) {
   const Eigen::Isometry3d X_BC = q.X_BR * q.X_RT * q.X_TC;
   EXPECT_NEAR((X_BC.linear().col(0) - Eigen::Vector3d(0, 0, -1)).norm(), 0, 1e-12);
   EXPECT_NEAR(X_BC.translation().z(), -0.075, 1e-12);
+  // Gimbal range from the URDF's <limit lower="-0.8" upper="0.8">.
+  EXPECT_EQ(q.roll_limit_rad[0], -0.8);
+  EXPECT_EQ(q.tilt_limit_rad[1], 0.8);
 }
 
 TEST(LimitCycle, FieldConvergesToTheCircleOfRadiusR) {
