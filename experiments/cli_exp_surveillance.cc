@@ -200,6 +200,7 @@ int RunExpSurveillanceCommand(const Args& args) {
       s.polylines.push_back(tr);
     }
     for (const sim::KnownThreat& k : c2.known_threats()) {
+      if (k.dismissed) continue;
       render::Marker m;
       m.p_m = Eigen::Vector3d(k.p_m.x(), k.p_m.y(), 0.005);
       m.shape = render::MarkerShape::kCross;
@@ -356,16 +357,25 @@ int RunExpSurveillanceCommand(const Args& args) {
                        {"passes_in_view", st.passes_in_view},
                        {"passes_seen", st.passes_seen}});
   }
-  int false_known = 0;
-  for (const auto& k : c2.known_threats()) false_known += k.truth < 0;
+  int false_known = 0, known = 0, dismissed_false = 0, dismissed_true = 0;
+  for (const auto& k : c2.known_threats()) {
+    if (k.dismissed) {
+      (k.truth < 0 ? dismissed_false : dismissed_true) += 1;
+      continue;
+    }
+    ++known;
+    false_known += k.truth < 0;
+  }
   summary["detection"] = {{"true_threats", nt},
                           {"detected", detected},
                           {"missed", nt - detected},
                           {"missed_hidden_by_obstacles", hidden},
                           {"false_detections", false_detections},
                           {"detections_total", total_detections},
-                          {"known_threats", c2.known_threats().size()},
+                          {"known_threats", known},
                           {"false_known_threats", false_known},
+                          {"dismissed_false_alarms", dismissed_false},
+                          {"dismissed_true_threats", dismissed_true},
                           {"mean_time_to_first_detection_s", detected ? json(sum_first / detected) : json(nullptr)}};
   summary["threats"] = threats;
   summary["threat_map"] = {{"updates", c2.threat_map().update_count()},

@@ -8,7 +8,10 @@
 ///
 /// Association: a detection belongs to the nearest known threat of the same
 /// type within association_radius_m (its position becomes the running mean
-/// of its detections), otherwise it starts a new known threat.
+/// of its detections), otherwise it starts a new known threat. A known threat
+/// whose cell is observed in dismiss_after consecutive updates without a
+/// detection associated to it is dismissed (a false alarm, or a threat that
+/// is gone): it stays in the list, flagged, and leaves the map.
 
 #include <Eigen/Core>
 #include <array>
@@ -27,6 +30,7 @@ struct C2Options {
   double sigma_scale = 0.5;          ///< sigma_j = sigma_scale * attack range of type k_j.
   int rows = 40, cols = 40;          ///< N_ROW x N_COL.
   planners::ThreatMapOptions map;    ///< (2.10) on levels (default) or literally on p.
+  int dismiss_after = 3;             ///< Consecutive observed-but-undetected updates; 0: never.
 };
 
 /// A threat as known to the C2 vehicle.
@@ -35,6 +39,8 @@ struct KnownThreat {
   int type = 1;
   bool alive = true;
   int detections = 0;
+  int unseen_streak = 0;   ///< Consecutive updates with its cell observed and no detection.
+  bool dismissed = false;  ///< See C2Options::dismiss_after; dismissed threats leave the map.
   double first_seen_s = 0;
   /// The true threat of the first detection (statistics only); -1 if false.
   int truth = -1;
@@ -63,6 +69,7 @@ class C2Vehicle {
   planners::ThreatMap map_;
   std::vector<KnownThreat> known_;
   std::vector<planners::ThreatEstimate> scratch_;
+  std::vector<char> hit_scratch_;
 };
 
 }  // namespace mrsim::sim

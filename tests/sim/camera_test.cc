@@ -282,6 +282,35 @@ TEST(ThreatMapC2, UniformAtStartSumsToOneAndPeaksAtDetectedThreats) {
   EXPECT_NEAR((map.p() - 1.0 / 500).abs().maxCoeff(), 0, 1e-15);
 }
 
+TEST(ThreatMapC2, AFalseAlarmSeenAgainWithoutDetectionsIsDismissed) {
+  WorldDef w;
+  w.arena_min_m = {-1, -1};
+  w.arena_max_m = {1, 1};
+  C2Options o;
+  o.rows = o.cols = 20;
+  C2Vehicle c2(w, o);
+  const planners::CellMask all = planners::CellMask::Constant(20, 20, true);
+  c2.Update(1.0, std::vector<Detection>{{{0.33, 0.33, 0}, 1, -1}}, all);
+  const Eigen::Vector2i cell = c2.threat_map().CellOf({0.33, 0.33});
+  EXPECT_GT(c2.threat_map().p()(cell.x(), cell.y()), 0.01);
+  c2.Update(2.0, {}, all);
+  c2.Update(3.0, {}, all);
+  EXPECT_FALSE(c2.known_threats()[0].dismissed);  // two misses: kept
+  c2.Update(4.0, {}, all);
+  EXPECT_TRUE(c2.known_threats()[0].dismissed);   // the third: dismissed, the map forgets it
+  EXPECT_NEAR((c2.threat_map().p() - 1.0 / 400).abs().maxCoeff(), 0, 1e-15);
+  // A detection in between resets the count.
+  C2Vehicle c3(w, o);
+  c3.Update(1.0, std::vector<Detection>{{{0.33, 0.33, 0}, 1, 0}}, all);
+  c3.Update(2.0, {}, all);
+  c3.Update(3.0, {}, all);
+  c3.Update(4.0, std::vector<Detection>{{{0.34, 0.33, 0}, 1, 0}}, all);
+  c3.Update(5.0, {}, all);
+  c3.Update(6.0, {}, all);
+  EXPECT_FALSE(c3.known_threats()[0].dismissed);
+  EXPECT_EQ(c3.known_threats()[0].detections, 2);
+}
+
 TEST(ThreatMap, LiteralFormulaSumsToOneAndPeaksAtTheThreat) {
   planners::ThreatMapOptions lit;
   lit.literal = true;
