@@ -11,6 +11,7 @@ add_library(mrsim_experiments STATIC
   cli_exp_visibility.cc
   visibility_maps.cc
   cli_exp_epo.cc
+  cli_exp_surveillance.cc
 )
 target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
 mrsim_target_options(mrsim_experiments)
@@ -32,6 +33,7 @@ if(MRSIM_BUILD_BENCH)
     bench/render_bench.cc
     bench/visibility_bench.cc
     bench/epo_bench.cc
+    bench/surveillance_bench.cc
   )
   target_link_libraries(mrsim_bench PRIVATE mrsim_experiments benchmark::benchmark)
   target_compile_definitions(mrsim_bench PRIVATE MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -34,6 +34,9 @@ int RunExpCommand(const Args& args);
 int RunExpVisibilityCommand(const Args& args);
 /// `mrsim exp epo --out DIR ...` (README "EPO experiment").
 int RunExpEpoCommand(const Args& args);
+/// `mrsim exp surveillance WORLD [--out DIR] [--video FILE] [--seed N] [--duration S] [--grid RxC]`
+/// (issue 7): UAV patrols, camera detections and the C2 threat map.
+int RunExpSurveillanceCommand(const Args& args);
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

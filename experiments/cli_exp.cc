@@ -14,7 +14,9 @@ const char* kExpUsage =
     "  visibility WORLD --out DIR [--cell M] [--threats FILE]\n"
     "                 visibility maps per threat and common (Fig. 2.7), agreement with FCL\n"
     "  epo --out DIR [--particles 10] [--episodes 100] [--iterations 50] [--jobs N] [--seed S] [--resume]\n"
-    "                 episodic parameter optimisation of the CBBA scoring matrix (Sect. 3.3)\n";
+    "                 episodic parameter optimisation of the CBBA scoring matrix (Sect. 3.3)\n"
+    "  surveillance WORLD [--out DIR] [--video FILE.mp4] [--seed N] [--duration S] [--grid RxC]\n"
+    "                 two UAVs patrol, cameras detect threats, the C2 builds the threat map\n";
 
 }  // namespace
 
@@ -28,6 +30,7 @@ int RunExpCommand(const Args& args) {
   }
   if (name == "visibility") return RunExpVisibilityCommand(rest);
   if (name == "epo") return RunExpEpoCommand(rest);
+  if (name == "surveillance") return RunExpSurveillanceCommand(rest);
   throw InputError("exp: unknown experiment \"" + name + "\"\n" + kExpUsage);
 }
 

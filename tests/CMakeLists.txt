@@ -72,3 +72,10 @@ mrsim_add_test(epo_test
   experiments/cli_exp_epo_test.cc
 )
 add_dependencies(epo_test mrsim)  # cli_exp_epo_test runs the CLI
+# Surveillance: UAVs, gimbal cameras, the C2 vehicle's threat map (issue 7).
+mrsim_add_test(surveillance_test
+  sim/uav_test.cc
+  sim/camera_test.cc
+  experiments/cli_exp_surveillance_test.cc
+)
+add_dependencies(surveillance_test mrsim)  # cli_exp_surveillance_test runs the CLI
