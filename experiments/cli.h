@@ -26,6 +26,13 @@ int RunWorldRenderCommand(const Args& args);
 /// `mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]`.
 int RunRunCommand(const Args& args);
 
+/// `mrsim exp EXPERIMENT ...`: dispatches to the experiment commands below.
+int RunExpCommand(const Args& args);
+/// `mrsim exp vmcpso-table --out DIR ...` (Table 4.2 planned and executed).
+int RunExpVmcpsoTable(const Args& args);
+/// `mrsim exp moving-target --out DIR ...` (Sect. 4.3.2, GPP/LPP).
+int RunExpMovingTarget(const Args& args);
+
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

@@ -16,6 +16,7 @@ const char* kHelp =
     "usage: mrsim COMMAND [ARGS...]\n"
     "  run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
     "                                  the world's rendezvous mission, measured (and filmed)\n"
+    "  exp EXPERIMENT [ARGS...]        the thesis's experiments: vmcpso-table, moving-target\n"
     "  plan PROBLEM.json [--seed N]   plan one trajectory (VMCPSO), JSON on stdout\n"
     "  cbba INSTANCE.json              one CBBA task-assignment auction, JSON on stdout\n"
     "  world check FILE...             validate world / URDF files (worlds/README.md)\n"
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
     if (cmd == "cbba") return RunCbbaCommand(rest);
     if (cmd == "run") return RunRunCommand(rest);
     if (cmd == "world") return RunWorldCommand(rest);
+    if (cmd == "exp") return RunExpCommand(rest);
     std::cerr << "mrsim: unknown command \"" << cmd << "\"\n" << kHelp;
     return 2;
   } catch (const InputError& e) {

@@ -115,6 +115,7 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
     const Eigen::Vector2d x(pose.x, pose.y);
     Eigen::Vector2d aim = target.position;
     if (options_.predict_target) aim += target.velocity * std::max(0.0, goal.arrival_time_s - t);
+    aim -= goal.standoff_m * Eigen::Vector2d(std::cos(goal.arrival_heading_rad), std::sin(goal.arrival_heading_rad));
 
     // GPP: (4.31) to the target with the remaining time, risk vs global plans of j < i.
     VmcpsoProblem gpp;

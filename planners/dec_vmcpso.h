@@ -79,6 +79,11 @@ struct MovingTargetOptions {
 struct MovingTargetGoal {
   double arrival_time_s = 20.0;     ///< absolute t_d
   double arrival_heading_rad = 0.0;  ///< gamma_d
+  /// mrsim extension: aim at the stand-off point target - standoff_m
+  /// (cos gamma_d, sin gamma_d) instead of the target itself, so that robots
+  /// meeting at one point stop short of it on their arrival headings (robots
+  /// cannot share the point). 0: the thesis's rule, the target itself.
+  double standoff_m = 0.0;
 };
 
 /// Target state as observed at planning time.

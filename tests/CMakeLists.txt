@@ -24,6 +24,11 @@ mrsim_add_test(experiments_test
   experiments/cli_cbba_test.cc
   experiments/cli_run_test.cc
 )
+mrsim_add_test(exp_test
+  experiments/run_support_test.cc
+  experiments/cli_exp_test.cc
+)
+add_dependencies(exp_test mrsim)  # cli_exp_test runs the CLI
 mrsim_add_test(sim_test
   sim/bullet_physics_test.cc
   sim/geometry_test.cc

@@ -1,0 +1,177 @@
+#include "experiments/run_support.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+
+#include "experiments/plan_problem.h"
+#include "planners/vmc.h"
+#include "sim/world_file.h"
+
+namespace mrsim::experiments {
+
+bool FlagWalker::Next() {
+  if (started_) ++i_;
+  started_ = true;
+  if (i_ >= args_.size()) return false;
+  if (flag() == "--help" || flag() == "-h") {
+    std::cout << usage_;
+    std::exit(0);
+  }
+  return true;
+}
+
+const std::string& FlagWalker::Value() {
+  if (i_ + 1 >= args_.size()) throw InputError(flag() + ": missing value\n" + usage_);
+  ++i_;
+  return args_[i_];
+}
+
+int FlagWalker::PositiveInt() {
+  const std::string name = flag();
+  const std::string& v = Value();
+  char* end = nullptr;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0' || n < 1 || n > 1000000)
+    throw InputError(name + ": expected a positive integer, got \"" + v + "\"");
+  return static_cast<int>(n);
+}
+
+void FlagWalker::Unknown() const { throw InputError("unknown argument " + flag() + "\n" + usage_); }
+
+MissionWorld LoadMissionWorld(const std::string& path, sim::PhysicsBackend backend) {
+  MissionWorld w;
+  w.def = sim::LoadWorldFile(path);
+  w.physics = sim::MakePhysics(backend, w.def);
+  for (int i = 0; i < w.physics->ugv_count(); ++i) w.names.push_back(w.physics->ugv_name(w.physics->ugv(i)));
+  if (w.names.empty()) throw InputError(path + ": the world has no UGVs");
+  return w;
+}
+
+const sim::ArrivalDef* FindArrival(const sim::WorldDef& def, const std::string& name) {
+  for (const sim::ArrivalDef& a : def.mission.arrivals)
+    if (a.robot == name) return &a;
+  return nullptr;
+}
+
+render::Rgba RobotColor(int i) {
+  static const render::Rgba kColors[] = {{0.85f, 0.1f, 0.1f, 1}, {0.1f, 0.6f, 0.1f, 1}, {0.1f, 0.2f, 0.85f, 1}};
+  return kColors[i % 3];
+}
+
+render::RobotPose ScenePose(const std::string& name, const sim::UgvState& state) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = state.p_WB;
+  X.linear() = state.R_WB.toRotationMatrix();
+  return {name, X, true};
+}
+
+std::unique_ptr<render::EpisodeRecorder> MakeRecorder(const sim::WorldDef& def, const std::string& path,
+                                                      bool mission_markers) {
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (!folder.empty()) std::filesystem::create_directories(folder);
+  render::RecorderOptions options;
+  options.video.fps = 20;
+  options.renderer.mission = mission_markers;
+  return std::make_unique<render::EpisodeRecorder>(def, path, options);
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot open " + tmp + " for writing");
+    f << text;
+    f.flush();
+    if (!f) throw std::runtime_error("writing " + tmp + " failed");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+sim::PhysicsBackend ParsePhysicsFlag(const std::string& flag, const std::string& value) {
+  if (value == "bullet") return sim::PhysicsBackend::kBullet;
+  if (value == "kinematic") return sim::PhysicsBackend::kKinematic;
+  throw InputError(flag + ": expected bullet or kinematic, got \"" + value + "\"");
+}
+
+bool ArrivalDetector::Update(double t, double d, double h) {
+  if (arrived_) return false;
+  if (d <= radius_) {
+    double f = 1.0;  // fraction of the step at which the radius was crossed
+    if (has_prev_ && prev_d_ > d) f = std::clamp((prev_d_ - radius_) / (prev_d_ - d), 0.0, 1.0);
+    if (!has_prev_) f = 1.0;
+    const double t_prev = has_prev_ ? prev_t_ : t;
+    const double h_prev = has_prev_ ? prev_h_ : h;
+    time_ = t_prev + f * (t - t_prev);
+    heading_ = planners::WrapAngle(h_prev + f * planners::WrapAngle(h - h_prev));
+    arrived_ = true;
+    return true;
+  }
+  prev_t_ = t;
+  prev_d_ = d;
+  prev_h_ = h;
+  has_prev_ = true;
+  return false;
+}
+
+ArrivalDetector PlannedArrival(const planners::PathReference& ref, const Eigen::Vector2d& target, double radius,
+                               double dt) {
+  ArrivalDetector a(radius);
+  const long steps = static_cast<long>(std::ceil((ref.tf() - ref.t0()) / dt)) + 1;
+  for (long k = 0; k <= steps && !a.arrived(); ++k) {
+    const double t = ref.t0() + k * dt;
+    const planners::DesiredState s = ref.At(t);
+    a.Update(t, std::hypot(s.x - target.x(), s.y - target.y()), s.theta);
+  }
+  return a;
+}
+
+namespace {
+// Single-quoted for /bin/sh; a quote inside becomes '\''.
+std::string ShellQuote(const std::string& s) {
+  std::string q(1, '\'');
+  for (char c : s) {
+    if (c == '\'') {
+      q.append("'\\''");
+    } else {
+      q.push_back(c);
+    }
+  }
+  q.push_back('\'');
+  return q;
+}
+}  // namespace
+
+bool RunPlotScript(const std::string& script, const std::vector<std::string>& args) {
+  // The first python3 that has matplotlib: the one on PATH, else Debian's
+  // (python3-matplotlib, `make deps`) when PATH starts with another install.
+  std::string python;
+  for (const char* p : {"python3", "/usr/bin/python3"}) {
+    if (std::system((std::string(p) + " -c 'import matplotlib' > /dev/null 2>&1").c_str()) == 0) {
+      python = p;
+      break;
+    }
+  }
+  if (python.empty()) {
+    std::cerr << "note: python3 with matplotlib not found (make deps installs python3-matplotlib); "
+                 "CSV files written, plots skipped\n";
+    return false;
+  }
+  std::string cmd = python;
+  std::vector<std::string> words{std::string(MRSIM_PLOTS_DIR) + "/" + script};
+  words.insert(words.end(), args.begin(), args.end());
+  for (const std::string& w : words) {
+    cmd.push_back(' ');
+    cmd.append(ShellQuote(w));
+  }
+  if (std::system(cmd.c_str()) != 0) {
+    std::cerr << "note: plot script " << script << " failed; CSV files written, plots may be missing\n";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace mrsim::experiments

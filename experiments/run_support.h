@@ -1,0 +1,105 @@
+#pragma once
+/// @file
+/// Helpers shared by the experiment commands that drive robots through a
+/// planned path (`mrsim exp vmcpso-table`, `mrsim exp moving-target`, and
+/// `mrsim run` after the merge): atomic file output, the --physics flag,
+/// the arrival rule (first time within a radius of the target, the crossing
+/// interpolated between control samples) on executed samples and on planned
+/// references, and running a matplotlib script.
+
+#include <Eigen/Dense>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "experiments/cli.h"
+#include "planners/tracking.h"
+#include "render/recorder.h"
+#include "sim/physics.h"
+#include "sim/world_def.h"
+
+namespace mrsim::experiments {
+
+/// Walks a command's arguments flag by flag:
+///   FlagWalker w(args, usage);
+///   while (w.Next()) { if (w.flag() == "--out") out = w.Value(); else w.Unknown(); }
+/// `--help`/`-h` print the usage and exit 0; a missing value or an unknown
+/// flag throws InputError with the usage.
+class FlagWalker {
+ public:
+  FlagWalker(const Args& args, std::string usage) : args_(args), usage_(std::move(usage)) {}
+  bool Next();
+  const std::string& flag() const { return args_[i_]; }
+  const std::string& Value();
+  int PositiveInt();  ///< Value() as an integer in [1, 10^6]
+  [[noreturn]] void Unknown() const;
+
+ private:
+  const Args& args_;
+  std::string usage_;
+  size_t i_ = 0;
+  bool started_ = false;
+};
+
+/// A world file loaded for a mission run: its definition, the physics
+/// backend built from it and the UGV names in canonical order.
+struct MissionWorld {
+  sim::WorldDef def;
+  std::unique_ptr<sim::Physics> physics;
+  std::vector<std::string> names;
+};
+/// Throws InputError (or SimError from the loader) if the world has no UGV.
+MissionWorld LoadMissionWorld(const std::string& path, sim::PhysicsBackend backend);
+
+/// The <mrsim:arrival> of robot `name` in the world's mission, or null.
+const sim::ArrivalDef* FindArrival(const sim::WorldDef& def, const std::string& name);
+
+/// Robot i's colour in plots and renders (red, green, blue, repeating).
+render::Rgba RobotColor(int i);
+/// The renderer's pose of a UGV from its simulated state.
+render::RobotPose ScenePose(const std::string& name, const sim::UgvState& state);
+
+/// A 20 fps top-view recorder writing `path` (its folder created).
+std::unique_ptr<render::EpisodeRecorder> MakeRecorder(const sim::WorldDef& def, const std::string& path,
+                                                      bool mission_markers = true);
+
+/// Writes text to path through a temporary file in the same folder and a
+/// rename, so readers never see a half-written file. Throws on failure.
+void WriteFileAtomic(const std::string& path, const std::string& text);
+
+/// "bullet" or "kinematic"; anything else throws InputError naming `flag`.
+sim::PhysicsBackend ParsePhysicsFlag(const std::string& flag, const std::string& value);
+
+/// Arrival = the first time the distance to the target drops to `radius`.
+/// Fed one sample per control step; the crossing time and heading are
+/// interpolated linearly between the last sample outside and the first
+/// inside (the heading along the shorter arc).
+class ArrivalDetector {
+ public:
+  explicit ArrivalDetector(double radius_m) : radius_(radius_m) {}
+  /// Returns true on the sample that completes the arrival.
+  bool Update(double t_s, double distance_m, double heading_rad);
+  bool arrived() const { return arrived_; }
+  double time_s() const { return time_; }        ///< valid once arrived()
+  double heading_rad() const { return heading_; }  ///< valid once arrived()
+  double radius_m() const { return radius_; }
+
+ private:
+  double radius_;
+  bool arrived_ = false, has_prev_ = false;
+  double prev_t_ = 0, prev_d_ = 0, prev_h_ = 0;
+  double time_ = 0, heading_ = 0;
+};
+
+/// The same rule on a planned path: the reference sampled every dt_s from
+/// t0 to tf (+ one step), fed to an ArrivalDetector. Not arrived if the
+/// reference never comes within the radius.
+ArrivalDetector PlannedArrival(const planners::PathReference& ref, const Eigen::Vector2d& target, double radius_m,
+                               double dt_s = 1e-3);
+
+/// Runs `python3 experiments/plots/SCRIPT ARGS...` from the source tree.
+/// Returns false, after a note on stderr, when python3 or matplotlib is
+/// missing or the script fails; the command's CSV output stands either way.
+bool RunPlotScript(const std::string& script, const std::vector<std::string>& args);
+
+}  // namespace mrsim::experiments
