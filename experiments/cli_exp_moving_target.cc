@@ -55,7 +55,7 @@ struct MovingOptions {
 MovingOptions ParseMovingArgs(const Args& args) {
   static const char* kUsage =
       "usage: mrsim exp moving-target --out DIR [--world FILE] [--video FILE.mp4] [--seed N]\n"
-      "                               [--physics bullet|kinematic] [--no-plots]\n"
+      "                               [--physics bullet|kinematic] [--planning-period S] [--no-plots]\n"
       "Sect. 4.3.2: three robots meet a moving target with GPP/LPP re-planned every 0.5 s and Kanayama\n"
       "tracking; writes DIR/summary.json, DIR/velocities.csv, DIR/trajectory.csv, snapshots and plots\n"
       "(README \"mrsim exp moving-target\").\n";
@@ -69,6 +69,7 @@ MovingOptions ParseMovingArgs(const Args& args) {
     else if (a == "--seed") o.seed = ParseSeed(a, w.Value());
     else if (a == "--physics") o.physics = ParsePhysicsFlag(a, w.Value());
     else if (a == "--no-plots") o.plots = false;
+    else if (a == "--planning-period") o.planning_period_s = w.PositiveNumber();
     else w.Unknown();
   }
   if (o.out.empty()) throw InputError(std::string("missing --out DIR\n") + kUsage);
@@ -140,6 +141,7 @@ int RunExpMovingTarget(const Args& args) {
   std::vector<ArrivalDetector> arrivals(n, ArrivalDetector(arrival_radius));
   std::vector<bool> active(n, true);
   std::vector<planners::GppLppPlan> plans(n);
+  std::vector<planners::PlanResult> first_global(n);  // GPP at t = 0: the plan the robots set out with
   std::vector<std::optional<planners::PathReference>> refs(n);
   std::vector<std::vector<Eigen::Vector3d>> trails(n);
   std::vector<Eigen::Vector3d> target_trail;
@@ -209,6 +211,7 @@ int RunExpMovingTarget(const Args& args) {
       plan_ms_total += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count();
       for (int i = 0; i < n; ++i) {
         if (!step[i].planned) continue;
+        if (!plans[i].planned) first_global[i] = step[i].global;
         plans[i] = step[i];
         refs[i].emplace(plans[i].local.info);
       }
@@ -292,6 +295,8 @@ int RunExpMovingTarget(const Args& args) {
     r["t_err_abs_s"] = ok ? json(std::abs(goals[i].arrival_time_s - arrivals[i].time_s())) : json(nullptr);
     const double he = std::abs(planners::WrapAngle(goals[i].arrival_heading_rad - arrivals[i].heading_rad())) * kRad2Deg;
     r["heading_err_deg"] = ok ? json(he) : json(nullptr);
+    // GPP's terminal time at t = 0 (to the predicted stand-off point, no obstacles).
+    r["first_global_tf_s"] = first_global[i].info.tf_s;
     r["collisions"] = er.robots[i].collisions;
     r["min_robot_distance_m"] = er.robots[i].min_robot_distance_m;
     r["min_clearance_m"] = er.robots[i].min_clearance_m;

@@ -40,6 +40,16 @@ int FlagWalker::PositiveInt() {
   return static_cast<int>(n);
 }
 
+double FlagWalker::PositiveNumber() {
+  const std::string name = flag();
+  const std::string& v = Value();
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !std::isfinite(x) || !(x > 0))
+    throw InputError(name + ": expected a number > 0, got \"" + v + "\"");
+  return x;
+}
+
 void FlagWalker::Unknown() const { throw InputError("unknown argument " + flag() + "\n" + usage_); }
 
 MissionWorld LoadMissionWorld(const std::string& path, sim::PhysicsBackend backend) {

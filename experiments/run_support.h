@@ -32,6 +32,7 @@ class FlagWalker {
   const std::string& flag() const { return args_[i_]; }
   const std::string& Value();
   int PositiveInt();  ///< Value() as an integer in [1, 10^6]
+  double PositiveNumber();  ///< Value() as a finite number > 0
   [[noreturn]] void Unknown() const;
 
  private:
