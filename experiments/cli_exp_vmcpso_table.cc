@@ -128,7 +128,7 @@ int RunExpVmcpsoTable(const Args& args) {
   int c = 0;
   for (double g : gammas) {
     for (double td : tds) {
-      for (int seed = 1; seed <= opt.seeds; ++seed, (void)0) {
+      for (int seed = 1; seed <= opt.seeds; ++seed) {
         PlanProblem pp = CaseProblem(opt, td, g, 0);
         pp.options.record_particle_history = c == kParticleCase && seed == 1;
         planners::Rng rng(static_cast<std::uint64_t>(seed));  // as `mrsim plan --seed N`
