@@ -37,6 +37,10 @@ int RunExpEpoCommand(const Args& args);
 /// `mrsim exp surveillance WORLD [--out DIR] [--video FILE] [--seed N] [--duration S] [--grid RxC]`
 /// (issue 7): UAV patrols, camera detections and the C2 threat map.
 int RunExpSurveillanceCommand(const Args& args);
+/// `mrsim exp vmcpso-table --out DIR ...` (Table 4.2 planned and executed).
+int RunExpVmcpsoTable(const Args& args);
+/// `mrsim exp moving-target --out DIR ...` (Sect. 4.3.2, GPP/LPP).
+int RunExpMovingTarget(const Args& args);
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

@@ -16,7 +16,11 @@ const char* kExpUsage =
     "  epo --out DIR [--particles 10] [--episodes 100] [--iterations 50] [--jobs N] [--seed S] [--resume]\n"
     "                 episodic parameter optimisation of the CBBA scoring matrix (Sect. 3.3)\n"
     "  surveillance WORLD [--out DIR] [--video FILE.mp4] [--seed N] [--duration S] [--grid RxC]\n"
-    "                 two UAVs patrol, cameras detect threats, the C2 builds the threat map\n";
+    "                 two UAVs patrol, cameras detect threats, the C2 builds the threat map\n"
+    "  vmcpso-table --out DIR [--seeds K] [--physics bullet|kinematic]\n"
+    "                 Table 4.2's nine (t_d, gamma_d) cases on urban13, planned and executed\n"
+    "  moving-target --out DIR [--world FILE] [--video FILE] [--seed N] [--physics bullet|kinematic]\n"
+    "                 Sect. 4.3.2: GPP/LPP rendezvous with a moving target\n";
 
 }  // namespace
 
@@ -31,6 +35,8 @@ int RunExpCommand(const Args& args) {
   if (name == "visibility") return RunExpVisibilityCommand(rest);
   if (name == "epo") return RunExpEpoCommand(rest);
   if (name == "surveillance") return RunExpSurveillanceCommand(rest);
+  if (name == "vmcpso-table") return RunExpVmcpsoTable(rest);
+  if (name == "moving-target") return RunExpMovingTarget(rest);
   throw InputError("exp: unknown experiment \"" + name + "\"\n" + kExpUsage);
 }
 

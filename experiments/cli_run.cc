@@ -13,6 +13,7 @@
 
 #include "experiments/cli.h"
 #include "experiments/plan_problem.h"
+#include "experiments/run_support.h"
 #include "planners/team/rendezvous.h"
 #include "render/image.h"
 #include "render/recorder.h"
@@ -25,18 +26,6 @@ namespace {
 
 using nlohmann::json;
 constexpr double kRad2Deg = 180.0 / std::numbers::pi;
-
-// Writes text to path atomically (temporary file in the same folder, rename).
-void WriteFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << text;
-    if (!out) throw std::runtime_error("write failed: " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
 
 struct Options {
   std::string world;
@@ -70,10 +59,7 @@ Options ParseArgs(const Args& args) {
     } else if (a == "--video") {
       o.video = value();
     } else if (a == "--physics") {
-      const std::string& v = value();
-      if (v == "bullet") o.physics = sim::PhysicsBackend::kBullet;
-      else if (v == "kinematic") o.physics = sim::PhysicsBackend::kKinematic;
-      else throw InputError("--physics: expected bullet or kinematic, got \"" + v + "\"");
+      o.physics = ParsePhysicsFlag("--physics", value());
     } else if (a == "--snapshots") {
       std::stringstream ss(value());
       std::string item;
@@ -95,30 +81,6 @@ Options ParseArgs(const Args& args) {
   }
   if (o.world.empty()) throw InputError(std::string("missing WORLD\n") + kUsage);
   return o;
-}
-
-struct Arrival {
-  double time_s = -1;
-  double heading_rad = 0;
-};
-
-// Arrival on a planned path, by the same rule as the executed one: the first
-// time the reference is within `radius` of `target` (1 ms steps, then the
-// crossing interpolated); heading there. time_s < 0 if it never is.
-Arrival PlannedArrival(const planners::PathInfo& info, const Eigen::Vector2d& target, double radius) {
-  const planners::PathReference ref(info);
-  double prev_t = ref.t0(), prev_d = std::numeric_limits<double>::infinity();
-  for (double t = ref.t0(); t <= ref.tf() + 1e-9; t += 1e-3) {
-    const planners::DesiredState d = ref.At(t);
-    const double dist = std::hypot(d.x - target.x(), d.y - target.y());
-    if (dist <= radius) {
-      const double f = prev_d > dist && std::isfinite(prev_d) ? (prev_d - radius) / (prev_d - dist) : 1.0;
-      return {prev_t + (t - prev_t) * std::clamp(f, 0.0, 1.0), d.theta};
-    }
-    prev_t = t;
-    prev_d = dist;
-  }
-  return {};
 }
 
 }  // namespace
@@ -190,8 +152,7 @@ int RunRunCommand(const Args& args) {
   std::filesystem::create_directories(opt.out);
   std::ostringstream csv;
   csv << "t,robot,x,y,theta,v,w,x_d,y_d,theta_d\n";
-  std::vector<Arrival> arrivals(n);
-  std::vector<double> last_dist(n, std::numeric_limits<double>::infinity());
+  std::vector<ArrivalDetector> arrivals(n, ArrivalDetector(ro.arrival_radius_m));
   std::vector<std::vector<Eigen::Vector3d>> trails(n);
   double first_plan_ms = 0;
   bool planned = false;
@@ -269,13 +230,7 @@ int RunRunCommand(const Args& args) {
       std::snprintf(row, sizeof row, "%.3f,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t, names[i].c_str(), p.x, p.y,
                     p.theta, states[i].v_mps, states[i].w_radps, d.x, d.y, d.theta);
       csv << row;
-      const double dist = (Eigen::Vector2d(p.x, p.y) - robots[i].target).norm();
-      if (arrivals[i].time_s < 0 && dist <= ro.arrival_radius_m) {
-        // Crossing time interpolated between the two control samples.
-        const double f = last_dist[i] > dist ? (last_dist[i] - ro.arrival_radius_m) / (last_dist[i] - dist) : 1.0;
-        arrivals[i] = {t - control_dt * (1.0 - std::clamp(f, 0.0, 1.0)), p.theta};
-      }
-      last_dist[i] = dist;
+      arrivals[i].Update(t, (Eigen::Vector2d(p.x, p.y) - robots[i].target).norm(), p.theta);
     }
     if (recorder) recorder->AddFrame(scene_at(t, states));
     while (still && !pending.empty() && t + 1e-9 >= pending.front()) {
@@ -288,7 +243,7 @@ int RunRunCommand(const Args& args) {
   };
   auto done = [&](double, const std::vector<sim::UgvState>&) {
     for (int i = 0; i < n; ++i)
-      if (arrivals[i].time_s < 0) return false;
+      if (!arrivals[i].arrived()) return false;
     return pending.empty();
   };
   sim::EpisodeOptions eo;
@@ -315,24 +270,22 @@ int RunRunCommand(const Args& args) {
     const planners::PlanResult& p = team.first_plans()[i];
     json r;
     r["name"] = names[i];
-    r["arrival_time_s"] = arrivals[i].time_s >= 0 ? json(arrivals[i].time_s) : json(nullptr);
-    const Arrival planned = PlannedArrival(p.info, robots[i].target, ro.arrival_radius_m);
-    r["planned_arrival_time_s"] = planned.time_s >= 0 ? json(planned.time_s) : json(nullptr);
-    r["t_err_planned_s"] = robots[i].arrival_time_s && planned.time_s >= 0
-                               ? json(*robots[i].arrival_time_s - planned.time_s)
-                               : json(nullptr);
+    const ArrivalDetector& ex = arrivals[i];
+    const ArrivalDetector planned = PlannedArrival(planners::PathReference(p.info), robots[i].target, ro.arrival_radius_m);
+    const std::optional<double>& td = robots[i].arrival_time_s;
+    const std::optional<double>& gd = robots[i].arrival_heading_rad;
+    auto time_or_null = [](const ArrivalDetector& a) { return a.arrived() ? json(a.time_s()) : json(nullptr); };
+    auto t_err = [&](const ArrivalDetector& a) { return td && a.arrived() ? json(*td - a.time_s()) : json(nullptr); };
+    auto heading_err = [&](const ArrivalDetector& a) {
+      return gd && a.arrived() ? json(std::abs(planners::WrapAngle(*gd - a.heading_rad())) * kRad2Deg) : json(nullptr);
+    };
+    r["arrival_time_s"] = time_or_null(ex);
+    r["planned_arrival_time_s"] = time_or_null(planned);
+    r["t_err_planned_s"] = t_err(planned);
+    r["t_err_executed_s"] = t_err(ex);
     r["t_err_plan_terminal_s"] = p.t_err_s ? json(*p.t_err_s) : json(nullptr);
-    r["t_err_executed_s"] = robots[i].arrival_time_s && arrivals[i].time_s >= 0
-                                ? json(*robots[i].arrival_time_s - arrivals[i].time_s)
-                                : json(nullptr);
-    r["heading_err_planned_deg"] =
-        robots[i].arrival_heading_rad && planned.time_s >= 0
-            ? json(std::abs(planners::WrapAngle(*robots[i].arrival_heading_rad - planned.heading_rad)) * kRad2Deg)
-            : json(nullptr);
-    r["heading_err_executed_deg"] =
-        robots[i].arrival_heading_rad && arrivals[i].time_s >= 0
-            ? json(std::abs(planners::WrapAngle(*robots[i].arrival_heading_rad - arrivals[i].heading_rad)) * kRad2Deg)
-            : json(nullptr);
+    r["heading_err_planned_deg"] = heading_err(planned);
+    r["heading_err_executed_deg"] = heading_err(ex);
     r["min_clearance_m"] = er.robots[i].min_clearance_m;
     r["min_robot_distance_m"] = er.robots[i].min_robot_distance_m;
     r["collisions"] = er.robots[i].collisions;
