@@ -110,8 +110,12 @@ int RunRunCommand(const Args& args) {
     const auto t = targets.find(arrival->target);
     if (t == targets.end()) throw InputError(opt.world + ": <mrsim:arrival>: unknown target " + arrival->target);
     if (t->second->velocity_mps.norm() > 0) {
-      throw InputError(opt.world + ": <mrsim:rendezvous> " + t->first +
-                       ": moving targets are not run by `mrsim run` yet (stationary targets only)");
+      // A moving target: the GPP/LPP loop of Sect. 4.3.2 (`mrsim exp
+      // moving-target`, README), with this command's options.
+      Args mt = {"--world", opt.world, "--out", opt.out, "--seed", std::to_string(opt.seed), "--physics",
+                 sim::PhysicsBackendName(opt.physics), "--no-plots"};
+      if (!opt.video.empty()) mt.insert(mt.end(), {"--video", opt.video});
+      return RunExpMovingTarget(mt);
     }
     robots[i].target = t->second->position_m;
     robots[i].arrival_time_s = arrival->time_s;

@@ -100,12 +100,23 @@ TEST(CliRun, DemoRendezvousInBulletMeetsTheArrivalTolerances) {
   fs::remove_all(dir);
 }
 
+// A world whose target moves runs the GPP/LPP loop (Sect. 4.3.2).
+TEST(CliRun, MovingTargetWorldRunsTheGlobalLocalPlanner) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_run_moving_" + std::to_string(getpid()));
+  ASSERT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous_moving.world --physics kinematic --seed 1 --out " +
+                  dir.string()),
+            0);
+  const nlohmann::json s = ReadJson(dir / "summary.json");
+  ASSERT_EQ(s["robots"].size(), 3u);
+  EXPECT_GT(s["planning_steps"].get<int>(), 10);
+  for (const auto& r : s["robots"]) EXPECT_EQ(r["collisions"], 0) << r["name"];
+  fs::remove_all(dir);
+}
+
 TEST(CliRun, BadArgumentsExitTwo) {
   EXPECT_EQ(Mrsim("run"), 2);
   EXPECT_EQ(Mrsim("run /nonexistent.world"), 2);
   EXPECT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous.world --physics ode"), 2);
-  // urban_mesh's target moves: not run by `mrsim run` yet, a clear exit 2.
-  EXPECT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/urban_mesh.world --physics kinematic --out /tmp/mrsim_bad_run"), 2);
 }
 
 }  // namespace
