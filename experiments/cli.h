@@ -32,7 +32,7 @@ int RunExpCommand(const Args& args);
 /// `mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE]`: threat
 /// visibility maps as PNGs (Fig. 2.7) and DIR/agreement.json (issue 7).
 int RunExpVisibilityCommand(const Args& args);
-/// `mrsim exp epo --out DIR ...` (README "EPO experiment").
+/// `mrsim exp epo --out DIR ...` (README "`mrsim exp epo`").
 int RunExpEpoCommand(const Args& args);
 /// `mrsim exp surveillance WORLD [--out DIR] [--video FILE] [--seed N] [--duration S] [--grid RxC]`
 /// (issue 7): UAV patrols, camera detections and the C2 threat map.
