@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "planners/error.h"
@@ -88,6 +89,114 @@ class Sweep {
   int row_up_ = 0;
 };
 
+// The edge refinement (README "Visibility maps", decision "exact shadow
+// edges"): cells at the sweep's visible/hidden transitions are re-decided by
+// sphere tracing the segment to the vantage point on a lower bound of the
+// signed distance that the samples imply. The samples are exact distances at
+// the cell centres c and the distance is 1-Lipschitz, so
+//   L(p) = max_c (varrho(c) - |p - c|) <= varrho(p)
+// over the 4 x 4 samples around p. L is exact at a convex corner (a sample in
+// the corner's Voronoi region has the corner as its nearest point), where the
+// bilinear interpolant rounds it by up to a third of a cell. Index
+// coordinates (cell centres at integers), distances in cells.
+class EdgeTracer {
+ public:
+  EdgeTracer(const double* phi, int nx, int ny, double inv_h, double a, double b)
+      : phi_(phi), nx_(nx), ny_(ny), inv_h_(inv_h), a_(a), b_(b) {}
+
+  // Lower bound on varrho at (x, y) from the nearest sample alone.
+  double Coarse(double x, double y) const {
+    const int i = std::clamp(static_cast<int>(std::lround(x)), 0, nx_ - 1);
+    const int j = std::clamp(static_cast<int>(std::lround(y)), 0, ny_ - 1);
+    return phi_[j * nx_ + i] * inv_h_ - std::sqrt((x - i) * (x - i) + (y - j) * (y - j));
+  }
+
+  // L(x, y) over the 4 x 4 samples around (x, y), starting from `best`
+  // (a bound already known); a sample can only raise it if
+  // varrho_c - best > |p - c|, tested squared before the square root.
+  double Fine(double x, double y, double best) const {
+    const int i0 = static_cast<int>(std::floor(x)) - 1, j0 = static_cast<int>(std::floor(y)) - 1;
+    for (int j = std::max(j0, 0); j <= std::min(j0 + 3, ny_ - 1); ++j)
+      for (int i = std::max(i0, 0); i <= std::min(i0 + 3, nx_ - 1); ++i) {
+        const double gain = phi_[j * nx_ + i] * inv_h_ - best;
+        if (gain <= 0) continue;
+        const double d2 = (x - i) * (x - i) + (y - j) * (y - j);
+        if (gain * gain > d2) best += gain - std::sqrt(d2);
+      }
+    return best;
+  }
+
+  bool Inside(int k) const { return phi_[k] < 0; }
+
+  // Traces cell (i, j) -> vantage point; returns the least bound met minus
+  // the hit tolerance: >= 0 iff the segment is clear.
+  double Trace(int i, int j) const {
+    const double dx = a_ - i, dy = b_ - j;
+    const double len = std::sqrt(dx * dx + dy * dy);
+    const double ux = len > 0 ? dx / len : 0, uy = len > 0 ? dy / len : 0;
+    double least = std::numeric_limits<double>::infinity();
+    for (double t = 0;;) {
+      const double x = i + t * ux, y = j + t * uy;
+      double l = Coarse(x, y);
+      if (l < kFar) l = Fine(x, y, l);
+      least = std::min(least, l);
+      if (l < kHit) break;
+      t += l;
+      if (t >= len) break;
+    }
+    return least - kHit;
+  }
+
+ private:
+  static constexpr double kFar = 1.0;    // [cells] beyond: step on the coarse bound
+  static constexpr double kHit = 1e-3;   // [cells] closer counts as blocked
+  const double* phi_;
+  int nx_, ny_;
+  double inv_h_, a_, b_;
+};
+
+// Re-decides the cells on either side of every transition of `visible` by
+// EdgeTracer; a cell that changes brings its 8 neighbours in, so an edge the
+// sweep put several cells off is followed to where the tracer puts it.
+void RefineEdges(const EdgeTracer& tracer, int nx, int ny, double band, VisibilityMap* m) {
+  std::vector<std::uint8_t>& vis = m->visible;
+  std::vector<std::uint8_t>& done = m->refined;
+  std::vector<int>& stack = m->work;
+  done.assign(vis.size(), 0);
+  stack.clear();
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int k = j * nx + i;
+      if (tracer.Inside(k)) continue;
+      auto differs = [&](int q) { return vis[q] != vis[k] && !tracer.Inside(q); };
+      const bool edge = (i + 1 < nx && differs(k + 1)) || (i > 0 && differs(k - 1)) ||
+                        (j + 1 < ny && differs(k + nx)) || (j > 0 && differs(k - nx));
+      if (edge) {
+        done[k] = 1;
+        stack.push_back(k);
+      }
+    }
+  while (!stack.empty()) {
+    const int k = stack.back();
+    stack.pop_back();
+    const int i = k % nx, j = k / nx;
+    // A sample inside an obstacle is hidden (the samples are exact).
+    const double r = m->rho_m[k] < 0 && tracer.Inside(k) ? -1 : tracer.Trace(i, j);
+    const std::uint8_t v = r >= 0 ? 1 : 0;
+    if (v == vis[k]) continue;
+    vis[k] = v;
+    m->rho_m[k] = std::clamp(r * m->cell_m, -band, band);
+    if (v == 0 && m->rho_m[k] >= 0) m->rho_m[k] = -std::numeric_limits<double>::min();
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        const int ii = i + di, jj = j + dj;
+        if (ii < 0 || jj < 0 || ii >= nx || jj >= ny || done[jj * nx + ii]) continue;
+        done[jj * nx + ii] = 1;
+        stack.push_back(jj * nx + ii);
+      }
+  }
+}
+
 }  // namespace
 
 void ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m, VisibilityMap* out,
@@ -116,6 +225,10 @@ void ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m, Vis
               options.band_cells * h);
   sweep.Run();
   for (size_t k = 0; k < n; ++k) m.visible[k] = m.rho_m[k] >= 0 ? 1 : 0;
+  if (options.refine_edges)
+    RefineEdges(EdgeTracer(sdf.values().data(), m.nx, m.ny, 1 / h, a, b), m.nx, m.ny, options.band_cells * h, &m);
+  else
+    m.refined.assign(n, 0);
 }
 
 VisibilityMap ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m,

@@ -40,6 +40,9 @@ struct VisibilityMap {
   /// [-w h, w h] (VisibilityOptions::band_cells).
   std::vector<double> rho_m;
   std::vector<std::uint8_t> visible;   ///< 1 iff rho_h >= 0.
+  /// 1 where the edge refinement traced the cell (all 0 without it).
+  std::vector<std::uint8_t> refined;
+  std::vector<int> work;  ///< Scratch of the refinement (kept to reuse its buffer).
 
   int index(int i, int j) const { return j * nx + i; }
   bool Visible(int i, int j) const { return visible[static_cast<size_t>(index(i, j))] != 0; }
@@ -59,6 +62,14 @@ struct VisibilityOptions {
   /// edge drifts over long distances; truncated, a nearly symmetric step is
   /// carried. Infinity: plain (2.14). Must be > 0.
   double band_cells = 1.0;
+  /// mrsim's edge refinement (README "Visibility maps"): after the sweep,
+  /// the cells on either side of each visible/hidden transition are
+  /// re-decided by sphere tracing the segment to the vantage point on the
+  /// Lipschitz lower bound max_c (varrho_c - |p - c|) of the sampled
+  /// distances, and a cell that changes brings its 8 neighbours in. Shadow
+  /// edges then follow the sampled corners instead of their first-order
+  /// rounding. false: plain Algorithm 1.
+  bool refine_edges = true;
 };
 
 /// The visibility map of `sdf` seen from `vantage_m` (Algorithm 1, (2.14)).

@@ -15,10 +15,12 @@ namespace {
 
 using Eigen::Vector2d;
 
-// The thesis's scheme without truncation: rho_h is (2.14) itself.
+// The thesis's scheme without truncation or edge refinement: rho_h is
+// (2.14) itself.
 VisibilityOptions Untruncated() {
   VisibilityOptions o;
   o.band_cells = std::numeric_limits<double>::infinity();
+  o.refine_edges = false;
   return o;
 }
 
