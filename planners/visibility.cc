@@ -1,5 +1,6 @@
 #include "planners/visibility.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -106,23 +107,27 @@ class EdgeTracer {
 
   // Lower bound on varrho at (x, y) from the nearest sample alone.
   double Coarse(double x, double y) const {
-    const int i = std::clamp(static_cast<int>(std::lround(x)), 0, nx_ - 1);
-    const int j = std::clamp(static_cast<int>(std::lround(y)), 0, ny_ - 1);
+    // x, y >= -0.5 on the segment: truncating x + 0.5 rounds.
+    const int i = std::min(static_cast<int>(x + 0.5), nx_ - 1);
+    const int j = std::min(static_cast<int>(y + 0.5), ny_ - 1);
     return phi_[j * nx_ + i] * inv_h_ - std::sqrt((x - i) * (x - i) + (y - j) * (y - j));
   }
 
-  // L(x, y) over the 4 x 4 samples around (x, y), starting from `best`
-  // (a bound already known); a sample can only raise it if
-  // varrho_c - best > |p - c|, tested squared before the square root.
+  // L(x, y) over the 4 x 4 samples around (x, y), at least `best` (a bound
+  // already known). Inside the grid one row of four samples at a time.
   double Fine(double x, double y, double best) const {
     const int i0 = static_cast<int>(std::floor(x)) - 1, j0 = static_cast<int>(std::floor(y)) - 1;
-    for (int j = std::max(j0, 0); j <= std::min(j0 + 3, ny_ - 1); ++j)
-      for (int i = std::max(i0, 0); i <= std::min(i0 + 3, nx_ - 1); ++i) {
-        const double gain = phi_[j * nx_ + i] * inv_h_ - best;
-        if (gain <= 0) continue;
-        const double d2 = (x - i) * (x - i) + (y - j) * (y - j);
-        if (gain * gain > d2) best += gain - std::sqrt(d2);
+    if (i0 >= 0 && j0 >= 0 && i0 + 3 < nx_ && j0 + 3 < ny_) {
+      const Eigen::Array4d dx2 = (x - (i0 + Eigen::Array4d(0, 1, 2, 3))).square();
+      for (int j = j0; j < j0 + 4; ++j) {
+        const Eigen::Map<const Eigen::Array4d> row(phi_ + static_cast<size_t>(j) * nx_ + i0);
+        best = std::max(best, (row * inv_h_ - (dx2 + (y - j) * (y - j)).sqrt()).maxCoeff());
       }
+      return best;
+    }
+    for (int j = std::max(j0, 0); j <= std::min(j0 + 3, ny_ - 1); ++j)
+      for (int i = std::max(i0, 0); i <= std::min(i0 + 3, nx_ - 1); ++i)
+        best = std::max(best, phi_[j * nx_ + i] * inv_h_ - std::sqrt((x - i) * (x - i) + (y - j) * (y - j)));
     return best;
   }
 

@@ -1,4 +1,4 @@
-// Visibility-map benchmarks (issue 7). Goals: one 200 x 200 sweep <= 1 ms;
+// Visibility-map benchmarks (issue 7). Goals: one 200 x 200 map <= 1 ms;
 // the sweep >= 50x faster than brute-force FCL ray casting of the same map
 // (counter speedup on VisibilityBruteForce); the common map over 20 threats.
 // All on the urban13 arena (2 m x 2 m): cell 0.01 m -> 200 x 200,
@@ -36,17 +36,29 @@ const Urban13& World() {
   return w;
 }
 
+// Arg 1: VisibilityOptions::refine_edges (0: plain Algorithm 1); counter
+// `refined` = cells the edge refinement traced.
 void BM_VisibilitySweep(benchmark::State& state) {
   const planners::SdfGrid sdf = World().Grid(static_cast<int>(state.range(0)));
+  planners::VisibilityOptions options;
+  options.refine_edges = state.range(1) != 0;
   planners::VisibilityMap m;
-  planners::ComputeVisibility(sdf, kVantage, &m);
+  planners::ComputeVisibility(sdf, kVantage, &m, options);
   for (auto _ : state) {
-    planners::ComputeVisibility(sdf, kVantage, &m);
+    planners::ComputeVisibility(sdf, kVantage, &m, options);
     benchmark::DoNotOptimize(m.visible.data());
   }
   state.counters["cells"] = static_cast<double>(m.nx) * m.ny;
+  state.counters["refined"] = static_cast<double>(std::count(m.refined.begin(), m.refined.end(), 1));
 }
-BENCHMARK(BM_VisibilitySweep)->Name("VisibilitySweep")->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_VisibilitySweep)
+    ->Name("VisibilitySweep")
+    ->ArgNames({"n", "refine"})
+    ->Args({200, 1})
+    ->Args({400, 1})
+    ->Args({200, 0})
+    ->Args({400, 0})
+    ->Unit(benchmark::kMicrosecond);
 
 // The same map by FCL line of sight from every cell centre; `speedup` is
 // this map's time over the median of 21 sweeps of the same grid.

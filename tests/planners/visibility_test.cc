@@ -163,6 +163,37 @@ TEST(Visibility, BoxShadowMatchesSlabTest) {
   }
 }
 
+TEST(Visibility, EdgeRefinementFollowsACornerCloseToTheVantage) {
+  // A box corner 5 cells from the vantage point, 0.3 cell off the sample
+  // lines: the sweep rounds the corner by a fraction of a cell, so its
+  // shadow edges end up a cell off over their whole length; the refined map
+  // matches the slab test except at a few cells next to the exact edges.
+  const Box box{{-0.313, 0.087}, {-0.053, 0.347}};  // corner (-0.053, 0.087)
+  const Vector2d v(-0.0167, 0.0157);                // 0.08 m from the corner
+  const SdfGrid sdf = Grid([&](const Vector2d& p) { return box.Sdf(p); }, 0.01);
+  VisibilityOptions plain;
+  plain.refine_edges = false;
+  const VisibilityMap swept = ComputeVisibility(sdf, v, plain);
+  const VisibilityMap refined = ComputeVisibility(sdf, v);
+  const auto exact = Exact(refined, [&](const Vector2d& p, const Vector2d& q) { return box.Blocks(p, q); });
+  const Stats s0 = Compare(swept, exact), s1 = Compare(refined, exact);
+  EXPECT_EQ(s1.off_boundary, 0);
+  EXPECT_GE(s0.disagree, 30);  // measured 43
+  EXPECT_LE(s1.disagree, 6);   // measured 3
+  long hidden = 0, traced = 0;
+  for (size_t k = 0; k < exact.size(); ++k) {
+    hidden += exact[k] == 0;
+    traced += refined.refined[k];
+    EXPECT_EQ(swept.refined[k], 0);
+  }
+  EXPECT_GT(hidden, 3000);
+  // Only cells along the transitions are traced.
+  EXPECT_GT(traced, 0);
+  EXPECT_LT(traced, static_cast<long>(exact.size()) / 20);
+  // Refined cells keep rho_h and the flag consistent.
+  for (size_t k = 0; k < exact.size(); ++k) EXPECT_EQ(refined.visible[k], refined.rho_m[k] >= 0 ? 1 : 0);
+}
+
 TEST(Visibility, DisagreementShrinksWithCellSize) {
   // SPEC §1.3: first order, the disagreeing fraction of plain (2.14) falls
   // about linearly with h.

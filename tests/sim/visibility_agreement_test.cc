@@ -4,12 +4,10 @@
 // lie on shadow boundaries of the exact map; the figures at half the cell
 // size are recorded as test properties and printed.
 //
-// urban_mesh meets "every disagreeing cell within one cell of a transition"
-// at both cell sizes. urban13 does not quite: from a vantage point 12.6 cm
-// (13 cells) from a building corner, the sub-cell rounding of the sampled
-// corner is magnified ~15x at the far side of the arena, and a few shadow
-// edges sit 2-3 cells off (README "Visibility maps"). The test pins those
-// measured bounds so that a regression shows.
+// With the edge refinement (VisibilityOptions::refine_edges) both worlds
+// meet the criterion at both cell sizes: every map >= 99 %, every
+// disagreeing cell next to a visible/hidden transition of the exact map.
+// Plain Algorithm 1 does not on urban13 (README "Visibility maps").
 #include "sim/visibility_reference.h"
 
 #include <gtest/gtest.h>
@@ -85,14 +83,15 @@ void Check(const std::string& world, const std::string& threats_json, const std:
                 r.off_boundary, r.max_boundary_distance);
 }
 
+// The criterion: >= 99 % per map, no disagreeing cell more than one
+// cell from a shadow boundary.
+constexpr Bounds kCriterion{0.99, 0.0, 1};
+
 TEST(VisibilityAgreement, Urban13SweepMatchesFclRayCasting) {
-  // Measured: 99.005 % / 164 off-boundary cells (0.07 %), at most 3 cells off.
-  Check("urban13.world", "experiments/problems/urban13_threats.json", "urban13", {0.98, 0.001, 3});
+  Check("urban13.world", "experiments/problems/urban13_threats.json", "urban13", kCriterion);
 }
 
-TEST(VisibilityAgreement, UrbanMeshSweepMatchesFclRayCasting) {
-  Check("urban_mesh.world", "", "urban_mesh", {0.99, 0.0, 1});
-}
+TEST(VisibilityAgreement, UrbanMeshSweepMatchesFclRayCasting) { Check("urban_mesh.world", "", "urban_mesh", kCriterion); }
 
 TEST(VisibilityAgreement, CompareCountsBoundaryAndOffBoundaryCells) {
   // Exact: left half visible. Approx: one error on the edge, one far away.
