@@ -92,69 +92,83 @@ class Sweep {
 
 // The edge refinement (README "Visibility maps", decision "exact shadow
 // edges"): cells at the sweep's visible/hidden transitions are re-decided by
-// sphere tracing the segment to the vantage point on a lower bound of the
-// signed distance that the samples imply. The samples are exact distances at
-// the cell centres c and the distance is 1-Lipschitz, so
-//   L(p) = max_c (varrho(c) - |p - c|) <= varrho(p)
-// over the 4 x 4 samples around p. L is exact at a convex corner (a sample in
-// the corner's Voronoi region has the corner as its nearest point), where the
-// bilinear interpolant rounds it by up to a third of a cell. Index
-// coordinates (cell centres at integers), distances in cells.
+// marching the segment to the vantage point through the free space that the
+// samples certify. The samples are exact signed distances at the cell
+// centres c, so each open disc B(c, varrho(c)) with varrho(c) > 0 is free;
+// the segment is called clear iff the discs of the 4 x 4 samples around each
+// point reached cover it (equivalently the Lipschitz lower bound
+// L(p) = max_c (varrho(c) - |p - c|) <= varrho(p) stays > 0 on it). That is
+// exact at a convex corner (a sample in the corner's Voronoi region has the
+// corner on its circle), which the bilinear interpolant rounds by up to a
+// third of a cell. Each step goes to the farthest exit of the ray from a disc
+// containing the current point, so a ray grazing a corner crosses the
+// corner's disc in one step. Index coordinates (centres at integers),
+// distances in cells.
 class EdgeTracer {
  public:
   EdgeTracer(const double* phi, int nx, int ny, double inv_h, double a, double b)
       : phi_(phi), nx_(nx), ny_(ny), inv_h_(inv_h), a_(a), b_(b) {}
 
-  // Lower bound on varrho at (x, y) from the nearest sample alone.
-  double Coarse(double x, double y) const {
-    // x, y >= -0.5 on the segment: truncating x + 0.5 rounds.
-    const int i = std::min(static_cast<int>(x + 0.5), nx_ - 1);
-    const int j = std::min(static_cast<int>(y + 0.5), ny_ - 1);
-    return phi_[j * nx_ + i] * inv_h_ - std::sqrt((x - i) * (x - i) + (y - j) * (y - j));
+  bool Inside(int k) const { return phi_[k] < 0; }
+
+  // True iff the segment cell (i, j) -> vantage point is covered.
+  bool Clear(int i, int j) const {
+    const double dx = a_ - i, dy = b_ - j;
+    const double len = std::sqrt(dx * dx + dy * dy);
+    if (!(len > 0)) return !Inside(j * nx_ + i);
+    const double ux = dx / len, uy = dy / len;
+    for (double t = 0;;) {
+      const double x = i + t * ux, y = j + t * uy;
+      double step = NearestExit(x, y, ux, uy);
+      if (step < kFar) step = std::max(step, WindowExit(x, y, ux, uy));
+      if (step < kHit) return false;
+      t += step;
+      if (t >= len) return true;
+    }
   }
 
-  // L(x, y) over the 4 x 4 samples around (x, y), at least `best` (a bound
-  // already known). Inside the grid one row of four samples at a time.
-  double Fine(double x, double y, double best) const {
+ private:
+  // How far the ray (x, y) + s (ux, uy) runs inside the disc of sample
+  // (i, j); -inf if (x, y) is not inside it.
+  double Exit(double wx, double wy, double r, double ux, double uy) const {
+    const double b = wx * ux + wy * uy, q = wx * wx + wy * wy - r * r;
+    return q < 0 && r > 0 ? std::sqrt(b * b - q) - b : -std::numeric_limits<double>::infinity();
+  }
+
+  // The exit from the nearest sample's disc. x, y >= -0.5 on the segment:
+  // truncating x + 0.5 rounds.
+  double NearestExit(double x, double y, double ux, double uy) const {
+    const int i = std::min(static_cast<int>(x + 0.5), nx_ - 1);
+    const int j = std::min(static_cast<int>(y + 0.5), ny_ - 1);
+    return Exit(x - i, y - j, phi_[j * nx_ + i] * inv_h_, ux, uy);
+  }
+
+  // The farthest exit over the 4 x 4 samples around (x, y); inside the grid
+  // one row of four at a time.
+  double WindowExit(double x, double y, double ux, double uy) const {
     const int i0 = static_cast<int>(std::floor(x)) - 1, j0 = static_cast<int>(std::floor(y)) - 1;
+    double best = -std::numeric_limits<double>::infinity();
     if (i0 >= 0 && j0 >= 0 && i0 + 3 < nx_ && j0 + 3 < ny_) {
-      const Eigen::Array4d dx2 = (x - (i0 + Eigen::Array4d(0, 1, 2, 3))).square();
+      using A4 = Eigen::Array4d;
+      const A4 wx = x - (i0 + A4(0, 1, 2, 3));
+      const A4 wx2 = wx.square(), bx = wx * ux;
       for (int j = j0; j < j0 + 4; ++j) {
-        const Eigen::Map<const Eigen::Array4d> row(phi_ + static_cast<size_t>(j) * nx_ + i0);
-        best = std::max(best, (row * inv_h_ - (dx2 + (y - j) * (y - j)).sqrt()).maxCoeff());
+        const A4 r = Eigen::Map<const A4>(phi_ + static_cast<size_t>(j) * nx_ + i0) * inv_h_;
+        const double wy = y - j;
+        const A4 b = bx + wy * uy, q = wx2 + wy * wy - r * r;
+        const A4 exit = (b.square() - q).max(0.0).sqrt() - b;
+        best = std::max(best, ((q < 0) && (r > 0)).select(exit, -std::numeric_limits<double>::infinity()).maxCoeff());
       }
       return best;
     }
     for (int j = std::max(j0, 0); j <= std::min(j0 + 3, ny_ - 1); ++j)
       for (int i = std::max(i0, 0); i <= std::min(i0 + 3, nx_ - 1); ++i)
-        best = std::max(best, phi_[j * nx_ + i] * inv_h_ - std::sqrt((x - i) * (x - i) + (y - j) * (y - j)));
+        best = std::max(best, Exit(x - i, y - j, phi_[j * nx_ + i] * inv_h_, ux, uy));
     return best;
   }
 
-  bool Inside(int k) const { return phi_[k] < 0; }
-
-  // Traces cell (i, j) -> vantage point; returns the least bound met minus
-  // the hit tolerance: >= 0 iff the segment is clear.
-  double Trace(int i, int j) const {
-    const double dx = a_ - i, dy = b_ - j;
-    const double len = std::sqrt(dx * dx + dy * dy);
-    const double ux = len > 0 ? dx / len : 0, uy = len > 0 ? dy / len : 0;
-    double least = std::numeric_limits<double>::infinity();
-    for (double t = 0;;) {
-      const double x = i + t * ux, y = j + t * uy;
-      double l = Coarse(x, y);
-      if (l < kFar) l = Fine(x, y, l);
-      least = std::min(least, l);
-      if (l < kHit) break;
-      t += l;
-      if (t >= len) break;
-    }
-    return least - kHit;
-  }
-
- private:
-  static constexpr double kFar = 1.0;    // [cells] beyond: step on the coarse bound
-  static constexpr double kHit = 1e-3;   // [cells] closer counts as blocked
+  static constexpr double kFar = 1.0;   // [cells] a longer step from the nearest disc is taken as is
+  static constexpr double kHit = 1e-3;  // [cells] a shorter step counts as blocked
   const double* phi_;
   int nx_, ny_;
   double inv_h_, a_, b_;
@@ -163,7 +177,7 @@ class EdgeTracer {
 // Re-decides the cells on either side of every transition of `visible` by
 // EdgeTracer; a cell that changes brings its 8 neighbours in, so an edge the
 // sweep put several cells off is followed to where the tracer puts it.
-void RefineEdges(const EdgeTracer& tracer, int nx, int ny, double band, VisibilityMap* m) {
+void RefineEdges(const EdgeTracer& tracer, int nx, int ny, VisibilityMap* m) {
   std::vector<std::uint8_t>& vis = m->visible;
   std::vector<std::uint8_t>& done = m->refined;
   std::vector<int>& stack = m->work;
@@ -185,13 +199,10 @@ void RefineEdges(const EdgeTracer& tracer, int nx, int ny, double band, Visibili
     const int k = stack.back();
     stack.pop_back();
     const int i = k % nx, j = k / nx;
-    // A sample inside an obstacle is hidden (the samples are exact).
-    const double r = m->rho_m[k] < 0 && tracer.Inside(k) ? -1 : tracer.Trace(i, j);
-    const std::uint8_t v = r >= 0 ? 1 : 0;
+    const std::uint8_t v = tracer.Clear(i, j) ? 1 : 0;
     if (v == vis[k]) continue;
     vis[k] = v;
-    m->rho_m[k] = std::clamp(r * m->cell_m, -band, band);
-    if (v == 0 && m->rho_m[k] >= 0) m->rho_m[k] = -std::numeric_limits<double>::min();
+    m->rho_m[k] = v ? 0.0 : -1e-3 * m->cell_m;  // on a shadow edge
     for (int dj = -1; dj <= 1; ++dj)
       for (int di = -1; di <= 1; ++di) {
         const int ii = i + di, jj = j + dj;
@@ -231,7 +242,7 @@ void ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m, Vis
   sweep.Run();
   for (size_t k = 0; k < n; ++k) m.visible[k] = m.rho_m[k] >= 0 ? 1 : 0;
   if (options.refine_edges)
-    RefineEdges(EdgeTracer(sdf.values().data(), m.nx, m.ny, 1 / h, a, b), m.nx, m.ny, options.band_cells * h, &m);
+    RefineEdges(EdgeTracer(sdf.values().data(), m.nx, m.ny, 1 / h, a, b), m.nx, m.ny, &m);
   else
     m.refined.assign(n, 0);
 }
