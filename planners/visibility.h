@@ -13,11 +13,13 @@
 ///
 /// The map is planar: the vantage point and the cells lie in the plane the
 /// SdfGrid was sampled in; rho(x_o) = varrho(x_o) is read bilinearly
-/// (Algorithm 1 line 2). First-order accurate: it differs from exact ray
-/// casting along shadow edges, mostly within one cell of them; building
-/// corners are rounded by a fraction of a cell, so behind a corner close to
-/// the vantage point an edge can end a few cells off (README "Visibility
-/// maps" has the measured figures).
+/// (Algorithm 1 line 2). The sweep is first-order accurate: it rounds
+/// building corners by a fraction of a cell, so behind a corner close to the
+/// vantage point a shadow edge can end a few cells off. By default (mrsim
+/// decision, VisibilityOptions::refine_edges) the cells along the sweep's
+/// shadow edges are then re-decided by marching their segment through the
+/// free discs the samples certify, which puts the edges within one cell of
+/// exact ray casting (README "Visibility maps" has the measured figures).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -63,12 +65,14 @@ struct VisibilityOptions {
   /// carried. Infinity: plain (2.14). Must be > 0.
   double band_cells = 1.0;
   /// mrsim's edge refinement (README "Visibility maps"): after the sweep,
-  /// the cells on either side of each visible/hidden transition are
-  /// re-decided by sphere tracing the segment to the vantage point on the
-  /// Lipschitz lower bound max_c (varrho_c - |p - c|) of the sampled
-  /// distances, and a cell that changes brings its 8 neighbours in. Shadow
-  /// edges then follow the sampled corners instead of their first-order
-  /// rounding. false: plain Algorithm 1.
+  /// the cells on either side of each visible/hidden transition between two
+  /// cells outside the obstacles are re-decided by marching the segment to
+  /// the vantage point through the discs B(c, varrho_c) of the 4 x 4 samples
+  /// around each point (free space, as the samples are exact distances), and
+  /// a cell that changes brings its 8 neighbours in. Shadow edges then
+  /// follow the sampled corners instead of their first-order rounding. A
+  /// cell it changes gets rho_h = 0 (visible) or -1e-3 h (hidden).
+  /// false: plain Algorithm 1.
   bool refine_edges = true;
 };
 
