@@ -111,20 +111,39 @@ class EdgeTracer {
 
   bool Inside(int k) const { return phi_[k] < 0; }
 
-  // True iff the segment cell (i, j) -> vantage point is covered.
-  bool Clear(int i, int j) const {
-    const double dx = a_ - i, dy = b_ - j;
-    const double len = std::sqrt(dx * dx + dy * dy);
-    if (!(len > 0)) return !Inside(j * nx_ + i);
-    const double ux = dx / len, uy = dy / len;
-    for (double t = 0;;) {
-      const double x = i + t * ux, y = j + t * uy;
-      double step = NearestExit(x, y, ux, uy);
-      if (step < kFar) step = std::max(step, WindowExit(x, y, ux, uy));
-      if (step < kHit) return false;
-      t += step;
-      if (t >= len) return true;
+  // clear[l] = 1 iff the segment cell k[l] -> vantage point is covered, for
+  // l < n <= kLanes. The rays are marched together, one step each in turn,
+  // so that their (latency-bound) steps overlap.
+  static constexpr int kLanes = 8;
+  void Clear(const int* k, int n, std::uint8_t* clear) const {
+    double x0[kLanes], y0[kLanes], ux[kLanes], uy[kLanes], len[kLanes], t[kLanes];
+    bool live[kLanes];
+    int left = 0;
+    for (int l = 0; l < n; ++l) {
+      x0[l] = k[l] % nx_;
+      y0[l] = k[l] / nx_;
+      const double dx = a_ - x0[l], dy = b_ - y0[l];
+      len[l] = std::sqrt(dx * dx + dy * dy);
+      t[l] = 0;
+      live[l] = len[l] > 0;
+      clear[l] = live[l] ? 1 : !Inside(k[l]);
+      ux[l] = live[l] ? dx / len[l] : 0;
+      uy[l] = live[l] ? dy / len[l] : 0;
+      left += live[l];
     }
+    while (left > 0)
+      for (int l = 0; l < n; ++l) {
+        if (!live[l]) continue;
+        const double x = x0[l] + t[l] * ux[l], y = y0[l] + t[l] * uy[l];
+        double step = NearestExit(x, y, ux[l], uy[l]);
+        if (step < kFar) step = std::max(step, WindowExit(x, y, ux[l], uy[l]));
+        t[l] += step;
+        if (step < kHit || t[l] >= len[l]) {
+          clear[l] = step >= kHit;
+          live[l] = false;
+          --left;
+        }
+      }
   }
 
  private:
@@ -195,21 +214,29 @@ void RefineEdges(const EdgeTracer& tracer, int nx, int ny, VisibilityMap* m) {
         stack.push_back(k);
       }
     }
+  int batch[EdgeTracer::kLanes];
+  std::uint8_t clear[EdgeTracer::kLanes];
   while (!stack.empty()) {
-    const int k = stack.back();
-    stack.pop_back();
-    const int i = k % nx, j = k / nx;
-    const std::uint8_t v = tracer.Clear(i, j) ? 1 : 0;
-    if (v == vis[k]) continue;
-    vis[k] = v;
-    m->rho_m[k] = v ? 0.0 : -1e-3 * m->cell_m;  // on a shadow edge
-    for (int dj = -1; dj <= 1; ++dj)
-      for (int di = -1; di <= 1; ++di) {
-        const int ii = i + di, jj = j + dj;
-        if (ii < 0 || jj < 0 || ii >= nx || jj >= ny || done[jj * nx + ii]) continue;
-        done[jj * nx + ii] = 1;
-        stack.push_back(jj * nx + ii);
-      }
+    int n = 0;
+    while (n < EdgeTracer::kLanes && !stack.empty()) {
+      batch[n++] = stack.back();
+      stack.pop_back();
+    }
+    tracer.Clear(batch, n, clear);
+    for (int l = 0; l < n; ++l) {
+      const int k = batch[l];
+      if (clear[l] == vis[k]) continue;
+      vis[k] = clear[l];
+      m->rho_m[k] = clear[l] ? 0.0 : -1e-3 * m->cell_m;  // on a shadow edge
+      const int i = k % nx, j = k / nx;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int ii = i + di, jj = j + dj;
+          if (ii < 0 || jj < 0 || ii >= nx || jj >= ny || done[jj * nx + ii]) continue;
+          done[jj * nx + ii] = 1;
+          stack.push_back(jj * nx + ii);
+        }
+    }
   }
 }
 
