@@ -147,8 +147,8 @@ class EdgeTracer {
   }
 
  private:
-  // How far the ray (x, y) + s (ux, uy) runs inside the disc of sample
-  // (i, j); -inf if (x, y) is not inside it.
+  // How far the ray p + s (ux, uy) runs inside the disc of radius r around
+  // the sample c, w = p - c; -inf if p is not inside it.
   double Exit(double wx, double wy, double r, double ux, double uy) const {
     const double b = wx * ux + wy * uy, q = wx * wx + wy * wy - r * r;
     return q < 0 && r > 0 ? std::sqrt(b * b - q) - b : -std::numeric_limits<double>::infinity();
