@@ -1,7 +1,9 @@
 #include "planners/visibility.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "planners/error.h"
@@ -88,6 +90,156 @@ class Sweep {
   int row_up_ = 0;
 };
 
+// The edge refinement (README "Visibility maps", decision "exact shadow
+// edges"): cells at the sweep's visible/hidden transitions are re-decided by
+// marching the segment to the vantage point through the free space that the
+// samples certify. The samples are exact signed distances at the cell
+// centres c, so each open disc B(c, varrho(c)) with varrho(c) > 0 is free;
+// the segment is called clear iff the discs of the 4 x 4 samples around each
+// point reached cover it (equivalently the Lipschitz lower bound
+// L(p) = max_c (varrho(c) - |p - c|) <= varrho(p) stays > 0 on it). That is
+// exact at a convex corner (a sample in the corner's Voronoi region has the
+// corner on its circle), which the bilinear interpolant rounds by up to a
+// third of a cell. Each step goes to the farthest exit of the ray from a disc
+// containing the current point, so a ray grazing a corner crosses the
+// corner's disc in one step. Index coordinates (centres at integers),
+// distances in cells.
+class EdgeTracer {
+ public:
+  EdgeTracer(const double* phi, int nx, int ny, double inv_h, double a, double b)
+      : phi_(phi), nx_(nx), ny_(ny), inv_h_(inv_h), a_(a), b_(b) {}
+
+  bool Inside(int k) const { return phi_[k] < 0; }
+
+  // clear[l] = 1 iff the segment cell k[l] -> vantage point is covered, for
+  // l < n <= kLanes. The rays are marched together, one step each in turn,
+  // so that their (latency-bound) steps overlap.
+  static constexpr int kLanes = 8;
+  void Clear(const int* k, int n, std::uint8_t* clear) const {
+    double x0[kLanes], y0[kLanes], ux[kLanes], uy[kLanes], len[kLanes], t[kLanes];
+    bool live[kLanes];
+    int left = 0;
+    for (int l = 0; l < n; ++l) {
+      x0[l] = k[l] % nx_;
+      y0[l] = k[l] / nx_;
+      const double dx = a_ - x0[l], dy = b_ - y0[l];
+      len[l] = std::sqrt(dx * dx + dy * dy);
+      t[l] = 0;
+      live[l] = len[l] > 0;
+      clear[l] = live[l] ? 1 : !Inside(k[l]);
+      ux[l] = live[l] ? dx / len[l] : 0;
+      uy[l] = live[l] ? dy / len[l] : 0;
+      left += live[l];
+    }
+    while (left > 0)
+      for (int l = 0; l < n; ++l) {
+        if (!live[l]) continue;
+        const double x = x0[l] + t[l] * ux[l], y = y0[l] + t[l] * uy[l];
+        double step = NearestExit(x, y, ux[l], uy[l]);
+        if (step < kFar) step = std::max(step, WindowExit(x, y, ux[l], uy[l]));
+        t[l] += step;
+        if (step < kHit || t[l] >= len[l]) {
+          clear[l] = step >= kHit;
+          live[l] = false;
+          --left;
+        }
+      }
+  }
+
+ private:
+  // How far the ray p + s (ux, uy) runs inside the disc of radius r around
+  // the sample c, w = p - c; -inf if p is not inside it.
+  double Exit(double wx, double wy, double r, double ux, double uy) const {
+    const double b = wx * ux + wy * uy, q = wx * wx + wy * wy - r * r;
+    return q < 0 && r > 0 ? std::sqrt(b * b - q) - b : -std::numeric_limits<double>::infinity();
+  }
+
+  // The exit from the nearest sample's disc. x, y >= -0.5 on the segment:
+  // truncating x + 0.5 rounds.
+  double NearestExit(double x, double y, double ux, double uy) const {
+    const int i = std::min(static_cast<int>(x + 0.5), nx_ - 1);
+    const int j = std::min(static_cast<int>(y + 0.5), ny_ - 1);
+    return Exit(x - i, y - j, phi_[j * nx_ + i] * inv_h_, ux, uy);
+  }
+
+  // The farthest exit over the 4 x 4 samples around (x, y); inside the grid
+  // one row of four at a time.
+  double WindowExit(double x, double y, double ux, double uy) const {
+    const int i0 = static_cast<int>(std::floor(x)) - 1, j0 = static_cast<int>(std::floor(y)) - 1;
+    double best = -std::numeric_limits<double>::infinity();
+    if (i0 >= 0 && j0 >= 0 && i0 + 3 < nx_ && j0 + 3 < ny_) {
+      using A4 = Eigen::Array4d;
+      const A4 wx = x - (i0 + A4(0, 1, 2, 3));
+      const A4 wx2 = wx.square(), bx = wx * ux;
+      for (int j = j0; j < j0 + 4; ++j) {
+        const A4 r = Eigen::Map<const A4>(phi_ + static_cast<size_t>(j) * nx_ + i0) * inv_h_;
+        const double wy = y - j;
+        const A4 b = bx + wy * uy, q = wx2 + wy * wy - r * r;
+        const A4 exit = (b.square() - q).max(0.0).sqrt() - b;
+        best = std::max(best, ((q < 0) && (r > 0)).select(exit, -std::numeric_limits<double>::infinity()).maxCoeff());
+      }
+      return best;
+    }
+    for (int j = std::max(j0, 0); j <= std::min(j0 + 3, ny_ - 1); ++j)
+      for (int i = std::max(i0, 0); i <= std::min(i0 + 3, nx_ - 1); ++i)
+        best = std::max(best, Exit(x - i, y - j, phi_[j * nx_ + i] * inv_h_, ux, uy));
+    return best;
+  }
+
+  static constexpr double kFar = 1.0;   // [cells] a longer step from the nearest disc is taken as is
+  static constexpr double kHit = 1e-3;  // [cells] a shorter step counts as blocked
+  const double* phi_;
+  int nx_, ny_;
+  double inv_h_, a_, b_;
+};
+
+// Re-decides the cells on either side of every transition of `visible` by
+// EdgeTracer; a cell that changes brings its 8 neighbours in, so an edge the
+// sweep put several cells off is followed to where the tracer puts it.
+void RefineEdges(const EdgeTracer& tracer, int nx, int ny, VisibilityMap* m) {
+  std::vector<std::uint8_t>& vis = m->visible;
+  std::vector<std::uint8_t>& done = m->refined;
+  std::vector<int>& stack = m->work;
+  done.assign(vis.size(), 0);
+  stack.clear();
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int k = j * nx + i;
+      if (tracer.Inside(k)) continue;
+      auto differs = [&](int q) { return vis[q] != vis[k] && !tracer.Inside(q); };
+      const bool edge = (i + 1 < nx && differs(k + 1)) || (i > 0 && differs(k - 1)) ||
+                        (j + 1 < ny && differs(k + nx)) || (j > 0 && differs(k - nx));
+      if (edge) {
+        done[k] = 1;
+        stack.push_back(k);
+      }
+    }
+  int batch[EdgeTracer::kLanes];
+  std::uint8_t clear[EdgeTracer::kLanes];
+  while (!stack.empty()) {
+    int n = 0;
+    while (n < EdgeTracer::kLanes && !stack.empty()) {
+      batch[n++] = stack.back();
+      stack.pop_back();
+    }
+    tracer.Clear(batch, n, clear);
+    for (int l = 0; l < n; ++l) {
+      const int k = batch[l];
+      if (clear[l] == vis[k]) continue;
+      vis[k] = clear[l];
+      m->rho_m[k] = clear[l] ? 0.0 : -1e-3 * m->cell_m;  // on a shadow edge
+      const int i = k % nx, j = k / nx;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int ii = i + di, jj = j + dj;
+          if (ii < 0 || jj < 0 || ii >= nx || jj >= ny || done[jj * nx + ii]) continue;
+          done[jj * nx + ii] = 1;
+          stack.push_back(jj * nx + ii);
+        }
+    }
+  }
+}
+
 }  // namespace
 
 void ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m, VisibilityMap* out,
@@ -116,6 +268,10 @@ void ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m, Vis
               options.band_cells * h);
   sweep.Run();
   for (size_t k = 0; k < n; ++k) m.visible[k] = m.rho_m[k] >= 0 ? 1 : 0;
+  if (options.refine_edges)
+    RefineEdges(EdgeTracer(sdf.values().data(), m.nx, m.ny, 1 / h, a, b), m.nx, m.ny, &m);
+  else
+    m.refined.assign(n, 0);
 }
 
 VisibilityMap ComputeVisibility(const SdfGrid& sdf, const Eigen::Vector2d& vantage_m,
