@@ -45,7 +45,10 @@ struct UgvState {
 
 struct PhysicsOptions {
   double dt_s = 0;  ///< Step; 0 takes WorldDef::dt_s.
-  int solver_iterations = 10;  ///< Bullet's sequential-impulse iterations.
+  /// Bullet's sequential-impulse iterations. 5 (Bullet's default is 10) keeps
+  /// every accuracy test (commanded v, w within 5 %, straight-line drift,
+  /// wall stop) and costs 30 % less per step (README "Speed").
+  int solver_iterations = 5;
 };
 
 class Physics {

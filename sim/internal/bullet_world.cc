@@ -1,12 +1,81 @@
 #include "sim/internal/bullet_world.h"
 
+#include <BulletCollision/CollisionDispatch/btSimulationIslandManager.h>
 #include <BulletCollision/CollisionShapes/btTriangleMesh.h>
 
+#include <algorithm>
 #include <string>
 
 #include "sim/error.h"
 
 namespace mrsim::sim::internal {
+
+void DynamicsWorld::createPredictiveContacts(btScalar timeStep) {
+  releasePredictiveContacts();
+  for (int i = 0; i < m_nonStaticRigidBodies.size(); ++i)
+    if (m_nonStaticRigidBodies[i]->getCcdSquareMotionThreshold() != 0) {
+      btDiscreteDynamicsWorld::createPredictiveContacts(timeStep);
+      return;
+    }
+}
+
+namespace {
+
+int IslandOf(const btTypedConstraint* c) {
+  const int a = c->getRigidBodyA().getIslandTag();
+  return a >= 0 ? a : c->getRigidBodyB().getIslandTag();
+}
+
+}  // namespace
+
+struct DynamicsWorld::Batcher final : btSimulationIslandManager::IslandCallback {
+  DynamicsWorld& w;
+  const btContactSolverInfo& info;
+  Batcher(DynamicsWorld& world, const btContactSolverInfo& i) : w(world), info(i) {}
+
+  void processIsland(btCollisionObject** bodies, int num_bodies, btPersistentManifold** manifolds, int num_manifolds,
+                     int island) override {
+    if (island < 0) {  // islands not split: everything in one call
+      Solve(bodies, num_bodies, manifolds, num_manifolds, w.sorted_.data(), static_cast<int>(w.sorted_.size()));
+      return;
+    }
+    const auto [lo, hi] = std::equal_range(w.sorted_island_.begin(), w.sorted_island_.end(), island);
+    w.batch_bodies_.insert(w.batch_bodies_.end(), bodies, bodies + num_bodies);
+    w.batch_manifolds_.insert(w.batch_manifolds_.end(), manifolds, manifolds + num_manifolds);
+    w.batch_constraints_.insert(w.batch_constraints_.end(), w.sorted_.begin() + (lo - w.sorted_island_.begin()),
+                                w.sorted_.begin() + (hi - w.sorted_island_.begin()));
+    if (static_cast<int>(w.batch_bodies_.size()) >= kSolverBatchBodies) Flush();
+  }
+
+  void Flush() {
+    if (!w.batch_bodies_.empty())
+      Solve(w.batch_bodies_.data(), static_cast<int>(w.batch_bodies_.size()), w.batch_manifolds_.data(),
+            static_cast<int>(w.batch_manifolds_.size()), w.batch_constraints_.data(), static_cast<int>(w.batch_constraints_.size()));
+    w.batch_bodies_.clear();
+    w.batch_manifolds_.clear();
+    w.batch_constraints_.clear();
+  }
+
+  void Solve(btCollisionObject** bodies, int num_bodies, btPersistentManifold** manifolds, int num_manifolds,
+             btTypedConstraint** constraints, int num_constraints) {
+    w.getConstraintSolver()->solveGroup(bodies, num_bodies, manifolds, num_manifolds, num_constraints ? constraints : nullptr,
+                                        num_constraints, info, w.getDebugDrawer(), w.getDispatcher());
+  }
+};
+
+void DynamicsWorld::solveConstraints(btContactSolverInfo& info) {
+  sorted_.clear();
+  for (int i = 0; i < m_constraints.size(); ++i) sorted_.push_back(m_constraints[i]);
+  std::stable_sort(sorted_.begin(), sorted_.end(),
+                   [](const btTypedConstraint* a, const btTypedConstraint* b) { return IslandOf(a) < IslandOf(b); });
+  sorted_island_.resize(sorted_.size());
+  for (size_t i = 0; i < sorted_.size(); ++i) sorted_island_[i] = IslandOf(sorted_[i]);
+  Batcher batcher(*this, info);
+  getConstraintSolver()->prepareSolve(getNumCollisionObjects(), getDispatcher()->getNumManifolds());
+  getSimulationIslandManager()->buildAndProcessIslands(getDispatcher(), this, &batcher);
+  batcher.Flush();
+  getConstraintSolver()->allSolved(info, getDebugDrawer());
+}
 
 BulletWorld::BulletWorld() = default;
 
@@ -18,7 +87,7 @@ BulletWorld::~BulletWorld() {
 }
 
 void BulletWorld::CreateWorld(const Eigen::Vector3d& gravity_mps2) {
-  world = std::make_unique<btDiscreteDynamicsWorld>(&dispatcher, &broadphase, &solver, &config);
+  world = std::make_unique<DynamicsWorld>(&dispatcher, &broadphase, &solver, &config);
   world->setGravity(ToBt(gravity_mps2));
 }
 

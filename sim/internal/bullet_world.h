@@ -15,13 +15,43 @@ class btTriangleMesh;
 
 namespace mrsim::sim::internal {
 
+/// A btDiscreteDynamicsWorld with two changes to Bullet 3.24's pipeline that
+/// leave the equations alone:
+/// - Islands are solved in batches of about kSolverBatchBodies bodies, each
+///   batch's solver rows staying in cache across the iterations (one batch
+///   for 1000 e-pucks streams ~6 MB of rows per iteration from memory).
+///   Bullet's own island callback finds each island's joints by a linear
+///   scan over all joints (quadratic in the number of robots); here they are
+///   found by binary search in the joints sorted by island.
+/// - The continuous-collision pass is skipped when no body asks for it:
+///   Bullet integrates every body once more there (createPredictiveContacts,
+///   ~4 % of an e-puck step) only to find no body with a CCD threshold.
+class DynamicsWorld final : public btDiscreteDynamicsWorld {
+ public:
+  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+  static constexpr int kSolverBatchBodies = 64;
+
+  void solveConstraints(btContactSolverInfo& info) override;
+
+ protected:
+  void createPredictiveContacts(btScalar timeStep) override;
+
+ private:
+  struct Batcher;
+  std::vector<btTypedConstraint*> sorted_;  // by island, creation order within one
+  std::vector<int> sorted_island_;
+  std::vector<btCollisionObject*> batch_bodies_;
+  std::vector<btPersistentManifold*> batch_manifolds_;
+  std::vector<btTypedConstraint*> batch_constraints_;
+};
+
 struct BulletWorld {
   // Declaration order = reverse destruction order: the world goes first.
   btDefaultCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
-  std::unique_ptr<btDiscreteDynamicsWorld> world;
+  std::unique_ptr<DynamicsWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btTriangleMesh>> meshes;
   std::vector<std::unique_ptr<btRigidBody>> bodies;  // creation order
