@@ -77,6 +77,17 @@ void DynamicsWorld::solveConstraints(btContactSolverInfo& info) {
   getConstraintSolver()->allSolved(info, getDebugDrawer());
 }
 
+void DynamicsWorld::predictUnconstraintMotion(btScalar timeStep) {
+  const bool continuous = getDispatchInfo().m_useContinuous;
+  for (int i = 0; i < m_nonStaticRigidBodies.size(); ++i) {
+    btRigidBody* b = m_nonStaticRigidBodies[i];
+    if (b->isStaticOrKinematicObject()) continue;
+    // BulletWorld::Body never enables Bullet's "additional damping".
+    if (b->getLinearDamping() != 0 || b->getAngularDamping() != 0) b->applyDamping(timeStep);
+    if (continuous) b->predictIntegratedTransform(timeStep, b->getInterpolationWorldTransform());
+  }
+}
+
 BulletWorld::BulletWorld() = default;
 
 BulletWorld::~BulletWorld() {

@@ -26,6 +26,12 @@ namespace mrsim::sim::internal {
 /// - The continuous-collision pass is skipped when no body asks for it:
 ///   Bullet integrates every body once more there (createPredictiveContacts,
 ///   ~4 % of an e-puck step) only to find no body with a CCD threshold.
+/// - Without continuous collision (dispatch info m_useContinuous false) the
+///   predicted "interpolation" transform of predictUnconstraintMotion is read
+///   by nobody before integrateTransforms overwrites it (no motion states
+///   here), so it is not computed; damping, 1 - (1 - d)^dt, is applied only
+///   to bodies with d != 0 (Bullet calls pow() twice per body for d = 0).
+///   Together ~7 % of an e-puck step.
 class DynamicsWorld final : public btDiscreteDynamicsWorld {
  public:
   using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
@@ -35,6 +41,7 @@ class DynamicsWorld final : public btDiscreteDynamicsWorld {
 
  protected:
   void createPredictiveContacts(btScalar timeStep) override;
+  void predictUnconstraintMotion(btScalar timeStep) override;
 
  private:
   struct Batcher;
