@@ -45,10 +45,11 @@ struct UgvState {
 
 struct PhysicsOptions {
   double dt_s = 0;  ///< Step; 0 takes WorldDef::dt_s.
-  /// Bullet's sequential-impulse iterations. 5 (Bullet's default is 10) keeps
-  /// every accuracy test (commanded v, w within 5 %, straight-line drift,
-  /// wall stop) and costs 30 % less per step (README "Speed").
-  int solver_iterations = 5;
+  /// Bullet's sequential-impulse iterations. 4 (Bullet's default is 10):
+  /// steady-state e-puck (v, w) errors stay below 0.4 % (10: below 0.25 %),
+  /// the start-up lag over 0.5 m grows from 2.4 to 6.4 mm; a step costs
+  /// ~40 % fewer instructions (README "Speed").
+  int solver_iterations = 4;
 };
 
 class Physics {
