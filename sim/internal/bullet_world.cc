@@ -4,6 +4,7 @@
 #include <BulletCollision/CollisionShapes/btTriangleMesh.h>
 
 #include <algorithm>
+#include <new>
 #include <string>
 
 #include "sim/error.h"
@@ -25,6 +26,64 @@ int IslandOf(const btTypedConstraint* c) {
   const int a = c->getRigidBodyA().getIslandTag();
   return a >= 0 ? a : c->getRigidBodyB().getIslandTag();
 }
+
+// Contact of a sphere with a static plane: the plane's point under the
+// centre, depth = centre height - radius. The contact Bullet's
+// btConvexPlaneCollisionAlgorithm finds for a sphere (its support point
+// along -n; no perturbation for non-polyhedral shapes), without its two
+// transform inversions and virtual support query: ~9 % of an e-puck step.
+class SpherePlaneAlgorithm final : public btCollisionAlgorithm {
+ public:
+  SpherePlaneAlgorithm(const btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* a,
+                       const btCollisionObjectWrapper* b, bool swapped)
+      : btCollisionAlgorithm(ci), swapped_(swapped) {
+    const btCollisionObject* sphere = (swapped ? b : a)->getCollisionObject();
+    const btCollisionObject* plane = (swapped ? a : b)->getCollisionObject();
+    if (m_dispatcher->needsCollision(sphere, plane)) manifold_ = m_dispatcher->getNewManifold(sphere, plane);
+  }
+  ~SpherePlaneAlgorithm() override {
+    if (manifold_) m_dispatcher->releaseManifold(manifold_);
+  }
+
+  void processCollision(const btCollisionObjectWrapper* a, const btCollisionObjectWrapper* b, const btDispatcherInfo&,
+                        btManifoldResult* out) override {
+    if (!manifold_) return;
+    const btCollisionObjectWrapper* s = swapped_ ? b : a;
+    const btCollisionObjectWrapper* p = swapped_ ? a : b;
+    const auto* plane = static_cast<const btStaticPlaneShape*>(p->getCollisionShape());
+    const auto* sphere = static_cast<const btSphereShape*>(s->getCollisionShape());
+    const btTransform& X_WP = p->getWorldTransform();
+    const btVector3 n_W = X_WP.getBasis() * plane->getPlaneNormal();
+    const btVector3& c_W = s->getWorldTransform().getOrigin();
+    const btScalar height = n_W.dot(c_W - X_WP.getOrigin()) - plane->getPlaneConstant();
+    const btScalar depth = height - sphere->getRadius();
+    out->setPersistentManifold(manifold_);
+    // The manifold's bodies are (sphere, plane); btManifoldResult swaps the
+    // point for a (plane, sphere) pair itself.
+    if (depth < manifold_->getContactBreakingThreshold()) out->addContactPoint(n_W, c_W - height * n_W, depth);
+    if (manifold_->getNumContacts()) out->refreshContactPoints();
+  }
+  btScalar calculateTimeOfImpact(btCollisionObject*, btCollisionObject*, const btDispatcherInfo&, btManifoldResult*) override {
+    return 1;
+  }
+  void getAllContactManifolds(btManifoldArray& manifolds) override {
+    if (manifold_) manifolds.push_back(manifold_);
+  }
+
+ private:
+  btPersistentManifold* manifold_ = nullptr;
+  bool swapped_;
+};
+
+struct SpherePlaneCreateFunc final : btCollisionAlgorithmCreateFunc {
+  explicit SpherePlaneCreateFunc(bool swapped) { m_swapped = swapped; }
+  btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* a,
+                                                 const btCollisionObjectWrapper* b) override {
+    // The dispatcher's pool holds Bullet's largest algorithm; this one is smaller.
+    void* mem = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(SpherePlaneAlgorithm));
+    return new (mem) SpherePlaneAlgorithm(ci, a, b, m_swapped);
+  }
+};
 
 }  // namespace
 
@@ -98,6 +157,10 @@ BulletWorld::~BulletWorld() {
 }
 
 void BulletWorld::CreateWorld(const Eigen::Vector3d& gravity_mps2) {
+  sphere_plane = std::make_unique<SpherePlaneCreateFunc>(false);
+  plane_sphere = std::make_unique<SpherePlaneCreateFunc>(true);
+  dispatcher.registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, STATIC_PLANE_PROXYTYPE, sphere_plane.get());
+  dispatcher.registerCollisionCreateFunc(STATIC_PLANE_PROXYTYPE, SPHERE_SHAPE_PROXYTYPE, plane_sphere.get());
   world = std::make_unique<DynamicsWorld>(&dispatcher, &broadphase, &solver, &config);
   world->setGravity(ToBt(gravity_mps2));
 }

@@ -58,6 +58,8 @@ struct BulletWorld {
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
+  // Sphere-plane contacts (the e-puck wheels on the ground), both pair orders.
+  std::unique_ptr<btCollisionAlgorithmCreateFunc> sphere_plane, plane_sphere;
   std::unique_ptr<DynamicsWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btTriangleMesh>> meshes;
@@ -69,7 +71,8 @@ struct BulletWorld {
   BulletWorld(const BulletWorld&) = delete;
   BulletWorld& operator=(const BulletWorld&) = delete;
 
-  /// Creates `world` with this gravity.
+  /// Creates `world` with this gravity (and registers the sphere-plane
+  /// contact algorithm).
   void CreateWorld(const Eigen::Vector3d& gravity_mps2);
 
   template <class S, class... A>
