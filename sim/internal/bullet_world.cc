@@ -163,6 +163,9 @@ void BulletWorld::CreateWorld(const Eigen::Vector3d& gravity_mps2) {
   dispatcher.registerCollisionCreateFunc(STATIC_PLANE_PROXYTYPE, SPHERE_SHAPE_PROXYTYPE, plane_sphere.get());
   world = std::make_unique<DynamicsWorld>(&dispatcher, &broadphase, &solver, &config);
   world->setGravity(ToBt(gravity_mps2));
+  // Static bodies never move (nothing here moves them): their AABBs are
+  // computed once, when added, not again in every step.
+  world->setForceUpdateAllAabbs(false);
 }
 
 btRigidBody* BulletWorld::Body(double mass, const btVector3& inertia, btCollisionShape* shape, const btTransform& X,
