@@ -19,7 +19,7 @@ namespace mrsim::sim::internal {
 /// leave the equations alone:
 /// - Islands are solved in batches of about kSolverBatchBodies bodies, each
 ///   batch's solver rows staying in cache across the iterations (one batch
-///   for 1000 e-pucks streams ~6 MB of rows per iteration from memory).
+///   for 1000 e-pucks streams 4.6 MB of rows per iteration from memory).
 ///   Bullet's own island callback finds each island's joints by a linear
 ///   scan over all joints (quadratic in the number of robots); here they are
 ///   found by binary search in the joints sorted by island.
