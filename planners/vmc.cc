@@ -17,6 +17,24 @@ double WrapAngle(double a) {
   return a <= -kPi ? a + k2Pi : a;
 }
 
+namespace {
+// atan(t) = -t p(t^2) with p = -1 + t^2/3 - t^4/5 + ... - t^20/21 (Horner),
+// for |t| <= tan(15 deg): 11 terms, error < 1e-14.
+inline double AtanSeriesPoly(double t2) {
+  double p = -1.0 / 21.0;
+  p = p * t2 + 1.0 / 19.0;
+  p = p * t2 - 1.0 / 17.0;
+  p = p * t2 + 1.0 / 15.0;
+  p = p * t2 - 1.0 / 13.0;
+  p = p * t2 + 1.0 / 11.0;
+  p = p * t2 - 1.0 / 9.0;
+  p = p * t2 + 1.0 / 7.0;
+  p = p * t2 - 1.0 / 5.0;
+  p = p * t2 + 1.0 / 3.0;
+  return p * t2 - 1.0;
+}
+}  // namespace
+
 double FastAtan2(double y, double x) {
   constexpr double kPi = std::numbers::pi;
   const double ax = std::abs(x), ay = std::abs(y);
@@ -33,17 +51,7 @@ double FastAtan2(double y, double x) {
   }
   const double t2 = t * t;
   // atan(t) = t - t^3/3 + t^5/5 - ...; |t| <= 0.268, 11 terms: error < 1e-14.
-  double p = -1.0 / 21.0;
-  p = p * t2 + 1.0 / 19.0;
-  p = p * t2 - 1.0 / 17.0;
-  p = p * t2 + 1.0 / 15.0;
-  p = p * t2 - 1.0 / 13.0;
-  p = p * t2 + 1.0 / 11.0;
-  p = p * t2 - 1.0 / 9.0;
-  p = p * t2 + 1.0 / 7.0;
-  p = p * t2 - 1.0 / 5.0;
-  p = p * t2 + 1.0 / 3.0;
-  p = p * t2 - 1.0;
+  const double p = AtanSeriesPoly(t2);
   double a = base - p * t;  // atan of the reduced ratio, in [0, pi/4]
   if (swap) a = kPi / 2.0 - a;
   if (x < 0.0) a = kPi - a;
@@ -287,17 +295,7 @@ double AngleErrorSum(int n, const double* __restrict dx, const double* __restric
     const double tr = (kSqrt3 * t - 1.0) / (kSqrt3 + t);
     t = red ? tr : t;
     const double t2 = t * t;
-    double p = -1.0 / 21.0;
-    p = p * t2 + 1.0 / 19.0;
-    p = p * t2 - 1.0 / 17.0;
-    p = p * t2 + 1.0 / 15.0;
-    p = p * t2 - 1.0 / 13.0;
-    p = p * t2 + 1.0 / 11.0;
-    p = p * t2 - 1.0 / 9.0;
-    p = p * t2 + 1.0 / 7.0;
-    p = p * t2 - 1.0 / 5.0;
-    p = p * t2 + 1.0 / 3.0;
-    p = p * t2 - 1.0;
+    const double p = AtanSeriesPoly(t2);
     double a = (red ? kPi / 6.0 : 0.0) - p * t;
     a = c > ad ? kPi / 2.0 - a : a;
     a = d < 0.0 ? kPi - a : a;
