@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/cli.h"
+#include "experiments/cli_args.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
 #include "planners/dec_vmcpso.h"
@@ -60,9 +61,9 @@ MovingOptions ParseMovingArgs(const Args& args) {
       "tracking; writes DIR/summary.json, DIR/velocities.csv, DIR/trajectory.csv, snapshots and plots\n"
       "(README \"mrsim exp moving-target\").\n";
   MovingOptions o;
-  FlagWalker w(args, kUsage);
+  ArgCursor w(args, kUsage);
   while (w.Next()) {
-    const std::string& a = w.flag();
+    const std::string& a = w.arg();
     if (a == "--out") o.out = w.Value();
     else if (a == "--world") o.world = w.Value();
     else if (a == "--video") o.video = w.Value();

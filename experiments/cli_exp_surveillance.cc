@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/cli.h"
-#include "experiments/visibility_maps.h"
 #include "experiments/cli_args.h"
+#include "experiments/visibility_maps.h"
 #include "experiments/plan_problem.h"
 #include "planners/rng.h"
 #include "render/image.h"
@@ -66,10 +66,7 @@ Options ParseArgs(const Args& args) {
   ArgCursor cur(args, kUsage);
   while (cur.Next()) {
     const std::string& a = cur.arg();
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (a == "--out") {
+    if (a == "--out") {
       o.out = cur.Value();
     } else if (a == "--video") {
       o.video = cur.Value();

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "experiments/cli.h"
+#include "experiments/cli_args.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
 #include "planners/tracking.h"
@@ -49,9 +50,9 @@ TableOptions ParseTableArgs(const Args& args) {
       "writes DIR/results.csv, DIR/planning_times.csv, DIR/convergence.csv, DIR/particles.csv,\n"
       "DIR/paths.csv, DIR/plans/*.json and PNG plots (README \"mrsim exp vmcpso-table\").\n";
   TableOptions o;
-  FlagWalker w(args, kUsage);
+  ArgCursor w(args, kUsage);
   while (w.Next()) {
-    const std::string& a = w.flag();
+    const std::string& a = w.arg();
     if (a == "--out") o.out = w.Value();
     else if (a == "--seeds") o.seeds = w.PositiveInt();
     else if (a == "--physics") o.physics = ParsePhysicsFlag(a, w.Value());

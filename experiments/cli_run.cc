@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "experiments/cli.h"
+#include "experiments/cli_args.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
 #include "planners/team/rendezvous.h"
@@ -43,25 +44,19 @@ Options ParseArgs(const Args& args) {
       "Plans the world's rendezvous mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
       "controller and writes DIR/summary.json and DIR/trajectory.csv (README).\n";
   Options o;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw InputError(a + ": missing value\n" + kUsage);
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (a == "--seed") {
-      o.seed = ParseSeed("--seed", value());
+  ArgCursor cur(args, kUsage);
+  while (cur.Next()) {
+    const std::string& a = cur.arg();
+    if (a == "--seed") {
+      o.seed = ParseSeed("--seed", cur.Value());
     } else if (a == "--out") {
-      o.out = value();
+      o.out = cur.Value();
     } else if (a == "--video") {
-      o.video = value();
+      o.video = cur.Value();
     } else if (a == "--physics") {
-      o.physics = ParsePhysicsFlag("--physics", value());
+      o.physics = ParsePhysicsFlag("--physics", cur.Value());
     } else if (a == "--snapshots") {
-      std::stringstream ss(value());
+      std::stringstream ss(cur.Value());
       std::string item;
       while (std::getline(ss, item, ',')) {
         char* end = nullptr;
@@ -71,15 +66,11 @@ Options ParseArgs(const Args& args) {
         }
         o.snapshots.push_back(t);
       }
-    } else if (!a.empty() && a[0] == '-') {
-      throw InputError("unknown option " + a + "\n" + kUsage);
-    } else if (o.world.empty()) {
-      o.world = a;
     } else {
-      throw InputError(std::string("run takes one world file\n") + kUsage);
+      cur.Positional(&o.world, "run", "world file");
     }
   }
-  if (o.world.empty()) throw InputError(std::string("missing WORLD\n") + kUsage);
+  cur.Require(o.world, "WORLD");
   return o;
 }
 
@@ -275,7 +266,7 @@ int RunRunCommand(const Args& args) {
     json r;
     r["name"] = names[i];
     const ArrivalDetector& ex = arrivals[i];
-    const ArrivalDetector planned = PlannedArrival(planners::PathReference(p.info), robots[i].target, ro.arrival_radius_m);
+    const ArrivalDetector plan_arrival = PlannedArrival(planners::PathReference(p.info), robots[i].target, ro.arrival_radius_m);
     const std::optional<double>& td = robots[i].arrival_time_s;
     const std::optional<double>& gd = robots[i].arrival_heading_rad;
     auto time_or_null = [](const ArrivalDetector& a) { return a.arrived() ? json(a.time_s()) : json(nullptr); };
@@ -284,11 +275,11 @@ int RunRunCommand(const Args& args) {
       return gd && a.arrived() ? json(std::abs(planners::WrapAngle(*gd - a.heading_rad())) * kRad2Deg) : json(nullptr);
     };
     r["arrival_time_s"] = time_or_null(ex);
-    r["planned_arrival_time_s"] = time_or_null(planned);
-    r["t_err_planned_s"] = t_err(planned);
+    r["planned_arrival_time_s"] = time_or_null(plan_arrival);
+    r["t_err_planned_s"] = t_err(plan_arrival);
     r["t_err_executed_s"] = t_err(ex);
     r["t_err_plan_terminal_s"] = p.t_err_s ? json(*p.t_err_s) : json(nullptr);
-    r["heading_err_planned_deg"] = heading_err(planned);
+    r["heading_err_planned_deg"] = heading_err(plan_arrival);
     r["heading_err_executed_deg"] = heading_err(ex);
     r["min_clearance_m"] = er.robots[i].min_clearance_m;
     r["min_robot_distance_m"] = er.robots[i].min_robot_distance_m;

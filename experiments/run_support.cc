@@ -13,45 +13,6 @@
 
 namespace mrsim::experiments {
 
-bool FlagWalker::Next() {
-  if (started_) ++i_;
-  started_ = true;
-  if (i_ >= args_.size()) return false;
-  if (flag() == "--help" || flag() == "-h") {
-    std::cout << usage_;
-    std::exit(0);
-  }
-  return true;
-}
-
-const std::string& FlagWalker::Value() {
-  if (i_ + 1 >= args_.size()) throw InputError(flag() + ": missing value\n" + usage_);
-  ++i_;
-  return args_[i_];
-}
-
-int FlagWalker::PositiveInt() {
-  const std::string name = flag();
-  const std::string& v = Value();
-  char* end = nullptr;
-  const long n = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0' || n < 1 || n > 1000000)
-    throw InputError(name + ": expected a positive integer, got \"" + v + "\"");
-  return static_cast<int>(n);
-}
-
-double FlagWalker::PositiveNumber() {
-  const std::string name = flag();
-  const std::string& v = Value();
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0' || !std::isfinite(x) || !(x > 0))
-    throw InputError(name + ": expected a number > 0, got \"" + v + "\"");
-  return x;
-}
-
-void FlagWalker::Unknown() const { throw InputError("unknown argument " + flag() + "\n" + usage_); }
-
 MissionWorld LoadMissionWorld(const std::string& path, sim::PhysicsBackend backend) {
   MissionWorld w;
   w.def = sim::LoadWorldFile(path);

@@ -20,28 +20,6 @@
 
 namespace mrsim::experiments {
 
-/// Walks a command's arguments flag by flag:
-///   FlagWalker w(args, usage);
-///   while (w.Next()) { if (w.flag() == "--out") out = w.Value(); else w.Unknown(); }
-/// `--help`/`-h` print the usage and exit 0; a missing value or an unknown
-/// flag throws InputError with the usage.
-class FlagWalker {
- public:
-  FlagWalker(const Args& args, std::string usage) : args_(args), usage_(std::move(usage)) {}
-  bool Next();
-  const std::string& flag() const { return args_[i_]; }
-  const std::string& Value();
-  int PositiveInt();  ///< Value() as an integer in [1, 10^6]
-  double PositiveNumber();  ///< Value() as a finite number > 0
-  [[noreturn]] void Unknown() const;
-
- private:
-  const Args& args_;
-  std::string usage_;
-  size_t i_ = 0;
-  bool started_ = false;
-};
-
 /// A world file loaded for a mission run: its definition, the physics
 /// backend built from it and the UGV names in canonical order.
 struct MissionWorld {
