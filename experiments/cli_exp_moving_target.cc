@@ -41,6 +41,7 @@ struct MovingOptions {
   std::uint64_t seed = 1;
   sim::PhysicsBackend physics = sim::PhysicsBackend::kBullet;
   bool plots = true;
+  bool thesis_loop = false;  // the loop exactly as Algorithms 7-8 print it
   // Decision: re-plan every 0.5 s (the thesis gives Table 4.4's 0.05 s per
   // step but not the period); Sect. 4.3.2's N = 9, M = 2, S = 50, 100 iterations.
   double planning_period_s = 0.5;
@@ -57,9 +58,11 @@ MovingOptions ParseMovingArgs(const Args& args) {
   static const char* kUsage =
       "usage: mrsim exp moving-target --out DIR [--world FILE] [--video FILE.mp4] [--seed N]\n"
       "                               [--physics bullet|kinematic] [--planning-period S] [--no-plots]\n"
+      "                               [--thesis-loop]\n"
       "Sect. 4.3.2: three robots meet a moving target with GPP/LPP re-planned every 0.5 s and Kanayama\n"
       "tracking; writes DIR/summary.json, DIR/velocities.csv, DIR/trajectory.csv, snapshots and plots\n"
-      "(README \"mrsim exp moving-target\").\n";
+      "(README \"mrsim exp moving-target\"). --thesis-loop: Algorithms 7-8 exactly as printed, without\n"
+      "mrsim's agreed arrival time, plan commitment, teammate risk and terminal-tangent term.\n";
   MovingOptions o;
   ArgCursor w(args, kUsage);
   while (w.Next()) {
@@ -70,6 +73,7 @@ MovingOptions ParseMovingArgs(const Args& args) {
     else if (a == "--seed") o.seed = ParseSeed(a, w.Value());
     else if (a == "--physics") o.physics = ParsePhysicsFlag(a, w.Value());
     else if (a == "--no-plots") o.plots = false;
+    else if (a == "--thesis-loop") o.thesis_loop = true;
     else if (a == "--planning-period") o.planning_period_s = w.PositiveNumber();
     else w.Unknown();
   }
@@ -135,6 +139,28 @@ int RunExpMovingTarget(const Args& args) {
   base.weights.separation_m = 0.085;
   base.weights.dense_obstacles = true;
   planners::MovingTargetOptions mo;
+  if (!opt.thesis_loop) {
+    // mrsim's settings of the loop (README "mrsim exp moving-target"; the
+    // thesis's form is --thesis-loop). Measured (Bullet, seeds 1-5): with
+    // the thesis's form the arrival spread was 0.69-3.04 s, a robot came in
+    // 82 deg off its heading and two collided; with these settings (seeds
+    // 1-8, Bullet and kinematic) the spread is at most 0.06 s.
+    // - The arrival tangent counts in (4.31) (I_F = I_A): with N = 9 the
+    //   chords alone left a hook of up to 10 deg in the last centimetres.
+    // - The chords of (4.31) over the last 3 nodes, not 5: at the thesis's
+    //   N = 24 nodes N-5..N-1 span the last 10 % of the path, at N = 9 they
+    //   span its second half, and the robot arriving heading east then
+    //   planned a 22-24 s way round instead of t_d = 20 s.
+    // - The team agrees on one arrival time (the latest first global plan).
+    // - A robot whose approach (the plan to the target) is on track keeps it
+    //   instead of re-planning it from scratch every step.
+    // - That approach carries the separation risk against all teammates.
+    base.weights.I_F = base.weights.I_A;
+    base.weights.angle_nodes = 3;
+    mo.common_arrival_time = true;
+    mo.commit_drift_m = 0.03;
+    mo.risk_in_reach = true;
+  }
   planners::MovingTargetPlanner planner(mo, base, goals, opt.seed);
 
   auto target_at = [&](double t) -> Eigen::Vector2d { return target.position_m + target.velocity_mps * t; };
@@ -147,6 +173,8 @@ int RunExpMovingTarget(const Args& args) {
   std::vector<std::vector<Eigen::Vector3d>> trails(n);
   std::vector<Eigen::Vector3d> target_trail;
   double next_plan_t = 0;
+  std::vector<int> replans(n, 0);
+  std::vector<double> last_replan_t(n, 0.0);
   int steps = 0;
   double plan_ms_total = 0;
   const double control_dt = 0.05;
@@ -213,6 +241,10 @@ int RunExpMovingTarget(const Args& args) {
       for (int i = 0; i < n; ++i) {
         if (!step[i].planned) continue;
         if (!plans[i].planned) first_global[i] = step[i].global;
+        if (step[i].replanned) {
+          ++replans[i];
+          last_replan_t[i] = t;
+        }
         plans[i] = step[i];
         refs[i].emplace(plans[i].local.info);
       }
@@ -274,6 +306,7 @@ int RunExpMovingTarget(const Args& args) {
   summary["standoff_m"] = opt.standoff_m;
   summary["arrival_radius_m"] = arrival_radius;
   summary["planning_period_s"] = opt.planning_period_s;
+  summary["thesis_loop"] = opt.thesis_loop;
   summary["planning_steps"] = steps;
   summary["sim_time_s"] = er.end_time_s;
   summary["wall_time_s"] = wall;
@@ -289,15 +322,24 @@ int RunExpMovingTarget(const Args& args) {
     json r;
     r["name"] = names[i];
     r["t_d_s"] = goals[i].arrival_time_s;
+    r["agreed_arrival_time_s"] = planner.goals()[i].arrival_time_s;
     r["gamma_d_deg"] = goals[i].arrival_heading_rad * kRad2Deg;
     const bool ok = arrivals[i].arrived();
     all = all && ok;
     r["arrival_time_s"] = ok ? json(arrivals[i].time_s()) : json(nullptr);
     r["t_err_abs_s"] = ok ? json(std::abs(goals[i].arrival_time_s - arrivals[i].time_s())) : json(nullptr);
+    r["t_err_agreed_abs_s"] =
+        ok ? json(std::abs(planner.goals()[i].arrival_time_s - arrivals[i].time_s())) : json(nullptr);
     const double he = std::abs(planners::WrapAngle(goals[i].arrival_heading_rad - arrivals[i].heading_rad())) * kRad2Deg;
     r["heading_err_deg"] = ok ? json(he) : json(nullptr);
     // GPP's terminal time at t = 0 (to the predicted stand-off point, no obstacles).
     r["first_global_tf_s"] = first_global[i].info.tf_s;
+    r["replans"] = replans[i];
+    r["last_replan_time_s"] = last_replan_t[i];
+    r["last_plan_tf_s"] = plans[i].local.info.tf_s;
+    r["last_plan_target_in_reach"] = plans[i].target_in_reach;
+    r["last_plan_heading_err_deg"] =
+        plans[i].local.heading_err_rad ? json(*plans[i].local.heading_err_rad * kRad2Deg) : json(nullptr);
     r["collisions"] = er.robots[i].collisions;
     r["min_robot_distance_m"] = er.robots[i].min_robot_distance_m;
     r["min_clearance_m"] = er.robots[i].min_clearance_m;

@@ -95,7 +95,9 @@ MovingTargetPlanner::MovingTargetPlanner(MovingTargetOptions options, CostSpec b
       lgl_gpp_(MakeLgl(options_.gpp.nodes)),
       lgl_lpp_(MakeLgl(options_.lpp.nodes)),
       last_global_(goals_.size()),
-      last_local_(goals_.size()) {
+      last_local_(goals_.size()),
+      last_plan_(goals_.size()),
+      plan_td_(goals_.size()) {
   if (!(options_.boundary.w_h_m > 0) || options_.boundary.n_h < 0 || options_.boundary.m_h < 0) {
     throw PlannerError("moving target: boundary grid needs w_h > 0, m_h >= 0, n_h >= 0");
   }
@@ -107,19 +109,40 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
   if (active && active->size() != robots.size()) throw PlannerError("moving target: one active flag per robot expected");
   if (!target.position.allFinite() || !target.velocity.allFinite()) throw PlannerError("moving target: target state must be finite");
   std::vector<GppLppPlan> out(robots.size());
-  std::vector<PathInfo> local_info;
+  std::vector<Eigen::Vector2d> aims(robots.size());
+  // Phase 1, GPP for every robot: (4.31) to the target with the remaining
+  // time; no risk term ((4.31) has none: teammates aiming at the same target
+  // at the same time is the point of the rendezvous, not a collision).
+  // Robots whose approach is on track (commit_drift_m): they plan as usual
+  // but keep their plan unless the new one is better by commit_cost_margin.
+  std::vector<bool> committed(robots.size(), false);
+  auto aim_of = [&](size_t i) {
+    const MovingTargetGoal& goal = goals_[i];
+    Eigen::Vector2d aim = target.position;
+    if (options_.predict_target) aim += target.velocity * std::max(0.0, goal.arrival_time_s - t);
+    return Eigen::Vector2d(aim - goal.standoff_m * Eigen::Vector2d(std::cos(goal.arrival_heading_rad),
+                                                                   std::sin(goal.arrival_heading_rad)));
+  };
+  if (options_.commit_drift_m > 0) {
+    for (size_t i = 0; i < robots.size(); ++i) {
+      if ((active && !(*active)[i]) || !last_plan_[i].planned || !last_plan_[i].target_in_reach) continue;
+      const PathReference ref(last_plan_[i].local.info);
+      const DesiredState d = ref.At(t);
+      const double drift = std::hypot(robots[i].x - d.x, robots[i].y - d.y);
+      const double aim_moved = (aim_of(i) - last_plan_[i].boundary_point).norm();
+      // Late or not, a plan that is on track is followed to its end.
+      committed[i] = drift <= options_.commit_drift_m && aim_moved <= options_.commit_drift_m && t < ref.tf();
+    }
+  }
+  auto global_plans = [&] {
   for (size_t i = 0; i < robots.size(); ++i) {
     if (active && !(*active)[i]) continue;
     const Pose2& pose = robots[i];
     const MovingTargetGoal& goal = goals_[i];
-    const Eigen::Vector2d x(pose.x, pose.y);
-    Eigen::Vector2d aim = target.position;
-    if (options_.predict_target) aim += target.velocity * std::max(0.0, goal.arrival_time_s - t);
-    aim -= goal.standoff_m * Eigen::Vector2d(std::cos(goal.arrival_heading_rad), std::sin(goal.arrival_heading_rad));
-
-    // GPP: (4.31) to the target with the remaining time, risk vs global plans of j < i.
+    const Eigen::Vector2d aim = aim_of(i);
+    aims[i] = aim;
     VmcpsoProblem gpp;
-    gpp.start = x;
+    gpp.start = Eigen::Vector2d(pose.x, pose.y);
     gpp.goal = aim;
     gpp.t0_s = t;
     gpp.cost = base_;
@@ -130,15 +153,44 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
     gpp.cost.arrival_heading_rad = goal.arrival_heading_rad;
     gpp.cost.start_heading_rad.reset();  // the global plan need not start along the robot
     if (!options_.gpp_obstacles) gpp.cost.obstacles = nullptr;
-    // (4.31) has no risk term: teammates aiming at the same target at the same
-    // time is the point of the rendezvous, not a collision to avoid.
     if (last_global_[i].size()) gpp.initial_guesses.push_back(last_global_[i]);
     Rng rg = Rng::Derive(seed_, {step_, i, 0});
+    out[i].planned = true;
+    out[i].global = PlanVmcpso(gpp, options_.gpp, lgl_gpp_, rg);
+    last_global_[i] = out[i].global.decision;
+  }
+  };
+  global_plans();
+  if (options_.common_arrival_time && step_ == 0) {
+    // mrsim extension: the team agrees on one arrival time, the latest of
+    // t_d and of the first global plans' terminal times, and plans again.
+    double t_team = 0;
+    for (size_t i = 0; i < robots.size(); ++i) {
+      t_team = std::max(t_team, goals_[i].arrival_time_s);
+      if (out[i].planned) t_team = std::max(t_team, out[i].global.info.tf_s);
+    }
+    bool changed = false;
+    for (MovingTargetGoal& g : goals_) {
+      changed = changed || g.arrival_time_s != t_team;
+      g.arrival_time_s = t_team;
+    }
+    if (changed) global_plans();
+  }
+  // Phase 2, LPP in index order: (4.30) to Algorithm 7's boundary point with
+  // the risk against the local plans of robots j < i, or (4.31) to the
+  // target once it is in the reachable set.
+  std::vector<PathInfo> local_info;
+  for (size_t i = 0; i < robots.size(); ++i) {
+    if (!out[i].planned) continue;
+    const Pose2& pose = robots[i];
+    const MovingTargetGoal& goal = goals_[i];
+    const Eigen::Vector2d x(pose.x, pose.y);
+    const Eigen::Vector2d aim = aims[i];
+    const bool late = goal.arrival_time_s - t < options_.late_margin_s;
     GppLppPlan& plan = out[i];
-    plan.planned = true;
-    plan.global = PlanVmcpso(gpp, options_.gpp, lgl_gpp_, rg);
-
-    plan.target_in_reach = InReachableSet(pose, aim, options_.boundary);
+    // Algorithm 7: "the target lies inside the reachable set" -- the target
+    // as observed now, not the predicted point the plans aim at.
+    plan.target_in_reach = InReachableSet(pose, target.position, options_.boundary);
     VmcpsoProblem lpp;
     lpp.start = x;
     lpp.t0_s = t;
@@ -150,22 +202,60 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
       if (!late) lpp.cost.arrival_time_s = goal.arrival_time_s;
       lpp.cost.arrival_heading_rad = goal.arrival_heading_rad;
       plan.boundary_point = aim;
+      if (options_.risk_in_reach) {
+        // mrsim extension: the separation risk against every teammate's
+        // latest local plan (j < i: this step's; j > i: the last step's).
+        for (const PathInfo& info : local_info) lpp.cost.teammates.push_back(ReconstructPath(info));
+        for (size_t j = i + 1; j < robots.size(); ++j)
+          if ((!active || (*active)[j]) && last_plan_[j].planned)
+            lpp.cost.teammates.push_back(ReconstructPath(last_plan_[j].local.info));
+      }
     } else {
       // LPP: (4.30) minimum time to Algorithm 7's boundary point.
       const PathReference gref(plan.global.info);
       const Eigen::Vector2d ahead = PointAtArcLength(gref, options_.boundary.lookahead_m);
       plan.boundary_point = SetBoundaryPoint(pose, ahead, base_, options_.boundary);
       lpp.goal = plan.boundary_point;
-    }
-    if (!plan.target_in_reach) {  // (4.30): risk against the local plans of robots j < i
       for (const PathInfo& info : local_info) lpp.cost.teammates.push_back(ReconstructPath(info));
     }
     if (last_local_[i].size()) lpp.initial_guesses.push_back(last_local_[i]);
     Rng rl = Rng::Derive(seed_, {step_, i, 1});
     plan.local = PlanVmcpso(lpp, options_.lpp, lgl_lpp_, rl);
-    last_global_[i] = plan.global.decision;
     last_local_[i] = plan.local.decision;
+    if (committed[i]) {
+      // The kept plan's cost against the current t_d: (4.31)'s time term is
+      // I_T |t_d - t_f|, the rest does not depend on t_d.
+      double kept_cost = last_plan_[i].local.cost;
+      if (plan_td_[i]) {
+        const double tf = last_plan_[i].local.info.tf_s, w = base_.weights.I_T;
+        kept_cost += w * (std::abs(goal.arrival_time_s - tf) - std::abs(*plan_td_[i] - tf));
+      }
+      // Late, the new plan is a minimum-time one whose cost does not compare.
+      const bool better = plan.target_in_reach && !late && plan.local.cost < kept_cost - options_.commit_cost_margin;
+      if (!better) {
+        plan = last_plan_[i];
+        plan.replanned = false;
+      }
+    }
+    if (plan.replanned) plan_td_[i] = plan.target_in_reach && !late ? std::optional<double>(goal.arrival_time_s) : std::nullopt;
     local_info.push_back(plan.local.info);
+  }
+  for (size_t i = 0; i < robots.size(); ++i)
+    if (out[i].planned) last_plan_[i] = out[i];
+  if (options_.common_arrival_time) {
+    // A robot whose plan to the target is good but late makes the whole team
+    // later: the agreed time is raised to that plan's terminal time when the
+    // plan ends more than agreement_tolerance_s after it and all of its cost
+    // but commit_cost_margin is the lateness I_T |t_err|.
+    double t_late = 0;
+    for (size_t i = 0; i < robots.size(); ++i) {
+      const GppLppPlan& p = out[i];
+      if (!p.planned || !p.target_in_reach || !p.replanned || !plan_td_[i] || !p.local.t_err_s) continue;
+      const double rest = p.local.cost - base_.weights.I_T * std::abs(*p.local.t_err_s);
+      if (rest <= options_.commit_cost_margin) t_late = std::max(t_late, p.local.info.tf_s);
+    }
+    if (!goals_.empty() && t_late > goals_[0].arrival_time_s + options_.agreement_tolerance_s)
+      for (MovingTargetGoal& g : goals_) g.arrival_time_s = t_late;
   }
   ++step_;
   return out;

@@ -73,6 +73,29 @@ struct MovingTargetOptions {
   /// Within this time of t_d (or after it) the plans drop the terminal-time
   /// term and arrive as soon as possible with the terminal heading.
   double late_margin_s = 0.5;
+  /// mrsim extension: at the first step the team agrees on one arrival
+  /// time, the latest of the robots' t_d and of their first global plans'
+  /// terminal times, so that a robot whose heading needs a longer way round
+  /// does not arrive alone after the others; later, a robot whose plan to
+  /// the target ends more than agreement_tolerance_s after the agreed time,
+  /// and is otherwise good (all its cost but commit_cost_margin is the
+  /// lateness), raises it for everyone. Off: each robot keeps its t_d.
+  bool common_arrival_time = false;
+  double agreement_tolerance_s = 0.25;
+  /// mrsim extension (0 = off, the thesis's form: every robot follows its
+  /// newest plan): a robot whose local plan already ends at the target is
+  /// committed to it while it is within this distance of the plan's
+  /// reference, the predicted aim point is within it of the plan's end point
+  /// and the plan has not ended. A committed robot still plans every step but
+  /// keeps its plan unless the new one's cost is lower by commit_cost_margin
+  /// (never when late: a minimum-time cost does not compare). Following the
+  /// newest of many equally good plans only adds the swarm's randomness.
+  double commit_drift_m = 0.0;
+  double commit_cost_margin = 0.5;  ///< in units of the (4.31) cost
+  /// mrsim extension: once the target is in reach, LPP's (4.31) also
+  /// carries the risk term against every teammate's latest local plan (the
+  /// thesis's (4.31) has none, and robots converging on one target collide).
+  bool risk_in_reach = false;
 };
 
 /// One robot's mission for the moving target.
@@ -95,6 +118,7 @@ struct TargetState {
 /// One robot's global and local plans of one step.
 struct GppLppPlan {
   bool planned = false;          ///< false for robots left out of this step
+  bool replanned = true;         ///< false: the robot kept its committed plan (commit_drift_m)
   PlanResult global;
   PlanResult local;              ///< the plan the robot tracks
   bool target_in_reach = false;  ///< LPP used GPP's objective (4.31) to the target
@@ -102,13 +126,15 @@ struct GppLppPlan {
 };
 
 /// Algorithm 8 for a moving target: every call is one planning step at time
-/// t for all robots, in index order. Robot i's GPP uses cost (4.31) to the
-/// target with t_d <- t_d - t (no risk term: (4.31) has none); its LPP uses
-/// cost (4.30) to the boundary point of Algorithm 7 with the risk against the
-/// local plans of robots j < i, or, once the target is in the reachable set,
-/// GPP's objective (4.31) to the target (with the obstacles). Each plan is
-/// warm-started from the robot's previous one. Random streams derive from
-/// (seed, step, robot, plan).
+/// t for all robots. First every robot's GPP, cost (4.31) to the target with
+/// t_d <- t_d - t (no risk term: (4.31) has none); then, in index order, its
+/// LPP, cost (4.30) to the boundary point of Algorithm 7 with the risk
+/// against the local plans of robots j < i, or, once the target (its observed
+/// position) is in the reachable set, GPP's objective (4.31) to the target
+/// (with the obstacles). Each plan is warm-started from the robot's previous
+/// one. Random streams derive from (seed, step, robot, plan). The options'
+/// mrsim extensions (common_arrival_time, commit_drift_m, risk_in_reach) are
+/// off by default.
 class MovingTargetPlanner {
  public:
   /// `base` carries limits, weights and the (borrowed) obstacle field.
@@ -119,6 +145,8 @@ class MovingTargetPlanner {
   std::vector<GppLppPlan> Step(double t_s, const std::vector<Pose2>& robots, const TargetState& target,
                                const std::vector<bool>* active = nullptr);
   const MovingTargetOptions& options() const { return options_; }
+  /// The goals as planned (arrival times after any agreement).
+  const std::vector<MovingTargetGoal>& goals() const { return goals_; }
 
  private:
   MovingTargetOptions options_;
@@ -129,6 +157,8 @@ class MovingTargetPlanner {
   Lgl lgl_gpp_, lgl_lpp_;
   // Each robot's previous global and local decisions: warm starts.
   std::vector<Eigen::VectorXd> last_global_, last_local_;
+  std::vector<GppLppPlan> last_plan_;  // each robot's latest plans
+  std::vector<std::optional<double>> plan_td_;  // the t_d each kept (4.31) local plan was made for
 };
 
 }  // namespace mrsim::planners

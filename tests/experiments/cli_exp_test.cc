@@ -102,9 +102,10 @@ TEST(ExpVmcpsoTable, NineCasesWhosePlannedErrorsFollowFromThePlans) {
   fs::remove_all(dir);
 }
 
-nlohmann::json RunMoving(const fs::path& dir, int seed) {
-  const CliRun r = Mrsim("exp moving-target --physics kinematic --no-plots --seed " + std::to_string(seed) +
-                         " --out " + dir.string());
+nlohmann::json RunMoving(const fs::path& dir, int seed, const std::string& physics = "kinematic",
+                         const std::string& extra = "") {
+  const CliRun r = Mrsim("exp moving-target --physics " + physics + " --no-plots --seed " + std::to_string(seed) +
+                         " --out " + dir.string() + extra);
   EXPECT_EQ(r.code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
   for (const char* k : {"wall_time_s", "real_time_factor", "plan_time_per_step_ms"}) j.erase(k);
@@ -132,6 +133,30 @@ TEST(ExpMovingTarget, SameSeedSameSummaryAndTheRendezvousHolds) {
   EXPECT_EQ(vel.size() % 3, 0u);
   for (const char* k : {"t", "robot", "v", "w"}) EXPECT_TRUE(vel[0].count(k)) << k;
   EXPECT_TRUE(fs::exists(dir / "a" / "snapshot_t00.0.png"));
+  fs::remove_all(dir);
+}
+
+// The must-show in Bullet, on three seeds: all arrive, within 1 s of
+// each other, within 10 deg of gamma_d, without a collision.
+TEST(ExpMovingTarget, BulletRendezvousHoldsOnEverySeed) {
+  const fs::path dir = TempDir("moving_bullet");
+  for (int seed = 1; seed <= 3; ++seed) {
+    const nlohmann::json s = RunMoving(dir / std::to_string(seed), seed, "bullet");
+    EXPECT_EQ(s["thesis_loop"], false);
+    ASSERT_TRUE(s["all_arrived"].get<bool>()) << seed;
+    EXPECT_LE(s["arrival_spread_s"].get<double>(), 1.0) << seed;
+    EXPECT_LE(s["max_heading_err_deg"].get<double>(), 10.0) << seed;
+    EXPECT_EQ(s["collisions"], 0) << seed;
+    // One agreed arrival time, no earlier than t_d.
+    for (const auto& r : s["robots"]) {
+      EXPECT_EQ(r["agreed_arrival_time_s"], s["robots"][0]["agreed_arrival_time_s"]);
+      EXPECT_GE(r["agreed_arrival_time_s"].get<double>(), r["t_d_s"].get<double>());
+    }
+  }
+  // The loop as printed runs too and says so.
+  const nlohmann::json t = RunMoving(dir / "thesis", 1, "kinematic", " --thesis-loop");
+  EXPECT_EQ(t["thesis_loop"], true);
+  EXPECT_EQ(t["robots"].size(), 3u);
   fs::remove_all(dir);
 }
 
