@@ -340,6 +340,18 @@ int RunExpMovingTarget(const Args& args) {
     r["last_plan_target_in_reach"] = plans[i].target_in_reach;
     r["last_plan_heading_err_deg"] =
         plans[i].local.heading_err_rad ? json(*plans[i].local.heading_err_rad * kRad2Deg) : json(nullptr);
+    // The run-summary fields: t_d - arrival time (positive: early)
+    // and the heading error, executed and planned (the same arrival rule on
+    // the local plan the robot last took); plan_time_ms: the team's total.
+    const ArrivalDetector planned = PlannedArrival(planners::PathReference(plans[i].local.info), target_at, arrival_radius);
+    r["t_err_executed_s"] = ok ? json(goals[i].arrival_time_s - arrivals[i].time_s()) : json(nullptr);
+    r["t_err_planned_s"] = planned.arrived() ? json(goals[i].arrival_time_s - planned.time_s()) : json(nullptr);
+    r["heading_err_executed_deg"] = r["heading_err_deg"];
+    r["heading_err_planned_deg"] =
+        planned.arrived()
+            ? json(std::abs(planners::WrapAngle(goals[i].arrival_heading_rad - planned.heading_rad())) * kRad2Deg)
+            : json(nullptr);
+    r["plan_time_ms"] = plan_ms_total;
     r["collisions"] = er.robots[i].collisions;
     r["min_robot_distance_m"] = er.robots[i].min_robot_distance_m;
     r["min_clearance_m"] = er.robots[i].min_clearance_m;

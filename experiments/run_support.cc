@@ -90,12 +90,18 @@ bool ArrivalDetector::Update(double t, double d, double h) {
 
 ArrivalDetector PlannedArrival(const planners::PathReference& ref, const Eigen::Vector2d& target, double radius,
                                double dt) {
+  return PlannedArrival(ref, [&](double) { return target; }, radius, dt);
+}
+
+ArrivalDetector PlannedArrival(const planners::PathReference& ref,
+                               const std::function<Eigen::Vector2d(double)>& target_at, double radius, double dt) {
   ArrivalDetector a(radius);
   const long steps = static_cast<long>(std::ceil((ref.tf() - ref.t0()) / dt)) + 1;
   for (long k = 0; k <= steps && !a.arrived(); ++k) {
     const double t = ref.t0() + k * dt;
     const planners::DesiredState s = ref.At(t);
-    a.Update(t, std::hypot(s.x - target.x(), s.y - target.y()), s.theta);
+    const Eigen::Vector2d p = target_at(t);
+    a.Update(t, std::hypot(s.x - p.x(), s.y - p.y()), s.theta);
   }
   return a;
 }

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 #include <memory>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,10 @@ class ArrivalDetector {
 /// t0 to tf (+ one step), fed to an ArrivalDetector. Not arrived if the
 /// reference never comes within the radius.
 ArrivalDetector PlannedArrival(const planners::PathReference& ref, const Eigen::Vector2d& target, double radius_m,
+                               double dt_s = 1e-3);
+/// Same, for a target that moves: target_at(t) is its position at time t.
+ArrivalDetector PlannedArrival(const planners::PathReference& ref,
+                               const std::function<Eigen::Vector2d(double)>& target_at, double radius_m,
                                double dt_s = 1e-3);
 
 /// Runs `python3 experiments/plots/SCRIPT ARGS...` from the source tree.

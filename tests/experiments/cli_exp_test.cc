@@ -109,6 +109,7 @@ nlohmann::json RunMoving(const fs::path& dir, int seed, const std::string& physi
   EXPECT_EQ(r.code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
   for (const char* k : {"wall_time_s", "real_time_factor", "plan_time_per_step_ms"}) j.erase(k);
+  for (auto& r : j["robots"]) r.erase("plan_time_ms");  // wall time
   return j;
 }
 
@@ -124,6 +125,11 @@ TEST(ExpMovingTarget, SameSeedSameSummaryAndTheRendezvousHolds) {
     EXPECT_EQ(r["collisions"], 0) << r["name"];
     EXPECT_LE(r["heading_err_deg"].get<double>(), 10.0) << r["name"];
     EXPECT_GT(r["min_robot_distance_m"].get<double>(), 0.07) << r["name"];  // two e-puck radii
+    // The run-summary fields `mrsim run` writes for every world.
+    for (const char* k : {"t_err_planned_s", "t_err_executed_s", "heading_err_planned_deg", "heading_err_executed_deg",
+                          "min_clearance_m", "path_length_m"})
+      EXPECT_TRUE(r.contains(k) && r[k].is_number()) << r["name"] << " " << k;
+    EXPECT_NEAR(r["t_err_executed_s"].get<double>(), r["t_d_s"].get<double>() - arrivals.back(), 1e-9);
   }
   EXPECT_LE(*std::max_element(arrivals.begin(), arrivals.end()) - *std::min_element(arrivals.begin(), arrivals.end()),
             1.0);
