@@ -35,12 +35,13 @@ struct Options {
   std::string video;
   sim::PhysicsBackend physics = sim::PhysicsBackend::kBullet;
   std::vector<double> snapshots;
+  bool refine_pairs = true;
 };
 
 Options ParseArgs(const Args& args) {
   static const char* kUsage =
       "usage: mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
-      "                 [--snapshots T1,T2,...]\n"
+      "                 [--snapshots T1,T2,...] [--no-refine-pairs]\n"
       "Plans the world's rendezvous mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
       "controller and writes DIR/summary.json and DIR/trajectory.csv (README).\n";
   Options o;
@@ -55,6 +56,8 @@ Options ParseArgs(const Args& args) {
       o.video = cur.Value();
     } else if (a == "--physics") {
       o.physics = ParsePhysicsFlag("--physics", cur.Value());
+    } else if (a == "--no-refine-pairs") {
+      o.refine_pairs = false;
     } else if (a == "--snapshots") {
       std::stringstream ss(cur.Value());
       std::string item;
@@ -141,6 +144,11 @@ int RunRunCommand(const Args& args) {
   // J: the later robot of a crossing pair gives way (README "Rendezvous runs").
   ro.vmcpso.restarts = 4;
   ro.search_planning_order = true;
+  // The later robot of the crossing pair then trails the earlier one by about
+  // the separation and arrives 0.3-1.3 s late; one joint swarm over both
+  // robots' decisions lets them share the giving way (README "Rendezvous runs").
+  // --no-refine-pairs: Dec-VMCPSO alone (Algorithm 8 with the order search).
+  ro.refine_pairs = opt.refine_pairs;
   ro.arrival_radius_m = ro.standoff_m + 0.003;
   planners::team::RendezvousTeam team(robots, &sdf, ro, opt.seed);
 
@@ -258,6 +266,7 @@ int RunRunCommand(const Args& args) {
   summary["wall_time_s"] = wall;
   summary["real_time_factor"] = er.end_time_s / wall;
   summary["replans"] = team.replans();
+  summary["refine_pairs"] = opt.refine_pairs;
   summary["planning_order"] = json::array();
   for (int i : team.planning_order()) summary["planning_order"].push_back(names[i]);
   summary["robots"] = json::array();

@@ -1,5 +1,7 @@
 #include "planners/dec_vmcpso.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 
@@ -31,6 +33,127 @@ std::vector<PlanResult> PlanDecVmcpso(const std::vector<VmcpsoProblem>& robots, 
       plans[i] = PlanVmcpso(p, options, lgl, rng);
       broadcast[i] = ReconstructPath(plans[i].info);
     }
+  }
+  return plans;
+}
+
+namespace {
+
+// Least centre distance of two broadcast paths at equal times, every 0.05 s
+// from the earlier start to the later end (at rest at their goals after).
+double ClosestApproach(const TeammatePath& a, const TeammatePath& b) {
+  const double t0 = std::min(a.t(0), b.t(0)), t1 = std::max(a.t(a.t.size() - 1), b.t(b.t.size() - 1));
+  const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) / 0.05)) + 1);
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    const double t = t0 + (t1 - t0) * k / (n - 1);
+    best = std::min(best, (a.At(t) - b.At(t)).norm());
+  }
+  return best;
+}
+
+// Robot i's cost with the given teammates (its plan's path as it stands).
+void Rescore(const VmcpsoProblem& robot, const std::vector<TeammatePath>& mates, PlanResult* plan) {
+  CostSpec spec = robot.cost;
+  for (const TeammatePath& m : mates) spec.teammates.push_back(m);
+  plan->terms = EvaluateCost(plan->path, spec);
+  plan->cost = plan->terms.total();
+}
+
+}  // namespace
+
+double DecVmcpsoTotalCost(const std::vector<VmcpsoProblem>& robots, const std::vector<PlanResult>& plans) {
+  if (robots.size() != plans.size()) throw PlannerError("Dec-VMCPSO: one plan per robot expected");
+  double total = 0.0;
+  std::vector<TeammatePath> earlier;
+  for (size_t i = 0; i < robots.size(); ++i) {
+    PlanResult p = plans[i];
+    Rescore(robots[i], earlier, &p);
+    total += p.cost;
+    earlier.push_back(ReconstructPath(plans[i].info));
+  }
+  return total;
+}
+
+std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>& robots, std::vector<PlanResult> plans,
+                                               const VmcpsoOptions& options, std::uint64_t seed,
+                                               const PairRefinementOptions& pair) {
+  const size_t n = robots.size();
+  if (plans.size() != n) throw PlannerError("Dec-VMCPSO: one plan per robot expected");
+  if (n < 2 || pair.max_pairs <= 0) return plans;
+  const Lgl lgl = MakeLgl(options.nodes);
+  VmcpsoOptions joint = options;
+  if (pair.particles > 0) joint.particles = pair.particles;
+  if (pair.iterations > 0) joint.iterations = pair.iterations;
+  std::vector<TeammatePath> paths;
+  for (const PlanResult& p : plans) paths.push_back(ReconstructPath(p.info));
+  // Candidates (a before b): close at the same time, and b pays for it.
+  struct Candidate {
+    double distance;
+    size_t a, b;
+  };
+  std::vector<Candidate> candidates;
+  for (size_t b = 1; b < n; ++b) {
+    const CostWeights& w = robots[b].cost.weights;
+    const double paid = plans[b].terms.time * (robots[b].cost.arrival_time_s ? 1.0 : 0.0) + plans[b].terms.risk;
+    std::fprintf(stderr, "DBG b %zu paid %.3f\n", b, paid);
+    if (paid < pair.min_cost) continue;
+    for (size_t a = 0; a < b; ++a) {
+      const double d = ClosestApproach(paths[a], paths[b]);
+      if (d < pair.trigger_factor * w.separation_m) candidates.push_back({d, a, b});
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& x, const Candidate& y) { return x.distance < y.distance; });
+  if (candidates.size() > static_cast<size_t>(pair.max_pairs)) candidates.resize(pair.max_pairs);
+  double total = DecVmcpsoTotalCost(robots, plans);
+  for (const Candidate& c : candidates) {
+    // Each of the pair against every other robot's current path.
+    auto against_others = [&](size_t i) {
+      VmcpsoProblem p = robots[i];
+      for (size_t k = 0; k < n; ++k)
+        if (k != c.a && k != c.b) p.cost.teammates.push_back(paths[k]);
+      return p;
+    };
+    VmcpsoProblem pa = against_others(c.a), pb = against_others(c.b);
+    Rng rng = Rng::Derive(seed, {c.a, c.b, 7});
+    // b without a, then a giving way to that: the other sequential order.
+    const PlanResult free_b = PlanVmcpso(pb, options, lgl, rng);
+    VmcpsoProblem pa_yield = pa;
+    pa_yield.cost.teammates.push_back(ReconstructPath(free_b.info));
+    const PlanResult yield_a = PlanVmcpso(pa_yield, options, lgl, rng);
+    std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> guesses = {
+        {plans[c.a].decision, plans[c.b].decision},
+        {plans[c.a].decision, free_b.decision},
+        {yield_a.decision, free_b.decision}};
+    // The free plans with one robot's final time moved by +-shift: the swarm
+    // starts with one robot ahead of the other at their crossing.
+    const Eigen::Index tf = options.nodes - 1;
+    for (double shift : pair.time_shifts_s) {
+      for (int who = 0; who < 2; ++who) {
+        Eigen::VectorXd xa = plans[c.a].decision, xb = free_b.decision;
+        (who == 0 ? xa : xb)(tf) += shift;
+        guesses.emplace_back(std::move(xa), std::move(xb));
+      }
+    }
+    PairPlanResult r = PlanVmcpsoPair(pa, pb, guesses, joint, lgl, rng);
+    std::vector<PlanResult> trial = plans;
+    trial[c.a] = std::move(r.a);
+    trial[c.b] = std::move(r.b);
+    const double t = DecVmcpsoTotalCost(robots, trial);
+    std::fprintf(stderr, "DBG pair %zu %zu d %.3f total %.3f -> %.3f (pso %.3f) free_b %.3f yield_a %.3f terr %.3f %.3f\n", c.a, c.b, c.distance, total, t, r.cost, free_b.cost, yield_a.cost, trial[c.a].t_err_s.value_or(0), trial[c.b].t_err_s.value_or(0));
+    if (t < total) {
+      total = t;
+      plans = std::move(trial);
+      paths[c.a] = ReconstructPath(plans[c.a].info);
+      paths[c.b] = ReconstructPath(plans[c.b].info);
+    }
+  }
+  // Every plan scored as Dec-VMCPSO scores it.
+  std::vector<TeammatePath> earlier;
+  for (size_t i = 0; i < n; ++i) {
+    Rescore(robots[i], earlier, &plans[i]);
+    earlier.push_back(paths[i]);
   }
   return plans;
 }

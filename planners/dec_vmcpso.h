@@ -27,6 +27,44 @@ std::vector<PlanResult> PlanDecVmcpso(const std::vector<VmcpsoProblem>& robots, 
                                       std::uint64_t seed,
                                       int sweeps = 1);
 
+/// Joint refinement of conflicting pairs after Dec-VMCPSO (mrsim extension,
+/// RefineConflictingPairs). Sequential planning makes the later robot of a
+/// pair whose ideal paths share space-time give way alone: it trails the
+/// earlier one by about the separation and arrives late by its time.
+struct PairRefinementOptions {
+  /// Pairs whose plans come closer than trigger_factor * separation_m at the
+  /// same time are candidates...
+  double trigger_factor = 1.5;
+  /// ...when the later robot of the pair pays at least min_cost of (4.31)'s
+  /// time term I_T |t_err| plus its risk term (default 0.1: 0.1 s late).
+  double min_cost = 0.1;
+  int max_pairs = 3;  ///< candidates refined, closest first
+  /// Further warm starts: the free plans with either robot's final time
+  /// moved by each of these (one of them ahead at the crossing).
+  std::vector<double> time_shifts_s = {-0.8, -0.4, 0.4, 0.8};
+  /// Joint swarm size and iterations (0: those of the VmcpsoOptions).
+  int particles = 400;
+  int iterations = 400;
+};
+
+/// mrsim extension to Algorithm 8: `plans` are PlanDecVmcpso's for `robots`
+/// (in planning order). For each candidate pair (a planned before b), b is
+/// first re-planned without a (its "free" plan) and a against that free plan
+/// (a giving way instead), then PlanVmcpsoPair optimises both together,
+/// warm-started from (plan_a, plan_b), (plan_a, free_b) and (a giving way,
+/// free_b), each against all other robots' current paths. The pair's new
+/// plans are kept when the team's total J, scored as Dec-VMCPSO scores it
+/// (each robot's risk against the robots planned before it), drops. Draws
+/// from Rng::Derive(seed, {a, b, 7}).
+std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>& robots, std::vector<PlanResult> plans,
+                                               const VmcpsoOptions& options, std::uint64_t seed,
+                                               const PairRefinementOptions& pair = {});
+
+/// Dec-VMCPSO's total J of `plans`: robot i's cost with the risk against
+/// the (rebuilt) plans of robots j < i. Needs plans whose paths carry their
+/// dense samples when the risk model is kSeparation (else nodes are used).
+double DecVmcpsoTotalCost(const std::vector<VmcpsoProblem>& robots, const std::vector<PlanResult>& plans);
+
 /// Algorithm 7's reachable set and boundary-point rule.
 struct BoundaryOptions {
   double w_h_m = 0.10;  ///< radial step of the candidate grid

@@ -49,7 +49,7 @@ void ValidateProblem(const VmcpsoProblem& p, const VmcpsoOptions& o) {
 }  // namespace
 
 VmcBatchCost::VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const CostSpec& spec,
-                           bool repair_final_time, Eigen::MatrixXd basis)
+                           bool repair_final_time, Eigen::MatrixXd basis, bool dense_positions)
     : lgl_(lgl), geometry_(geometry), spec_(spec), repair_(repair_final_time), basis_(std::move(basis)) {
   const int N = lgl.N;
   path_.Resize(N + 1);
@@ -59,7 +59,7 @@ VmcBatchCost::VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const Co
   Eigen::MatrixXd full = Eigen::MatrixXd::Zero(N + 1, N - 1);  // lambda - 1 at all nodes
   full.middleRows(1, N - 1) = B;
   const CostWeights& w = spec.weights;
-  const bool dense = (w.risk_model == CostWeights::RiskModel::kSeparation && w.C0 != 0.0 && !spec.teammates.empty()) ||
+  const bool dense = dense_positions || (w.risk_model == CostWeights::RiskModel::kSeparation && w.C0 != 0.0 && !spec.teammates.empty()) ||
                      (w.dense_obstacles && spec.obstacles != nullptr);
   if (dense) dense_ = DenseInterpolation(lgl);
   stacked_.resize(3 * (N + 1) + dense_.rows(), N - 1);
@@ -89,6 +89,11 @@ void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, dou
 }
 
 void VmcBatchCost::operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
+  Prepare(X);
+  for (Eigen::Index s = 0; s < X.cols(); ++s) J(s) = Evaluate(X, s);
+}
+
+void VmcBatchCost::Prepare(const Eigen::MatrixXd& X) {
   const int N = lgl_.N;
   const Eigen::Index S = X.cols();
   if (out_.cols() != S) out_.resize(stacked_.rows(), S);
@@ -97,14 +102,16 @@ void VmcBatchCost::operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   out_.noalias() = stacked_ * X.topRows(N - 1);
   out_.topRows(N + 1).array() += 1.0;
   if (dense_.size()) out_.bottomRows(dense_.rows()).array() += 1.0;  // interpolation reproduces constants
-  for (Eigen::Index s = 0; s < S; ++s) {
-    const double* col = out_.col(s).data();
-    EvaluateVmcPathFromDerivatives(lgl_, geometry_, col, col + (N + 1), col + 2 * (N + 1), X(N - 1, s), &path_,
-                                   /*headings=*/false);
-    if (dense_.size()) EvaluateDensePositions(geometry_, col + 3 * (N + 1), &path_);
-    if (repair_) RepairFinalTime(&path_, geometry_.t0_s, spec_.v_max_mps, spec_.w_max_radps);
-    J(s) = EvaluateCost(path_, spec_, arrival_unit_).total();
-  }
+}
+
+double VmcBatchCost::Evaluate(const Eigen::MatrixXd& X, Eigen::Index s) {
+  const int N = lgl_.N;
+  const double* col = out_.col(s).data();
+  EvaluateVmcPathFromDerivatives(lgl_, geometry_, col, col + (N + 1), col + 2 * (N + 1), X(N - 1, s), &path_,
+                                 /*headings=*/false);
+  if (dense_.size()) EvaluateDensePositions(geometry_, col + 3 * (N + 1), &path_);
+  if (repair_) RepairFinalTime(&path_, geometry_.t0_s, spec_.v_max_mps, spec_.w_max_radps);
+  return EvaluateCost(path_, spec_, arrival_unit_).total();
 }
 
 namespace {
@@ -146,6 +153,22 @@ Eigen::MatrixXd HarmonicInitialLambdas(const Lgl& lgl, int particles, int harmon
   return L;
 }
 
+namespace {
+// `restarts` independent runs of `once`, each from its own stream derived
+// from one draw of rng; the result of least cost (ties: the first).
+template <class Result, class Once>
+Result BestOfRestarts(int restarts, Rng& rng, Once once) {
+  const std::uint64_t base = rng.NextU64();
+  Result best;
+  for (int r = 0; r < restarts; ++r) {
+    Rng stream = Rng::Derive(base, {static_cast<std::uint64_t>(r)});
+    Result p = once(stream);
+    if (r == 0 || p.cost < best.cost) best = std::move(p);
+  }
+  return best;
+}
+}  // namespace
+
 // One swarm of Algorithm 5 (PlanVmcpso runs options.restarts of them).
 PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng);
 
@@ -157,26 +180,33 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   Require(options.restarts >= 1, "restarts must be >= 1, got " + std::to_string(options.restarts));
   if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng);
-  const std::uint64_t base = rng.NextU64();
-  PlanResult best;
   long evaluations = 0;
-  for (int r = 0; r < options.restarts; ++r) {
-    Rng stream = Rng::Derive(base, {static_cast<std::uint64_t>(r)});
+  PlanResult best = BestOfRestarts<PlanResult>(options.restarts, rng, [&](Rng& stream) {
     PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream);
     evaluations += p.evaluations;
-    if (r == 0 || p.cost < best.cost) best = std::move(p);
-  }
+    return p;
+  });
   best.evaluations = evaluations;
   return best;
 }
 
-PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
+namespace {
+
+// Geometry, bounds and initial swarm of one VMCPSO problem (Algorithm 5
+// lines 1–5), with the problem's warm starts in the first columns.
+struct SwarmSetup {
+  VmcGeometry g;
+  Eigen::VectorXd lb, ub;
+  Eigen::MatrixXd X0, basis;
+};
+
+SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   ValidateProblem(problem, options);
   Require(lgl.N == options.nodes, "LGL rule does not match options.nodes");
   const int N = options.nodes;
   const CostSpec& spec = problem.cost;
-
-  VmcGeometry g;
+  SwarmSetup st;
+  VmcGeometry& g = st.g;
   g.start = problem.start;
   g.goal = problem.goal;
   g.t0_s = problem.t0_s;
@@ -199,13 +229,16 @@ PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& opt
   const double tf_lo = (g.goal - g.start).norm() / spec.v_max_mps;
   const double target = spec.arrival_time_s ? std::max(tf_lo, *spec.arrival_time_s - g.t0_s) : tf_lo;
   const double tf_hi = options.tf_upper_factor * target;
-  Eigen::VectorXd lb(N), ub(N);
-  Eigen::MatrixXd X0(N, options.particles);
-  Eigen::MatrixXd basis;
+  Eigen::VectorXd& lb = st.lb;
+  Eigen::VectorXd& ub = st.ub;
+  lb.resize(N);
+  ub.resize(N);
+  Eigen::MatrixXd& X0 = st.X0;
+  X0.resize(N, options.particles);
   if (options.harmonic_coordinates) {
     // Coordinates c_m of (4.22)'s harmonics; modes m <= M exactly as (4.22),
     // higher modes with a decaying amplitude.
-    basis = HarmonicBasis(lgl);
+    st.basis = HarmonicBasis(lgl);
     const int M = std::max(options.harmonics, 1);
     const double a = options.amplitude * kappa;
     for (int m = 1; m < N; ++m) {
@@ -233,31 +266,128 @@ PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& opt
     Require(x.size() == N && x.allFinite(), "initial guess must be a finite decision vector of size N");
     X0.col(static_cast<Eigen::Index>(i)) = x.cwiseMax(lb).cwiseMin(ub);
   }
+  return st;
+}
 
-  VmcBatchCost batch(lgl, g, spec, options.repair_final_time, std::move(basis));
-  PsoOptions po;
-  po.iterations = options.iterations;
-  po.record_particle_history = options.record_particle_history;
-  PsoResult pr = MinimizePso([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& J) { batch(X, J); }, X0, lb, ub,
-                             po, rng);
-
+// The plan of decision x: its path, the terms of `spec`'s cost and the checks.
+PlanResult FinishPlan(const Eigen::VectorXd& x, const CostSpec& spec, const VmcGeometry& g,
+                      const VmcBatchCost& batch) {
   PlanResult r;
-  r.decision = pr.best;
-  batch.Decode(pr.best, &r.info.lambda, &r.info.tf_s, &r.path);
+  r.decision = x;
+  batch.Decode(x, &r.info.lambda, &r.info.tf_s, &r.path);
   r.info.geometry = g;
   r.terms = EvaluateCost(r.path, spec);
   r.cost = r.terms.total();
   r.violations = CheckConstraints(r.path, spec);
+  const Eigen::Index N = r.path.t.size() - 1;
   if (spec.arrival_time_s) r.t_err_s = *spec.arrival_time_s - r.path.t(N);
   if (spec.arrival_heading_rad) {
     r.gamma_err_sum_rad = TerminalAngleError(r.path, *spec.arrival_heading_rad, spec.weights.angle_nodes);
     r.heading_err_rad = std::abs(WrapAngle(*spec.arrival_heading_rad - r.path.theta(N)));
   }
+  return r;
+}
+
+PsoOptions SwarmPsoOptions(const VmcpsoOptions& options) {
+  PsoOptions po;
+  po.iterations = options.iterations;
+  po.record_particle_history = options.record_particle_history;
+  return po;
+}
+
+}  // namespace
+
+PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
+  SwarmSetup st = SetUpSwarm(problem, options, lgl, rng);
+  VmcBatchCost batch(lgl, st.g, problem.cost, options.repair_final_time, std::move(st.basis));
+  PsoResult pr = MinimizePso([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& J) { batch(X, J); }, st.X0, st.lb,
+                             st.ub, SwarmPsoOptions(options), rng);
+  PlanResult r = FinishPlan(pr.best, problem.cost, st.g, batch);
   r.cost_history = std::move(pr.best_cost_history);
   r.particle_history = std::move(pr.particle_history);
   r.iterations = pr.iterations;
   r.evaluations = pr.evaluations;
   return r;
+}
+
+namespace {
+
+// One swarm over the concatenated decisions of two robots (PlanVmcpsoPair).
+PairPlanResult PlanVmcpsoPairOnce(const VmcpsoProblem& a, const VmcpsoProblem& b,
+                                  const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& guesses,
+                                  const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
+  const int N = options.nodes;
+  VmcpsoProblem pa = a, pb = b;
+  pa.initial_guesses.clear();
+  pb.initial_guesses.clear();
+  SwarmSetup sa = SetUpSwarm(pa, options, lgl, rng);
+  SwarmSetup sb = SetUpSwarm(pb, options, lgl, rng);
+  Eigen::VectorXd lb(2 * N), ub(2 * N);
+  lb << sa.lb, sb.lb;
+  ub << sa.ub, sb.ub;
+  Eigen::MatrixXd X0(2 * N, options.particles);
+  X0 << sa.X0, sb.X0;
+  for (size_t i = 0; i < guesses.size() && i < static_cast<size_t>(options.particles); ++i) {
+    const auto& [ga, gb] = guesses[i];
+    Require(ga.size() == N && gb.size() == N && ga.allFinite() && gb.allFinite(),
+            "pair guess must be two finite decision vectors of size N");
+    Eigen::VectorXd x(2 * N);
+    x << ga, gb;
+    X0.col(static_cast<Eigen::Index>(i)) = x.cwiseMax(lb).cwiseMin(ub);
+  }
+  VmcBatchCost ca(lgl, sa.g, a.cost, options.repair_final_time, std::move(sa.basis), /*dense_positions=*/true);
+  VmcBatchCost cb(lgl, sb.g, b.cost, options.repair_final_time, std::move(sb.basis), /*dense_positions=*/true);
+  const CostWeights& w = b.cost.weights;
+  Eigen::MatrixXd Xa, Xb;
+  TeammatePath mate;  // robot a's candidate as b's teammate
+  auto cost = [&](const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
+    Xa = X.topRows(N);
+    Xb = X.bottomRows(N);
+    ca.Prepare(Xa);
+    cb.Prepare(Xb);
+    for (Eigen::Index s = 0; s < X.cols(); ++s) {
+      const double ja = ca.Evaluate(Xa, s);
+      const VmcPath& p = ca.path();
+      mate.t = p.t;
+      mate.x = p.x;
+      mate.y = p.y;
+      mate.dense_x = p.dense_x;
+      mate.dense_y = p.dense_y;
+      mate.dense_t0_s = p.t(0);
+      mate.dense_dt_s = (p.t(N) - p.t(0)) / (kDenseSamples - 1);
+      const double jb = cb.Evaluate(Xb, s);
+      double risk = 0.0;
+      if (w.C0 != 0.0) {
+        risk = w.risk_model == CostWeights::RiskModel::kSeparation
+                   ? SeparationRisk(cb.path(), mate, w.separation_m)
+                   : CollisionRisk(cb.path(), mate, w.risk_length_m, w.risk_time_s, w.risk_ignore_radius_m);
+      }
+      J(s) = ja + jb + w.C0 * risk;
+    }
+  };
+  PsoResult pr = MinimizePso(cost, X0, lb, ub, SwarmPsoOptions(options), rng);
+  PairPlanResult r;
+  r.a = FinishPlan(pr.best.head(N), a.cost, sa.g, ca);
+  // b's plan is scored as Dec-VMCPSO scores a later robot: with a's
+  // broadcast path among its teammates (Algorithm 8).
+  CostSpec spec_b = b.cost;
+  spec_b.teammates.push_back(ReconstructPath(r.a.info));
+  r.b = FinishPlan(pr.best.tail(N), spec_b, sb.g, cb);
+  r.a.iterations = r.b.iterations = pr.iterations;
+  r.a.evaluations = r.b.evaluations = pr.evaluations;
+  r.cost = r.a.cost + r.b.cost;
+  return r;
+}
+
+}  // namespace
+
+PairPlanResult PlanVmcpsoPair(const VmcpsoProblem& a, const VmcpsoProblem& b,
+                              const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& guesses,
+                              const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
+  Require(options.restarts >= 1, "restarts must be >= 1, got " + std::to_string(options.restarts));
+  return BestOfRestarts<PairPlanResult>(options.restarts, rng, [&](Rng& stream) {
+    return PlanVmcpsoPairOnce(a, b, guesses, options, lgl, stream);
+  });
 }
 
 VmcPath ReconstructVmcPath(const PathInfo& info) {

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "planners/lgl.h"
@@ -104,10 +105,18 @@ class VmcBatchCost {
  public:
   /// basis: (N-1) x (N-1) map from decision coordinates to interior
   /// lambda - 1 (HarmonicBasis), or empty for node coordinates.
+  /// dense_positions: fill the path's dense samples (VmcPath::dense_x)
+  /// even when spec's own terms do not need them.
   VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const CostSpec& spec, bool repair_final_time,
-               Eigen::MatrixXd basis = {});
+               Eigen::MatrixXd basis = {}, bool dense_positions = false);
   /// X: (N rows = N-1 interior coordinates + t_f) x S. Writes J(s).
   void operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J);
+  /// The same in two steps, for callers that need each particle's path:
+  /// Prepare(X) maps the whole swarm at once, then Evaluate(X, s) returns
+  /// J of column s and leaves its path in path() until the next call.
+  void Prepare(const Eigen::MatrixXd& X);
+  double Evaluate(const Eigen::MatrixXd& X, Eigen::Index s);
+  const VmcPath& path() const { return path_; }
   /// Full lambda (N+1) and the final time of one decision vector (after the
   /// repair, when enabled), with its node-wise path.
   void Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, double* tf_s, VmcPath* path) const;
@@ -147,6 +156,27 @@ Eigen::MatrixXd HarmonicInitialLambdas(const Lgl& lgl, int particles, int harmon
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, Rng& rng);
 /// Same, reusing an LGL rule built for options.nodes.
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng);
+
+/// Two robots' plans from one joint swarm (PlanVmcpsoPair).
+struct PairPlanResult {
+  PlanResult a, b;  ///< b's terms include the risk against a's plan
+  double cost = 0;  ///< a.cost + b.cost
+};
+
+/// Joint VMCPSO of two robots (mrsim extension; Dec-VMCPSO, Algorithm 8,
+/// plans them one after the other): one swarm over the concatenated decision
+/// vectors (a's (c, t_f), then b's), minimising J_a + J_b + C0 * risk(b, a),
+/// J_a and J_b the (4.30)/(4.31) costs of a.cost and b.cost (their teammates
+/// must not include each other) and the risk (b.cost's model and weights)
+/// between the two candidate paths at their dense samples. So a robot may
+/// give way to its partner by as much as the partner gives way to it, which
+/// sequential planning cannot express. guesses: (a, b) pairs of decision
+/// vectors (PlanResult::decision) that replace the first particles; the
+/// problems' own initial_guesses are ignored. options.restarts swarms, the
+/// best kept; each particle costs about two single-robot evaluations.
+PairPlanResult PlanVmcpsoPair(const VmcpsoProblem& a, const VmcpsoProblem& b,
+                              const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& guesses,
+                              const VmcpsoOptions& options, const Lgl& lgl, Rng& rng);
 
 /// Rebuilds node positions and arrival times from broadcast path information
 /// (Algorithm 8: each robot reconstructs its teammates' paths).

@@ -18,6 +18,7 @@ mrsim_add_test(planners_test
   planners/tracking_test.cc
   planners/cbba_test.cc
   planners/separation_test.cc
+  planners/pair_refinement_test.cc
 )
 mrsim_add_test(experiments_test
   experiments/plan_problem_test.cc

@@ -43,14 +43,18 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
   // Each planning round draws from its own stream of the run's seed.
   const std::uint64_t round_seed = Rng::Derive(seed_, {static_cast<std::uint64_t>(replans_ + 1)}).NextU64();
   // Plans the robots not yet arrived in `order`; returns their plans by robot index and the total J.
+  // The problems of the robots not yet arrived, in `order`, and who they are.
+  auto active_in = [&](const std::vector<int>& order, std::vector<VmcpsoProblem>* ps, std::vector<int>* who) {
+    for (int i : order) {
+      if (arrived_[i]) continue;
+      ps->push_back(problems[i]);
+      who->push_back(i);
+    }
+  };
   auto plan_in = [&](const std::vector<int>& order, std::vector<PlanResult>* by_robot) {
     std::vector<VmcpsoProblem> ps;
     std::vector<int> who;
-    for (int i : order) {
-      if (arrived_[i]) continue;
-      ps.push_back(problems[i]);
-      who.push_back(i);
-    }
+    active_in(order, &ps, &who);
     const std::vector<PlanResult> r = PlanDecVmcpso(ps, options_.vmcpso, round_seed, options_.sweeps);
     double total = 0.0;
     for (size_t a = 0; a < who.size(); ++a) {
@@ -79,6 +83,16 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
     } while (std::next_permutation(perm.begin(), perm.end()));
   } else {
     plan_in(order_, &next);
+  }
+  if (options_.refine_pairs) {
+    std::vector<VmcpsoProblem> ps;
+    std::vector<int> who;
+    active_in(order_, &ps, &who);
+    std::vector<PlanResult> current;
+    for (int i : who) current.push_back(next[i]);
+    std::vector<PlanResult> refined =
+        RefineConflictingPairs(ps, std::move(current), options_.vmcpso, round_seed, options_.pair_refinement);
+    for (size_t a = 0; a < who.size(); ++a) next[who[a]] = std::move(refined[a]);
   }
   plans_ = std::move(next);
   refs_.clear();

@@ -45,6 +45,11 @@ struct RendezvousOptions {
   /// re-plans keep that order.
   bool search_planning_order = false;
   int sweeps = 1;  ///< Dec-VMCPSO rounds (PlanDecVmcpso)
+  /// mrsim extension, off by default (Algorithm 8 as printed): after each
+  /// planning round (after the order search), RefineConflictingPairs
+  /// re-plans pairs of robots whose plans conflict with one joint swarm.
+  bool refine_pairs = false;
+  PairRefinementOptions pair_refinement;
   double min_replan_interval_s = 1.0;
   double freeze_replan_s = 2.0;  ///< no re-plan in the last seconds before t_d
 };
