@@ -1,7 +1,6 @@
 #include "planners/dec_vmcpso.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
 #include <limits>
 
@@ -60,6 +59,44 @@ void Rescore(const VmcpsoProblem& robot, const std::vector<TeammatePath>& mates,
   plan->cost = plan->terms.total();
 }
 
+// Time at which a VMC path of geometry g and final time tf passes the ray
+// from x_r through P: t0 + h (tf - t0), x_r + mu (P - x_r) = x_p(h) (4.16).
+double RayTime(const VmcGeometry& g, double tf_s, const Eigen::Vector2d& P) {
+  Eigen::Matrix2d A;
+  A.col(0) = P - g.reference;
+  A.col(1) = -(g.goal - g.start);
+  const Eigen::Vector2d mu_h = A.colPivHouseholderQr().solve(g.start - g.reference);
+  return g.t0_s + mu_h(1) * (tf_s - g.t0_s);
+}
+
+// Gives `robot` the reference point (HeadingReferencePoint, arrival-speed
+// ratios 0.6 to 1.4 in steps of 0.005, at least min_reference_distance prey
+// lengths from the prey line) whose rays make a path with t_f = t_d pass P
+// closest to target_s; false without arrival time or heading, with a
+// reference point already set, or if no ratio gives such a point.
+bool RetimeAt(VmcpsoProblem* robot, const Eigen::Vector2d& P, double target_s, const PairRefinementOptions& pair) {
+  if (!robot->cost.arrival_time_s || !robot->cost.arrival_heading_rad || robot->reference_point) return false;
+  VmcGeometry g;
+  g.start = robot->start;
+  g.goal = robot->goal;
+  g.t0_s = robot->t0_s;
+  const Eigen::Vector2d fallback = DefaultReferencePoint(g.start, g.goal);
+  double err_best = std::numeric_limits<double>::infinity();
+  bool found = false;
+  for (int m = 0; m <= 160; ++m) {
+    const double k = 0.6 + 0.005 * m;
+    g.reference = HeadingReferencePoint(g.start, g.goal, *robot->cost.arrival_heading_rad, k, pair.min_reference_distance);
+    if (g.reference == fallback) continue;
+    const double t = RayTime(g, *robot->cost.arrival_time_s, P);
+    if (std::isfinite(t) && std::abs(t - target_s) < err_best) {
+      err_best = std::abs(t - target_s);
+      robot->reference_point = g.reference;
+      found = true;
+    }
+  }
+  return found;
+}
+
 }  // namespace
 
 double DecVmcpsoTotalCost(const std::vector<VmcpsoProblem>& robots, const std::vector<PlanResult>& plans) {
@@ -96,7 +133,6 @@ std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>&
   for (size_t b = 1; b < n; ++b) {
     const CostWeights& w = robots[b].cost.weights;
     const double paid = plans[b].terms.time * (robots[b].cost.arrival_time_s ? 1.0 : 0.0) + plans[b].terms.risk;
-    std::fprintf(stderr, "DBG b %zu paid %.3f\n", b, paid);
     if (paid < pair.min_cost) continue;
     for (size_t a = 0; a < b; ++a) {
       const double d = ClosestApproach(paths[a], paths[b]);
@@ -117,31 +153,63 @@ std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>&
     };
     VmcpsoProblem pa = against_others(c.a), pb = against_others(c.b);
     Rng rng = Rng::Derive(seed, {c.a, c.b, 7});
-    // b without a, then a giving way to that: the other sequential order.
-    const PlanResult free_b = PlanVmcpso(pb, options, lgl, rng);
-    VmcpsoProblem pa_yield = pa;
-    pa_yield.cost.teammates.push_back(ReconstructPath(free_b.info));
-    const PlanResult yield_a = PlanVmcpso(pa_yield, options, lgl, rng);
-    std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> guesses = {
-        {plans[c.a].decision, plans[c.b].decision},
-        {plans[c.a].decision, free_b.decision},
-        {yield_a.decision, free_b.decision}};
-    // The free plans with one robot's final time moved by +-shift: the swarm
-    // starts with one robot ahead of the other at their crossing.
+    // Re-plans of b with time-reparametrised variants of its reference
+    // point. In VMC (4.16) x_a(t) lies on the ray from x_r through the prey
+    // x_p(t), so the time a robot passes a point P is fixed by x_r and t_f
+    // alone: t0 + h (t_f - t0), where the ray through P meets the prey line
+    // at fraction h; with HeadingReferencePoint's x_r, b can pass later only
+    // by arriving later. Conflict point P: b's position at the closest
+    // approach, which b, late, passes at t_b. Variant: b on the reference
+    // point (other arrival-speed ratio) with which a path ending at t_d
+    // passes P at t_b + delay, i.e. b is behind early and on time at the
+    // end; b then gives way to a as in Dec-VMCPSO.
+    std::vector<PlanResult> best = plans;
+    double best_total = total;
+    const TeammatePath& ma = paths[c.a];
+    const TeammatePath& mb = paths[c.b];
+    double t_close = mb.t(0), d_close = std::numeric_limits<double>::infinity();
+    for (double t = std::min(ma.t(0), mb.t(0)); t <= mb.t(mb.t.size() - 1); t += 0.05) {
+      const double d = (ma.At(t) - mb.At(t)).norm();
+      if (d < d_close) {
+        d_close = d;
+        t_close = t;
+      }
+    }
+    const Eigen::Vector2d P = mb.At(t_close);
+    for (double delay : pair.retime_delays_s) {
+      VmcpsoProblem vb = pb;
+      if (!RetimeAt(&vb, P, t_close + delay, pair)) continue;
+      vb.cost.teammates.push_back(paths[c.a]);
+      std::vector<PlanResult> trial = plans;
+      trial[c.b] = PlanVmcpso(vb, options, lgl, rng);
+      const double t = DecVmcpsoTotalCost(robots, trial);
+      if (t < best_total) {
+        best_total = t;
+        best = std::move(trial);
+      }
+    }
+    pa.reference_point = best[c.a].info.geometry.reference;
+    pb.reference_point = best[c.b].info.geometry.reference;
+    std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> guesses = {{best[c.a].decision, best[c.b].decision}};
+    // The same with one robot's final time moved by each shift: the swarm
+    // also starts with one robot further ahead of the other at their crossing.
     const Eigen::Index tf = options.nodes - 1;
     for (double shift : pair.time_shifts_s) {
       for (int who = 0; who < 2; ++who) {
-        Eigen::VectorXd xa = plans[c.a].decision, xb = free_b.decision;
+        Eigen::VectorXd xa = best[c.a].decision, xb = best[c.b].decision;
         (who == 0 ? xa : xb)(tf) += shift;
         guesses.emplace_back(std::move(xa), std::move(xb));
       }
     }
     PairPlanResult r = PlanVmcpsoPair(pa, pb, guesses, joint, lgl, rng);
-    std::vector<PlanResult> trial = plans;
+    std::vector<PlanResult> trial = best;
     trial[c.a] = std::move(r.a);
     trial[c.b] = std::move(r.b);
-    const double t = DecVmcpsoTotalCost(robots, trial);
-    std::fprintf(stderr, "DBG pair %zu %zu d %.3f total %.3f -> %.3f (pso %.3f) free_b %.3f yield_a %.3f terr %.3f %.3f\n", c.a, c.b, c.distance, total, t, r.cost, free_b.cost, yield_a.cost, trial[c.a].t_err_s.value_or(0), trial[c.b].t_err_s.value_or(0));
+    double t = DecVmcpsoTotalCost(robots, trial);
+    if (t >= best_total) {
+      trial = std::move(best);
+      t = best_total;
+    }
     if (t < total) {
       total = t;
       plans = std::move(trial);

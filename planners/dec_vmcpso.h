@@ -38,24 +38,38 @@ struct PairRefinementOptions {
   /// ...when the later robot of the pair pays at least min_cost of (4.31)'s
   /// time term I_T |t_err| plus its risk term (default 0.1: 0.1 s late).
   double min_cost = 0.1;
-  int max_pairs = 3;  ///< candidates refined, closest first
-  /// Further warm starts: the free plans with either robot's final time
-  /// moved by each of these (one of them ahead at the crossing).
+  int max_pairs = 1;  ///< candidates refined, closest first
+  /// Re-plans of the later robot on reference points that make it pass the
+  /// conflict point this much after it does now, on time at the end.
+  std::vector<double> retime_delays_s = {0.0, 0.15, 0.3};
+  /// Least distance of those reference points from the prey line, in prey
+  /// lengths (HeadingReferencePoint's min_distance_factor; its own default
+  /// is 0.5).
+  double min_reference_distance = 0.15;
+  /// Further warm starts of the joint swarm: the best pair with either
+  /// robot's final time moved by each of these (one further ahead).
   std::vector<double> time_shifts_s = {-0.8, -0.4, 0.4, 0.8};
   /// Joint swarm size and iterations (0: those of the VmcpsoOptions).
-  int particles = 400;
-  int iterations = 400;
+  int particles = 0;
+  int iterations = 0;
 };
 
 /// mrsim extension to Algorithm 8: `plans` are PlanDecVmcpso's for `robots`
-/// (in planning order). For each candidate pair (a planned before b), b is
-/// first re-planned without a (its "free" plan) and a against that free plan
-/// (a giving way instead), then PlanVmcpsoPair optimises both together,
-/// warm-started from (plan_a, plan_b), (plan_a, free_b) and (a giving way,
-/// free_b), each against all other robots' current paths. The pair's new
+/// (in planning order). Candidate pairs (a planned before b): see
+/// PairRefinementOptions. In VMC (4.16) a robot's position at time t lies on
+/// the ray from its reference point x_r through the prey x_p(t), so the time
+/// it passes a point is fixed by x_r and t_f: with the reference point of
+/// HeadingReferencePoint, b can trail a only by arriving late. So b is first
+/// re-planned (against a and all others) on reference points of other
+/// arrival-speed ratios, chosen so that a path ending at t_d passes the
+/// conflict point (b's position at the pair's closest approach) as late as b
+/// does now plus each of retime_delays_s: b behind early, on time at the
+/// end. From the best of these and the plans at hand (team total J),
+/// PlanVmcpsoPair optimises both robots together on those reference points,
+/// warm-started from that pair and its time-shifted copies. The pair's new
 /// plans are kept when the team's total J, scored as Dec-VMCPSO scores it
-/// (each robot's risk against the robots planned before it), drops. Draws
-/// from Rng::Derive(seed, {a, b, 7}).
+/// (each robot's risk against the robots planned before it), drops; every
+/// returned plan is scored so. Draws from Rng::Derive(seed, {a, b, 7}).
 std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>& robots, std::vector<PlanResult> plans,
                                                const VmcpsoOptions& options, std::uint64_t seed,
                                                const PairRefinementOptions& pair = {});

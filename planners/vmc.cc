@@ -65,11 +65,12 @@ Eigen::Vector2d DefaultReferencePoint(const Eigen::Vector2d& start, const Eigen:
   return 0.5 * (start + goal) + distance_factor * right;
 }
 
-Eigen::Vector2d HeadingReferencePoint(const Eigen::Vector2d& start, const Eigen::Vector2d& goal, double gamma) {
+Eigen::Vector2d HeadingReferencePoint(const Eigen::Vector2d& start, const Eigen::Vector2d& goal, double gamma,
+                                      double k, double min_distance_factor) {
   const Eigen::Vector2d d = goal - start;
   const double L = d.norm();
   const Eigen::Vector2d dir = d / L;                 // prey velocity direction (its speed cancels out)
-  const Eigen::Vector2d u(std::cos(gamma), std::sin(gamma));
+  const Eigen::Vector2d u = k * Eigen::Vector2d(std::cos(gamma), std::sin(gamma));
   const Eigen::Vector2d a = u - dir;                 // goal - x_r must be parallel to this
   const Eigen::Vector2d mid = 0.5 * (start + goal);
   const Eigen::Vector2d perp(dir.y(), -dir.x());
@@ -80,7 +81,7 @@ Eigen::Vector2d HeadingReferencePoint(const Eigen::Vector2d& start, const Eigen:
   if (a.norm() < 1e-6 || std::abs(det) < 1e-9 * std::max(1.0, a.norm())) return DefaultReferencePoint(start, goal);
   const Eigen::Vector2d sr = A.inverse() * (mid - goal);
   const Eigen::Vector2d xr = mid + sr.y() * perp;
-  if (std::abs(sr.y()) < 0.5 * L || !xr.allFinite()) return DefaultReferencePoint(start, goal);
+  if (std::abs(sr.y()) < min_distance_factor * L || !xr.allFinite()) return DefaultReferencePoint(start, goal);
   return xr;
 }
 

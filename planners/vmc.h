@@ -40,8 +40,16 @@ Eigen::Vector2d DefaultReferencePoint(const Eigen::Vector2d& start, const Eigen:
 /// point of that line on the prey line's perpendicular bisector (Sect. 4.1.2),
 /// or DefaultReferencePoint when the two lines are (nearly) parallel or the
 /// point would lie closer than half a prey length to the prey line.
+/// arrival_speed_ratio k (mrsim extension; 1 gives the above): arrive at k
+/// times the prey's speed, u_d = k |x_p'| (cos gamma_d, sin gamma_d). Since
+/// x_a(t) lies on the ray from x_r through x_p(t), the direction of x_a from
+/// x_r, and so how far along the robot is at time t, is fixed by x_r; k < 1
+/// moves x_r so that the robot is further along early and slower at the end.
+/// min_distance_factor: the least distance of x_r from the prey line, in
+/// prey lengths (0.5 above).
 Eigen::Vector2d HeadingReferencePoint(const Eigen::Vector2d& start, const Eigen::Vector2d& goal,
-                                      double gamma_d_rad);
+                                      double gamma_d_rad, double arrival_speed_ratio = 1.0,
+                                      double min_distance_factor = 0.5);
 
 /// Node-wise path quantities of one VMC candidate (N+1 entries each).
 struct VmcPath {
