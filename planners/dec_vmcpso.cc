@@ -122,6 +122,8 @@ std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>&
   VmcpsoOptions joint = options;
   if (pair.particles > 0) joint.particles = pair.particles;
   if (pair.iterations > 0) joint.iterations = pair.iterations;
+  VmcpsoOptions retime = options;
+  if (pair.retime_restarts > 0) retime.restarts = pair.retime_restarts;
   std::vector<TeammatePath> paths;
   for (const PlanResult& p : plans) paths.push_back(ReconstructPath(p.info));
   // Candidates (a before b): close at the same time, and b pays for it.
@@ -181,7 +183,7 @@ std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>&
       if (!RetimeAt(&vb, P, t_close + delay, pair)) continue;
       vb.cost.teammates.push_back(paths[c.a]);
       std::vector<PlanResult> trial = plans;
-      trial[c.b] = PlanVmcpso(vb, options, lgl, rng);
+      trial[c.b] = PlanVmcpso(vb, retime, lgl, rng);
       const double t = DecVmcpsoTotalCost(robots, trial);
       if (t < best_total) {
         best_total = t;

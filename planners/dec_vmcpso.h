@@ -41,7 +41,7 @@ struct PairRefinementOptions {
   int max_pairs = 1;  ///< candidates refined, closest first
   /// Re-plans of the later robot on reference points that make it pass the
   /// conflict point this much after it does now, on time at the end.
-  std::vector<double> retime_delays_s = {0.0, 0.15, 0.3};
+  std::vector<double> retime_delays_s = {0.0, 0.1, 0.2, 0.3};
   /// Least distance of those reference points from the prey line, in prey
   /// lengths (HeadingReferencePoint's min_distance_factor; its own default
   /// is 0.5).
@@ -52,6 +52,8 @@ struct PairRefinementOptions {
   /// Joint swarm size and iterations (0: those of the VmcpsoOptions).
   int particles = 0;
   int iterations = 0;
+  /// Swarms of each re-plan of the later robot (0: the options' restarts).
+  int retime_restarts = 8;
 };
 
 /// mrsim extension to Algorithm 8: `plans` are PlanDecVmcpso's for `robots`
