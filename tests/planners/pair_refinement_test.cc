@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 
 #include "planners/dec_vmcpso.h"
@@ -83,28 +82,77 @@ TEST(PlanVmcpsoPair, TheJointRiskKeepsThePairApart) {
   const PairPlanResult plain = PlanVmcpsoPair(free_team[0], free_team[1], {}, o, lgl, rng);
   const auto team = Crossing(0.3, 15.0, 100.0);
   const PairPlanResult joint = PlanVmcpsoPair(team[0], team[1], {}, o, lgl, rng);
-  // Without the term the two straight lines meet; with it (1/d - 1/0.085
-  // costs 7 per sample at 8 cm, against 1 per second of lateness) the pair
-  // stays more than an e-puck diameter apart.
+  // Without the term the two straight lines meet; with it (C0 (1/d -
+  // 1/0.085) costs 74 per sample at 8 cm, against 1 per second of lateness)
+  // the pair stays more than an e-puck diameter apart.
   EXPECT_LT(ClosestApproach(plain.a, plain.b), 0.03);
   EXPECT_GT(ClosestApproach(joint.a, joint.b), 0.07);
-  EXPECT_GT(joint.b.terms.risk, -1.0);
 }
 
-TEST(RefineConflictingPairs, Explore) {
+// Robot a crosses the arena on y = 0 from x = -0.8 to 0.8; robot b comes
+// from below to arrive heading north at (gx, 0.6); both due at t_d.
+std::vector<VmcpsoProblem> Merge(double bx, double gx, double t_d) {
+  std::vector<VmcpsoProblem> team(2);
+  team[0].start = {-0.8, 0.0};
+  team[0].goal = {0.8, 0.0};
+  team[0].cost.arrival_heading_rad = 0.0;
+  team[1].start = {bx, -0.6};
+  team[1].goal = {gx, 0.6};
+  team[1].cost.arrival_heading_rad = 0.5 * kPi;
+  for (VmcpsoProblem& p : team) {
+    p.cost.arrival_time_s = t_d;
+    p.cost.weights.C0 = 100.0;
+    p.cost.weights.risk_model = CostWeights::RiskModel::kSeparation;
+    p.cost.weights.separation_m = kSeparation;
+  }
+  return team;
+}
+
+TEST(RefineConflictingPairs, BringsATrailingRobotOnTimeWhenItHasTheSpeedForIt) {
+  // b's prey line (1.34 m) at t_d = 15 s needs 0.089 m/s of its 0.13, a's
+  // 1.6 m 0.107 m/s. Their paths meet near the middle of the arena at mid
+  // time, where Dec-VMCPSO makes b trail a by about the separation: with
+  // HeadingReferencePoint's x_r, passing there later means arriving later
+  // ((4.16): the time a VMC path passes a point is fixed by x_r and t_f).
+  // Passing that point as late and catching up the separation (8.5 cm plus a
+  // few cm of detour) in the remaining ~7.5 s needs ~0.015 m/s more than b's
+  // 0.089, well within v_max: so an on-time b that keeps clear of a exists,
+  // and the refinement, which re-times b for just this, should find both
+  // within 0.1 s wherever Dec-VMCPSO leaves b more than 0.3 s off.
   VmcpsoOptions o = SmallSwarm(16, 100, 120);
   o.restarts = 2;
-  for (double h : {0.1, 0.3}) {
-    for (double slack : {1.05, 1.1, 1.2}) {
-      const double t_d = slack * std::hypot(1.6, 2 * h) / 0.13;
-      const auto team = Crossing(h, t_d, 100.0);
-      const auto seq = PlanDecVmcpso(team, o, 5);
-      const auto ref = RefineConflictingPairs(team, seq, o, 5);
-      std::printf("h %.2f slack %.2f seq t_err %.3f %.3f d %.3f J %.3f | ref %.3f %.3f d %.3f J %.3f\n", h, slack,
-                  *seq[0].t_err_s, *seq[1].t_err_s, ClosestApproach(seq[0], seq[1]), seq[0].cost + seq[1].cost,
-                  *ref[0].t_err_s, *ref[1].t_err_s, ClosestApproach(ref[0], ref[1]), ref[0].cost + ref[1].cost);
-    }
+  const auto team = Merge(-0.3, 0.3, 15.0);
+  int conflicts = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const auto seq = PlanDecVmcpso(team, o, seed);
+    const auto ref = RefineConflictingPairs(team, seq, o, seed);
+    // Never worse for the team (scored as Dec-VMCPSO scores it), and every
+    // plan returned carries that score.
+    const double j_seq = DecVmcpsoTotalCost(team, seq), j_ref = DecVmcpsoTotalCost(team, ref);
+    EXPECT_LE(j_ref, j_seq + 1e-9) << seed;
+    EXPECT_NEAR(ref[0].cost + ref[1].cost, j_ref, 1e-9) << seed;
+    EXPECT_GT(ClosestApproach(ref[0], ref[1]), 0.08) << seed;
+    for (const PlanResult& p : ref) EXPECT_TRUE(p.feasible()) << seed;
+    if (std::abs(*seq[1].t_err_s) <= 0.3) continue;
+    ++conflicts;
+    EXPECT_LE(std::abs(*ref[0].t_err_s), 0.1) << seed;
+    EXPECT_LE(std::abs(*ref[1].t_err_s), 0.1) << seed;
   }
+  // The case is one: on some seeds sequential planning leaves b off time.
+  EXPECT_GE(conflicts, 1);
+}
+
+TEST(RefineConflictingPairs, OffByDefaultAndDeterministic) {
+  EXPECT_FALSE(team::RendezvousOptions{}.refine_pairs);
+  VmcpsoOptions o = SmallSwarm(12, 60, 60);
+  const auto team = Merge(-0.3, 0.3, 14.0);
+  const auto seq = PlanDecVmcpso(team, o, 4);
+  PairRefinementOptions none;
+  none.max_pairs = 0;
+  const auto same = RefineConflictingPairs(team, seq, o, 4, none);
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(same[i].decision, seq[i].decision);
+  const auto r1 = RefineConflictingPairs(team, seq, o, 4), r2 = RefineConflictingPairs(team, seq, o, 4);
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(r1[i].decision, r2[i].decision);
 }
 
 }  // namespace
