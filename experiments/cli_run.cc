@@ -145,8 +145,10 @@ int RunRunCommand(const Args& args) {
   ro.vmcpso.restarts = 4;
   ro.search_planning_order = true;
   // The later robot of the crossing pair then trails the earlier one by about
-  // the separation and arrives 0.3-1.3 s late; one joint swarm over both
-  // robots' decisions lets them share the giving way (README "Rendezvous runs").
+  // the separation and arrives 0.3-1.3 s late (a VMC path can pass a point
+  // later only by arriving later, for a given reference point): the pair
+  // refinement re-plans it on re-timed reference points and then both robots
+  // with one joint swarm (RefineConflictingPairs).
   // --no-refine-pairs: Dec-VMCPSO alone (Algorithm 8 with the order search).
   ro.refine_pairs = opt.refine_pairs;
   ro.arrival_radius_m = ro.standoff_m + 0.003;

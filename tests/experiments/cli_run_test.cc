@@ -42,6 +42,9 @@ TEST(CliRun, WritesSummaryAndTrajectoryAndRepeatsWithTheSameSeed) {
   }
   EXPECT_EQ(a["physics"], "kinematic");
   EXPECT_EQ(a["seed"], 3);
+  EXPECT_EQ(a["refine_pairs"], true);
+  ASSERT_EQ(Mrsim("run " + world + " --physics kinematic --seed 3 --no-refine-pairs --out " + (dir / "c").string()), 0);
+  EXPECT_EQ(ReadJson(dir / "c" / "summary.json")["refine_pairs"], false);
   // Same seed, same summary (apart from wall-clock measurements).
   for (auto* j : {&a, &b}) {
     j->erase("wall_time_s");
@@ -57,7 +60,8 @@ TEST(CliRun, WritesSummaryAndTrajectoryAndRepeatsWithTheSameSeed) {
 }
 
 // The demo's claims (issue: make demo): in Bullet, seed 1, every robot
-// arrives collision-free with |t_err| <= 0.5 s and heading error <= 10 deg;
+// arrives collision-free with |t_err| <= 0.1 s and heading error <= 3 deg
+// (with the pair refinement; without it ugv2 is 0.33 s late on this seed);
 // the closest approach recomputed from trajectory.csv agrees with the
 // summary and never brings two 7 cm bodies into contact.
 TEST(CliRun, DemoRendezvousInBulletMeetsTheArrivalTolerances) {
@@ -65,13 +69,14 @@ TEST(CliRun, DemoRendezvousInBulletMeetsTheArrivalTolerances) {
   ASSERT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous.world --seed 1 --out " + dir.string()), 0);
   const nlohmann::json s = ReadJson(dir / "summary.json");
   EXPECT_EQ(s["physics"], "bullet");
+  EXPECT_EQ(s["refine_pairs"], true);
   ASSERT_EQ(s["robots"].size(), 3u);
   double min_distance_summary = INFINITY;
   for (const auto& r : s["robots"]) {
     ASSERT_FALSE(r["arrival_time_s"].is_null()) << r["name"];
     EXPECT_EQ(r["collisions"], 0) << r["name"];
-    EXPECT_LE(std::abs(r["t_err_executed_s"].get<double>()), 0.5) << r["name"];
-    EXPECT_LE(r["heading_err_executed_deg"].get<double>(), 10.0) << r["name"];
+    EXPECT_LE(std::abs(r["t_err_executed_s"].get<double>()), 0.1) << r["name"];
+    EXPECT_LE(r["heading_err_executed_deg"].get<double>(), 3.0) << r["name"];
     min_distance_summary = std::min(min_distance_summary, r["min_robot_distance_m"].get<double>());
   }
   // Closest approach from the trajectory rows (t, robot, x, y, ...).
