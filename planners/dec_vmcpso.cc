@@ -154,6 +154,12 @@ std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>&
       return p;
     };
     VmcpsoProblem pa = against_others(c.a), pb = against_others(c.b);
+    // The re-planned robots keep the start direction of the plans at hand
+    // (the I_S term): a re-timed path may otherwise set off at an angle the
+    // robot must first turn to while its reference leaves.
+    for (auto [p, i] : {std::pair{&pa, c.a}, std::pair{&pb, c.b}})
+      if (pair.keep_start_direction && !p->cost.start_heading_rad)
+        p->cost.start_heading_rad = std::atan2(plans[i].path.vy(0), plans[i].path.vx(0));
     Rng rng = Rng::Derive(seed, {c.a, c.b, 7});
     // Re-plans of b with time-reparametrised variants of its reference
     // point. In VMC (4.16) x_a(t) lies on the ray from x_r through the prey

@@ -52,6 +52,9 @@ struct PairRefinementOptions {
   /// Joint swarm size and iterations (0: those of the VmcpsoOptions).
   int particles = 0;
   int iterations = 0;
+  /// Re-plans carry the start heading term I_S towards the start direction
+  /// of the plans at hand (unless the problem has a start heading).
+  bool keep_start_direction = true;
   /// Swarms of each re-plan of the later robot (0: the options' restarts).
   int retime_restarts = 8;
 };

@@ -118,14 +118,21 @@ TEST(RefineConflictingPairs, BringsATrailingRobotOnTimeWhenItHasTheSpeedForIt) {
   // few cm of detour) in the remaining ~7.5 s needs ~0.015 m/s more than b's
   // 0.089, well within v_max: so an on-time b that keeps clear of a exists,
   // and the refinement, which re-times b for just this, should find both
-  // within 0.1 s wherever Dec-VMCPSO leaves b more than 0.3 s off.
+  // within 0.1 s wherever Dec-VMCPSO leaves b more than 0.3 s off. The
+  // argument does not cover the start-direction term (keep_start_direction,
+  // a tracking aid that trades against lateness), so it is off here; with it
+  // on, the team is still never worse off.
   VmcpsoOptions o = SmallSwarm(16, 100, 120);
   o.restarts = 2;
   const auto team = Merge(-0.3, 0.3, 15.0);
+  PairRefinementOptions free_start;
+  free_start.keep_start_direction = false;
   int conflicts = 0;
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     const auto seq = PlanDecVmcpso(team, o, seed);
-    const auto ref = RefineConflictingPairs(team, seq, o, seed);
+    const auto kept = RefineConflictingPairs(team, seq, o, seed);
+    EXPECT_LE(DecVmcpsoTotalCost(team, kept), DecVmcpsoTotalCost(team, seq) + 1e-9) << seed;
+    const auto ref = RefineConflictingPairs(team, seq, o, seed, free_start);
     // Never worse for the team (scored as Dec-VMCPSO scores it), and every
     // plan returned carries that score.
     const double j_seq = DecVmcpsoTotalCost(team, seq), j_ref = DecVmcpsoTotalCost(team, ref);
