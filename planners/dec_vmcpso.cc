@@ -1,5 +1,6 @@
 #include "planners/dec_vmcpso.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -31,6 +32,204 @@ std::vector<PlanResult> PlanDecVmcpso(const std::vector<VmcpsoProblem>& robots, 
       plans[i] = PlanVmcpso(p, options, lgl, rng);
       broadcast[i] = ReconstructPath(plans[i].info);
     }
+  }
+  return plans;
+}
+
+namespace {
+
+// Least centre distance of two broadcast paths at equal times, every 0.05 s
+// from the earlier start to the later end (at rest at their goals after).
+double ClosestApproach(const TeammatePath& a, const TeammatePath& b) {
+  const double t0 = std::min(a.t(0), b.t(0)), t1 = std::max(a.t(a.t.size() - 1), b.t(b.t.size() - 1));
+  const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) / 0.05)) + 1);
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    const double t = t0 + (t1 - t0) * k / (n - 1);
+    best = std::min(best, (a.At(t) - b.At(t)).norm());
+  }
+  return best;
+}
+
+// Robot i's cost with the given teammates (its plan's path as it stands).
+void Rescore(const VmcpsoProblem& robot, const std::vector<TeammatePath>& mates, PlanResult* plan) {
+  CostSpec spec = robot.cost;
+  for (const TeammatePath& m : mates) spec.teammates.push_back(m);
+  plan->terms = EvaluateCost(plan->path, spec);
+  plan->cost = plan->terms.total();
+}
+
+// Time at which a VMC path of geometry g and final time tf passes the ray
+// from x_r through P: t0 + h (tf - t0), x_r + mu (P - x_r) = x_p(h) (4.16).
+double RayTime(const VmcGeometry& g, double tf_s, const Eigen::Vector2d& P) {
+  Eigen::Matrix2d A;
+  A.col(0) = P - g.reference;
+  A.col(1) = -(g.goal - g.start);
+  const Eigen::Vector2d mu_h = A.colPivHouseholderQr().solve(g.start - g.reference);
+  return g.t0_s + mu_h(1) * (tf_s - g.t0_s);
+}
+
+// Gives `robot` the reference point (HeadingReferencePoint, arrival-speed
+// ratios 0.6 to 1.4 in steps of 0.005, at least min_reference_distance prey
+// lengths from the prey line) whose rays make a path with t_f = t_d pass P
+// closest to target_s; false without arrival time or heading, with a
+// reference point already set, or if no ratio gives such a point.
+bool RetimeAt(VmcpsoProblem* robot, const Eigen::Vector2d& P, double target_s, const PairRefinementOptions& pair) {
+  if (!robot->cost.arrival_time_s || !robot->cost.arrival_heading_rad || robot->reference_point) return false;
+  VmcGeometry g;
+  g.start = robot->start;
+  g.goal = robot->goal;
+  g.t0_s = robot->t0_s;
+  const Eigen::Vector2d fallback = DefaultReferencePoint(g.start, g.goal);
+  double err_best = std::numeric_limits<double>::infinity();
+  bool found = false;
+  for (int m = 0; m <= 160; ++m) {
+    const double k = 0.6 + 0.005 * m;
+    g.reference = HeadingReferencePoint(g.start, g.goal, *robot->cost.arrival_heading_rad, k, pair.min_reference_distance);
+    if (g.reference == fallback) continue;
+    const double t = RayTime(g, *robot->cost.arrival_time_s, P);
+    if (std::isfinite(t) && std::abs(t - target_s) < err_best) {
+      err_best = std::abs(t - target_s);
+      robot->reference_point = g.reference;
+      found = true;
+    }
+  }
+  return found;
+}
+
+}  // namespace
+
+double DecVmcpsoTotalCost(const std::vector<VmcpsoProblem>& robots, const std::vector<PlanResult>& plans) {
+  if (robots.size() != plans.size()) throw PlannerError("Dec-VMCPSO: one plan per robot expected");
+  double total = 0.0;
+  std::vector<TeammatePath> earlier;
+  for (size_t i = 0; i < robots.size(); ++i) {
+    PlanResult p = plans[i];
+    Rescore(robots[i], earlier, &p);
+    total += p.cost;
+    earlier.push_back(ReconstructPath(plans[i].info));
+  }
+  return total;
+}
+
+std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>& robots, std::vector<PlanResult> plans,
+                                               const VmcpsoOptions& options, std::uint64_t seed,
+                                               const PairRefinementOptions& pair) {
+  const size_t n = robots.size();
+  if (plans.size() != n) throw PlannerError("Dec-VMCPSO: one plan per robot expected");
+  if (n < 2 || pair.max_pairs <= 0) return plans;
+  const Lgl lgl = MakeLgl(options.nodes);
+  VmcpsoOptions joint = options;
+  if (pair.particles > 0) joint.particles = pair.particles;
+  if (pair.iterations > 0) joint.iterations = pair.iterations;
+  VmcpsoOptions retime = options;
+  if (pair.retime_restarts > 0) retime.restarts = pair.retime_restarts;
+  std::vector<TeammatePath> paths;
+  for (const PlanResult& p : plans) paths.push_back(ReconstructPath(p.info));
+  // Candidates (a before b): close at the same time, and b pays for it.
+  struct Candidate {
+    double distance;
+    size_t a, b;
+  };
+  std::vector<Candidate> candidates;
+  for (size_t b = 1; b < n; ++b) {
+    const CostWeights& w = robots[b].cost.weights;
+    const double paid = plans[b].terms.time * (robots[b].cost.arrival_time_s ? 1.0 : 0.0) + plans[b].terms.risk;
+    if (paid < pair.min_cost) continue;
+    for (size_t a = 0; a < b; ++a) {
+      const double d = ClosestApproach(paths[a], paths[b]);
+      if (d < pair.trigger_factor * w.separation_m) candidates.push_back({d, a, b});
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& x, const Candidate& y) { return x.distance < y.distance; });
+  if (candidates.size() > static_cast<size_t>(pair.max_pairs)) candidates.resize(pair.max_pairs);
+  double total = DecVmcpsoTotalCost(robots, plans);
+  for (const Candidate& c : candidates) {
+    // Each of the pair against every other robot's current path.
+    auto against_others = [&](size_t i) {
+      VmcpsoProblem p = robots[i];
+      for (size_t k = 0; k < n; ++k)
+        if (k != c.a && k != c.b) p.cost.teammates.push_back(paths[k]);
+      return p;
+    };
+    VmcpsoProblem pa = against_others(c.a), pb = against_others(c.b);
+    // The re-planned robots keep the start direction of the plans at hand
+    // (the I_S term): a re-timed path may otherwise set off at an angle the
+    // robot must first turn to while its reference leaves.
+    for (auto [p, i] : {std::pair{&pa, c.a}, std::pair{&pb, c.b}})
+      if (pair.keep_start_direction && !p->cost.start_heading_rad)
+        p->cost.start_heading_rad = std::atan2(plans[i].path.vy(0), plans[i].path.vx(0));
+    Rng rng = Rng::Derive(seed, {c.a, c.b, 7});
+    // Re-plans of b with time-reparametrised variants of its reference
+    // point. In VMC (4.16) x_a(t) lies on the ray from x_r through the prey
+    // x_p(t), so the time a robot passes a point P is fixed by x_r and t_f
+    // alone: t0 + h (t_f - t0), where the ray through P meets the prey line
+    // at fraction h; with HeadingReferencePoint's x_r, b can pass later only
+    // by arriving later. Conflict point P: b's position at the closest
+    // approach, which b, late, passes at t_b. Variant: b on the reference
+    // point (other arrival-speed ratio) with which a path ending at t_d
+    // passes P at t_b + delay, i.e. b is behind early and on time at the
+    // end; b then gives way to a as in Dec-VMCPSO.
+    std::vector<PlanResult> best = plans;
+    double best_total = total;
+    const TeammatePath& ma = paths[c.a];
+    const TeammatePath& mb = paths[c.b];
+    double t_close = mb.t(0), d_close = std::numeric_limits<double>::infinity();
+    for (double t = std::min(ma.t(0), mb.t(0)); t <= mb.t(mb.t.size() - 1); t += 0.05) {
+      const double d = (ma.At(t) - mb.At(t)).norm();
+      if (d < d_close) {
+        d_close = d;
+        t_close = t;
+      }
+    }
+    const Eigen::Vector2d P = mb.At(t_close);
+    for (double delay : pair.retime_delays_s) {
+      VmcpsoProblem vb = pb;
+      if (!RetimeAt(&vb, P, t_close + delay, pair)) continue;
+      vb.cost.teammates.push_back(paths[c.a]);
+      std::vector<PlanResult> trial = plans;
+      trial[c.b] = PlanVmcpso(vb, retime, lgl, rng);
+      const double t = DecVmcpsoTotalCost(robots, trial);
+      if (t < best_total) {
+        best_total = t;
+        best = std::move(trial);
+      }
+    }
+    pa.reference_point = best[c.a].info.geometry.reference;
+    pb.reference_point = best[c.b].info.geometry.reference;
+    std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> guesses = {{best[c.a].decision, best[c.b].decision}};
+    // The same with one robot's final time moved by each shift: the swarm
+    // also starts with one robot further ahead of the other at their crossing.
+    const Eigen::Index tf = options.nodes - 1;
+    for (double shift : pair.time_shifts_s) {
+      for (int who = 0; who < 2; ++who) {
+        Eigen::VectorXd xa = best[c.a].decision, xb = best[c.b].decision;
+        (who == 0 ? xa : xb)(tf) += shift;
+        guesses.emplace_back(std::move(xa), std::move(xb));
+      }
+    }
+    PairPlanResult r = PlanVmcpsoPair(pa, pb, guesses, joint, lgl, rng);
+    std::vector<PlanResult> trial = best;
+    trial[c.a] = std::move(r.a);
+    trial[c.b] = std::move(r.b);
+    double t = DecVmcpsoTotalCost(robots, trial);
+    if (t >= best_total) {
+      trial = std::move(best);
+      t = best_total;
+    }
+    if (t < total) {
+      total = t;
+      plans = std::move(trial);
+      paths[c.a] = ReconstructPath(plans[c.a].info);
+      paths[c.b] = ReconstructPath(plans[c.b].info);
+    }
+  }
+  // Every plan scored as Dec-VMCPSO scores it.
+  std::vector<TeammatePath> earlier;
+  for (size_t i = 0; i < n; ++i) {
+    Rescore(robots[i], earlier, &plans[i]);
+    earlier.push_back(paths[i]);
   }
   return plans;
 }

@@ -27,6 +27,63 @@ std::vector<PlanResult> PlanDecVmcpso(const std::vector<VmcpsoProblem>& robots, 
                                       std::uint64_t seed,
                                       int sweeps = 1);
 
+/// Joint refinement of conflicting pairs after Dec-VMCPSO (mrsim extension,
+/// RefineConflictingPairs). Sequential planning makes the later robot of a
+/// pair whose ideal paths share space-time give way alone: it trails the
+/// earlier one by about the separation and arrives late by its time.
+struct PairRefinementOptions {
+  /// Pairs whose plans come closer than trigger_factor * separation_m at the
+  /// same time are candidates...
+  double trigger_factor = 1.5;
+  /// ...when the later robot of the pair pays at least min_cost of (4.31)'s
+  /// time term I_T |t_err| plus its risk term (default 0.1: 0.1 s late).
+  double min_cost = 0.1;
+  int max_pairs = 1;  ///< candidates refined, closest first
+  /// Re-plans of the later robot on reference points that make it pass the
+  /// conflict point this much after it does now, on time at the end.
+  std::vector<double> retime_delays_s = {0.0, 0.1, 0.2, 0.3};
+  /// Least distance of those reference points from the prey line, in prey
+  /// lengths (HeadingReferencePoint's min_distance_factor; its own default
+  /// is 0.5).
+  double min_reference_distance = 0.15;
+  /// Further warm starts of the joint swarm: the best pair with either
+  /// robot's final time moved by each of these (one further ahead).
+  std::vector<double> time_shifts_s = {-0.8, -0.4, 0.4, 0.8};
+  /// Joint swarm size and iterations (0: those of the VmcpsoOptions).
+  int particles = 0;
+  int iterations = 0;
+  /// Re-plans carry the start heading term I_S towards the start direction
+  /// of the plans at hand (unless the problem has a start heading).
+  bool keep_start_direction = true;
+  /// Swarms of each re-plan of the later robot (0: the options' restarts).
+  int retime_restarts = 8;
+};
+
+/// mrsim extension to Algorithm 8: `plans` are PlanDecVmcpso's for `robots`
+/// (in planning order). Candidate pairs (a planned before b): see
+/// PairRefinementOptions. In VMC (4.16) a robot's position at time t lies on
+/// the ray from its reference point x_r through the prey x_p(t), so the time
+/// it passes a point is fixed by x_r and t_f: with the reference point of
+/// HeadingReferencePoint, b can trail a only by arriving late. So b is first
+/// re-planned (against a and all others) on reference points of other
+/// arrival-speed ratios, chosen so that a path ending at t_d passes the
+/// conflict point (b's position at the pair's closest approach) as late as b
+/// does now plus each of retime_delays_s: b behind early, on time at the
+/// end. From the best of these and the plans at hand (team total J),
+/// PlanVmcpsoPair optimises both robots together on those reference points,
+/// warm-started from that pair and its time-shifted copies. The pair's new
+/// plans are kept when the team's total J, scored as Dec-VMCPSO scores it
+/// (each robot's risk against the robots planned before it), drops; every
+/// returned plan is scored so. Draws from Rng::Derive(seed, {a, b, 7}).
+std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>& robots, std::vector<PlanResult> plans,
+                                               const VmcpsoOptions& options, std::uint64_t seed,
+                                               const PairRefinementOptions& pair = {});
+
+/// Dec-VMCPSO's total J of `plans`: robot i's cost with the risk against
+/// the (rebuilt) plans of robots j < i. Needs plans whose paths carry their
+/// dense samples when the risk model is kSeparation (else nodes are used).
+double DecVmcpsoTotalCost(const std::vector<VmcpsoProblem>& robots, const std::vector<PlanResult>& plans);
+
 /// Algorithm 7's reachable set and boundary-point rule.
 struct BoundaryOptions {
   double w_h_m = 0.10;  ///< radial step of the candidate grid
