@@ -10,6 +10,7 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <thread>
 
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
@@ -36,14 +37,16 @@ struct Options {
   sim::PhysicsBackend physics = sim::PhysicsBackend::kBullet;
   std::vector<double> snapshots;
   bool refine_pairs = true;
+  int jobs = std::max(1u, std::thread::hardware_concurrency());
 };
 
 Options ParseArgs(const Args& args) {
   static const char* kUsage =
       "usage: mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
-      "                 [--snapshots T1,T2,...] [--no-refine-pairs]\n"
+      "                 [--snapshots T1,T2,...] [--no-refine-pairs] [--jobs N]\n"
       "Plans the world's rendezvous mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
-      "controller and writes DIR/summary.json and DIR/trajectory.csv (README).\n";
+      "controller and writes DIR/summary.json and DIR/trajectory.csv (README). --jobs: planning threads\n"
+      "(default: the cores; the results do not depend on it).\n";
   Options o;
   ArgCursor cur(args, kUsage);
   while (cur.Next()) {
@@ -58,6 +61,8 @@ Options ParseArgs(const Args& args) {
       o.physics = ParsePhysicsFlag("--physics", cur.Value());
     } else if (a == "--no-refine-pairs") {
       o.refine_pairs = false;
+    } else if (a == "--jobs") {
+      o.jobs = cur.PositiveInt();
     } else if (a == "--snapshots") {
       std::stringstream ss(cur.Value());
       std::string item;
@@ -151,6 +156,7 @@ int RunRunCommand(const Args& args) {
   // with one joint swarm (RefineConflictingPairs).
   // --no-refine-pairs: Dec-VMCPSO alone (Algorithm 8 with the order search).
   ro.refine_pairs = opt.refine_pairs;
+  ro.jobs = opt.jobs;
   ro.arrival_radius_m = ro.standoff_m + 0.003;
   planners::team::RendezvousTeam team(robots, &sdf, ro, opt.seed);
 

@@ -10,6 +10,7 @@ add_library(mrsim_planners STATIC
   cbba.cc
   visibility.cc
   epo.cc
+  parallel.cc
   team/rendezvous.cc
   limit_cycle.cc
   threat_map.cc

@@ -1,14 +1,12 @@
 #include "planners/epo.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <string>
-#include <thread>
 
 #include "planners/error.h"
+#include "planners/parallel.h"
 
 namespace mrsim::planners {
 
@@ -27,33 +25,6 @@ Eigen::VectorXd ParticleFromMatrix(const Eigen::Matrix3d& M) {
   return x;
 }
 
-namespace {
-
-// Runs f(task, worker) for task = 0..n-1 on `jobs` threads; results land in
-// per-task slots, so the order of execution never matters. Rethrows the
-// exception of the lowest failing task.
-void ParallelFor(long n, int jobs, const std::function<void(long, int)>& f) {
-  std::vector<std::exception_ptr> errors(static_cast<size_t>(n));
-  std::atomic<long> next{0};
-  auto work = [&](int worker) {
-    for (long t; (t = next.fetch_add(1)) < n;) {
-      try {
-        f(t, worker);
-      } catch (...) {
-        errors[static_cast<size_t>(t)] = std::current_exception();
-      }
-    }
-  };
-  const int threads = static_cast<int>(std::max<long>(1, std::min<long>(jobs, n)));
-  std::vector<std::thread> pool;
-  for (int w = 1; w < threads; ++w) pool.emplace_back(work, w);
-  work(0);
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
-}  // namespace
 
 std::vector<std::vector<double>> EvaluateEpisodes(const EpisodeEvaluator& evaluate,
                                                   const std::vector<Eigen::Matrix3d>& matrices, int first_episode,

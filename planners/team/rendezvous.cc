@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "planners/error.h"
+#include "planners/parallel.h"
 
 namespace mrsim::planners::team {
 
@@ -13,6 +14,7 @@ RendezvousTeam::RendezvousTeam(std::vector<RendezvousRobot> robots, const Cleara
     : robots_(std::move(robots)), obstacles_(obstacles), options_(std::move(options)), seed_(seed),
       arrived_(robots_.size(), false) {
   if (robots_.empty()) throw PlannerError("rendezvous: no robots");
+  if (options_.jobs < 1) throw PlannerError("rendezvous: jobs must be >= 1");
   if (!(options_.standoff_m >= 0) || !std::isfinite(options_.standoff_m) || !(options_.arrival_radius_m > 0)) {
     throw PlannerError("rendezvous: stand-off must be >= 0 and the arrival radius > 0");
   }
@@ -70,17 +72,24 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
   if (plans_.empty()) plans_.resize(robots_.size());
   std::vector<PlanResult> next = plans_;
   if (options_.search_planning_order && replans_ < 0 && robots_.size() <= 4) {
+    std::vector<std::vector<int>> perms;
     std::vector<int> perm = order_;  // ascending: the first permutation
+    do perms.push_back(perm);
+    while (std::next_permutation(perm.begin(), perm.end()));
+    // The orders are independent: plan them on options_.jobs threads, then
+    // pick in permutation order, so the choice does not depend on the count.
+    std::vector<std::vector<PlanResult>> trials(perms.size(), plans_);
+    std::vector<double> totals(perms.size());
+    ParallelFor(static_cast<long>(perms.size()), options_.jobs,
+                [&](long k, int) { totals[k] = plan_in(perms[k], &trials[k]); });
     double best = std::numeric_limits<double>::infinity();
-    do {
-      std::vector<PlanResult> trial = plans_;
-      const double total = plan_in(perm, &trial);
-      if (total < best) {
-        best = total;
-        order_ = perm;
-        next = std::move(trial);
+    for (size_t k = 0; k < perms.size(); ++k) {
+      if (totals[k] < best) {
+        best = totals[k];
+        order_ = perms[k];
+        next = std::move(trials[k]);
       }
-    } while (std::next_permutation(perm.begin(), perm.end()));
+    }
   } else {
     plan_in(order_, &next);
   }

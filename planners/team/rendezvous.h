@@ -44,6 +44,9 @@ struct RendezvousOptions {
   /// the one with the least total J (ties: the lexicographically first);
   /// re-plans keep that order.
   bool search_planning_order = false;
+  /// Threads for the order search (the orders are planned independently;
+  /// the plans do not depend on the count).
+  int jobs = 1;
   int sweeps = 1;  ///< Dec-VMCPSO rounds (PlanDecVmcpso)
   /// mrsim extension, off by default (Algorithm 8 as printed): after each
   /// planning round (after the order search), RefineConflictingPairs

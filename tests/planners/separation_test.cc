@@ -9,6 +9,7 @@
 #include "planners/dec_vmcpso.h"
 #include "tests/planners/closest_approach.h"
 #include "planners/error.h"
+#include "planners/parallel.h"
 #include "planners/team/rendezvous.h"
 
 namespace mrsim::planners {
@@ -214,6 +215,56 @@ TEST(RendezvousTeam, AimsAtStandOffPointsOnTheArrivalHeadings) {
   EXPECT_NEAR(t.goal(1).y(), 1.85, 1e-12);
   o.standoff_m = -0.1;
   EXPECT_THROW(team::RendezvousTeam(robots, nullptr, o, 1), PlannerError);
+}
+
+// The order search plans its six orders on `jobs` threads; the chosen
+// order and every plan are the same whatever the count.
+TEST(RendezvousTeam, OrderSearchIsTheSameOnOneOrThreeThreads) {
+  std::vector<team::RendezvousRobot> robots(3);
+  const Eigen::Vector2d starts[] = {{-0.8, 0.0}, {0.0, -0.8}, {-0.566, -0.566}};
+  for (int i = 0; i < 3; ++i) {
+    robots[i].target = -starts[i];
+    robots[i].arrival_time_s = 14.0;
+  }
+  team::RendezvousOptions o;
+  o.vmcpso = test_util::SmallSwarm(8, 30, 30);
+  o.weights.C0 = 100.0;
+  o.weights.risk_model = CostWeights::RiskModel::kSeparation;
+  o.weights.separation_m = 0.085;
+  o.search_planning_order = true;
+  std::vector<Pose2> poses;
+  for (const auto& s : starts) poses.push_back({s.x(), s.y(), std::atan2(-s.y(), -s.x())});
+  team::RendezvousTeam one(robots, nullptr, o, 5);
+  o.jobs = 3;
+  team::RendezvousTeam three(robots, nullptr, o, 5);
+  const auto c1 = one.Act(0.0, poses), c3 = three.Act(0.0, poses);
+  EXPECT_EQ(one.planning_order(), three.planning_order());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(one.plans()[i].decision, three.plans()[i].decision) << i;
+    EXPECT_EQ(c1[i].v_mps, c3[i].v_mps);
+    EXPECT_EQ(c1[i].w_radps, c3[i].w_radps);
+  }
+  o.jobs = 0;
+  EXPECT_THROW(team::RendezvousTeam(robots, nullptr, o, 5), PlannerError);
+}
+
+TEST(ParallelFor, RunsEveryTaskOnceAndRethrowsTheLowestFailure) {
+  std::vector<int> hits(100, 0);
+  ParallelFor(100, 4, [&](long t, int worker) {
+    EXPECT_GE(worker, 0);
+    EXPECT_LT(worker, 4);
+    ++hits[t];  // each slot is written by one task only
+  });
+  for (int h : hits) EXPECT_EQ(h, 1);
+  try {
+    ParallelFor(10, 3, [](long t, int) {
+      if (t == 7 || t == 4) throw PlannerError("task " + std::to_string(t));
+    });
+    FAIL() << "no exception";
+  } catch (const PlannerError& e) {
+    EXPECT_STREQ(e.what(), "task 4");
+  }
+  ParallelFor(0, 2, [](long, int) { FAIL(); });
 }
 
 }  // namespace
