@@ -241,12 +241,12 @@ int RunExpMovingTarget(const Args& args) {
       for (int i = 0; i < n; ++i) {
         if (!step[i].planned) continue;
         if (!plans[i].planned) first_global[i] = step[i].global;
-        if (step[i].replanned) {
+        plans[i] = step[i];
+        if (step[i].replanned) {  // a kept plan keeps its reference
           ++replans[i];
           last_replan_t[i] = t;
+          refs[i].emplace(plans[i].local.info);
         }
-        plans[i] = step[i];
-        refs[i].emplace(plans[i].local.info);
       }
       ++steps;
       next_plan_t += opt.planning_period_s;

@@ -99,17 +99,28 @@ bool RetimeAt(VmcpsoProblem* robot, const Eigen::Vector2d& P, double target_s, c
 
 }  // namespace
 
-double DecVmcpsoTotalCost(const std::vector<VmcpsoProblem>& robots, const std::vector<PlanResult>& plans) {
-  if (robots.size() != plans.size()) throw PlannerError("Dec-VMCPSO: one plan per robot expected");
+namespace {
+// Rescores every plan as Dec-VMCPSO scores it (robot i against the broadcast
+// paths of robots j < i) and returns the total.
+double ScoreInOrder(const std::vector<VmcpsoProblem>& robots, const std::vector<TeammatePath>& paths,
+                    std::vector<PlanResult>* plans) {
   double total = 0.0;
   std::vector<TeammatePath> earlier;
   for (size_t i = 0; i < robots.size(); ++i) {
-    PlanResult p = plans[i];
-    Rescore(robots[i], earlier, &p);
-    total += p.cost;
-    earlier.push_back(ReconstructPath(plans[i].info));
+    Rescore(robots[i], earlier, &(*plans)[i]);
+    total += (*plans)[i].cost;
+    earlier.push_back(paths[i]);
   }
   return total;
+}
+}  // namespace
+
+double DecVmcpsoTotalCost(const std::vector<VmcpsoProblem>& robots, const std::vector<PlanResult>& plans) {
+  if (robots.size() != plans.size()) throw PlannerError("Dec-VMCPSO: one plan per robot expected");
+  std::vector<TeammatePath> paths;
+  for (const PlanResult& p : plans) paths.push_back(ReconstructPath(p.info));
+  std::vector<PlanResult> scored = plans;
+  return ScoreInOrder(robots, paths, &scored);
 }
 
 std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>& robots, std::vector<PlanResult> plans,
@@ -225,12 +236,7 @@ std::vector<PlanResult> RefineConflictingPairs(const std::vector<VmcpsoProblem>&
       paths[c.b] = ReconstructPath(plans[c.b].info);
     }
   }
-  // Every plan scored as Dec-VMCPSO scores it.
-  std::vector<TeammatePath> earlier;
-  for (size_t i = 0; i < n; ++i) {
-    Rescore(robots[i], earlier, &plans[i]);
-    earlier.push_back(paths[i]);
-  }
+  ScoreInOrder(robots, paths, &plans);  // every plan scored as Dec-VMCPSO scores it
   return plans;
 }
 
@@ -295,8 +301,7 @@ MovingTargetPlanner::MovingTargetPlanner(MovingTargetOptions options, CostSpec b
       lgl_lpp_(MakeLgl(options_.lpp.nodes)),
       last_global_(goals_.size()),
       last_local_(goals_.size()),
-      last_plan_(goals_.size()),
-      plan_td_(goals_.size()) {
+      last_plan_(goals_.size()) {
   if (!(options_.boundary.w_h_m > 0) || options_.boundary.n_h < 0 || options_.boundary.m_h < 0) {
     throw PlannerError("moving target: boundary grid needs w_h > 0, m_h >= 0, n_h >= 0");
   }
@@ -322,6 +327,9 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
     return Eigen::Vector2d(aim - goal.standoff_m * Eigen::Vector2d(std::cos(goal.arrival_heading_rad),
                                                                    std::sin(goal.arrival_heading_rad)));
   };
+  // Once t_d has (nearly) passed, arrive as soon as possible: minimum time
+  // with the terminal heading, instead of a terminal time in the past.
+  auto late = [&](size_t i) { return goals_[i].arrival_time_s - t < options_.late_margin_s; };
   if (options_.commit_drift_m > 0) {
     for (size_t i = 0; i < robots.size(); ++i) {
       if ((active && !(*active)[i]) || !last_plan_[i].planned || !last_plan_[i].target_in_reach) continue;
@@ -334,30 +342,27 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
     }
   }
   auto global_plans = [&] {
-  for (size_t i = 0; i < robots.size(); ++i) {
-    if (active && !(*active)[i]) continue;
-    const Pose2& pose = robots[i];
-    const MovingTargetGoal& goal = goals_[i];
-    const Eigen::Vector2d aim = aim_of(i);
-    aims[i] = aim;
-    VmcpsoProblem gpp;
-    gpp.start = Eigen::Vector2d(pose.x, pose.y);
-    gpp.goal = aim;
-    gpp.t0_s = t;
-    gpp.cost = base_;
-    // Once t_d has (nearly) passed, arrive as soon as possible: minimum time
-    // with the terminal heading, instead of a terminal time in the past.
-    const bool late = goal.arrival_time_s - t < options_.late_margin_s;
-    if (!late) gpp.cost.arrival_time_s = goal.arrival_time_s;
-    gpp.cost.arrival_heading_rad = goal.arrival_heading_rad;
-    gpp.cost.start_heading_rad.reset();  // the global plan need not start along the robot
-    if (!options_.gpp_obstacles) gpp.cost.obstacles = nullptr;
-    if (last_global_[i].size()) gpp.initial_guesses.push_back(last_global_[i]);
-    Rng rg = Rng::Derive(seed_, {step_, i, 0});
-    out[i].planned = true;
-    out[i].global = PlanVmcpso(gpp, options_.gpp, lgl_gpp_, rg);
-    last_global_[i] = out[i].global.decision;
-  }
+    for (size_t i = 0; i < robots.size(); ++i) {
+      if (active && !(*active)[i]) continue;
+      const Pose2& pose = robots[i];
+      const MovingTargetGoal& goal = goals_[i];
+      const Eigen::Vector2d aim = aim_of(i);
+      aims[i] = aim;
+      VmcpsoProblem gpp;
+      gpp.start = Eigen::Vector2d(pose.x, pose.y);
+      gpp.goal = aim;
+      gpp.t0_s = t;
+      gpp.cost = base_;
+      if (!late(i)) gpp.cost.arrival_time_s = goal.arrival_time_s;
+      gpp.cost.arrival_heading_rad = goal.arrival_heading_rad;
+      gpp.cost.start_heading_rad.reset();  // the global plan need not start along the robot
+      if (!options_.gpp_obstacles) gpp.cost.obstacles = nullptr;
+      if (last_global_[i].size()) gpp.initial_guesses.push_back(last_global_[i]);
+      Rng rg = Rng::Derive(seed_, {step_, i, 0});
+      out[i].planned = true;
+      out[i].global = PlanVmcpso(gpp, options_.gpp, lgl_gpp_, rg);
+      last_global_[i] = out[i].global.decision;
+    }
   };
   global_plans();
   if (options_.common_arrival_time && step_ == 0) {
@@ -378,14 +383,17 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
   // Phase 2, LPP in index order: (4.30) to Algorithm 7's boundary point with
   // the risk against the local plans of robots j < i, or (4.31) to the
   // target once it is in the reachable set.
-  std::vector<PathInfo> local_info;
+  std::vector<TeammatePath> local_paths;  // this step's local plans of robots j < i, as broadcast
+  std::vector<std::optional<TeammatePath>> previous(robots.size());  // the last step's, of robots j > i
+  if (options_.risk_in_reach)
+    for (size_t j = 0; j < robots.size(); ++j)
+      if ((!active || (*active)[j]) && last_plan_[j].planned) previous[j] = ReconstructPath(last_plan_[j].local.info);
   for (size_t i = 0; i < robots.size(); ++i) {
     if (!out[i].planned) continue;
     const Pose2& pose = robots[i];
     const MovingTargetGoal& goal = goals_[i];
     const Eigen::Vector2d x(pose.x, pose.y);
     const Eigen::Vector2d aim = aims[i];
-    const bool late = goal.arrival_time_s - t < options_.late_margin_s;
     GppLppPlan& plan = out[i];
     // Algorithm 7: "the target lies inside the reachable set" -- the target
     // as observed now, not the predicted point the plans aim at.
@@ -398,16 +406,15 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
     if (plan.target_in_reach) {
       // LPP takes GPP's objective (4.31) and terminal point.
       lpp.goal = aim;
-      if (!late) lpp.cost.arrival_time_s = goal.arrival_time_s;
+      if (!late(i)) lpp.cost.arrival_time_s = goal.arrival_time_s;
       lpp.cost.arrival_heading_rad = goal.arrival_heading_rad;
       plan.boundary_point = aim;
       if (options_.risk_in_reach) {
         // mrsim extension: the separation risk against every teammate's
         // latest local plan (j < i: this step's; j > i: the last step's).
-        for (const PathInfo& info : local_info) lpp.cost.teammates.push_back(ReconstructPath(info));
+        lpp.cost.teammates.insert(lpp.cost.teammates.end(), local_paths.begin(), local_paths.end());
         for (size_t j = i + 1; j < robots.size(); ++j)
-          if ((!active || (*active)[j]) && last_plan_[j].planned)
-            lpp.cost.teammates.push_back(ReconstructPath(last_plan_[j].local.info));
+          if (previous[j]) lpp.cost.teammates.push_back(*previous[j]);
       }
     } else {
       // LPP: (4.30) minimum time to Algorithm 7's boundary point.
@@ -415,7 +422,7 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
       const Eigen::Vector2d ahead = PointAtArcLength(gref, options_.boundary.lookahead_m);
       plan.boundary_point = SetBoundaryPoint(pose, ahead, base_, options_.boundary);
       lpp.goal = plan.boundary_point;
-      for (const PathInfo& info : local_info) lpp.cost.teammates.push_back(ReconstructPath(info));
+      lpp.cost.teammates.insert(lpp.cost.teammates.end(), local_paths.begin(), local_paths.end());
     }
     if (last_local_[i].size()) lpp.initial_guesses.push_back(last_local_[i]);
     Rng rl = Rng::Derive(seed_, {step_, i, 1});
@@ -424,20 +431,18 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
     if (committed[i]) {
       // The kept plan's cost against the current t_d: (4.31)'s time term is
       // I_T |t_d - t_f|, the rest does not depend on t_d.
-      double kept_cost = last_plan_[i].local.cost;
-      if (plan_td_[i]) {
-        const double tf = last_plan_[i].local.info.tf_s, w = base_.weights.I_T;
-        kept_cost += w * (std::abs(goal.arrival_time_s - tf) - std::abs(*plan_td_[i] - tf));
-      }
+      const PlanResult& kept = last_plan_[i].local;
+      double kept_cost = kept.cost;
+      if (kept.t_err_s)
+        kept_cost += base_.weights.I_T * (std::abs(goal.arrival_time_s - kept.info.tf_s) - std::abs(*kept.t_err_s));
       // Late, the new plan is a minimum-time one whose cost does not compare.
-      const bool better = plan.target_in_reach && !late && plan.local.cost < kept_cost - options_.commit_cost_margin;
+      const bool better = plan.target_in_reach && !late(i) && plan.local.cost < kept_cost - options_.commit_cost_margin;
       if (!better) {
         plan = last_plan_[i];
         plan.replanned = false;
       }
     }
-    if (plan.replanned) plan_td_[i] = plan.target_in_reach && !late ? std::optional<double>(goal.arrival_time_s) : std::nullopt;
-    local_info.push_back(plan.local.info);
+    local_paths.push_back(ReconstructPath(plan.local.info));
   }
   for (size_t i = 0; i < robots.size(); ++i)
     if (out[i].planned) last_plan_[i] = out[i];
@@ -449,7 +454,7 @@ std::vector<GppLppPlan> MovingTargetPlanner::Step(double t, const std::vector<Po
     double t_late = 0;
     for (size_t i = 0; i < robots.size(); ++i) {
       const GppLppPlan& p = out[i];
-      if (!p.planned || !p.target_in_reach || !p.replanned || !plan_td_[i] || !p.local.t_err_s) continue;
+      if (!p.planned || !p.target_in_reach || !p.replanned || !p.local.t_err_s) continue;
       const double rest = p.local.cost - base_.weights.I_T * std::abs(*p.local.t_err_s);
       if (rest <= options_.commit_cost_margin) t_late = std::max(t_late, p.local.info.tf_s);
     }

@@ -215,7 +215,6 @@ class MovingTargetPlanner {
   // Each robot's previous global and local decisions: warm starts.
   std::vector<Eigen::VectorXd> last_global_, last_local_;
   std::vector<GppLppPlan> last_plan_;  // each robot's latest plans
-  std::vector<std::optional<double>> plan_td_;  // the t_d each kept (4.31) local plan was made for
 };
 
 }  // namespace mrsim::planners
