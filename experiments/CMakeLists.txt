@@ -15,14 +15,16 @@ add_library(mrsim_experiments STATIC
   cli_exp_vmcpso_table.cc
   cli_exp_moving_target.cc
   run_support.cc
+  missions.h
+  rendezvous_mission.cc
+  moving_target_mission.cc
 )
 target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
 mrsim_target_options(mrsim_experiments)
-set_source_files_properties(cli_exp_epo.cc PROPERTIES COMPILE_DEFINITIONS MRSIM_PLOTS_DIR="${PROJECT_SOURCE_DIR}/experiments/plots")
-set_source_files_properties(run_support.cc PROPERTIES COMPILE_DEFINITIONS MRSIM_PLOTS_DIR="${PROJECT_SOURCE_DIR}/experiments/plots")
-set_source_files_properties(cli_exp_vmcpso_table.cc cli_exp_moving_target.cc PROPERTIES
-                            COMPILE_DEFINITIONS MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-set_source_files_properties(cli_world.cc PROPERTIES COMPILE_DEFINITIONS MRSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_compile_definitions(mrsim_experiments PRIVATE
+  MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MRSIM_PLOTS_DIR="${PROJECT_SOURCE_DIR}/experiments/plots"
+  MRSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 
 add_executable(mrsim main.cc)
 target_link_libraries(mrsim PRIVATE mrsim_experiments)

@@ -8,10 +8,14 @@
 ///   while (cur.Next()) { if (cur.arg() == "--out") out = cur.Value(); else cur.Unknown(); }
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
+#include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "experiments/cli.h"
 #include "experiments/plan_problem.h"
@@ -48,15 +52,43 @@ class ArgCursor {
       throw InputError(name + ": expected a positive integer, got \"" + v + "\"");
     return static_cast<int>(n);
   }
-  /// Value() as a finite number > 0.
-  double PositiveNumber() {
+  /// Value() as a finite number in (0, max].
+  double PositiveNumber(double max = std::numeric_limits<double>::max()) {
     const std::string name = arg();
     const std::string& v = Value();
     char* end = nullptr;
     const double x = std::strtod(v.c_str(), &end);
-    if (v.empty() || *end != '\0' || !std::isfinite(x) || !(x > 0))
-      throw InputError(name + ": expected a number > 0, got \"" + v + "\"");
+    if (v.empty() || *end != '\0' || !std::isfinite(x) || !(x > 0) || x > max)
+      throw InputError(name + ": expected a number > 0" +
+                       (max < std::numeric_limits<double>::max() ? " and <= " + std::to_string(max) : std::string()) +
+                       ", got \"" + v + "\"");
     return x;
+  }
+  /// Value() as a comma-separated list of times >= 0 [s].
+  std::vector<double> Times() {
+    const std::string name = arg();
+    std::stringstream ss(Value());
+    std::vector<double> out;
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      char* end = nullptr;
+      const double t = std::strtod(item.c_str(), &end);
+      if (item.empty() || *end != '\0' || !std::isfinite(t) || t < 0)
+        throw InputError(name + ": expected times in seconds separated by commas, got \"" + item + "\"");
+      out.push_back(t);
+    }
+    return out;
+  }
+  /// Value() as ROWSxCOLS (or WxH), each in [1, max_each].
+  std::pair<int, int> Pair(int max_each) {
+    const std::string name = arg();
+    const std::string& v = Value();
+    int a = 0, b = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(v.c_str(), "%d%c%d%c", &a, &x, &b, &extra) != 3 || x != 'x' || a < 1 || b < 1 || a > max_each ||
+        b > max_each)
+      throw InputError(name + ": expected AxB with 1.." + std::to_string(max_each) + " each, got \"" + v + "\"");
+    return {a, b};
   }
   /// The current argument is not one the command knows.
   [[noreturn]] void Unknown() const { throw InputError("unknown argument " + arg() + "\n" + usage_); }

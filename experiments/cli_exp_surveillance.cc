@@ -11,22 +11,23 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
-#include "experiments/visibility_maps.h"
 #include "experiments/plan_problem.h"
-#include "planners/rng.h"
+#include "experiments/run_support.h"
+#include "experiments/visibility_maps.h"
+#include "planners/team/policy.h"
 #include "render/image.h"
 #include "render/recorder.h"
 #include "render/renderer.h"
-#include "sim/c2.h"
-#include "sim/camera.h"
-#include "sim/geometry.h"
-#include "sim/uav.h"
-#include "sim/world_file.h"
+#include "render/world_scene.h"
+#include "sim/episode.h"
+#include "sim/model.h"
+#include "sim/world.h"
 
 namespace mrsim::experiments {
 namespace {
@@ -53,14 +54,6 @@ const char* kUsage =
     "  --duration S   simulated time [s] (default 120)\n"
     "  --grid RxC     threat-map cells N_ROW x N_COL (default 40x40)\n";
 
-double ParsePositive(const std::string& flag, const std::string& v) {
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0' || !std::isfinite(x) || x <= 0 || x > 1e6)
-    throw InputError(flag + ": expected a positive number of seconds, got \"" + v + "\"");
-  return x;
-}
-
 Options ParseArgs(const Args& args) {
   Options o;
   ArgCursor cur(args, kUsage);
@@ -73,15 +66,9 @@ Options ParseArgs(const Args& args) {
     } else if (a == "--seed") {
       o.seed = ParseSeed("--seed", cur.Value());
     } else if (a == "--duration") {
-      o.duration_s = ParsePositive("--duration", cur.Value());
+      o.duration_s = cur.PositiveNumber(1e6);
     } else if (a == "--grid") {
-      const std::string& v = cur.Value();
-      int r = 0, c = 0;
-      char x = 0, extra = 0;
-      if (std::sscanf(v.c_str(), "%d%c%d%c", &r, &x, &c, &extra) != 3 || x != 'x' || r < 1 || c < 1 || r > 1000 || c > 1000)
-        throw InputError("--grid: expected ROWSxCOLS with 1..1000 each, got \"" + v + "\"");
-      o.rows = r;
-      o.cols = c;
+      std::tie(o.rows, o.cols) = cur.Pair(1000);
     } else {
       cur.Positional(&o.world, "surveillance", "world file");
     }
@@ -109,224 +96,181 @@ std::string Stamp(const char* prefix, double t, const char* suffix) {
   return b;
 }
 
-const render::Rgba kUavColors[] = {{0.1f, 0.55f, 0.15f, 1}, {0.1f, 0.25f, 0.85f, 1}, {0.8f, 0.4f, 0.05f, 1}};
-
-}  // namespace
-
-int RunExpSurveillanceCommand(const Args& args) {
-  const Options opt = ParseArgs(args);
-  const auto wall0 = std::chrono::steady_clock::now();
-  const sim::WorldDef def = sim::LoadWorldFile(opt.world);
-  if (def.uavs.empty()) throw InputError(opt.world + ": the world has no UAVs (<include> with <mrsim:uav>)");
-  if (def.threats.empty()) throw InputError(opt.world + ": the world has no <mrsim:threat>");
-
-  sim::UavSim uavs(def);
-  const sim::Geometry geometry(def);
-  sim::C2Options c2o;
-  c2o.rows = opt.rows;
-  c2o.cols = opt.cols;
-  sim::C2Vehicle c2(def, c2o);
-  const int nu = uavs.uav_count();
-  const int nt = static_cast<int>(def.threats.size());
-  std::vector<sim::CameraSensor> cameras;
-  std::vector<planners::Rng> rngs;  // one stream per UAV: (seed, UAV index)
-  for (int i = 0; i < nu; ++i) {
-    cameras.emplace_back(uavs.uav_def(i).camera);
-    rngs.push_back(planners::Rng::Derive(opt.seed, {static_cast<std::uint64_t>(i)}));
+// Flight errors, tracks, detection statistics, video frames and the
+// threat-map and camera stills of a patrol (the World makes the camera passes
+// and C2 updates; this observer only reads them).
+class SurveillanceOutputs final : public sim::EpisodeObserver {
+ public:
+  SurveillanceOutputs(const sim::Model& model, const Options& opt, const planners::team::UavPatrol& patrol, long steps)
+      : opt_(opt), patrol_(patrol), steps_(steps), still_(model, StillOptions()) {
+    const int nu = static_cast<int>(model.uavs().size());
+    fe_.resize(nu);
+    ts_.resize(model.def().threats.size());
+    trails_.resize(nu);
+    det_csv_ << "t,uav,truth,type,x,y\n";
+    track_csv_ << "t,uav,x,y,z,x_d,y_d,z_d,psi_d,tilt,gimbal_roll,gimbal_tilt\n";
+    if (!opt.video.empty()) {
+      const auto parent = std::filesystem::path(opt.video).parent_path();
+      if (!parent.empty()) std::filesystem::create_directories(parent);
+      render::RecorderOptions rec;
+      rec.width = 720;
+      rec.height = 720;
+      rec.video.fps = 10;
+      rec.renderer = StillOptions();
+      recorder_ = std::make_unique<render::EpisodeRecorder>(model, opt.video, rec);
+    }
   }
 
-  std::filesystem::create_directories(opt.out);
-  std::unique_ptr<render::EpisodeRecorder> recorder;
-  if (!opt.video.empty()) {
-    const auto parent = std::filesystem::path(opt.video).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
-    render::RecorderOptions rec;
-    rec.width = 720;
-    rec.height = 720;
-    rec.video.fps = 10;
-    rec.renderer.threat_ranges = false;
-    recorder = std::make_unique<render::EpisodeRecorder>(def, opt.video, rec);
+  void Observe(const sim::World& world, const sim::EpisodeFrame& f) override {
+    const long k = world.step_count();
+    if (k == 0) return;
+    const double dt = world.dt_s();
+    const long track_every = std::max(1L, std::lround(0.1 / dt));
+    for (int i = 0; i < world.uav_count(); ++i) Fly(world, i, f.t_s, k % track_every == 0);
+    if (world.passed_this_step()) Pass(world);
+    if (recorder_ && k % std::max(1L, std::lround(opt_.frame_every_s / dt)) == 0) recorder_->AddFrame(Scene(world));
+    if (k % std::max(1L, std::lround(opt_.map_png_every_s / dt)) == 0 || k == steps_) Stills(world);
   }
-  render::RendererOptions still_opt;
-  still_opt.threat_ranges = false;
-  render::Renderer still(def, still_opt);
+  void Close() {
+    if (recorder_) recorder_->Close();
+  }
+  int frames() const { return recorder_ ? recorder_->frame_count() : 0; }
 
-  std::vector<FlightError> fe(nu);
-  std::vector<ThreatStat> ts(nt);
-  std::vector<std::vector<Eigen::Vector3d>> trails(nu);
-  std::ostringstream det_csv, track_csv;
-  det_csv << "t,uav,truth,type,x,y\n";
-  track_csv << "t,uav,x,y,z,x_d,y_d,z_d,psi_d,tilt,gimbal_roll,gimbal_tilt\n";
-  int false_detections = 0, total_detections = 0;
+  std::vector<FlightError> fe_;
+  std::vector<ThreatStat> ts_;
+  std::ostringstream det_csv_, track_csv_;
+  int false_detections_ = 0, total_detections_ = 0;
+  std::vector<std::string> pngs_;
 
-  auto scene_at = [&](double t) {
-    render::SceneState s;
-    s.time_s = t;
-    render::ScalarGrid g;
-    const planners::ThreatMap& map = c2.threat_map();
-    g.min_m = map.min_m();
-    g.max_m = map.max_m();
-    g.nx = map.cols();
-    g.ny = map.rows();
-    g.values.resize(static_cast<size_t>(g.nx) * g.ny);
-    // log10 p over three decades below the maximum: never-observed cells (the
-    // prior) show as a low level, observed cells far from every known threat
-    // (p ~ 0) as black, known threats as bright peaks.
-    const double top = std::log10(map.p().maxCoeff());
-    for (int r = 0; r < g.ny; ++r)
-      for (int c = 0; c < g.nx; ++c)
-        g.values[static_cast<size_t>(r) * g.nx + c] = std::max(std::log10(std::max(map.p()(r, c), 1e-300)), top - 3);
-    g.lo = top - 3;
-    g.hi = top;
-    g.colormap = render::ColorMapKind::kHeat;
-    g.alpha = 0.65f;
-    g.title = "log10 p";
-    s.grids.push_back(std::move(g));
-    for (int i = 0; i < nu; ++i) {
-      s.robots.push_back({uavs.uav_name(i), uavs.state(i).X_WB, true});
-      const render::Rgba c = kUavColors[i % 3];
-      render::Polyline fp;  // the footprint now (the C2 pass uses the one of its own time)
-      for (const auto& p : cameras[i].GroundFootprint(uavs.camera_pose(i))) fp.points_m.emplace_back(p.x(), p.y(), 0.004);
-      fp.closed = true;
-      fp.color = c;
-      fp.width_px = 2.5f;
-      if (fp.points_m.size() >= 3) s.polylines.push_back(fp);
+ private:
+  static render::RendererOptions StillOptions() {
+    render::RendererOptions o;
+    o.threat_ranges = false;
+    return o;
+  }
+  // Cross-track and altitude errors against the desired trajectory (2.1).
+  void Fly(const sim::World& world, int i, double t, bool track) {
+    const sim::UavState s = world.state(world.uav(i));
+    const planners::UavTrajectoryState r = patrol_.DesiredAt(i, t);
+    const Eigen::Vector3d p = s.X_WB.translation();
+    FlightError& e = fe_[i];
+    if (t > 3.0) {  // after the start transient
+      const double ct = -std::sin(r.psi_rad) * (p.x() - r.x_m) + std::cos(r.psi_rad) * (p.y() - r.y_m);
+      const double alt = p.z() - r.h_m;
+      e.sum_ct2 += ct * ct;
+      e.sum_alt2 += alt * alt;
+      e.max_ct = std::max(e.max_ct, std::abs(ct));
+      e.max_alt = std::max(e.max_alt, std::abs(alt));
+      ++e.n;
+    }
+    e.max_tilt = std::max(e.max_tilt, s.tilt_rad);
+    if (e.last.allFinite()) e.path_m += (p - e.last).norm();
+    e.last = p;
+    if (!track) return;
+    char row[320];
+    std::snprintf(row, sizeof row, "%.3f,%s,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t,
+                  world.name(world.uav(i)).c_str(), p.x(), p.y(), p.z(), r.x_m, r.y_m, r.h_m, r.psi_rad, s.tilt_rad,
+                  s.gimbal_roll_rad, s.gimbal_tilt_rad);
+    track_csv_ << row;
+    trails_[i].emplace_back(p.x(), p.y(), 0.003);
+  }
+  // The statistics of the World's camera pass.
+  void Pass(const sim::World& world) {
+    const sim::CameraPass& pass = world.last_pass();
+    const std::vector<sim::ThreatDef>& threats = world.model().def().threats;
+    for (int i = 0; i < world.uav_count(); ++i) {
+      const sim::UavId id = world.uav(i);
+      const Eigen::Isometry3d X_WC = world.camera_pose(id);
+      for (size_t j = 0; j < threats.size(); ++j)
+        if (world.camera(id).InView(X_WC, threats[j].position_m)) {
+          ++ts_[j].passes_in_view;
+          if (world.geometry().LineOfSight(X_WC.translation(), threats[j].position_m)) ++ts_[j].passes_seen;
+        }
+      for (size_t d = 0; d < pass.detections.size(); ++d) {
+        if (pass.detection_uav[d] != i) continue;
+        const sim::Detection& dd = pass.detections[d];
+        char row[200];
+        std::snprintf(row, sizeof row, "%.3f,%s,%d,%d,%.5f,%.5f\n", pass.t_s, world.name(id).c_str(), dd.truth, dd.type,
+                      dd.p_m.x(), dd.p_m.y());
+        det_csv_ << row;
+        ++total_detections_;
+        if (dd.truth < 0) {
+          ++false_detections_;
+        } else {
+          ThreatStat& st = ts_[dd.truth];
+          if (st.first_detection_s < 0) st.first_detection_s = pass.t_s;
+          ++st.detections;
+        }
+      }
+    }
+  }
+  render::SceneState Scene(const sim::World& world) const {
+    render::WorldSceneOptions so;
+    so.ugvs = false;
+    so.threat_map = so.known_threats = so.footprints = true;
+    render::SceneState s = render::SceneFromWorld(world, so);
+    for (size_t i = 0; i < trails_.size(); ++i) {
+      const render::Rgba c = render::UavColor(static_cast<int>(i));
       render::Polyline tr;
-      tr.points_m = trails[i];
+      tr.points_m = trails_[i];
       tr.color = {c.r, c.g, c.b, 0.6f};
       tr.width_px = 1.5f;
       s.polylines.push_back(tr);
     }
-    for (const sim::KnownThreat& k : c2.known_threats()) {
-      if (k.dismissed) continue;
-      render::Marker m;
-      m.p_m = Eigen::Vector3d(k.p_m.x(), k.p_m.y(), 0.005);
-      m.shape = render::MarkerShape::kCross;
-      m.size_px = 12;
-      m.color = k.truth >= 0 ? render::Rgba{0.05f, 0.05f, 0.05f, 1} : render::Rgba{0.9f, 0.0f, 0.9f, 1};
-      s.markers.push_back(m);
-    }
     return s;
-  };
-
-  const double dt = uavs.dt_s();
-  const long steps = std::lround(opt.duration_s / dt);
-  const long c2_every = std::max(1L, std::lround(c2o.period_s / dt));
-  const long frame_every = std::max(1L, std::lround(opt.frame_every_s / dt));
-  const long png_every = std::max(1L, std::lround(opt.map_png_every_s / dt));
-  const long track_every = std::max(1L, std::lround(0.1 / dt));
-  std::vector<sim::Detection> detections;
-  planners::CellMask observed = c2.EmptyMask();
-  std::vector<std::string> pngs;
-  for (long k = 1; k <= steps; ++k) {
-    uavs.Step();
-    const double t = uavs.time_s();
-    for (int i = 0; i < nu; ++i) {
-      const sim::UavState s = uavs.state(i);
-      const sim::UavReference& r = uavs.reference(i);
-      const Eigen::Vector3d p = s.X_WB.translation();
-      FlightError& e = fe[i];
-      if (t > 3.0) {  // after the start transient
-        const double ct = -std::sin(r.s.psi_rad) * (p.x() - r.s.x_m) + std::cos(r.s.psi_rad) * (p.y() - r.s.y_m);
-        const double alt = p.z() - r.s.h_m;
-        e.sum_ct2 += ct * ct;
-        e.sum_alt2 += alt * alt;
-        e.max_ct = std::max(e.max_ct, std::abs(ct));
-        e.max_alt = std::max(e.max_alt, std::abs(alt));
-        ++e.n;
-      }
-      e.max_tilt = std::max(e.max_tilt, s.tilt_rad);
-      if (e.last.allFinite()) e.path_m += (p - e.last).norm();
-      e.last = p;
-      if (k % track_every == 0) {
-        char row[320];
-        std::snprintf(row, sizeof row, "%.3f,%s,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", t,
-                      uavs.uav_name(i).c_str(), p.x(), p.y(), p.z(), r.s.x_m, r.s.y_m, r.s.h_m, r.s.psi_rad, s.tilt_rad,
-                      s.gimbal_roll_rad, s.gimbal_tilt_rad);
-        track_csv << row;
-        trails[i].emplace_back(p.x(), p.y(), 0.003);
-      }
-    }
-    if (k % c2_every == 0) {  // the cameras' pass and the C2 update (Sect. 2.2.1)
-      detections.clear();
-      observed.setConstant(false);
-      for (int i = 0; i < nu; ++i) {
-        const Eigen::Isometry3d X_WC = uavs.camera_pose(i);
-        for (int j = 0; j < nt; ++j)
-          if (cameras[i].InView(X_WC, def.threats[j].position_m)) {
-            ++ts[j].passes_in_view;
-            if (geometry.LineOfSight(X_WC.translation(), def.threats[j].position_m)) ++ts[j].passes_seen;
-          }
-        const size_t before = detections.size();
-        cameras[i].Detect(X_WC, def.threats, {}, geometry, rngs[i], &detections);
-        for (size_t d = before; d < detections.size(); ++d) {
-          const sim::Detection& dd = detections[d];
-          char row[200];
-          std::snprintf(row, sizeof row, "%.3f,%s,%d,%d,%.5f,%.5f\n", t, uavs.uav_name(i).c_str(), dd.truth, dd.type,
-                        dd.p_m.x(), dd.p_m.y());
-          det_csv << row;
-          ++total_detections;
-          if (dd.truth < 0) {
-            ++false_detections;
-          } else {
-            ThreatStat& st = ts[dd.truth];
-            if (st.first_detection_s < 0) st.first_detection_s = t;
-            ++st.detections;
-          }
-        }
-        cameras[i].MarkObserved(X_WC, c2.threat_map(), geometry, &observed);
-      }
-      c2.Update(t, detections, observed);
-    }
-    if (recorder && k % frame_every == 0) recorder->AddFrame(scene_at(t));
-    if (k % png_every == 0 || k == steps) {
-      const std::string name = Stamp("threat_map", t, ".png");
-      render::WritePng(still.Render(still.TopView(), scene_at(t), 800, 800), opt.out + "/" + name);
-      pngs.push_back(name);
-      std::ostringstream grid_csv;  // the map itself, row 0 at the arena's min y
-      const planners::ThreatMap& map = c2.threat_map();
-      for (int r = 0; r < map.rows(); ++r)
-        for (int c = 0; c < map.cols(); ++c) grid_csv << map.p()(r, c) << (c + 1 < map.cols() ? "," : "\n");
-      sim::WriteFileAtomic(opt.out + "/" + Stamp("threat_map", t, ".csv"), grid_csv.str());
-      // Each camera's own view (render::BodyCamera at the gimbal's camera frame).
-      for (int i = 0; i < nu; ++i) {
-        const sim::CameraSensor& cam = cameras[i];
-        const render::Camera view =
-            render::BodyCamera(uavs.camera_pose(i), Eigen::Isometry3d::Identity(), cam.fov_y_rad(), 0.02, cam.def().range_m);
-        const std::string cname = Stamp(("camera_" + uavs.uav_name(i)).c_str(), t, ".png");
-        render::SceneState seen;  // what the camera sees: the world and the other robots, no overlays
-        seen.time_s = t;
-        for (int u = 0; u < nu; ++u) seen.robots.push_back({uavs.uav_name(u), uavs.state(u).X_WB, true});
-        render::WritePng(still.Render(view, seen, cam.def().width_px, cam.def().height_px), opt.out + "/" + cname);
-        pngs.push_back(cname);
-      }
+  }
+  // The threat map (PNG and CSV) and each camera's own view.
+  void Stills(const sim::World& world) {
+    const double t = world.time_s();
+    const std::string name = Stamp("threat_map", t, ".png");
+    render::WritePng(still_.Render(still_.TopView(), Scene(world), 800, 800), opt_.out + "/" + name);
+    pngs_.push_back(name);
+    std::ostringstream grid_csv;  // the map itself, row 0 at the arena's min y
+    const planners::ThreatMap& map = world.c2()->threat_map();
+    for (int r = 0; r < map.rows(); ++r)
+      for (int c = 0; c < map.cols(); ++c) grid_csv << map.p()(r, c) << (c + 1 < map.cols() ? "," : "\n");
+    WriteFileAtomic(opt_.out + "/" + Stamp("threat_map", t, ".csv"), grid_csv.str());
+    render::SceneState seen;  // what a camera sees: the world and the other robots, no overlays
+    seen.time_s = t;
+    for (int u = 0; u < world.uav_count(); ++u) seen.robots.push_back({world.name(world.uav(u)), world.state(world.uav(u)).X_WB, true});
+    for (int i = 0; i < world.uav_count(); ++i) {
+      const sim::UavId id = world.uav(i);
+      const sim::CameraSensor& cam = world.camera(id);
+      const render::Camera view = render::BodyCamera(world.camera_pose(id), Eigen::Isometry3d::Identity(),
+                                                     cam.fov_y_rad(), 0.02, cam.def().range_m);
+      const std::string cname = Stamp(("camera_" + world.name(id)).c_str(), t, ".png");
+      render::WritePng(still_.Render(view, seen, cam.def().width_px, cam.def().height_px), opt_.out + "/" + cname);
+      pngs_.push_back(cname);
     }
   }
-  if (recorder) recorder->Close();
 
-  // --- Visibility maps (thesis Fig. 2.7): one per threat and the common map
-  // (2.15) over the (all live) threats, on the sampled signed-distance grid
-  // (planners/visibility), to DIR/visibility/.
-  std::vector<VisibilityThreat> vis_threats;
-  for (const sim::ThreatDef& t : def.threats) vis_threats.push_back({t, true});
-  std::filesystem::create_directories(opt.out + "/visibility");
-  const std::vector<std::string> vis_pngs = WriteVisibilityPngs(def, vis_threats, opt.out + "/visibility");
+  const Options& opt_;
+  const planners::team::UavPatrol& patrol_;
+  long steps_;
+  render::Renderer still_;
+  std::unique_ptr<render::EpisodeRecorder> recorder_;
+  std::vector<std::vector<Eigen::Vector3d>> trails_;
+};
 
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+// summary.json, threats.csv, detections.csv and uav_track.csv; a brief summary on stdout.
+void WriteSurveillanceSummary(const Options& opt, const sim::World& world, const planners::team::UavPatrol& patrol,
+                              const SurveillanceOutputs& out, size_t visibility_pngs, double wall) {
+  const sim::WorldDef& def = world.model().def();
+  const sim::C2Vehicle& c2 = *world.c2();
   json summary;
   summary["world"] = opt.world;
   summary["seed"] = opt.seed;
-  summary["duration_s"] = uavs.time_s();
-  summary["dt_s"] = dt;
+  summary["duration_s"] = world.time_s();
+  summary["dt_s"] = world.dt_s();
   summary["wall_time_s"] = wall;
   summary["grid"] = {{"rows", opt.rows}, {"cols", opt.cols}};
-  summary["visibility_pngs"] = vis_pngs.size();
+  summary["visibility_pngs"] = visibility_pngs;
   summary["uavs"] = json::array();
-  for (int i = 0; i < nu; ++i) {
-    const FlightError& e = fe[i];
+  for (int i = 0; i < world.uav_count(); ++i) {
+    const FlightError& e = out.fe_[i];
     json u;
-    u["name"] = uavs.uav_name(i);
-    u["waypoints_reached"] = uavs.navigator(i).reached_count();
+    u["name"] = world.name(world.uav(i));
+    u["waypoints_reached"] = patrol.navigator(i).reached_count();
     u["cross_track_rms_m"] = std::sqrt(e.sum_ct2 / std::max(1L, e.n));
     u["cross_track_max_m"] = e.max_ct;
     u["altitude_rms_m"] = std::sqrt(e.sum_alt2 / std::max(1L, e.n));
@@ -340,8 +284,8 @@ int RunExpSurveillanceCommand(const Args& args) {
   int detected = 0, hidden = 0;
   double sum_first = 0;
   json threats = json::array();
-  for (int j = 0; j < nt; ++j) {
-    const ThreatStat& st = ts[j];
+  for (size_t j = 0; j < def.threats.size(); ++j) {
+    const ThreatStat& st = out.ts_[j];
     const sim::ThreatDef& t = def.threats[j];
     const bool det = st.first_detection_s >= 0;
     detected += det;
@@ -369,12 +313,13 @@ int RunExpSurveillanceCommand(const Args& args) {
     ++known;
     false_known += k.truth < 0;
   }
+  const int nt = static_cast<int>(def.threats.size());
   summary["detection"] = {{"true_threats", nt},
                           {"detected", detected},
                           {"missed", nt - detected},
                           {"missed_hidden_by_obstacles", hidden},
-                          {"false_detections", false_detections},
-                          {"detections_total", total_detections},
+                          {"false_detections", out.false_detections_},
+                          {"detections_total", out.total_detections_},
                           {"known_threats", known},
                           {"false_known_threats", false_known},
                           {"dismissed_false_alarms", dismissed_false},
@@ -384,16 +329,60 @@ int RunExpSurveillanceCommand(const Args& args) {
   summary["threat_map"] = {{"updates", c2.threat_map().update_count()},
                            {"sum", c2.threat_map().p().sum()},
                            {"max", c2.threat_map().p().maxCoeff()}};
-  summary["images"] = pngs;
-  if (recorder) summary["video"] = {{"file", opt.video}, {"frames", recorder->frame_count()}};
-  sim::WriteFileAtomic(opt.out + "/threats.csv", th_csv.str());
-  sim::WriteFileAtomic(opt.out + "/detections.csv", det_csv.str());
-  sim::WriteFileAtomic(opt.out + "/uav_track.csv", track_csv.str());
-  sim::WriteFileAtomic(opt.out + "/summary.json", summary.dump(2) + "\n");
+  summary["images"] = out.pngs_;
+  if (!opt.video.empty()) summary["video"] = {{"file", opt.video}, {"frames", out.frames()}};
+  WriteFileAtomic(opt.out + "/threats.csv", th_csv.str());
+  WriteFileAtomic(opt.out + "/detections.csv", out.det_csv_.str());
+  WriteFileAtomic(opt.out + "/uav_track.csv", out.track_csv_.str());
+  WriteFileAtomic(opt.out + "/summary.json", summary.dump(2) + "\n");
   json brief = summary;
   brief.erase("threats");
   brief.erase("images");
   std::cout << brief.dump(2) << "\n";
+}
+
+planners::team::UavPatrol MakePatrol(const sim::Model& model, double dt_s) {
+  std::vector<planners::team::UavPatrol::Route> routes;
+  for (const sim::UavDef& u : model.uavs()) routes.push_back({u.waypoints_m, u.loop, sim::InitialReference(u)});
+  return planners::team::UavPatrol(routes, dt_s);
+}
+
+}  // namespace
+
+int RunExpSurveillanceCommand(const Args& args) {
+  const Options opt = ParseArgs(args);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::shared_ptr<const sim::Model> model = sim::Model::Load(opt.world);
+  const sim::WorldDef& def = model->def();
+  if (def.uavs.empty()) throw InputError(opt.world + ": the world has no UAVs (<include> with <mrsim:uav>)");
+  if (def.threats.empty()) throw InputError(opt.world + ": the world has no <mrsim:threat>");
+
+  sim::WorldOptions wo;
+  wo.ugvs = false;  // the patrol alone
+  wo.c2_options.rows = opt.rows;
+  wo.c2_options.cols = opt.cols;
+  sim::World world(model, wo, opt.seed);
+  planners::team::UavPatrol patrol = MakePatrol(*model, world.dt_s());
+  const long steps = std::lround(opt.duration_s / world.dt_s());
+  std::filesystem::create_directories(opt.out);
+  SurveillanceOutputs out(*model, opt, patrol, steps);
+  sim::EpisodeOptions eo;
+  eo.control_dt_s = world.dt_s();  // the reference (2.1) advances every physics step
+  eo.duration_s = static_cast<double>(steps) * world.dt_s();
+  sim::EpisodeObserver* observers[] = {&out};
+  sim::RunEpisode(world, patrol, eo, observers);
+  out.Close();
+  patrol.Act(world.Observe());  // the route up to the end time (waypoints reached)
+
+  // Visibility maps (thesis Fig. 2.7): one per threat and the common map
+  // (2.15) over the (all live) threats, on the sampled signed-distance grid
+  // (planners/visibility), to DIR/visibility/.
+  std::vector<VisibilityThreat> vis_threats;
+  for (const sim::ThreatDef& t : def.threats) vis_threats.push_back({t, true});
+  std::filesystem::create_directories(opt.out + "/visibility");
+  const std::vector<std::string> vis_pngs = WriteVisibilityPngs(*model, vis_threats, opt.out + "/visibility");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  WriteSurveillanceSummary(opt, world, patrol, out, vis_pngs.size(), wall);
   return 0;
 }
 

@@ -10,6 +10,7 @@
 #include "experiments/visibility_maps.h"
 #include "sim/parse.h"
 #include "sim/visibility_reference.h"
+#include "sim/model.h"
 #include "sim/world_file.h"
 
 namespace mrsim::experiments {
@@ -71,7 +72,8 @@ int RunExpVisibilityCommand(const Args& args) {
     }
   }
   if (world_file.empty()) throw InputError(std::string("exp visibility needs a WORLD file\n") + kUsage);
-  const sim::WorldDef world = sim::LoadWorldFile(world_file);
+  const std::shared_ptr<const sim::Model> model = sim::Model::Load(world_file);
+  const sim::WorldDef& world = model->def();
   const std::vector<VisibilityThreat> threats =
       threats_file.empty() ? WorldThreats(world) : LoadVisibilityThreats(threats_file);
   if (threats.empty())
@@ -80,7 +82,7 @@ int RunExpVisibilityCommand(const Args& args) {
   if (extent / grid.cell_m > 4000)
     throw InputError("--cell: " + std::to_string(grid.cell_m) + " m gives more than 4000 cells across the arena");
 
-  const sim::Geometry geometry(world);
+  const sim::Geometry geometry(*model);
   const ThreatVisibility vis = ComputeThreatVisibility(geometry, world, threats, grid);
   const auto& layout = vis.maps[0];
 
@@ -115,7 +117,7 @@ int RunExpVisibilityCommand(const Args& args) {
   long hidden = 0;
   for (auto v : vis.common) hidden += v == 0;
 
-  const auto pngs = WriteVisibilityPngs(world, threats, vis, out);
+  const auto pngs = WriteVisibilityPngs(*model, threats, vis, out);
   nlohmann::json summary = {
       {"world", world_file},
       {"cell_m", grid.cell_m},

@@ -20,7 +20,8 @@
 #include "planners/tracking.h"
 #include "planners/vmcpso.h"
 #include "sim/episode.h"
-#include "sim/world_file.h"
+#include "sim/model.h"
+#include "sim/world.h"
 
 namespace mrsim::experiments {
 namespace {
@@ -109,9 +110,9 @@ int RunExpVmcpsoTable(const Args& args) {
   const TableOptions opt = ParseTableArgs(args);
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(opt.out) / "plans");
-  const sim::WorldDef world = sim::LoadWorldFile(opt.world);
+  const std::shared_ptr<const sim::Model> model = sim::Model::Load(opt.world);
+  const sim::WorldDef& world = model->def();
   if (world.ugvs.empty()) throw InputError(opt.world + ": the world has no UGVs (one e-puck expected)");
-  const sim::Geometry geometry(world);
 
   const double tds[] = {20, 25, 30};
   const double gammas[] = {0, 45, 90};
@@ -152,23 +153,28 @@ int RunExpVmcpsoTable(const Args& args) {
         def.ugvs[0].pose.xyz_m.x() = pp.problem.start.x();
         def.ugvs[0].pose.xyz_m.y() = pp.problem.start.y();
         def.ugvs[0].pose.rpy_rad = {0, 0, d0.theta};
-        std::unique_ptr<sim::Physics> physics = sim::MakePhysics(opt.physics, def);
+        sim::WorldOptions wo;
+        wo.physics = opt.physics;
+        wo.uavs = false;  // one e-puck: the world's UAVs (if any) play no part
+        sim::World sim_world(sim::Model::Compile(def, model->assets()), wo, static_cast<std::uint64_t>(seed));
         planners::KanayamaGains gains;
         gains.v_max_mps = pp.problem.cost.v_max_mps;
         gains.w_max_radps = pp.problem.cost.w_max_radps;
         const Eigen::Vector2d goal = pp.problem.goal;
         ArrivalDetector arrival(opt.arrival_radius_m);
         std::vector<Sample> samples;
-        auto controller = [&](double t, const std::vector<sim::UgvState>& st) {
-          sim::UgvCommands u(st.size(), {0.0, 0.0});
+        planners::team::FunctionPolicy controller([&](const planners::team::Observation& obs) {
+          planners::team::Commands u;
+          u.ugvs.resize(obs.ugvs.size());
           if (!arrival.arrived()) {
-            const Eigen::Vector2d vw = planners::KanayamaControl(st[0].pose, ref.At(t), gains);
-            u[0] = {vw(0), vw(1)};
+            const Eigen::Vector2d vw = planners::KanayamaControl(obs.ugvs[0].pose, ref.At(obs.t_s), gains);
+            u.ugvs[0] = {vw(0), vw(1)};
           }
           return u;
-        };
-        auto observer = [&](double t, const std::vector<sim::UgvState>& st, const sim::UgvCommands&) {
-          const planners::Pose2& p = st[0].pose;
+        });
+        auto observe = [&](const sim::World&, const sim::EpisodeFrame& f) {
+          const double t = f.t_s;
+          const planners::Pose2& p = f.ugvs[0].pose;
           samples.push_back({t, p.x, p.y, p.theta});
           const planners::DesiredState d = ref.At(t);
           char row[200];
@@ -177,11 +183,12 @@ int RunExpVmcpsoTable(const Args& args) {
           paths << row;
           arrival.Update(t, std::hypot(p.x - goal.x(), p.y - goal.y()), p.theta);
         };
-        auto done = [&](double, const std::vector<sim::UgvState>&) { return arrival.arrived(); };
+        sim::FunctionObserver observer(observe, [&](const sim::World&, const sim::EpisodeFrame&) { return arrival.arrived(); });
         sim::EpisodeOptions eo;
         eo.control_dt_s = 0.05;
         eo.duration_s = std::max(td, plan.info.tf_s) + 10.0;
-        const sim::EpisodeResult er = sim::RunEpisode(*physics, geometry, eo, controller, observer, done);
+        sim::EpisodeObserver* observers[] = {&observer};
+        const sim::EpisodeResult er = sim::RunEpisode(sim_world, controller, eo, observers);
 
         // (4.31)'s sum_{k=N-5}^{N-1} |gamma_err(k)| on the executed path: the
         // robot's positions at the planned node times t_est(k), x(N) = where it arrived.

@@ -62,15 +62,9 @@ int main(int argc, char** argv) {
     if (cmd == "exp") return RunExpCommand(rest);
     std::cerr << "mrsim: unknown command \"" << cmd << "\"\n" << kHelp;
     return 2;
-  } catch (const InputError& e) {
-    std::cerr << "mrsim " << cmd << ": " << e.what() << "\n";
-    return 2;
-  } catch (const mrsim::planners::PlannerError& e) {
-    std::cerr << "mrsim " << cmd << ": " << e.what() << "\n";
-    return 2;
-  } catch (const mrsim::sim::SimError& e) {
-    std::cerr << e.what() << "\n";
-    return 2;
+  } catch (const mrsim::Error& e) {
+    std::cerr << e.Message(cmd) << "\n";
+    return e.exit_code();
   } catch (const std::exception& e) {
     std::cerr << "mrsim " << cmd << ": error: " << e.what() << "\n";
     return 1;

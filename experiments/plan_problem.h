@@ -9,14 +9,15 @@
 #include <string>
 
 #include "planners/clearance.h"
+#include "planners/error.h"
 #include "planners/vmcpso.h"
 
 namespace mrsim::experiments {
 
 /// Bad input: the message names the file and the field; the CLI exits 2.
-class InputError : public std::runtime_error {
+class InputError : public Error {
  public:
-  explicit InputError(const std::string& what) : std::runtime_error(what) {}
+  explicit InputError(const std::string& what) : Error(what) {}
 };
 
 /// A parsed planning problem. `problem.cost.obstacles` points into `obstacles`.

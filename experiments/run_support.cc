@@ -1,5 +1,6 @@
 #include "experiments/run_support.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -13,53 +14,19 @@
 
 namespace mrsim::experiments {
 
-MissionWorld LoadMissionWorld(const std::string& path, sim::PhysicsBackend backend) {
-  MissionWorld w;
-  w.def = sim::LoadWorldFile(path);
-  w.physics = sim::MakePhysics(backend, w.def);
-  for (int i = 0; i < w.physics->ugv_count(); ++i) w.names.push_back(w.physics->ugv_name(w.physics->ugv(i)));
-  if (w.names.empty()) throw InputError(path + ": the world has no UGVs");
-  return w;
-}
-
 const sim::ArrivalDef* FindArrival(const sim::WorldDef& def, const std::string& name) {
   for (const sim::ArrivalDef& a : def.mission.arrivals)
     if (a.robot == name) return &a;
   return nullptr;
 }
 
-render::Rgba RobotColor(int i) {
-  static const render::Rgba kColors[] = {{0.85f, 0.1f, 0.1f, 1}, {0.1f, 0.6f, 0.1f, 1}, {0.1f, 0.2f, 0.85f, 1}};
-  return kColors[i % 3];
-}
-
-render::RobotPose ScenePose(const std::string& name, const sim::UgvState& state) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = state.p_WB;
-  X.linear() = state.R_WB.toRotationMatrix();
-  return {name, X, true};
-}
-
-std::unique_ptr<render::EpisodeRecorder> MakeRecorder(const sim::WorldDef& def, const std::string& path,
-                                                      bool mission_markers) {
-  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
-  if (!folder.empty()) std::filesystem::create_directories(folder);
-  render::RecorderOptions options;
-  options.video.fps = 20;
-  options.renderer.mission = mission_markers;
-  return std::make_unique<render::EpisodeRecorder>(def, path, options);
-}
-
-void WriteFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".part";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot open " + tmp + " for writing");
-    f << text;
-    f.flush();
-    if (!f) throw std::runtime_error("writing " + tmp + " failed");
-  }
-  std::filesystem::rename(tmp, path);
+planners::team::Commands TimedPolicy::Act(const planners::team::Observation& obs) {
+  const auto t0 = std::chrono::steady_clock::now();
+  planners::team::Commands out = inner_.Act(obs);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (calls_++ == 0) first_ms_ = ms;
+  total_ms_ += ms;
+  return out;
 }
 
 sim::PhysicsBackend ParsePhysicsFlag(const std::string& flag, const std::string& value) {

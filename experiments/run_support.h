@@ -1,11 +1,10 @@
 #pragma once
 /// @file
-/// Helpers shared by the experiment commands that drive robots through a
-/// planned path (`mrsim exp vmcpso-table`, `mrsim exp moving-target`, and
-/// `mrsim run` after the merge): atomic file output, the --physics flag,
-/// the arrival rule (first time within a radius of the target, the crossing
-/// interpolated between control samples) on executed samples and on planned
-/// references, and running a matplotlib script.
+/// Helpers shared by the experiment commands: atomic file output, the
+/// --physics flag, the arrival rule (first time within a radius of the
+/// target, the crossing interpolated between control samples) on executed
+/// samples and on planned references, policy timing, and running a
+/// matplotlib script.
 
 #include <Eigen/Dense>
 #include <memory>
@@ -15,37 +14,33 @@
 
 #include "experiments/cli.h"
 #include "planners/tracking.h"
-#include "render/recorder.h"
+#include "planners/team/policy.h"
 #include "sim/physics.h"
 #include "sim/world_def.h"
+#include "sim/world_file.h"
 
 namespace mrsim::experiments {
-
-/// A world file loaded for a mission run: its definition, the physics
-/// backend built from it and the UGV names in canonical order.
-struct MissionWorld {
-  sim::WorldDef def;
-  std::unique_ptr<sim::Physics> physics;
-  std::vector<std::string> names;
-};
-/// Throws InputError (or SimError from the loader) if the world has no UGV.
-MissionWorld LoadMissionWorld(const std::string& path, sim::PhysicsBackend backend);
 
 /// The <mrsim:arrival> of robot `name` in the world's mission, or null.
 const sim::ArrivalDef* FindArrival(const sim::WorldDef& def, const std::string& name);
 
-/// Robot i's colour in plots and renders (red, green, blue, repeating).
-render::Rgba RobotColor(int i);
-/// The renderer's pose of a UGV from its simulated state.
-render::RobotPose ScenePose(const std::string& name, const sim::UgvState& state);
+/// Times the calls of another policy (wall clock; for the run summaries).
+class TimedPolicy final : public planners::team::TeamPolicy {
+ public:
+  explicit TimedPolicy(planners::team::TeamPolicy& inner) : inner_(inner) {}
+  planners::team::Commands Act(const planners::team::Observation& obs) override;
+  double first_call_ms() const { return first_ms_; }
+  double total_ms() const { return total_ms_; }
 
-/// A 20 fps top-view recorder writing `path` (its folder created).
-std::unique_ptr<render::EpisodeRecorder> MakeRecorder(const sim::WorldDef& def, const std::string& path,
-                                                      bool mission_markers = true);
+ private:
+  planners::team::TeamPolicy& inner_;
+  double first_ms_ = 0, total_ms_ = 0;
+  long calls_ = 0;
+};
 
 /// Writes text to path through a temporary file in the same folder and a
-/// rename, so readers never see a half-written file. Throws on failure.
-void WriteFileAtomic(const std::string& path, const std::string& text);
+/// rename, so readers never see a half-written file (sim/world_file.h).
+using sim::WriteFileAtomic;
 
 /// "bullet" or "kinematic"; anything else throws InputError naming `flag`.
 sim::PhysicsBackend ParsePhysicsFlag(const std::string& flag, const std::string& value);

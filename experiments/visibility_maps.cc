@@ -103,8 +103,9 @@ render::ScalarGrid MapGrid(const planners::VisibilityMap& layout, const std::vec
 
 }  // namespace
 
-std::vector<std::string> WriteVisibilityPngs(const sim::WorldDef& world, const std::vector<VisibilityThreat>& threats,
+std::vector<std::string> WriteVisibilityPngs(const sim::Model& model, const std::vector<VisibilityThreat>& threats,
                                              const ThreatVisibility& maps, const std::string& dir, int size_px) {
+  const sim::WorldDef& world = model.def();
   if (maps.maps.size() != threats.size())
     throw InputError("WriteVisibilityPngs: " + std::to_string(threats.size()) + " threats but " +
                      std::to_string(maps.maps.size()) + " maps");
@@ -121,7 +122,7 @@ std::vector<std::string> WriteVisibilityPngs(const sim::WorldDef& world, const s
   ro.threat_ranges = false;
   ro.mission = false;
   ro.grid = false;
-  render::Renderer renderer(scene, ro);
+  render::Renderer renderer(*sim::Model::Compile(scene, model.assets()), ro);
   const render::Camera camera = renderer.TopView();
   std::filesystem::create_directories(dir);
   render::SceneState base;
@@ -161,10 +162,10 @@ std::vector<std::string> WriteVisibilityPngs(const sim::WorldDef& world, const s
   return written;
 }
 
-std::vector<std::string> WriteVisibilityPngs(const sim::WorldDef& world, const std::vector<VisibilityThreat>& threats,
+std::vector<std::string> WriteVisibilityPngs(const sim::Model& model, const std::vector<VisibilityThreat>& threats,
                                              const std::string& dir, const VisibilityGridOptions& options) {
-  const sim::Geometry geometry(world);
-  return WriteVisibilityPngs(world, threats, ComputeThreatVisibility(geometry, world, threats, options), dir);
+  const sim::Geometry geometry(model);
+  return WriteVisibilityPngs(model, threats, ComputeThreatVisibility(geometry, model.def(), threats, options), dir);
 }
 
 }  // namespace mrsim::experiments

@@ -12,6 +12,7 @@
 #include "planners/clearance.h"
 #include "planners/visibility.h"
 #include "sim/geometry.h"
+#include "sim/model.h"
 #include "sim/world_def.h"
 
 namespace mrsim::experiments {
@@ -56,11 +57,11 @@ ThreatVisibility ComputeThreatVisibility(const sim::Geometry& geometry, const si
 /// ground (black hidden, white visible, as in Fig. 2.7), threats drawn
 /// (destroyed ones crossed out) and the vantage threat marked. Creates DIR.
 /// Returns the paths written. Throws RenderError (GL, PNG).
-std::vector<std::string> WriteVisibilityPngs(const sim::WorldDef& world, const std::vector<VisibilityThreat>& threats,
+std::vector<std::string> WriteVisibilityPngs(const sim::Model& world, const std::vector<VisibilityThreat>& threats,
                                              const ThreatVisibility& maps, const std::string& dir, int size_px = 800);
 
 /// ComputeThreatVisibility then WriteVisibilityPngs.
-std::vector<std::string> WriteVisibilityPngs(const sim::WorldDef& world, const std::vector<VisibilityThreat>& threats,
+std::vector<std::string> WriteVisibilityPngs(const sim::Model& world, const std::vector<VisibilityThreat>& threats,
                                              const std::string& dir, const VisibilityGridOptions& options = {});
 
 }  // namespace mrsim::experiments

@@ -11,6 +11,8 @@ add_library(mrsim_planners STATIC
   visibility.cc
   epo.cc
   parallel.cc
+  team/policy.cc
+  team/moving_target.cc
   team/rendezvous.cc
   limit_cycle.cc
   threat_map.cc

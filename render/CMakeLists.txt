@@ -2,7 +2,6 @@
 # through const references and never changes it (DESIGN.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MRSIM_OSMESA REQUIRED IMPORTED_TARGET osmesa)
-pkg_check_modules(MRSIM_RENDER_URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 find_package(ZLIB REQUIRED)
 
 add_library(mrsim_render STATIC
@@ -15,6 +14,7 @@ add_library(mrsim_render STATIC
   renderer.cc
   scene.cc
   video.cc
+  world_scene.cc
   internal/canvas.cc
   internal/gl_functions.cc
   internal/mesh_builder.cc
@@ -22,5 +22,5 @@ add_library(mrsim_render STATIC
 )
 target_link_libraries(mrsim_render
   PUBLIC mrsim_sim
-  PRIVATE PkgConfig::MRSIM_OSMESA PkgConfig::MRSIM_RENDER_URDFDOM ZLIB::ZLIB)
+  PRIVATE PkgConfig::MRSIM_OSMESA ZLIB::ZLIB)
 mrsim_target_options(mrsim_render)

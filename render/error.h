@@ -3,6 +3,8 @@
 /// The rendering layer's exception.
 
 #include <stdexcept>
+
+#include "planners/error.h"
 #include <string>
 
 namespace mrsim::render {
@@ -10,9 +12,11 @@ namespace mrsim::render {
 /// Thrown when a GL context, shader, framebuffer, image or video cannot be
 /// made or written, and on misuse (bad sizes, unknown robot names). The
 /// message says what failed and where (function, file, GL error code).
-class RenderError : public std::runtime_error {
+class RenderError : public Error {
  public:
-  explicit RenderError(const std::string& what) : std::runtime_error(what) {}
+  /// `kind`: kRuntime (the default) when GL or ffmpeg fails; kBadInput on misuse.
+  explicit RenderError(const std::string& what, Kind kind = Kind::kRuntime) : Error(what, kind) {}
+  std::string Message(const std::string& command) const override { return "mrsim " + command + ": error: " + what(); }
 };
 
 }  // namespace mrsim::render

@@ -11,6 +11,9 @@ ViewKind ParseViewKind(const std::string& name) {
 }
 
 EpisodeRecorder::EpisodeRecorder(const sim::WorldDef& world, const std::string& path, const RecorderOptions& options)
+    : EpisodeRecorder(*sim::Model::Compile(world), path, options) {}
+
+EpisodeRecorder::EpisodeRecorder(const sim::Model& world, const std::string& path, const RecorderOptions& options)
     : frame_(options.width, options.height) {
   renderer_ = std::make_unique<Renderer>(world, options.renderer);
   camera_ = options.view == ViewKind::kTop ? renderer_->TopView() : renderer_->PerspectiveView(static_cast<double>(options.width) / options.height);

@@ -29,6 +29,8 @@ class EpisodeRecorder {
  public:
   /// Builds the renderer for `world` and starts ffmpeg writing `path`.
   /// Throws RenderError (no ffmpeg, GL failure) or sim::FileError.
+  EpisodeRecorder(const sim::Model& world, const std::string& path, const RecorderOptions& options = {});
+  /// As above for a WorldDef, compiled on the spot (its files are read).
   EpisodeRecorder(const sim::WorldDef& world, const std::string& path, const RecorderOptions& options = {});
   ~EpisodeRecorder();
 

@@ -1,5 +1,7 @@
 #include "render/renderer.h"
 
+#include "sim/model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -325,7 +327,8 @@ struct Renderer::Impl {
     return b;
   }
 
-  void Build(const sim::WorldDef& def) {
+  void Build(const sim::Model& model) {
+    const sim::WorldDef& def = model.def();
     world.name = def.name;
     world.arena_min_m = def.arena_min_m;
     world.arena_max_m = def.arena_max_m;
@@ -340,7 +343,6 @@ struct Renderer::Impl {
 
     // Static obstacles, baked in world coordinates.
     MeshBuilder mb;
-    std::map<std::pair<std::string, std::array<double, 3>>, sim::TriangleMesh> meshes;
     for (size_t i = 0; i < def.obstacles.size(); ++i) {
       const sim::ObstacleDef& o = def.obstacles[i];
       if (!o.X_WS.matrix().allFinite())
@@ -351,19 +353,7 @@ struct Renderer::Impl {
         case sim::ShapeKind::kBox: mb.AddBox(o.box_size_m, o.X_WS, c); break;
         case sim::ShapeKind::kCylinder: mb.AddCylinder(o.radius_m, o.length_m, o.X_WS, c, 48); break;
         case sim::ShapeKind::kSphere: mb.AddSphere(o.radius_m, o.X_WS, c, 16, 32); break;
-        case sim::ShapeKind::kMesh: {
-          const auto key = std::make_pair(o.mesh_path, std::array<double, 3>{o.mesh_scale.x(), o.mesh_scale.y(), o.mesh_scale.z()});
-          auto it = meshes.find(key);
-          if (it == meshes.end()) {
-            sim::Diagnostic where;
-            where.file = o.source.file.empty() ? def.source_file : o.source.file;
-            where.line = o.source.line;
-            where.element = "<mesh>";
-            it = meshes.emplace(key, sim::LoadMesh(o.mesh_path, o.mesh_scale, where)).first;
-          }
-          mb.AddMesh(it->second, o.X_WS, c);
-          break;
-        }
+        case sim::ShapeKind::kMesh: mb.AddMesh(*model.assets().Mesh(o.mesh_path, o.mesh_scale, "Renderer"), o.X_WS, c); break;
       }
     }
     static_triangles = static_cast<long long>(mb.vertices().size() / 3);
@@ -377,7 +367,7 @@ struct Renderer::Impl {
       auto it = robot_models.find(urdf);
       if (it != robot_models.end()) return &it->second;
       MeshBuilder rb;
-      internal::AddRobotVisuals(urdf, &rb);
+      internal::AddRobotVisuals(model.assets().Urdf(urdf, "Renderer"), model.assets(), &rb);
       RobotModel m;
       m.bounds = rb.bounds();
       if (!rb.vertices().empty()) m.buffer = UploadLit(rb.vertices());
@@ -1086,6 +1076,9 @@ struct Renderer::Impl {
 };
 
 Renderer::Renderer(const sim::WorldDef& world, const RendererOptions& options, std::unique_ptr<GlContext> context)
+    : Renderer(*sim::Model::Compile(world), options, std::move(context)) {}
+
+Renderer::Renderer(const sim::Model& world, const RendererOptions& options, std::unique_ptr<GlContext> context)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.opt = options;

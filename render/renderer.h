@@ -4,7 +4,8 @@
 /// robots from their URDF visuals coloured by type, UAVs, threats, ground
 /// with grid) plus per-frame SceneState overlays, drawn with GL 4.5 core into
 /// a framebuffer object and read back as an Image. The renderer copies what
-/// it needs from the WorldDef at construction and never changes sim state.
+/// it needs from the compiled sim::Model at construction and never changes
+/// sim state.
 ///
 /// Colours: UGVs and UAVs by type (RobotTypeColor); threats orange / purple /
 /// dark red for types 1 / 2 / 3; destroyed objects dark grey. Overlays
@@ -19,6 +20,7 @@
 #include "render/gl_context.h"
 #include "render/image.h"
 #include "render/scene.h"
+#include "sim/model.h"
 #include "sim/world_def.h"
 
 namespace mrsim::render {
@@ -44,9 +46,13 @@ struct RendererOptions {
 
 class Renderer {
  public:
-  /// Loads the world's meshes and URDF visuals and builds GPU buffers in
-  /// `context` (a new CreateGlContext() if null); the renderer owns the
-  /// context. Throws RenderError (GL), sim::FileError (URDF, mesh).
+  /// Builds GPU buffers in `context` (a new CreateGlContext() if null) for
+  /// the model's obstacles and robots, with the meshes and URDF visuals the
+  /// model has loaded (no file is read); the renderer owns the context.
+  /// Throws RenderError (GL, bad poses).
+  explicit Renderer(const sim::Model& world, const RendererOptions& options = {},
+                    std::unique_ptr<GlContext> context = nullptr);
+  /// As above for a WorldDef, compiled on the spot (its files are read).
   explicit Renderer(const sim::WorldDef& world, const RendererOptions& options = {},
                     std::unique_ptr<GlContext> context = nullptr);
   ~Renderer();

@@ -16,6 +16,9 @@ add_library(mrsim_sim STATIC
   world_def.cc
   world_file.cc
   world_generator.cc
+  assets.cc
+  model.cc
+  world.cc
   episode.cc
   urdf_model.cc
   mesh.cc

@@ -9,7 +9,7 @@
 
 #include "sim/error.h"
 #include "sim/internal/bullet_world.h"
-#include "sim/internal/ugv_models.h"
+#include "sim/model.h"
 #include "sim/mesh.h"
 
 namespace mrsim::sim {
@@ -72,15 +72,16 @@ struct BulletPhysics::Impl : internal::BulletWorld {
   }
 };
 
-BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options) : impl_(std::make_unique<Impl>()) {
+BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) : impl_(std::make_unique<Impl>()) {
+  const WorldDef& def = model.def();
   const double dt = options.dt_s > 0 ? options.dt_s : def.dt_s;
   if (!(std::isfinite(dt) && dt > 0 && dt <= 0.1)) throw SimError("bullet physics: dt_s must be in (0, 0.1]");
   if (!def.gravity_mps2.allFinite()) throw SimError("bullet physics: gravity is not finite");
   if (!(std::isfinite(def.ground_friction) && def.ground_friction >= 0)) throw SimError("bullet physics: bad ground friction");
   if (!(options.solver_iterations >= 1 && options.solver_iterations <= 1000)) throw SimError("bullet physics: solver iterations in [1, 1000]");
   // Everything that can fail on input is read before the world exists.
-  const std::vector<internal::UgvModel> models = internal::LoadUgvModels(def);
-  const std::vector<std::unique_ptr<TriangleMesh>> obstacle_meshes = internal::LoadObstacleMeshes(def, "bullet physics");
+  const std::vector<UgvModel>& models = model.ugvs();
+  const std::vector<const TriangleMesh*> obstacle_meshes = internal::ObstacleMeshes(model, "bullet physics");
 
   Impl& m = *impl_;
   m.dt = dt;
@@ -103,8 +104,8 @@ BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options)
   m.AddObstacles(def, obstacle_meshes, 0.5, kGroupStatic, kGroupChassis);
 
   for (const auto& um : models) {
-    const UrdfModel& urdf = um.urdf;
-    const DiffDriveModel& dd = um.dd;
+    const UrdfModel& urdf = *um.urdf;
+    const DiffDriveModel& dd = um.drive;
     Ugv u;
     u.name = um.def.name;
     u.v_max = um.def.v_max_mps;

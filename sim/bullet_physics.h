@@ -21,7 +21,7 @@ namespace mrsim::sim {
 
 class BulletPhysics final : public Physics {
  public:
-  BulletPhysics(const WorldDef& def, const PhysicsOptions& options);
+  BulletPhysics(const Model& model, const PhysicsOptions& options);
   ~BulletPhysics() override;
 
   PhysicsBackend backend() const override { return PhysicsBackend::kBullet; }

@@ -14,12 +14,45 @@ Eigen::Isometry3d BasePose(const UgvState& s) {
   return X;
 }
 
+void Measure(const World& world, EpisodeFrame* frame) {
+  frame->t_s = world.time_s();
+  frame->ugvs.resize(world.ugv_count());
+  for (int i = 0; i < world.ugv_count(); ++i) frame->ugvs[i] = world.state(world.ugv(i));
+}
+
 }  // namespace
 
-EpisodeResult RunEpisode(Physics& physics, const Geometry& geometry, const EpisodeOptions& options,
-                         const TeamControllerFn& controller, const EpisodeObserverFn& observer,
-                         const EpisodeDoneFn& done) {
-  const double dt = physics.dt_s();
+void MetricsObserver::Observe(const World& world, const EpisodeFrame& frame) {
+  if (!world.physics()) return;  // UGVs not simulated: nothing moves
+  const std::vector<UgvState>& s = frame.ugvs;
+  const int n = static_cast<int>(s.size());
+  if (robots_.empty()) {
+    robots_.resize(n);
+    in_contact_.assign(n, false);
+  } else {
+    for (int i = 0; i < n; ++i) robots_[i].path_length_m += (Eigen::Vector2d(s[i].pose.x, s[i].pose.y) - last_[i]).norm();
+  }
+  last_.resize(n);
+  for (int i = 0; i < n; ++i) last_[i] = {s[i].pose.x, s[i].pose.y};
+  for (int i = 0; i < n; ++i) {
+    const double c = world.geometry().RobotClearance(BasePose(s[i]), shape_);
+    RobotMetrics& m = robots_[i];
+    m.min_clearance_m = std::min(m.min_clearance_m, c);
+    bool contact = c <= 0.0;
+    for (int j = 0; j < n; ++j) {
+      if (j == i) continue;
+      const double d = std::hypot(s[i].pose.x - s[j].pose.x, s[i].pose.y - s[j].pose.y);
+      m.min_robot_distance_m = std::min(m.min_robot_distance_m, d);
+      if (d < 2.0 * shape_.radius_m) contact = true;
+    }
+    if (contact && !in_contact_[i]) ++m.collisions;
+    in_contact_[i] = contact;
+  }
+}
+
+EpisodeResult RunEpisode(World& world, planners::team::TeamPolicy& policy, const EpisodeOptions& options,
+                         std::span<EpisodeObserver* const> observers) {
+  const double dt = world.dt_s();
   const double ratio = options.control_dt_s / dt;
   const int substeps = static_cast<int>(std::lround(ratio));
   if (!(options.control_dt_s > 0) || substeps < 1 || std::abs(ratio - substeps) > 1e-6) {
@@ -27,49 +60,32 @@ EpisodeResult RunEpisode(Physics& physics, const Geometry& geometry, const Episo
                    " s must be a positive multiple of the physics step " + std::to_string(dt) + " s");
   }
   if (!(options.duration_s > 0) || !std::isfinite(options.duration_s)) throw SimError("episode: duration must be > 0");
-  const int n = physics.ugv_count();
+  MetricsObserver metrics(options.robot_shape);
+  std::vector<EpisodeObserver*> all{&metrics};
+  all.insert(all.end(), observers.begin(), observers.end());
+
+  EpisodeFrame frame;
+  frame.commands.ugvs.assign(world.ugv_count(), {});
+  Measure(world, &frame);
+  for (EpisodeObserver* o : all) o->Observe(world, frame);
   EpisodeResult r;
-  r.robots.resize(n);
-  std::vector<bool> in_contact(n, false);
-  std::vector<UgvState> states(n);
-  auto measure = [&]() {
-    for (int i = 0; i < n; ++i) states[i] = physics.ugv_state(physics.ugv(i));
-    for (int i = 0; i < n; ++i) {
-      const double c = geometry.RobotClearance(BasePose(states[i]), options.robot_shape);
-      RobotMetrics& m = r.robots[i];
-      m.min_clearance_m = std::min(m.min_clearance_m, c);
-      bool contact = c <= 0.0;
-      for (int j = 0; j < n; ++j) {
-        if (j == i) continue;
-        const double d = std::hypot(states[i].pose.x - states[j].pose.x, states[i].pose.y - states[j].pose.y);
-        m.min_robot_distance_m = std::min(m.min_robot_distance_m, d);
-        if (d < 2.0 * options.robot_shape.radius_m) contact = true;
-      }
-      if (contact && !in_contact[i]) ++m.collisions;
-      in_contact[i] = contact;
-    }
-  };
-  measure();
-  UgvCommands cmd(n, {0.0, 0.0});
-  if (observer) observer(physics.time_s(), states, cmd);
   const long max_steps = static_cast<long>(std::ceil(options.duration_s / dt - 1e-9));
   while (r.physics_steps < max_steps) {
-    const double t = physics.time_s();
-    if (done && done(t, states)) break;
-    cmd = controller(t, states);
-    if (static_cast<int>(cmd.size()) != n) throw SimError("episode: the controller must return one command per UGV");
-    for (int i = 0; i < n; ++i) physics.SetCommand(physics.ugv(i), cmd[i].first, cmd[i].second);
-    std::vector<Eigen::Vector2d> before(n);
-    for (int i = 0; i < n; ++i) before[i] = {states[i].pose.x, states[i].pose.y};
+    bool done = false;
+    for (EpisodeObserver* o : all) done = o->Done(world, frame) || done;
+    if (done) break;
+    frame.commands = policy.Act(world.Observe());
+    world.Apply(frame.commands);
     for (int k = 0; k < substeps && r.physics_steps < max_steps; ++k) {
-      physics.Step();
+      world.Step();
       ++r.physics_steps;
     }
-    measure();
-    for (int i = 0; i < n; ++i) r.robots[i].path_length_m += (Eigen::Vector2d(states[i].pose.x, states[i].pose.y) - before[i]).norm();
-    if (observer) observer(physics.time_s(), states, cmd);
+    Measure(world, &frame);
+    for (EpisodeObserver* o : all) o->Observe(world, frame);
   }
-  r.end_time_s = physics.time_s();
+  r.robots = metrics.robots();
+  r.robots.resize(world.ugv_count());
+  r.end_time_s = world.time_s();
   return r;
 }
 

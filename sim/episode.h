@@ -1,42 +1,82 @@
 #pragma once
 /// @file
-/// Episode runner: fixed-step physics, a team controller called every
-/// control period with the measured states, and per-robot safety metrics.
-/// The controller is any callable (planners/team behaviours see plain
-/// poses); the observer sees every control step (trajectory rows, frames).
+/// The one episode loop (docs/architecture.md): every control period the
+/// TeamPolicy gets the World's observation and its commands are applied; the
+/// World steps at its physics rate in between. Metrics, trajectory rows,
+/// videos and snapshots are observers. A mission adds a policy and
+/// observers, never a loop.
 
 #include <functional>
 #include <limits>
+#include <span>
 #include <vector>
 
+#include "planners/team/policy.h"
 #include "sim/geometry.h"
-#include "sim/physics.h"
+#include "sim/world.h"
 
 namespace mrsim::sim {
 
 struct EpisodeOptions {
-  double control_dt_s = 0.05;  ///< controller period; a multiple of the physics step
-  double duration_s = 30.0;    ///< stop at this time at the latest
-  RobotShape robot_shape;      ///< for clearance and robot-robot contact
+  double control_dt_s = 0.05;  ///< Policy period; a multiple of the physics step.
+  double duration_s = 30.0;    ///< Stop at this time at the latest.
+  RobotShape robot_shape;      ///< For clearance and robot-robot contact.
+};
+
+/// What observers see after every control period (and once at the start).
+struct EpisodeFrame {
+  double t_s = 0;
+  std::vector<UgvState> ugvs;              ///< Canonical order.
+  planners::team::Commands commands;       ///< Applied in the period just ended (zero at the start).
+};
+
+/// Watches an episode; may end it early.
+class EpisodeObserver {
+ public:
+  virtual ~EpisodeObserver() = default;
+  /// Called once before the first period, then after every period.
+  virtual void Observe(const World& world, const EpisodeFrame& frame) = 0;
+  /// Asked before every period: true ends the episode.
+  virtual bool Done(const World&, const EpisodeFrame&) { return false; }
+};
+
+/// An observer from callables (`done` may be empty).
+class FunctionObserver final : public EpisodeObserver {
+ public:
+  using ObserveFn = std::function<void(const World&, const EpisodeFrame&)>;
+  using DoneFn = std::function<bool(const World&, const EpisodeFrame&)>;
+  explicit FunctionObserver(ObserveFn observe, DoneFn done = {}) : observe_(std::move(observe)), done_(std::move(done)) {}
+  void Observe(const World& world, const EpisodeFrame& frame) override {
+    if (observe_) observe_(world, frame);
+  }
+  bool Done(const World& world, const EpisodeFrame& frame) override { return done_ && done_(world, frame); }
+
+ private:
+  ObserveFn observe_;
+  DoneFn done_;
 };
 
 /// Safety and distance metrics of one robot over an episode.
 struct RobotMetrics {
   double min_clearance_m = std::numeric_limits<double>::infinity();
-  double min_robot_distance_m = std::numeric_limits<double>::infinity();  ///< centre to centre
-  int collisions = 0;  ///< contact episodes (obstacle or robot), counted on entry
+  double min_robot_distance_m = std::numeric_limits<double>::infinity();  ///< Centre to centre.
+  int collisions = 0;  ///< Contact episodes (obstacle or robot), counted on entry.
   double path_length_m = 0;
 };
 
-/// (v, w) per UGV in canonical order.
-using UgvCommands = std::vector<std::pair<double, double>>;
-/// Called every control period with time and states; returns commands.
-using TeamControllerFn = std::function<UgvCommands(double t_s, const std::vector<UgvState>& states)>;
-/// Called after every control period (and once at t = 0) with the commands applied.
-using EpisodeObserverFn =
-    std::function<void(double t_s, const std::vector<UgvState>& states, const UgvCommands& commands)>;
-/// Returns true to end the episode early (e.g. every robot arrived).
-using EpisodeDoneFn = std::function<bool(double t_s, const std::vector<UgvState>& states)>;
+/// The per-robot metrics as an observer (RunEpisode always runs one).
+class MetricsObserver final : public EpisodeObserver {
+ public:
+  explicit MetricsObserver(RobotShape shape) : shape_(shape) {}
+  void Observe(const World& world, const EpisodeFrame& frame) override;
+  const std::vector<RobotMetrics>& robots() const { return robots_; }
+
+ private:
+  RobotShape shape_;
+  std::vector<RobotMetrics> robots_;
+  std::vector<bool> in_contact_;
+  std::vector<Eigen::Vector2d> last_;
+};
 
 struct EpisodeResult {
   std::vector<RobotMetrics> robots;
@@ -44,10 +84,10 @@ struct EpisodeResult {
   long physics_steps = 0;
 };
 
-/// Runs until `done` or duration. Throws SimError if the control period is
-/// not a positive multiple of the physics step.
-EpisodeResult RunEpisode(Physics& physics, const Geometry& geometry, const EpisodeOptions& options,
-                         const TeamControllerFn& controller, const EpisodeObserverFn& observer,
-                         const EpisodeDoneFn& done);
+/// Runs `policy` on `world` until an observer says done or the duration
+/// has passed. Throws SimError if the control period is not a positive
+/// multiple of the physics step or the duration is not positive.
+EpisodeResult RunEpisode(World& world, planners::team::TeamPolicy& policy, const EpisodeOptions& options,
+                         std::span<EpisodeObserver* const> observers = {});
 
 }  // namespace mrsim::sim

@@ -6,15 +6,19 @@
 /// outcomes (a robot stopped by a wall) are return values, not exceptions.
 
 #include <stdexcept>
+
+#include "planners/error.h"
 #include <string>
 #include <vector>
 
 namespace mrsim::sim {
 
 /// Thrown on misuse and bad input; the CLI turns it into one line and exit 2.
-class SimError : public std::runtime_error {
+class SimError : public Error {
  public:
-  explicit SimError(const std::string& what) : std::runtime_error(what) {}
+  explicit SimError(const std::string& what) : Error(what) {}
+  /// The message alone: it starts with where the problem is.
+  std::string Message(const std::string&) const override { return what(); }
 };
 
 /// One problem found in an input file: `FILE:LINE: element: message`.

@@ -1,5 +1,8 @@
 #include "sim/geometry.h"
 
+#include "sim/assets.h"
+#include "sim/model.h"
+
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
@@ -177,11 +180,12 @@ struct Obstacle {
   fcl::AABBd tight;  // exact world bounds (FCL's are a bounding sphere's when rotated)
   std::shared_ptr<fcl::CollisionGeometryd> geom;
   std::unique_ptr<fcl::CollisionObjectd> obj;
-  std::unique_ptr<TriangleMesh> mesh;  // kMesh: for the inside test
+  std::shared_ptr<const TriangleMesh> mesh;  // kMesh: for the inside test
   int index = 0;
 };
 
-std::shared_ptr<fcl::CollisionGeometryd> MakeShape(const ObstacleDef& o, std::unique_ptr<TriangleMesh>* mesh) {
+// `mesh`: the obstacle's loaded mesh (kMesh only).
+std::shared_ptr<fcl::CollisionGeometryd> MakeShape(const ObstacleDef& o, const TriangleMesh* mesh) {
   auto positive = [&](double v) { return std::isfinite(v) && v > 0 && v <= 1e6; };
   const std::string who = "obstacle \"" + o.name + "\"" +
                           (o.source.file.empty() ? "" : " (" + o.source.file + ":" + std::to_string(o.source.line) + ")");
@@ -199,14 +203,13 @@ std::shared_ptr<fcl::CollisionGeometryd> MakeShape(const ObstacleDef& o, std::un
       if (!positive(o.radius_m)) throw SimError(who + ": sphere needs radius > 0");
       return std::make_shared<fcl::Sphered>(o.radius_m);
     case ShapeKind::kMesh: {
-      *mesh = std::make_unique<TriangleMesh>(
-          LoadMesh(o.mesh_path, o.mesh_scale, Diagnostic{o.source.file, o.source.line, "<mesh><uri>", ""}));
+      if (mesh == nullptr) throw SimError(who + ": mesh not loaded");
       auto bvh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
       std::vector<fcl::Triangle> tris;
-      tris.reserve((*mesh)->triangles.size());
-      for (const auto& t : (*mesh)->triangles) tris.emplace_back(t[0], t[1], t[2]);
-      bvh->beginModel(static_cast<int>(tris.size()), static_cast<int>((*mesh)->vertices.size()));
-      bvh->addSubModel((*mesh)->vertices, tris);
+      tris.reserve(mesh->triangles.size());
+      for (const auto& t : mesh->triangles) tris.emplace_back(t[0], t[1], t[2]);
+      bvh->beginModel(static_cast<int>(tris.size()), static_cast<int>(mesh->vertices.size()));
+      bvh->addSubModel(mesh->vertices, tris);
       bvh->endModel();
       bvh->computeLocalAABB();
       return bvh;
@@ -246,11 +249,24 @@ Eigen::AlignedBox3d TightBounds(const ObstacleDef& o, const TriangleMesh* mesh) 
 
 }  // namespace
 
-Eigen::AlignedBox3d ObstacleBounds(const ObstacleDef& o) {
-  std::unique_ptr<TriangleMesh> mesh;
-  MakeShape(o, &mesh);
-  return TightBounds(o, mesh.get());
+Eigen::AlignedBox3d ObstacleBounds(const ObstacleDef& o, const TriangleMesh* mesh) {
+  std::unique_ptr<TriangleMesh> loaded;
+  if (o.shape == ShapeKind::kMesh && mesh == nullptr) {
+    loaded = std::make_unique<TriangleMesh>(
+        LoadMesh(o.mesh_path, o.mesh_scale, Diagnostic{o.source.file, o.source.line, "<mesh><uri>", ""}));
+    mesh = loaded.get();
+  }
+  MakeShape(o, mesh);
+  return TightBounds(o, mesh);
 }
+
+namespace {
+Assets ObstacleAssets(const WorldDef& def) {
+  Assets a;
+  a.LoadObstacles(def);
+  return a;
+}
+}  // namespace
 
 struct Geometry::Impl {
   Options options;
@@ -270,7 +286,13 @@ struct Geometry::Impl {
 
 Geometry::Geometry(const WorldDef& def) : Geometry(def, Options{}) {}
 
-Geometry::Geometry(const WorldDef& def, Options options) : impl_(std::make_unique<Impl>()) {
+Geometry::Geometry(const WorldDef& def, Options options) : Geometry(def, ObstacleAssets(def), options) {}
+
+Geometry::Geometry(const Model& model) : Geometry(model, Options{}) {}
+
+Geometry::Geometry(const Model& model, Options options) : Geometry(model.def(), model.assets(), options) {}
+
+Geometry::Geometry(const WorldDef& def, const Assets& assets, Options options) : impl_(std::make_unique<Impl>()) {
   if (!(std::isfinite(options.los_radius_m) && options.los_radius_m > 0))
     throw SimError("Geometry: los_radius_m must be > 0");
   impl_->options = options;
@@ -280,7 +302,8 @@ Geometry::Geometry(const WorldDef& def, Options options) : impl_(std::make_uniqu
     Obstacle o;
     o.def = def.obstacles[i];
     o.index = static_cast<int>(i);
-    o.geom = MakeShape(o.def, &o.mesh);
+    if (o.def.shape == ShapeKind::kMesh) o.mesh = assets.Mesh(o.def.mesh_path, o.def.mesh_scale, "geometry");
+    o.geom = MakeShape(o.def, o.mesh.get());
     o.obj = std::make_unique<fcl::CollisionObjectd>(o.geom, o.def.X_WS);
     o.obj->computeAABB();
     const Eigen::AlignedBox3d tb = TightBounds(o.def, o.mesh.get());

@@ -23,9 +23,14 @@
 
 namespace mrsim::sim {
 
-/// Axis-aligned bounds of an obstacle in the world [m] (meshes are loaded).
-/// Throws FileError for a bad mesh, SimError for non-finite poses or sizes.
-Eigen::AlignedBox3d ObstacleBounds(const ObstacleDef& obstacle);
+struct TriangleMesh;
+class Assets;
+class Model;
+
+/// Axis-aligned bounds of an obstacle in the world [m]; a mesh obstacle uses
+/// `mesh` when given, else its file is read. Throws FileError for a bad
+/// mesh, SimError for non-finite poses or sizes.
+Eigen::AlignedBox3d ObstacleBounds(const ObstacleDef& obstacle, const TriangleMesh* mesh = nullptr);
 
 /// Shape of a robot for collision queries: a vertical cylinder standing on
 /// its base point (the e-puck body: radius 0.035 m, height 0.05 m).
@@ -46,8 +51,14 @@ class Geometry {
     bool los_fcl_meshes = false;
   };
 
-  /// Builds FCL objects for every obstacle of `def` (meshes as OBBRSS BVH
-  /// models). Throws SimError / FileError on bad obstacles.
+  /// Builds FCL objects for every obstacle of the model (meshes as OBBRSS
+  /// BVH models, from the model's loaded meshes). Throws SimError on bad
+  /// obstacles.
+  explicit Geometry(const Model& model);
+  Geometry(const Model& model, Options options);
+  /// As above, with the meshes taken from `assets` (which must hold them).
+  Geometry(const WorldDef& def, const Assets& assets, Options options);
+  /// As above, reading the mesh files of `def` (for code-made worlds and tests).
   explicit Geometry(const WorldDef& def);
   Geometry(const WorldDef& def, Options options);
   ~Geometry();

@@ -6,7 +6,7 @@
 #include "planners/vmc.h"
 #include "sim/error.h"
 #include "sim/geometry.h"
-#include "sim/internal/ugv_models.h"
+#include "sim/model.h"
 
 namespace mrsim::sim {
 
@@ -46,7 +46,7 @@ struct KinematicPhysics::Impl {
   int nx = 1, ny = 1;
   std::vector<int> cell_start, cell_items, robot_cell;
 
-  explicit Impl(const WorldDef& def) : geometry(def) {}
+  explicit Impl(const Model& model) : geometry(model) {}
 
   const Robot& at(RobotId id) const {
     if (id.generation != generation || id.index >= robots.size())
@@ -110,11 +110,12 @@ struct KinematicPhysics::Impl {
   }
 };
 
-KinematicPhysics::KinematicPhysics(const WorldDef& def, const PhysicsOptions& options) {
+KinematicPhysics::KinematicPhysics(const Model& model, const PhysicsOptions& options) {
+  const WorldDef& def = model.def();
   const double dt = options.dt_s > 0 ? options.dt_s : def.dt_s;
   if (!(std::isfinite(dt) && dt > 0 && dt <= 0.1)) throw SimError("kinematic physics: dt_s must be in (0, 0.1]");
-  const std::vector<internal::UgvModel> models = internal::LoadUgvModels(def);
-  auto impl = std::make_unique<Impl>(def);
+  const std::vector<UgvModel>& models = model.ugvs();
+  auto impl = std::make_unique<Impl>(model);
   impl->dt = dt;
   impl->generation = internal::NextGeneration();
   double rmax = 0.01;
@@ -122,8 +123,8 @@ KinematicPhysics::KinematicPhysics(const WorldDef& def, const PhysicsOptions& op
   for (const auto& m : models) {
     Robot r;
     r.name = m.def.name;
-    r.shape.radius_m = m.dd.body_radius_m;
-    r.shape.height_m = m.dd.body_height_m;
+    r.shape.radius_m = m.drive.body_radius_m;
+    r.shape.height_m = m.drive.body_height_m;
     r.v_max = m.def.v_max_mps;
     r.w_max = m.def.w_max_radps;
     r.pose = {m.def.pose.xyz_m.x(), m.def.pose.xyz_m.y(), m.def.pose.rpy_rad.z()};

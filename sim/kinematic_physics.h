@@ -14,7 +14,7 @@ namespace mrsim::sim {
 
 class KinematicPhysics final : public Physics {
  public:
-  KinematicPhysics(const WorldDef& def, const PhysicsOptions& options);
+  KinematicPhysics(const Model& model, const PhysicsOptions& options);
   ~KinematicPhysics() override;
 
   PhysicsBackend backend() const override { return PhysicsBackend::kKinematic; }

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include "sim/internal/file_reads.h"
+
 namespace mrsim::sim {
 
 namespace {
@@ -32,10 +34,8 @@ bool IsSupportedMeshFile(const std::string& path) {
   return ext == ".obj" || ext == ".stl" || ext == ".gltf" || ext == ".glb";
 }
 
-TriangleMesh LoadMesh(const std::string& path, const Eigen::Vector3d& scale, const Diagnostic& where,
-                      const MeshLimits& limits) {
+TriangleMesh ReadMesh(const std::string& path, const Diagnostic& where, const MeshLimits& limits) {
   if (!IsSupportedMeshFile(path)) Fail(where, path, "unsupported format (expected .obj, .stl, .gltf or .glb)");
-  if (!scale.allFinite() || (scale.array() <= 0).any()) Fail(where, path, "scale must be 3 positive numbers");
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) Fail(where, path, "file not found");
@@ -46,6 +46,7 @@ TriangleMesh LoadMesh(const std::string& path, const Eigen::Vector3d& scale, con
   if (static_cast<long long>(size) > limits.max_file_bytes)
     Fail(where, path, "file larger than " + std::to_string(limits.max_file_bytes) + " bytes");
 
+  internal::CountModelFileRead(path);
   Assimp::Importer importer;
   // Drop point and line primitives after triangulation; keep only triangles.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
@@ -77,9 +78,8 @@ TriangleMesh LoadMesh(const std::string& path, const Eigen::Vector3d& scale, con
     const int base = static_cast<int>(out.vertices.size());
     for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
       const aiVector3D& v = mesh->mVertices[i];
-      const Eigen::Vector3d p(v.x * scale.x(), v.y * scale.y(), v.z * scale.z());
-      if (!p.allFinite() || p.cwiseAbs().maxCoeff() > 1e6)
-        Fail(where, path, "vertex " + std::to_string(i) + " is not finite or beyond 1e6 m");
+      const Eigen::Vector3d p(v.x, v.y, v.z);
+      if (!p.allFinite()) Fail(where, path, "vertex " + std::to_string(i) + " is not finite or beyond 1e6 m");
       out.vertices.push_back(p);
     }
     if (mesh->mNumFaces > 0 && mesh->mFaces == nullptr) Fail(where, path, "faces missing");
@@ -96,10 +96,32 @@ TriangleMesh LoadMesh(const std::string& path, const Eigen::Vector3d& scale, con
     }
   }
   if (out.triangles.empty()) Fail(where, path, "contains no triangles");
+  return out;
+}
+
+TriangleMesh ScaleMesh(const TriangleMesh& raw, const Eigen::Vector3d& scale, const std::string& path,
+                       const Diagnostic& where) {
+  if (!scale.allFinite() || (scale.array() <= 0).any()) Fail(where, path, "scale must be 3 positive numbers");
+  TriangleMesh out;
+  out.vertices.reserve(raw.vertices.size());
+  for (size_t i = 0; i < raw.vertices.size(); ++i) {
+    const Eigen::Vector3d p = raw.vertices[i].cwiseProduct(scale);
+    if (!p.allFinite() || p.cwiseAbs().maxCoeff() > 1e6)
+      Fail(where, path, "vertex " + std::to_string(i) + " is not finite or beyond 1e6 m");
+    out.vertices.push_back(p);
+  }
+  out.triangles = raw.triangles;
   out.bounds.setEmpty();
   for (const auto& p : out.vertices) out.bounds.extend(p);
   if ((out.bounds.sizes().array() <= 0).all()) Fail(where, path, "all vertices coincide");
   return out;
+}
+
+TriangleMesh LoadMesh(const std::string& path, const Eigen::Vector3d& scale, const Diagnostic& where,
+                      const MeshLimits& limits) {
+  if (!IsSupportedMeshFile(path)) Fail(where, path, "unsupported format (expected .obj, .stl, .gltf or .glb)");
+  if (!scale.allFinite() || (scale.array() <= 0).any()) Fail(where, path, "scale must be 3 positive numbers");
+  return ScaleMesh(ReadMesh(path, where, limits), scale, path, where);
 }
 
 std::string ToObj(const TriangleMesh& mesh) {

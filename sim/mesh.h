@@ -37,6 +37,15 @@ struct MeshLimits {
 TriangleMesh LoadMesh(const std::string& path, const Eigen::Vector3d& scale,
                       const Diagnostic& referenced_from, const MeshLimits& limits = {});
 
+/// Reads `path` unscaled: the checks of LoadMesh that do not depend on the
+/// scale. Each call reads the file (sim/assets.h reads each file once).
+TriangleMesh ReadMesh(const std::string& path, const Diagnostic& referenced_from, const MeshLimits& limits = {});
+
+/// `raw` (from ReadMesh of `path`) scaled per axis, with LoadMesh's checks
+/// of the scaled vertices; `path` and `referenced_from` name it in errors.
+TriangleMesh ScaleMesh(const TriangleMesh& raw, const Eigen::Vector3d& scale, const std::string& path,
+                       const Diagnostic& referenced_from);
+
 /// True if the extension of `path` is one LoadMesh accepts (case-insensitive).
 bool IsSupportedMeshFile(const std::string& path);
 

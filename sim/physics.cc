@@ -1,5 +1,7 @@
 #include "sim/physics.h"
 
+#include "sim/model.h"
+
 #include <atomic>
 #include <bit>
 
@@ -17,9 +19,13 @@ PhysicsBackend ParsePhysicsBackend(std::string_view name) {
   throw SimError("physics: expected bullet or kinematic, got \"" + std::string(name) + "\"");
 }
 
+std::unique_ptr<Physics> MakePhysics(PhysicsBackend backend, const Model& model, const PhysicsOptions& options) {
+  if (backend == PhysicsBackend::kBullet) return std::make_unique<BulletPhysics>(model, options);
+  return std::make_unique<KinematicPhysics>(model, options);
+}
+
 std::unique_ptr<Physics> MakePhysics(PhysicsBackend backend, const WorldDef& def, const PhysicsOptions& options) {
-  if (backend == PhysicsBackend::kBullet) return std::make_unique<BulletPhysics>(def, options);
-  return std::make_unique<KinematicPhysics>(def, options);
+  return MakePhysics(backend, *Model::Compile(def), options);
 }
 
 namespace internal {
@@ -47,32 +53,5 @@ std::uint32_t NextGeneration() {
 #include <cmath>
 #include <map>
 
-#include "sim/internal/ugv_models.h"
 
-namespace mrsim::sim::internal {
 
-std::vector<UgvModel> LoadUgvModels(const WorldDef& def) {
-  std::vector<const UgvDef*> order;
-  for (const auto& u : def.ugvs) order.push_back(&u);
-  std::sort(order.begin(), order.end(), [](const UgvDef* a, const UgvDef* b) { return a->name < b->name; });
-  std::map<std::string, std::pair<UrdfModel, DiffDriveModel>> cache;
-  std::vector<UgvModel> out;
-  for (size_t i = 0; i < order.size(); ++i) {
-    const UgvDef& u = *order[i];
-    if (i > 0 && order[i - 1]->name == u.name) throw SimError("physics: duplicate UGV name \"" + u.name + "\"");
-    if (!u.pose.xyz_m.allFinite() || !u.pose.rpy_rad.allFinite())
-      throw SimError("physics: UGV \"" + u.name + "\" has a non-finite pose");
-    if (!(std::isfinite(u.v_max_mps) && u.v_max_mps > 0 && std::isfinite(u.w_max_radps) && u.w_max_radps > 0))
-      throw SimError("physics: UGV \"" + u.name + "\" needs finite v_max, w_max > 0");
-    auto it = cache.find(u.urdf_path);
-    if (it == cache.end()) {
-      UrdfModel m = LoadUrdf(u.urdf_path);
-      DiffDriveModel dd = ExtractDiffDrive(m);
-      it = cache.emplace(u.urdf_path, std::make_pair(std::move(m), dd)).first;
-    }
-    out.push_back({u, it->second.first, it->second.second});
-  }
-  return out;
-}
-
-}  // namespace mrsim::sim::internal

@@ -72,8 +72,12 @@ class Physics {
   virtual std::uint64_t state_hash() const = 0;
 };
 
-/// Builds a backend from `def` (URDFs and meshes are loaded again). Throws
-/// FileError / SimError on bad input before any state exists.
+class Model;
+
+/// Builds a backend from a compiled model (its URDFs and meshes; no file is
+/// read). Throws SimError on bad input before any state exists.
+std::unique_ptr<Physics> MakePhysics(PhysicsBackend backend, const Model& model, const PhysicsOptions& options = {});
+/// As above for a WorldDef, compiled on the spot (its files are read).
 std::unique_ptr<Physics> MakePhysics(PhysicsBackend backend, const WorldDef& def, const PhysicsOptions& options = {});
 
 namespace internal {

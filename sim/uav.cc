@@ -1,5 +1,7 @@
 #include "sim/uav.h"
 
+#include "sim/model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -29,8 +31,10 @@ constexpr int kGroupStatic = 1, kGroupUav = 2;
 
 }  // namespace
 
-QuadrotorModel LoadQuadrotorModel(const std::string& path) {
-  const UrdfModel urdf = LoadUrdf(path);
+QuadrotorModel LoadQuadrotorModel(const std::string& path) { return ExtractQuadrotor(LoadUrdf(path)); }
+
+QuadrotorModel ExtractQuadrotor(const UrdfModel& urdf) {
+  const std::string& path = urdf.file;
   QuadrotorModel q;
   // Pose of every link in the base frame at zero joint angles.
   std::map<std::string, Eigen::Isometry3d> X_BL{{urdf.root_link, Eigen::Isometry3d::Identity()}};
@@ -112,7 +116,6 @@ struct Uav {
   double f_max = 0;
   double z_integral = 0;
   double roll = 0, tilt = 0;
-  std::unique_ptr<planners::LimitCycleNavigator> nav;
   UavReference ref;
 };
 
@@ -128,10 +131,11 @@ struct UavSim::Impl : internal::BulletWorld {
     if (i < 0 || i >= static_cast<int>(uavs.size())) throw SimError("uav sim: UAV index " + std::to_string(i) + " out of range");
     return uavs[i];
   }
-  void UpdateReference(Uav& u) {
+  static void UpdateReference(Uav& u, const planners::UavTrajectoryState& desired, double u_radps) {
     UavReference& r = u.ref;
+    r.s = desired;
     const planners::UavTrajectoryState& s = r.s;
-    r.u_radps = u.nav->HeadingRate(s);
+    r.u_radps = u_radps;
     const double c = std::cos(s.psi_rad), sn = std::sin(s.psi_rad);
     r.p_m = Eigen::Vector3d(s.x_m, s.y_m, s.h_m);
     r.v_mps = Eigen::Vector3d(s.v_mps * c, s.v_mps * sn, 0);                     // (2.1)
@@ -140,7 +144,11 @@ struct UavSim::Impl : internal::BulletWorld {
   void Control(Uav& u);
 };
 
-UavSim::UavSim(const WorldDef& def, double dt_s, const UavControlOptions& options) : impl_(std::make_unique<Impl>()) {
+UavSim::UavSim(const WorldDef& def, double dt_s, const UavControlOptions& options)
+    : UavSim(*Model::Compile(def), dt_s, options) {}
+
+UavSim::UavSim(const Model& model, double dt_s, const UavControlOptions& options) : impl_(std::make_unique<Impl>()) {
+  const WorldDef& def = model.def();
   Impl& m = *impl_;
   m.opt = options;
   m.dt = dt_s > 0 ? dt_s : def.dt_s;
@@ -167,9 +175,9 @@ UavSim::UavSim(const WorldDef& def, double dt_s, const UavControlOptions& option
     } catch (const SimError& e) {
       throw SimError(where + e.what());
     }
-    if (!models.count(d.urdf_path)) models.emplace(d.urdf_path, LoadQuadrotorModel(d.urdf_path));
+    if (!models.count(d.urdf_path)) models.emplace(d.urdf_path, ExtractQuadrotor(model.assets().Urdf(d.urdf_path, where)));
   }
-  const std::vector<std::unique_ptr<TriangleMesh>> obstacle_meshes = internal::LoadObstacleMeshes(def, "uav sim");
+  const std::vector<const TriangleMesh*> obstacle_meshes = internal::ObstacleMeshes(model, "uav sim");
 
   m.CreateWorld(def.gravity_mps2);
   m.Body(0, btVector3(0, 0, 0), m.Shape<btStaticPlaneShape>(btVector3(0, 0, 1), 0), btTransform::getIdentity(), 0.5,
@@ -206,10 +214,8 @@ UavSim::UavSim(const WorldDef& def, double dt_s, const UavControlOptions& option
     if (!u.mixer_inv.allFinite()) throw SimError("uav sim: UAV \"" + d.name + "\": singular rotor layout");
     u.f_max = options.thrust_to_weight * q.mass_kg * g / 4.0;
     u.thrust.fill(q.mass_kg * g / 4.0);
-    u.nav = std::make_unique<planners::LimitCycleNavigator>(d.waypoints_m, d.loop, options.guidance);
-    u.nav->SetStart(d.pose.xyz_m.head<2>());
-    u.ref.s = {d.pose.xyz_m.x(), d.pose.xyz_m.y(), d.pose.rpy_rad.z(), d.speed_mps, d.altitude_m};
-    m.UpdateReference(u);
+    // Until a reference is set: hold the start, heading and speed of (2.1) with u = 0.
+    m.UpdateReference(u, InitialReference(d), 0.0);
     m.uavs.push_back(std::move(u));
   }
 }
@@ -291,10 +297,19 @@ void UavSim::Step() {
   for (Uav& u : m.uavs) m.Control(u);
   m.world->stepSimulation(m.dt, 0);
   m.t += m.dt;
-  for (Uav& u : m.uavs) {
-    u.nav->Step(&u.ref.s, m.dt);
-    m.UpdateReference(u);
-  }
+}
+
+void UavSim::SetReference(int i, const planners::UavTrajectoryState& desired, double u_radps) {
+  Impl& m = *impl_;
+  m.at(i);
+  if (!(std::isfinite(desired.x_m) && std::isfinite(desired.y_m) && std::isfinite(desired.psi_rad) &&
+        std::isfinite(desired.v_mps) && std::isfinite(desired.h_m) && std::isfinite(u_radps)))
+    throw SimError("uav sim: UAV \"" + m.uavs[i].def.name + "\": non-finite reference");
+  Impl::UpdateReference(m.uavs[i], desired, u_radps);
+}
+
+planners::UavTrajectoryState InitialReference(const UavDef& d) {
+  return {d.pose.xyz_m.x(), d.pose.xyz_m.y(), d.pose.rpy_rad.z(), d.speed_mps, d.altitude_m};
 }
 
 int UavSim::uav_count() const { return static_cast<int>(impl_->uavs.size()); }
@@ -302,7 +317,6 @@ const std::string& UavSim::uav_name(int i) const { return impl_->at(i).def.name;
 const UavDef& UavSim::uav_def(int i) const { return impl_->at(i).def; }
 const QuadrotorModel& UavSim::model(int i) const { return impl_->at(i).model; }
 const UavReference& UavSim::reference(int i) const { return impl_->at(i).ref; }
-const planners::LimitCycleNavigator& UavSim::navigator(int i) const { return *impl_->at(i).nav; }
 double UavSim::time_s() const { return impl_->t; }
 double UavSim::dt_s() const { return impl_->dt; }
 

@@ -1,11 +1,11 @@
 #pragma once
 /// @file
-/// UAVs in Bullet (SPEC §1, thesis Sect. 2.2.2): each UAV of a WorldDef is one
+/// UAVs in Bullet (thesis Sect. 2.2.2): each UAV of a WorldDef is one
 /// rigid body (models/quadrotor.urdf, all links merged at zero gimbal angles)
 /// driven by four rotor thrusts f_i along the body z and their reaction
 /// torques s_i k_m f_i, applied as a force and a torque before every physics
-/// step. A cascaded controller tracks the desired trajectory of (2.1)
-/// (planners/limit_cycle.h) at the physics rate:
+/// step. A cascaded controller tracks the desired trajectory of (2.1) set by
+/// SetReference (the patrol of planners/team/policy.h) at the physics rate:
 ///
 /// - position loop: a_c = a_d + K_p (p_d - p) + K_d (v_d - v) (+ K_i on the
 ///   altitude error); the force F = m (a_c + g e_z), tilted at most
@@ -39,6 +39,9 @@
 
 namespace mrsim::sim {
 
+class Model;
+struct UrdfModel;
+
 struct UavControlOptions {
   double kp_xy_per_s2 = 4.0, kd_xy_per_s = 4.0;  ///< Horizontal position loop (critically damped).
   double kp_z_per_s2 = 9.0, kd_z_per_s = 6.0, ki_z_per_s3 = 2.0;  ///< Altitude loop.
@@ -49,7 +52,6 @@ struct UavControlOptions {
   double moment_coefficient_m = 0.016;  ///< k_m: reaction torque per newton of thrust.
   double motor_time_constant_s = 0.02;
   double linear_drag_nspm = 0.0;  ///< Air drag -c v on the body (unknown to the controller).
-  planners::LimitCycleOptions guidance;
 };
 
 /// Mass properties and layout of a quadrotor read from its URDF.
@@ -68,6 +70,12 @@ struct QuadrotorModel {
 /// Reads the quadrotor structure of the URDF at `path` (see
 /// models/quadrotor.urdf). Throws FileError naming the URDF.
 QuadrotorModel LoadQuadrotorModel(const std::string& path);
+/// The quadrotor structure of a loaded URDF. Throws FileError naming it.
+QuadrotorModel ExtractQuadrotor(const UrdfModel& urdf);
+
+/// The desired state of (2.1) at t = 0: the UAV's start position and
+/// heading, its speed and altitude.
+planners::UavTrajectoryState InitialReference(const UavDef& uav);
 
 /// Measured state of a UAV.
 struct UavState {
@@ -91,6 +99,8 @@ class UavSim {
   /// Builds the UAVs of `def` (sorted by name), the ground and the static
   /// obstacles. dt_s = 0 takes def.dt_s. Throws FileError / SimError on bad
   /// input before any state exists.
+  explicit UavSim(const Model& model, double dt_s = 0, const UavControlOptions& options = {});
+  /// As above for a WorldDef, compiled on the spot (its files are read).
   explicit UavSim(const WorldDef& def, double dt_s = 0, const UavControlOptions& options = {});
   ~UavSim();
   UavSim(const UavSim&) = delete;
@@ -100,11 +110,14 @@ class UavSim {
   const std::string& uav_name(int i) const;
   const UavDef& uav_def(int i) const;
   const QuadrotorModel& model(int i) const;
-  /// Advances every UAV by dt_s(): reference (2.1), control, gimbal, Bullet.
+  /// Sets UAV i's desired trajectory (2.1) — state and heading rate u — held
+  /// until the next call (planners/team/policy.h UavPatrol generates it).
+  /// Throws SimError on a bad index or non-finite values.
+  void SetReference(int i, const planners::UavTrajectoryState& desired, double u_radps);
+  /// Advances every UAV by dt_s(): control towards the reference, gimbal, Bullet.
   void Step();
   UavState state(int i) const;
   const UavReference& reference(int i) const;
-  const planners::LimitCycleNavigator& navigator(int i) const;
   /// Camera frame C in the world (looks along +x_C, +z_C image up).
   Eigen::Isometry3d camera_pose(int i) const;
   double time_s() const;

@@ -13,6 +13,8 @@
 #include <set>
 #include <sstream>
 
+#include "sim/assets.h"
+#include "sim/internal/file_reads.h"
 #include "sim/mesh.h"
 #include "sim/parse.h"
 
@@ -30,7 +32,8 @@ constexpr double kMaxMass = 1e6;     // [kg]
 // inertias, axes, mesh files, and the tree structure, with line numbers.
 class DomChecker {
  public:
-  DomChecker(std::string file, fs::path base_dir) : file_(std::move(file)), base_(std::move(base_dir)) {}
+  DomChecker(std::string file, fs::path base_dir, Assets* assets)
+      : file_(std::move(file)), base_(std::move(base_dir)), assets_(assets) {}
 
   std::vector<Diagnostic> Check(const XMLElement* robot) {
     if (robot == nullptr || std::string(robot->Name()) != "robot") {
@@ -163,7 +166,9 @@ class DomChecker {
       return;
     }
     try {
-      LoadMesh(path, scale, Diagnostic{file_, s->GetLineNum(), Label(s), ""});
+      const Diagnostic where{file_, s->GetLineNum(), Label(s), ""};
+      if (assets_) assets_->LoadMesh(path, scale, where);
+      else LoadMesh(path, scale, where);
     } catch (const FileError& e) {
       for (const auto& d : e.diagnostics()) errs_.push_back(d);
     }
@@ -353,6 +358,7 @@ class DomChecker {
   };
   std::string file_;
   fs::path base_;
+  Assets* assets_;
   std::vector<Diagnostic> errs_;
   std::map<std::string, const XMLElement*> links_;
   std::set<std::string> joint_names_;
@@ -373,6 +379,42 @@ std::string ResolvePath(std::string uri, const fs::path& base) {
   return (p.is_absolute() ? p : base / p).lexically_normal().string();
 }
 
+// A collision or visual geometry of urdfdom at `origin`, mesh paths resolved against `base`.
+UrdfShape ToShape(const urdf::Geometry& g, const urdf::Pose& origin, const fs::path& base) {
+  UrdfShape s;
+  s.X_LS = ToIso(origin);
+  switch (g.type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(g);
+      s.kind = ShapeKind::kBox;
+      s.box_size_m = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+      break;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& b = static_cast<const urdf::Cylinder&>(g);
+      s.kind = ShapeKind::kCylinder;
+      s.radius_m = b.radius;
+      s.length_m = b.length;
+      break;
+    }
+    case urdf::Geometry::SPHERE: {
+      const auto& b = static_cast<const urdf::Sphere&>(g);
+      s.kind = ShapeKind::kSphere;
+      s.radius_m = b.radius;
+      break;
+    }
+    case urdf::Geometry::MESH: {
+      const auto& b = static_cast<const urdf::Mesh&>(g);
+      s.kind = ShapeKind::kMesh;
+      s.mesh_path = ResolvePath(b.filename, base);
+      s.mesh_scale = Eigen::Vector3d(b.scale.x, b.scale.y, b.scale.z);
+      break;
+    }
+  }
+  return s;
+}
+
+
 }  // namespace
 
 int UrdfModel::FindLink(const std::string& n) const {
@@ -387,14 +429,14 @@ int UrdfModel::ParentJoint(const std::string& link) const {
   return -1;
 }
 
-UrdfModel ParseUrdf(const std::string& xml, const std::string& file) {
+UrdfModel ParseUrdf(const std::string& xml, const std::string& file, Assets* assets) {
   tinyxml2::XMLDocument doc;
   if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
     std::string why = doc.ErrorStr() ? doc.ErrorStr() : "malformed XML";
     throw FileError({{file, std::max(1, doc.ErrorLineNum()), "", "XML error: " + why}});
   }
   const fs::path base = fs::path(file).parent_path();
-  DomChecker checker(file, base);
+  DomChecker checker(file, base, assets);
   std::vector<Diagnostic> errs = checker.Check(doc.RootElement());
   if (!errs.empty()) throw FileError(std::move(errs));
 
@@ -435,37 +477,17 @@ UrdfModel ParseUrdf(const std::string& xml, const std::string& file) {
     }
     for (const auto& c : l->collision_array) {
       if (!c || !c->geometry) continue;
-      UrdfShape s;
-      s.X_LS = ToIso(c->origin);
-      switch (c->geometry->type) {
-        case urdf::Geometry::BOX: {
-          const auto* b = static_cast<const urdf::Box*>(c->geometry.get());
-          s.kind = ShapeKind::kBox;
-          s.box_size_m = Eigen::Vector3d(b->dim.x, b->dim.y, b->dim.z);
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          const auto* b = static_cast<const urdf::Cylinder*>(c->geometry.get());
-          s.kind = ShapeKind::kCylinder;
-          s.radius_m = b->radius;
-          s.length_m = b->length;
-          break;
-        }
-        case urdf::Geometry::SPHERE: {
-          const auto* b = static_cast<const urdf::Sphere*>(c->geometry.get());
-          s.kind = ShapeKind::kSphere;
-          s.radius_m = b->radius;
-          break;
-        }
-        case urdf::Geometry::MESH: {
-          const auto* b = static_cast<const urdf::Mesh*>(c->geometry.get());
-          s.kind = ShapeKind::kMesh;
-          s.mesh_path = ResolvePath(b->filename, base);
-          s.mesh_scale = Eigen::Vector3d(b->scale.x, b->scale.y, b->scale.z);
-          break;
-        }
+      link.collisions.push_back(ToShape(*c->geometry, c->origin, base));
+    }
+    for (const auto& v : l->visual_array) {
+      if (!v || !v->geometry) continue;
+      UrdfVisual vis;
+      vis.shape = ToShape(*v->geometry, v->origin, base);
+      if (v->material) {
+        const auto& c = v->material->color;
+        vis.rgba = Eigen::Vector4d(c.r, c.g, c.b, c.a);
       }
-      link.collisions.push_back(s);
+      link.visuals.push_back(vis);
     }
     out.links.push_back(std::move(link));
   }
@@ -498,15 +520,16 @@ UrdfModel ParseUrdf(const std::string& xml, const std::string& file) {
   return out;
 }
 
-UrdfModel LoadUrdf(const std::string& path) {
+UrdfModel LoadUrdf(const std::string& path, Assets* assets) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw FileError({{path, 0, "", "URDF file not found"}});
   if (fs::file_size(path, ec) > (16u << 20)) throw FileError({{path, 0, "", "URDF file larger than 16 MiB"}});
+  internal::CountModelFileRead(path);
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   if (!in && !in.eof()) throw FileError({{path, 0, "", "cannot read URDF file"}});
-  return ParseUrdf(ss.str(), path);
+  return ParseUrdf(ss.str(), path, assets);
 }
 
 DiffDriveModel ExtractDiffDrive(const UrdfModel& model) {

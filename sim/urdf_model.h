@@ -35,10 +35,18 @@ struct UrdfShape {
   Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();
 };
 
+/// A visual shape of a link: its geometry and pose X_LV (in `shape`), and the
+/// colour of its material (URDF `<material>`, named materials resolved).
+struct UrdfVisual {
+  UrdfShape shape;
+  std::optional<Eigen::Vector4d> rgba;  ///< Unset: the visual names no material.
+};
+
 struct UrdfLink {
   std::string name;
   std::optional<UrdfInertial> inertial;
   std::vector<UrdfShape> collisions;
+  std::vector<UrdfVisual> visuals;  ///< In file order.
   int line = 0;
 };
 
@@ -72,13 +80,16 @@ struct UrdfModel {
   int ParentJoint(const std::string& link) const;
 };
 
+class Assets;
+
 /// Loads and validates the URDF at `path`. Throws FileError with one
-/// Diagnostic (FILE:LINE: element: message) per problem found.
-UrdfModel LoadUrdf(const std::string& path);
+/// Diagnostic (FILE:LINE: element: message) per problem found. Its mesh
+/// files are read through `assets` when given (sim/assets.h), else directly.
+UrdfModel LoadUrdf(const std::string& path, Assets* assets = nullptr);
 
 /// As LoadUrdf for text in memory; `file` names it in messages and its
 /// directory resolves relative mesh paths.
-UrdfModel ParseUrdf(const std::string& xml, const std::string& file);
+UrdfModel ParseUrdf(const std::string& xml, const std::string& file, Assets* assets = nullptr);
 
 /// A differential-drive base extracted from a URDF: two continuous wheel
 /// joints on the root link with cylinder wheels, axes parallel.

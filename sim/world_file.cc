@@ -1,5 +1,7 @@
 #include "sim/world_file.h"
 
+#include "sim/assets.h"
+
 #include <tinyxml2.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -61,7 +63,8 @@ std::string Quote(const char* t) { return "\"" + std::string(t ? t : "") + "\"";
 
 class Parser {
  public:
-  Parser(std::string file) : file_(std::move(file)), dir_(fs::path(file_).parent_path()) {}
+  Parser(std::string file, Assets* assets)
+      : file_(std::move(file)), dir_(fs::path(file_).parent_path()), assets_(assets ? assets : &own_assets_) {}
 
   std::vector<Diagnostic>& errors() { return errs_; }
 
@@ -558,7 +561,7 @@ class Parser {
     const std::string key = path;
     if (auto it = mesh_ok_.find(key); it != mesh_ok_.end() && it->second) return true;
     try {
-      LoadMesh(path, scale, Diagnostic{file_, e->GetLineNum(), Label(e), ""});
+      assets_->LoadMesh(path, scale, Diagnostic{file_, e->GetLineNum(), Label(e), ""});
       mesh_ok_[key] = true;
       return true;
     } catch (const FileError& err) {
@@ -577,7 +580,7 @@ class Parser {
     if (it == urdf_.end()) {
       std::optional<UrdfModel> m;
       try {
-        m = LoadUrdf(path);
+        m = *assets_->LoadUrdf(path);
       } catch (const FileError& err) {
         for (auto d : err.diagnostics()) {
           if (d.line == 0) {  // About the whole URDF: report it at the <uri>.
@@ -921,6 +924,8 @@ class Parser {
   std::set<std::string> names_;
   std::map<std::string, std::optional<UrdfModel>> urdf_;
   std::map<std::string, bool> mesh_ok_;
+  Assets own_assets_;  // when the caller keeps none
+  Assets* assets_;
 };
 
 std::string ReadText(const std::string& path, std::vector<Diagnostic>* errs) {
@@ -941,24 +946,24 @@ std::string ReadText(const std::string& path, std::vector<Diagnostic>* errs) {
 
 }  // namespace
 
-WorldDef ParseWorld(const std::string& xml, const std::string& file) {
+WorldDef ParseWorld(const std::string& xml, const std::string& file, Assets* assets) {
   tinyxml2::XMLDocument doc;
   if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
     std::string why = doc.ErrorStr() ? doc.ErrorStr() : "malformed XML";
     throw FileError({{file, std::max(1, doc.ErrorLineNum()), "", "XML error: " + why}});
   }
-  Parser p(file);
+  Parser p(file, assets);
   WorldDef def;
   p.Parse(doc.RootElement(), &def);
   if (!p.errors().empty()) throw FileError(std::move(p.errors()));
   return def;
 }
 
-WorldDef LoadWorldFile(const std::string& path) {
+WorldDef LoadWorldFile(const std::string& path, Assets* assets) {
   std::vector<Diagnostic> errs;
   const std::string text = ReadText(path, &errs);
   if (!errs.empty()) throw FileError(std::move(errs));
-  return ParseWorld(text, path);
+  return ParseWorld(text, path, assets);
 }
 
 std::vector<Diagnostic> CheckFile(const std::string& path) {

@@ -14,16 +14,20 @@
 
 namespace mrsim::sim {
 
+class Assets;
+
 /// The XML namespace of mrsim's own elements (`xmlns:mrsim="..."`).
 inline constexpr const char* kMrsimNamespace = "https://mrsim.dev/sdf/1";
 
 /// Loads and validates the world file at `path`. Relative URIs resolve
 /// against the file's directory. Throws FileError listing every problem.
-WorldDef LoadWorldFile(const std::string& path);
+/// Included URDFs and meshes are read into `assets` when given (sim/assets.h),
+/// so that a Model compiled from the result reads no file again.
+WorldDef LoadWorldFile(const std::string& path, Assets* assets = nullptr);
 
 /// As LoadWorldFile for text in memory; `file` names it in messages and its
 /// directory resolves relative URIs.
-WorldDef ParseWorld(const std::string& xml, const std::string& file);
+WorldDef ParseWorld(const std::string& xml, const std::string& file, Assets* assets = nullptr);
 
 /// Checks a world file or, when its root element is `<robot>`, a URDF.
 /// Returns every problem (empty: valid). Does not throw on bad input.

@@ -153,4 +153,12 @@ std::vector<Command> RendezvousTeam::Act(double t, const std::vector<Pose2>& pos
   return out;
 }
 
+Commands RendezvousTeam::Act(const Observation& obs) {
+  std::vector<Pose2> poses(obs.ugvs.size());
+  for (size_t i = 0; i < poses.size(); ++i) poses[i] = obs.ugvs[i].pose;
+  Commands out;
+  out.ugvs = Act(obs.t_s, poses);
+  return out;
+}
+
 }  // namespace mrsim::planners::team

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "planners/dec_vmcpso.h"
+#include "planners/team/policy.h"
 #include "planners/tracking.h"
 
 namespace mrsim::planners::team {
@@ -57,18 +58,15 @@ struct RendezvousOptions {
   double freeze_replan_s = 2.0;  ///< no re-plan in the last seconds before t_d
 };
 
-/// A robot's command.
-struct Command {
-  double v_mps = 0, w_radps = 0;
-};
-
-class RendezvousTeam {
+class RendezvousTeam final : public TeamPolicy {
  public:
   /// `obstacles` is borrowed (may be null).
   RendezvousTeam(std::vector<RendezvousRobot> robots, const ClearanceField* obstacles, RendezvousOptions options,
                  std::uint64_t seed);
   /// Commands for the measured poses at time t (one per robot).
   std::vector<Command> Act(double t_s, const std::vector<Pose2>& poses);
+  /// TeamPolicy: Act(obs.t_s, the UGVs' poses).
+  Commands Act(const Observation& obs) override;
   /// The reference robot i tracks at time t (its target at rest once arrived).
   DesiredState Desired(int i, double t_s) const;
   bool arrived(int i) const { return arrived_[i]; }

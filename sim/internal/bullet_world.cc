@@ -181,7 +181,7 @@ btRigidBody* BulletWorld::Body(double mass, const btVector3& inertia, btCollisio
   return p;
 }
 
-void BulletWorld::AddObstacles(const WorldDef& def, const std::vector<std::unique_ptr<TriangleMesh>>& obstacle_meshes,
+void BulletWorld::AddObstacles(const WorldDef& def, const std::vector<const TriangleMesh*>& obstacle_meshes,
                                double friction, int group, int mask) {
   for (size_t i = 0; i < def.obstacles.size(); ++i) {
     const ObstacleDef& o = def.obstacles[i];
@@ -204,14 +204,16 @@ void BulletWorld::AddObstacles(const WorldDef& def, const std::vector<std::uniqu
   }
 }
 
-std::vector<std::unique_ptr<TriangleMesh>> LoadObstacleMeshes(const WorldDef& def, const char* who) {
-  std::vector<std::unique_ptr<TriangleMesh>> out(def.obstacles.size());
+std::vector<const TriangleMesh*> ObstacleMeshes(const Model& model, const char* who) {
+  const WorldDef& def = model.def();
+  std::vector<const TriangleMesh*> out(def.obstacles.size(), nullptr);
   for (size_t i = 0; i < def.obstacles.size(); ++i) {
     const ObstacleDef& o = def.obstacles[i];
     if (!o.X_WS.matrix().allFinite()) throw SimError(std::string(who) + ": obstacle \"" + o.name + "\" pose is not finite");
-    if (o.shape == ShapeKind::kMesh)
-      out[i] = std::make_unique<TriangleMesh>(
-          LoadMesh(o.mesh_path, o.mesh_scale, Diagnostic{o.source.file, o.source.line, "<mesh><uri>", ""}));
+    if (o.shape == ShapeKind::kMesh) {
+      out[i] = model.obstacle_mesh(static_cast<int>(i));
+      if (out[i] == nullptr) throw SimError(std::string(who) + ": obstacle \"" + o.name + "\": mesh not loaded");
+    }
   }
   return out;
 }

@@ -9,6 +9,7 @@
 
 #include "sim/internal/bullet_convert.h"
 #include "sim/mesh.h"
+#include "sim/model.h"
 #include "sim/world_def.h"
 
 class btTriangleMesh;
@@ -88,13 +89,13 @@ struct BulletWorld {
                     int group, int mask);
 
   /// Adds the obstacles of `def` in WorldDef order as static bodies; meshes
-  /// come from LoadObstacleMeshes (same indices), as static triangle meshes.
-  void AddObstacles(const WorldDef& def, const std::vector<std::unique_ptr<TriangleMesh>>& obstacle_meshes,
-                    double friction, int group, int mask);
+  /// come from ObstacleMeshes (same indices), as static triangle meshes.
+  void AddObstacles(const WorldDef& def, const std::vector<const TriangleMesh*>& obstacle_meshes, double friction,
+                    int group, int mask);
 };
 
-/// Checks every obstacle pose is finite and loads the mesh obstacles (others:
-/// null). `who` names the caller in messages. Throws SimError / FileError.
-std::vector<std::unique_ptr<TriangleMesh>> LoadObstacleMeshes(const WorldDef& def, const char* who);
+/// Checks every obstacle pose is finite and returns the model's mesh of each
+/// obstacle (others: null). `who` names the caller in messages. Throws SimError.
+std::vector<const TriangleMesh*> ObstacleMeshes(const Model& model, const char* who);
 
 }  // namespace mrsim::sim::internal

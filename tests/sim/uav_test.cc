@@ -1,5 +1,7 @@
 #include "sim/uav.h"
 
+#include "planners/team/policy.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -80,20 +82,42 @@ struct FlightStats {
   double time_s = 0;
 };
 
+// The UAVs of `def` flown by the patrol of planners/team (reference (2.1)
+// advanced every physics step, as sim::World and RunEpisode do it).
+struct Patrolled {
+  explicit Patrolled(const WorldDef& def) : sim(def), patrol(Routes(def), sim.dt_s()) {}
+  static std::vector<planners::team::UavPatrol::Route> Routes(const WorldDef& def) {
+    std::vector<planners::team::UavPatrol::Route> r;
+    for (const UavDef& u : def.uavs) r.push_back({u.waypoints_m, u.loop, InitialReference(u)});
+    return r;
+  }
+  void Step() {
+    planners::team::Observation obs;
+    obs.t_s = sim.time_s();
+    const planners::team::Commands c = patrol.Act(obs);
+    for (size_t i = 0; i < c.uavs.size(); ++i) sim.SetReference(static_cast<int>(i), c.uavs[i].s, c.uavs[i].u_radps);
+    sim.Step();
+  }
+  UavSim sim;
+  planners::team::UavPatrol patrol;
+};
+
 FlightStats Fly(const WorldDef& def, double max_time_s) {
-  UavSim sim(def);
+  Patrolled flight(def);
+  UavSim& sim = flight.sim;
+  const planners::LimitCycleNavigator& nav = flight.patrol.navigator(0);
   const auto& wps = def.uavs[0].waypoints_m;
   FlightStats st;
   st.closest_m.assign(wps.size(), 1e9);
   double sum_alt2 = 0, sum_ct2 = 0;
   int n = 0;
   int seg = 0;  // waypoint being approached by the reference
-  while (sim.time_s() < max_time_s && sim.navigator(0).reached_count() < static_cast<int>(wps.size())) {
-    sim.Step();
+  while (sim.time_s() < max_time_s && nav.reached_count() < static_cast<int>(wps.size())) {
+    flight.Step();
     const UavState s = sim.state(0);
     const UavReference& r = sim.reference(0);
     const Eigen::Vector3d p = s.X_WB.translation();
-    seg = std::min<int>(sim.navigator(0).reached_count(), static_cast<int>(wps.size()) - 1);
+    seg = std::min<int>(nav.reached_count(), static_cast<int>(wps.size()) - 1);
     for (int k = std::max(0, seg - 1); k <= seg; ++k)
       st.closest_m[k] = std::min(st.closest_m[k], (p.head<2>() - wps[k]).norm());
     if (sim.time_s() > 3.0) {  // after the start transient
@@ -107,7 +131,7 @@ FlightStats Fly(const WorldDef& def, double max_time_s) {
     }
     st.max_tilt_rad = std::max(st.max_tilt_rad, s.tilt_rad);
   }
-  st.reached = sim.navigator(0).reached_count();
+  st.reached = nav.reached_count();
   st.time_s = sim.time_s();
   st.rms_alt_err_m = std::sqrt(sum_alt2 / std::max(n, 1));
   st.rms_cross_m = std::sqrt(sum_ct2 / std::max(n, 1));
@@ -136,9 +160,10 @@ TEST(UavSim, HoversUnderGravityWithRotorsCarryingTheWeight) {
   // One waypoint right below the start: the UAV circles it on its limit cycle;
   // in steady state the four thrusts sum to m g (vertical balance).
   const WorldDef def = ParseWorld(UavWorld("", "<mrsim:waypoint>-0.8 -0.8</mrsim:waypoint>"), kSrc + "/worlds/inline.world");
-  UavSim sim(def);
+  Patrolled flight(def);
+  UavSim& sim = flight.sim;
   const double m = LoadQuadrotorModel(kSrc + "/models/quadrotor.urdf").mass_kg;
-  for (int k = 0; k < 2000; ++k) sim.Step();
+  for (int k = 0; k < 2000; ++k) flight.Step();
   const UavState s = sim.state(0);
   double total = 0;
   for (double f : s.thrust_n) total += f;
@@ -155,12 +180,12 @@ TEST(UavSim, HoversUnderGravityWithRotorsCarryingTheWeight) {
 
 TEST(UavSim, ReplaysBitForBit) {
   const WorldDef def = ParseWorld(UavWorld(), kSrc + "/worlds/inline.world");
-  UavSim a(def), b(def);
+  Patrolled a(def), b(def);
   for (int k = 0; k < 1000; ++k) {
     a.Step();
     b.Step();
   }
-  EXPECT_EQ(a.state_hash(), b.state_hash());
+  EXPECT_EQ(a.sim.state_hash(), b.sim.state_hash());
 }
 
 TEST(UavSim, GimbalPointsAtTheLookAtPoint) {

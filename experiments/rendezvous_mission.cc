@@ -1,0 +1,272 @@
+// The stationary rendezvous mission of `mrsim run` (thesis Sect. 4.4): the
+// world's robots plan with Dec-VMCPSO (planners/team/rendezvous.h), are
+// driven in Bullet (or kinematic) physics through the tracking controller,
+// measured, and optionally filmed.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "experiments/missions.h"
+#include "experiments/plan_problem.h"
+#include "experiments/run_support.h"
+#include "planners/team/rendezvous.h"
+#include "render/image.h"
+#include "render/recorder.h"
+#include "render/renderer.h"
+#include "render/world_scene.h"
+#include "sim/episode.h"
+#include "sim/world.h"
+
+namespace mrsim::experiments {
+namespace {
+
+using nlohmann::json;
+constexpr double kRad2Deg = 180.0 / std::numbers::pi;
+
+// One arrival per UGV, at a stationary target; the episode's duration.
+struct Mission {
+  std::vector<planners::team::RendezvousRobot> robots;
+  std::vector<std::string> names;
+  double duration_s = 0;
+};
+
+Mission ReadMission(const sim::Model& model, const std::string& world) {
+  const sim::WorldDef& def = model.def();
+  Mission m;
+  std::map<std::string, const sim::RendezvousDef*> targets;
+  for (const auto& r : def.mission.rendezvous) targets[r.name] = &r;
+  m.duration_s = def.mission.duration_s.value_or(0.0);
+  for (const sim::UgvModel& u : model.ugvs()) {
+    const sim::ArrivalDef* arrival = FindArrival(def, u.def.name);
+    if (!arrival) throw InputError(world + ": <mrsim:mission>: no <mrsim:arrival> for robot " + u.def.name);
+    const auto t = targets.find(arrival->target);
+    if (t == targets.end()) throw InputError(world + ": <mrsim:arrival>: unknown target " + arrival->target);
+    planners::team::RendezvousRobot r;
+    r.target = t->second->position_m;
+    r.arrival_time_s = arrival->time_s;
+    r.arrival_heading_rad = arrival->heading_rad;
+    r.v_max_mps = u.def.v_max_mps;
+    r.w_max_radps = u.def.w_max_radps;
+    m.robots.push_back(r);
+    m.names.push_back(u.def.name);
+    m.duration_s = std::max(m.duration_s, arrival->time_s.value_or(0.0) + 15.0);
+  }
+  if (m.duration_s <= 0) m.duration_s = 60.0;
+  return m;
+}
+
+planners::team::RendezvousOptions TeamOptions(const StationaryRendezvousRun& run) {
+  planners::team::RendezvousOptions ro;
+  // (4.31) plus the teammate term of (4.30) as a separation penalty (README
+  // "Rendezvous runs"): robots planned earlier are moving obstacles that the
+  // later ones keep kSeparationM from at every instant, and the buildings'
+  // margin holds between the nodes too. Robots stop 15 cm short of the
+  // common target on their arrival heading, so the three stand-off points
+  // are 11.5 cm apart when the headings differ by 45°.
+  ro.weights.C0 = 100.0;
+  ro.weights.risk_model = planners::CostWeights::RiskModel::kSeparation;
+  ro.weights.separation_m = kSeparationM;
+  ro.weights.dense_obstacles = true;
+  ro.standoff_m = 0.15;
+  // Best of four swarms per robot (one swarm of Table 4.1 misses the 19.5 s
+  // arrival by seconds on some seeds), and the planning order of least total
+  // J: the later robot of a crossing pair gives way (README "Rendezvous runs").
+  ro.vmcpso.restarts = 4;
+  ro.search_planning_order = true;
+  // The later robot of the crossing pair then trails the earlier one by about
+  // the separation and arrives 0.3-1.3 s late (a VMC path can pass a point
+  // later only by arriving later, for a given reference point): the pair
+  // refinement re-plans it on re-timed reference points and then both robots
+  // with one joint swarm (RefineConflictingPairs).
+  // --no-refine-pairs: Dec-VMCPSO alone (Algorithm 8 with the order search).
+  ro.refine_pairs = run.refine_pairs;
+  ro.jobs = run.jobs;
+  ro.arrival_radius_m = ro.standoff_m + 0.003;
+  return ro;
+}
+
+// Trajectory rows, arrivals, trails, video frames and snapshots; done when
+// every robot has arrived and every snapshot is taken.
+class RendezvousOutputs final : public sim::EpisodeObserver {
+ public:
+  RendezvousOutputs(const sim::Model& model, const StationaryRendezvousRun& run, const Mission& mission,
+                    const planners::team::RendezvousTeam& team, double arrival_radius_m)
+      : run_(run), mission_(mission), team_(team), pending_(run.snapshots) {
+    const int n = static_cast<int>(mission.names.size());
+    arrivals_.assign(n, ArrivalDetector(arrival_radius_m));
+    trails_.resize(n);
+    csv_ << "t,robot,x,y,theta,v,w,x_d,y_d,theta_d\n";
+    std::sort(pending_.begin(), pending_.end());
+    if (!run.video.empty()) {
+      const auto parent = std::filesystem::path(run.video).parent_path();
+      if (!parent.empty()) std::filesystem::create_directories(parent);
+      render::RecorderOptions rec;
+      rec.video.fps = 20;
+      recorder_ = std::make_unique<render::EpisodeRecorder>(model, run.video, rec);
+    }
+    if (!pending_.empty()) still_ = std::make_unique<render::Renderer>(model);
+  }
+
+  void Observe(const sim::World& world, const sim::EpisodeFrame& f) override {
+    const double t = f.t_s;
+    for (size_t i = 0; i < f.ugvs.size(); ++i) {
+      const planners::Pose2& p = f.ugvs[i].pose;
+      trails_[i].emplace_back(p.x, p.y, 0.002);
+      const planners::DesiredState d = team_.plans().empty() ? planners::DesiredState{p.x, p.y, p.theta, 0, 0}
+                                                             : team_.Desired(static_cast<int>(i), t);
+      char row[256];
+      std::snprintf(row, sizeof row, "%.3f,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t,
+                    mission_.names[i].c_str(), p.x, p.y, p.theta, f.ugvs[i].v_mps, f.ugvs[i].w_radps, d.x, d.y, d.theta);
+      csv_ << row;
+      arrivals_[i].Update(t, (Eigen::Vector2d(p.x, p.y) - mission_.robots[i].target).norm(), p.theta);
+    }
+    if (recorder_) recorder_->AddFrame(Scene(world));
+    while (still_ && !pending_.empty() && t + 1e-9 >= pending_.front()) {
+      const render::Image img = still_->Render(still_->TopView(), Scene(world), 800, 800);
+      char name[64];
+      std::snprintf(name, sizeof name, "/snapshot_t%05.1f.png", pending_.front());
+      render::WritePng(img, run_.out + name);
+      pending_.erase(pending_.begin());
+    }
+  }
+  bool Done(const sim::World&, const sim::EpisodeFrame&) override {
+    for (const ArrivalDetector& a : arrivals_)
+      if (!a.arrived()) return false;
+    return pending_.empty();
+  }
+  void Close() {
+    if (recorder_) recorder_->Close();
+  }
+  const std::vector<ArrivalDetector>& arrivals() const { return arrivals_; }
+  std::string csv() const { return csv_.str(); }
+
+ private:
+  // The world, each robot's planned path (dashed), executed trail and stand-off point.
+  render::SceneState Scene(const sim::World& world) const {
+    render::SceneState s = render::SceneFromWorld(world);
+    for (size_t i = 0; i < trails_.size(); ++i) {
+      const render::Rgba c = render::RobotColor(static_cast<int>(i));
+      if (!team_.plans().empty()) {
+        const planners::PathReference ref(team_.plans()[i].info);
+        render::Polyline plan;
+        for (int k = 0; k <= 100; ++k) {
+          const planners::DesiredState d = ref.At(ref.t0() + (ref.tf() - ref.t0()) * k / 100);
+          plan.points_m.emplace_back(d.x, d.y, 0.002);
+        }
+        plan.color = {c.r, c.g, c.b, 0.7f};
+        plan.dashed = true;
+        s.polylines.push_back(plan);
+      }
+      render::Polyline trail;
+      trail.points_m = trails_[i];
+      trail.color = c;
+      s.polylines.push_back(trail);
+      render::Marker m;
+      m.p_m = Eigen::Vector3d(team_.goal(static_cast<int>(i)).x(), team_.goal(static_cast<int>(i)).y(), 0.003);
+      m.shape = render::MarkerShape::kTriangle;
+      m.color = c;
+      m.filled = false;
+      m.size_px = 14;
+      if (mission_.robots[i].arrival_heading_rad) m.heading_rad = *mission_.robots[i].arrival_heading_rad;
+      s.markers.push_back(m);
+    }
+    return s;
+  }
+
+  const StationaryRendezvousRun& run_;
+  const Mission& mission_;
+  const planners::team::RendezvousTeam& team_;
+  std::vector<double> pending_;
+  std::vector<ArrivalDetector> arrivals_;
+  std::vector<std::vector<Eigen::Vector3d>> trails_;
+  std::ostringstream csv_;
+  std::unique_ptr<render::EpisodeRecorder> recorder_;
+  std::unique_ptr<render::Renderer> still_;
+};
+
+// One robot's summary entry: planned and executed arrival, errors, safety.
+json RobotSummary(const std::string& name, const planners::team::RendezvousRobot& robot,
+                  const planners::PlanResult& plan, const ArrivalDetector& executed, const sim::RobotMetrics& metrics,
+                  double arrival_radius_m) {
+  const ArrivalDetector planned = PlannedArrival(planners::PathReference(plan.info), robot.target, arrival_radius_m);
+  const std::optional<double>& td = robot.arrival_time_s;
+  const std::optional<double>& gd = robot.arrival_heading_rad;
+  auto time_or_null = [](const ArrivalDetector& a) { return a.arrived() ? json(a.time_s()) : json(nullptr); };
+  auto t_err = [&](const ArrivalDetector& a) { return td && a.arrived() ? json(*td - a.time_s()) : json(nullptr); };
+  auto heading_err = [&](const ArrivalDetector& a) {
+    return gd && a.arrived() ? json(std::abs(planners::WrapAngle(*gd - a.heading_rad())) * kRad2Deg) : json(nullptr);
+  };
+  json r;
+  r["name"] = name;
+  r["arrival_time_s"] = time_or_null(executed);
+  r["planned_arrival_time_s"] = time_or_null(planned);
+  r["t_err_planned_s"] = t_err(planned);
+  r["t_err_executed_s"] = t_err(executed);
+  r["t_err_plan_terminal_s"] = plan.t_err_s ? json(*plan.t_err_s) : json(nullptr);
+  r["heading_err_planned_deg"] = heading_err(planned);
+  r["heading_err_executed_deg"] = heading_err(executed);
+  r["min_clearance_m"] = metrics.min_clearance_m;
+  r["min_robot_distance_m"] = metrics.min_robot_distance_m;
+  r["collisions"] = metrics.collisions;
+  r["path_length_m"] = metrics.path_length_m;
+  return r;
+}
+
+}  // namespace
+
+int RunStationaryRendezvous(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const Mission mission = ReadMission(*model, run.world);
+  const planners::team::RendezvousOptions ro = TeamOptions(run);
+  // Obstacles for the planners: the model's signed-distance grid (sim/model.h).
+  planners::team::RendezvousTeam team(mission.robots, &model->planner_sdf(), ro, run.seed);
+  TimedPolicy timed(team);
+
+  sim::WorldOptions wo;
+  wo.physics = run.physics;
+  sim::World world(model, wo, run.seed);
+  std::filesystem::create_directories(run.out);
+  RendezvousOutputs outputs(*model, run, mission, team, ro.arrival_radius_m);
+  sim::EpisodeOptions eo;
+  eo.control_dt_s = 0.05;
+  eo.duration_s = mission.duration_s;
+  sim::EpisodeObserver* observers[] = {&outputs};
+  const sim::EpisodeResult er = sim::RunEpisode(world, timed, eo, observers);
+  outputs.Close();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  json summary;
+  summary["world"] = run.world;
+  summary["seed"] = run.seed;
+  summary["physics"] = sim::PhysicsBackendName(run.physics);
+  summary["arrival_radius_m"] = ro.arrival_radius_m;
+  summary["standoff_m"] = ro.standoff_m;
+  summary["sim_time_s"] = er.end_time_s;
+  summary["wall_time_s"] = wall;
+  summary["real_time_factor"] = er.end_time_s / wall;
+  summary["replans"] = team.replans();
+  summary["refine_pairs"] = run.refine_pairs;
+  summary["planning_order"] = json::array();
+  for (int i : team.planning_order()) summary["planning_order"].push_back(mission.names[i]);
+  summary["robots"] = json::array();
+  for (size_t i = 0; i < mission.names.size(); ++i) {
+    const planners::PlanResult& p = team.first_plans()[i];
+    json r = RobotSummary(mission.names[i], mission.robots[i], p, outputs.arrivals()[i], er.robots[i], ro.arrival_radius_m);
+    r["plan_time_ms"] = timed.first_call_ms();
+    r["plan_feasible"] = p.feasible();
+    summary["robots"].push_back(r);
+  }
+  WriteFileAtomic(run.out + "/trajectory.csv", outputs.csv());
+  WriteFileAtomic(run.out + "/summary.json", summary.dump(2) + "\n");
+  std::cout << summary.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace mrsim::experiments

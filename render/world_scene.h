@@ -1,0 +1,35 @@
+#pragma once
+/// @file
+/// The one scene-from-world adapter (as MuJoCo's mjv_updateScene before
+/// mjr_render): reads a sim::World through a const reference and fills the
+/// per-frame SceneState every command draws — robot and UAV poses, destroyed
+/// units, and on request the C2 vehicle's threat map, its known threats and
+/// the UAVs' camera footprints. Commands add their own overlays (plans,
+/// trails, targets) to the result.
+
+#include "render/scene.h"
+#include "sim/world.h"
+
+namespace mrsim::render {
+
+/// Robot i's colour in plots and renders (red, green, blue, repeating).
+Rgba RobotColor(int i);
+
+/// UAV i's colour (green, blue, orange, repeating).
+Rgba UavColor(int i);
+
+/// The renderer's pose of a UGV from its simulated state.
+RobotPose ScenePose(const std::string& name, const sim::UgvState& state);
+
+struct WorldSceneOptions {
+  bool ugvs = true;            ///< UGV poses (from the World's state).
+  bool uavs = true;            ///< UAV poses.
+  bool threat_map = false;     ///< The C2's threat map, log10 p over three decades below its maximum.
+  bool known_threats = false;  ///< A cross per known threat (black: true, magenta: false alarm).
+  bool footprints = false;     ///< Each UAV camera's ground footprint now.
+};
+
+/// The scene of `world` at its current time.
+SceneState SceneFromWorld(const sim::World& world, const WorldSceneOptions& options = {});
+
+}  // namespace mrsim::render
