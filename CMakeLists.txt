@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.20)
 project(mrsim VERSION 0.1.0 LANGUAGES CXX)
 
 # mrsim: a physics-based 3-D testbed for heterogeneous multi-robot systems.
-# Layers (DESIGN.md): planners (Eigen only) <- sim <- render <- experiments.
+# Layers (docs/architecture.md): planners (Eigen only) <- sim <- render <- experiments.
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -20,7 +20,7 @@ int RunWorldCommand(const Args& args);
 int RunCbbaCommand(const Args& args);
 
 /// `mrsim world render FILE -o IMAGE.png [--view top|perspective] [--size WxH]`:
-/// an offscreen picture of a world (issue 4).
+/// an offscreen picture of a world.
 int RunWorldRenderCommand(const Args& args);
 
 /// `mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]`.
@@ -30,12 +30,12 @@ int RunRunCommand(const Args& args);
 int RunExpCommand(const Args& args);
 
 /// `mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE]`: threat
-/// visibility maps as PNGs (Fig. 2.7) and DIR/agreement.json (issue 7).
+/// visibility maps as PNGs (Fig. 2.7) and DIR/agreement.json.
 int RunExpVisibilityCommand(const Args& args);
 /// `mrsim exp epo --out DIR ...` (README "`mrsim exp epo`").
 int RunExpEpoCommand(const Args& args);
 /// `mrsim exp surveillance WORLD [--out DIR] [--video FILE] [--seed N] [--duration S] [--grid RxC]`
-/// (issue 7): UAV patrols, camera detections and the C2 threat map.
+///: UAV patrols, camera detections and the C2 threat map.
 int RunExpSurveillanceCommand(const Args& args);
 /// `mrsim exp vmcpso-table --out DIR ...` (Table 4.2 planned and executed).
 int RunExpVmcpsoTable(const Args& args);

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +16,8 @@
 #include <thread>
 
 #include "experiments/cli.h"
+#include "experiments/cli_args.h"
+#include "experiments/run_support.h"
 #include "experiments/json_input.h"
 #include "planners/epo.h"
 #include "render/image.h"
@@ -58,22 +61,6 @@ json MatrixJson(const Eigen::Matrix3d& M) {
   json j = json::array();
   for (int r = 0; r < 3; ++r) j.push_back({M(r, 0), M(r, 1), M(r, 2)});
   return j;
-}
-
-// Writes text to path atomically: a temporary file in the same directory,
-// flushed, then renamed over the target.
-void WriteAtomic(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp." + std::to_string(getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-    f << text;
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
 }
 
 json ScenarioJson(const sim::EpoScenarioParams& p) {
@@ -248,128 +235,107 @@ void RenderAllocation(const sim::EpoScenarioParams& p, const sim::EpoInitialCond
   render::WritePng(renderer.Render(renderer.TopView(), scene, 800, 800), out.string());
 }
 
-// Runs experiments/plots/epo.py with a python3 that has matplotlib. Returns
-// false (and says why) if there is none.
-bool RunPlotScript(const fs::path& out_dir) {
-  const std::string script = std::string(MRSIM_PLOTS_DIR) + "/epo.py";
-  for (const char* py : {"python3", "/usr/bin/python3"}) {
-    const std::string probe = std::string(py) + " -c 'import matplotlib' >/dev/null 2>&1";
-    if (std::system(probe.c_str()) != 0) continue;
-    const std::string cmd = std::string(py) + " '" + script + "' '" + out_dir.string() + "'";
-    if (std::system(cmd.c_str()) == 0) return true;
-    std::cerr << "mrsim exp epo: the plot script failed: " << cmd << "\n";
-    return false;
-  }
-  std::cerr << "mrsim exp epo: python3-matplotlib not found; wrote the data (survivability.csv, results.json) "
-               "but no plot\n";
-  return false;
-}
-
 }  // namespace
 
-int RunExpEpoCommand(const Args& args) {
+namespace {
+
+struct EpoRun {
   planners::EpoOptions opt;  // Table 3.1
-  opt.jobs = std::max(1u, std::thread::hardware_concurrency());
   std::uint64_t seed = 1;
   int heldout = 1000;
   bool resume = false, images = true;
   std::string out;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw InputError("exp epo: " + a + ": missing value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kEpoUsage;
-      return 0;
-    } else if (a == "--out") {
-      out = value();
-    } else if (a == "--particles") {
-      opt.particles = ParseCount(a, value(), 1, 10000);
-    } else if (a == "--episodes") {
-      opt.episodes = ParseCount(a, value(), 1, 1000000);
-    } else if (a == "--iterations") {
-      opt.iterations = ParseCount(a, value(), 1, 100000);
-    } else if (a == "--jobs") {
-      opt.jobs = ParseCount(a, value(), 1, 1024);
-    } else if (a == "--heldout") {
-      heldout = ParseCount(a, value(), 2, 1000000);
-    } else if (a == "--seed") {
-      seed = ParseSeed(a, value());
-    } else if (a == "--resume") {
-      resume = true;
-    } else if (a == "--no-images") {
-      images = false;
-    } else {
-      throw InputError("exp epo: unknown argument " + a + "\n" + kEpoUsage);
-    }
+};
+
+EpoRun ParseEpoArgs(const Args& args) {
+  EpoRun r;
+  r.opt.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  ArgCursor cur(args, kEpoUsage);
+  while (cur.Next()) {
+    const std::string a = cur.arg();
+    if (a == "--out") r.out = cur.Value();
+    else if (a == "--particles") r.opt.particles = ParseCount(a, cur.Value(), 1, 10000);
+    else if (a == "--episodes") r.opt.episodes = ParseCount(a, cur.Value(), 1, 1000000);
+    else if (a == "--iterations") r.opt.iterations = ParseCount(a, cur.Value(), 1, 100000);
+    else if (a == "--jobs") r.opt.jobs = ParseCount(a, cur.Value(), 1, 1024);
+    else if (a == "--heldout") r.heldout = ParseCount(a, cur.Value(), 2, 1000000);
+    else if (a == "--seed") r.seed = ParseSeed(a, cur.Value());
+    else if (a == "--resume") r.resume = true;
+    else if (a == "--no-images") r.images = false;
+    else cur.Unknown();
   }
-  if (out.empty()) throw InputError(std::string("exp epo needs --out DIR\n") + kEpoUsage);
-  const fs::path dir(out);
-  fs::create_directories(dir);
-  const fs::path checkpoint = dir / "checkpoint.json";
+  if (r.out.empty()) throw InputError(std::string("exp epo needs --out DIR\n") + kEpoUsage);
+  return r;
+}
+
+// Algorithm 4 from scratch or from the checkpoint, writing the checkpoint
+// after every iteration.
+std::unique_ptr<planners::Epo> Optimise(const EpoRun& run, const planners::EpisodeEvaluator& train,
+                                        const fs::path& checkpoint, const std::function<double()>& elapsed) {
   const bool tty = isatty(STDERR_FILENO);
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-
-  // One scenario runner (Geometry + Engagement) per worker thread.
-  const sim::EpoScenarioParams params;
-  std::vector<std::unique_ptr<sim::EpoEpisodeRunner>> runners;
-  for (int w = 0; w < opt.jobs; ++w) runners.push_back(std::make_unique<sim::EpoEpisodeRunner>(params, seed));
-  const planners::EpisodeEvaluator train = [&](const Eigen::Matrix3d& M, int n, int w) {
-    return runners[w]->Run(M, kTrainStream, n).survivability;
-  };
-
-  const json key = RunKey(opt, seed, heldout);
+  const json key = RunKey(run.opt, run.seed, run.heldout);
   std::unique_ptr<planners::Epo> epo;
-  if (resume && fs::exists(checkpoint)) {
+  if (run.resume && fs::exists(checkpoint)) {
     const json cj = ParseJsonText(ReadTextFile(checkpoint.string()), checkpoint.string());
     if (cj.value("format", "") != "mrsim-epo-checkpoint-1")
       throw InputError(checkpoint.string() + ": not an mrsim EPO checkpoint");
     if (cj.at("run") != key)
       throw InputError(checkpoint.string() + ": run " + cj.at("run").dump() + " does not match the options " + key.dump());
-    epo = std::make_unique<planners::Epo>(opt, train, StateOf(cj));
+    epo = std::make_unique<planners::Epo>(run.opt, train, StateOf(cj));
     if (tty) std::cerr << "exp epo: resuming after iteration " << epo->state().iteration << "\n";
   } else {
-    epo = std::make_unique<planners::Epo>(opt, train, seed);
+    epo = std::make_unique<planners::Epo>(run.opt, train, run.seed);
   }
   epo->Run([&](const planners::Epo& e) {
-    WriteAtomic(checkpoint, CheckpointJson(e.state(), key).dump());
+    WriteFileAtomic(checkpoint.string(), CheckpointJson(e.state(), key).dump());
     if (tty) {
       const auto& v = e.state().values.back();
       double mean = 0;
       for (double x : v) mean += x;
       mean /= static_cast<double>(v.size());
       std::fprintf(stderr, "\rexp epo: iteration %d/%d  mean %.3f  best %.3f  [%.1f s]   ", e.state().iteration,
-                   opt.iterations, mean, e.state().gbest_value.back(), elapsed());
+                   run.opt.iterations, mean, e.state().gbest_value.back(), elapsed());
     }
   });
   if (tty) std::cerr << "\n";
-  const Eigen::Matrix3d Mstar = epo->best();
+  return epo;
+}
 
-  // Held-out evaluation on episodes never used in training (their own stream).
-  if (tty) std::cerr << "exp epo: held-out evaluation on " << heldout << " episodes\n";
+// Held-out survivability per episode: M*, M = ones (distance only), the
+// thesis's M*, and a uniform random M per episode.
+struct HeldOut {
+  std::vector<std::vector<double>> R;  // M*, ones, thesis M*
+  std::vector<double> random, diff;    // random M; M* - ones
+};
+
+HeldOut EvaluateHeldOut(const EpoRun& run, const Eigen::Matrix3d& Mstar,
+                        const std::vector<std::unique_ptr<sim::EpoEpisodeRunner>>& runners) {
   const planners::EpisodeEvaluator test = [&](const Eigen::Matrix3d& M, int n, int w) {
     return runners[w]->Run(M, kHeldOutStream, n).survivability;
   };
   auto random_matrix = [&](int n) {  // one uniform M in [lb, ub]^9 per episode
-    planners::Rng r = planners::Rng::Derive(seed, {kRandomMStream, static_cast<std::uint64_t>(n)});
+    planners::Rng r = planners::Rng::Derive(run.seed, {kRandomMStream, static_cast<std::uint64_t>(n)});
     Eigen::Matrix3d M;
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) M(a, b) = r.Uniform(opt.lower, opt.upper);
+      for (int b = 0; b < 3; ++b) M(a, b) = r.Uniform(run.opt.lower, run.opt.upper);
     return M;
   };
   const planners::EpisodeEvaluator test_random = [&](const Eigen::Matrix3d&, int n, int w) {
     return runners[w]->Run(random_matrix(n), kHeldOutStream, n).survivability;
   };
-  const auto R = planners::EvaluateEpisodes(test, {Mstar, Eigen::Matrix3d::Ones(), kThesisMStar}, 0, heldout, opt.jobs);
-  const auto Rr = planners::EvaluateEpisodes(test_random, {Eigen::Matrix3d::Zero()}, 0, heldout, opt.jobs);
-  std::vector<double> diff(heldout);
-  for (int n = 0; n < heldout; ++n) diff[n] = R[0][n] - R[1][n];
+  HeldOut h;
+  h.R = planners::EvaluateEpisodes(test, {Mstar, Eigen::Matrix3d::Ones(), kThesisMStar}, 0, run.heldout, run.opt.jobs);
+  h.random = planners::EvaluateEpisodes(test_random, {Eigen::Matrix3d::Zero()}, 0, run.heldout, run.opt.jobs)[0];
+  h.diff.resize(run.heldout);
+  for (int n = 0; n < run.heldout; ++n) h.diff[n] = h.R[0][n] - h.R[1][n];
+  return h;
+}
 
-  // results.json: deterministic (no timings), the source of truth.
-  const auto& st = epo->state();
+// results.json (deterministic: no timings, the source of truth), survivability.csv, heldout.csv.
+json WriteEpoResults(const EpoRun& run, const sim::EpoScenarioParams& params, const planners::Epo& epo,
+                     const HeldOut& h, const fs::path& dir) {
+  const auto& st = epo.state();
+  const Eigen::Matrix3d Mstar = epo.best();
   json iterations = json::array();
   for (int it = 0; it < st.iteration; ++it) {
     const auto& v = st.values[it];
@@ -381,70 +347,98 @@ int RunExpEpoCommand(const Args& args) {
                           {"gbest", st.gbest_value[it]}});
   }
   json results = {{"experiment", "epo"},
-                  {"seed", seed},
-                  {"particles", opt.particles},
-                  {"episodes", opt.episodes},
-                  {"iterations", opt.iterations},
-                  {"bounds", {opt.lower, opt.upper}},
-                  {"heldout_episodes", heldout},
+                  {"seed", run.seed},
+                  {"particles", run.opt.particles},
+                  {"episodes", run.opt.episodes},
+                  {"iterations", run.opt.iterations},
+                  {"bounds", {run.opt.lower, run.opt.upper}},
+                  {"heldout_episodes", run.heldout},
                   {"scenario", ScenarioJson(params)},
                   {"M_star", MatrixJson(Mstar)},
-                  {"M_star_training_survivability", epo->best_value()},
+                  {"M_star_training_survivability", epo.best_value()},
                   {"thesis_M_star", MatrixJson(kThesisMStar)},
                   {"per_iteration", iterations},
                   {"heldout",
-                   {{"M_star", Summary(R[0])},
-                    {"distance_only", Summary(R[1])},
-                    {"random_M", Summary(Rr[0])},
-                    {"thesis_M_star", Summary(R[2])},
-                    {"M_star_minus_distance_only", Summary(diff)}}}};
-  WriteAtomic(dir / "results.json", results.dump(2) + "\n");
-  {
-    std::ostringstream csv;
-    csv.precision(17);
-    csv << "iteration,particle,survivability,m11,m12,m13,m21,m22,m23,m31,m32,m33\n";
-    for (int it = 0; it < st.iteration; ++it)
-      for (int s = 0; s < opt.particles; ++s) {
-        csv << it + 1 << "," << s << "," << st.values[it][s];
-        for (double m : st.positions[it][s]) csv << "," << m;
-        csv << "\n";
-      }
-    WriteAtomic(dir / "survivability.csv", csv.str());
-    std::ostringstream h;
-    h << "episode,M_star,distance_only,random_M,thesis_M_star\n";
-    for (int n = 0; n < heldout; ++n) h << n << "," << R[0][n] << "," << R[1][n] << "," << Rr[0][n] << "," << R[2][n] << "\n";
-    WriteAtomic(dir / "heldout.csv", h.str());
-  }
-  const double train_s = elapsed();
-
-  RunPlotScript(dir);
-  if (images) {
-    try {
-      sim::WorldDef world;  // an empty battlefield; everything is overlay
-      world.name = "epo";
-      world.arena_min_m = params.arena_min_m;
-      world.arena_max_m = params.arena_max_m;
-      render::RendererOptions ro;
-      ro.msaa_samples = 4;
-      render::Renderer renderer(world, ro);
-      sim::EpoEpisodeRunner r0(params, seed);
-      const sim::EpoInitialCondition ic = r0.InitialCondition(kHeldOutStream, 0);
-      RenderAllocation(params, ic, Mstar, "CBBA with M* (held-out episode 0)", dir / "allocation_mstar.png", renderer);
-      RenderAllocation(params, ic, Eigen::Matrix3d::Ones(), "CBBA, distance only (M = ones)",
-                       dir / "allocation_distance.png", renderer);
-    } catch (const std::exception& e) {
-      std::cerr << "mrsim exp epo: no allocation images: " << e.what() << "\n";
+                   {{"M_star", Summary(h.R[0])},
+                    {"distance_only", Summary(h.R[1])},
+                    {"random_M", Summary(h.random)},
+                    {"thesis_M_star", Summary(h.R[2])},
+                    {"M_star_minus_distance_only", Summary(h.diff)}}}};
+  WriteFileAtomic((dir / "results.json").string(), results.dump(2) + "\n");
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "iteration,particle,survivability,m11,m12,m13,m21,m22,m23,m31,m32,m33\n";
+  for (int it = 0; it < st.iteration; ++it)
+    for (int s = 0; s < run.opt.particles; ++s) {
+      csv << it + 1 << "," << s << "," << st.values[it][s];
+      for (double m : st.positions[it][s]) csv << "," << m;
+      csv << "\n";
     }
+  WriteFileAtomic((dir / "survivability.csv").string(), csv.str());
+  std::ostringstream hc;
+  hc << "episode,M_star,distance_only,random_M,thesis_M_star\n";
+  for (int n = 0; n < run.heldout; ++n)
+    hc << n << "," << h.R[0][n] << "," << h.R[1][n] << "," << h.random[n] << "," << h.R[2][n] << "\n";
+  WriteFileAtomic((dir / "heldout.csv").string(), hc.str());
+  return results;
+}
+
+void WriteAllocationImages(const EpoRun& run, const sim::EpoScenarioParams& params, const Eigen::Matrix3d& Mstar,
+                           const fs::path& dir) {
+  try {
+    sim::WorldDef world;  // an empty battlefield; everything is overlay
+    world.name = "epo";
+    world.arena_min_m = params.arena_min_m;
+    world.arena_max_m = params.arena_max_m;
+    render::RendererOptions ro;
+    ro.msaa_samples = 4;
+    render::Renderer renderer(world, ro);
+    sim::EpoEpisodeRunner r0(params, run.seed);
+    const sim::EpoInitialCondition ic = r0.InitialCondition(kHeldOutStream, 0);
+    RenderAllocation(params, ic, Mstar, "CBBA with M* (held-out episode 0)", dir / "allocation_mstar.png", renderer);
+    RenderAllocation(params, ic, Eigen::Matrix3d::Ones(), "CBBA, distance only (M = ones)",
+                     dir / "allocation_distance.png", renderer);
+  } catch (const std::exception& e) {
+    std::cerr << "mrsim exp epo: no allocation images: " << e.what() << "\n";
   }
-  WriteAtomic(dir / "timing.json", json({{"wall_time_s", elapsed()}, {"optimisation_and_heldout_s", train_s},
-                                         {"jobs", opt.jobs}})
-                                       .dump(2) + "\n");
+}
+
+}  // namespace
+
+int RunExpEpoCommand(const Args& args) {
+  const EpoRun run = ParseEpoArgs(args);
+  const fs::path dir(run.out);
+  fs::create_directories(dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+
+  // One scenario runner (Geometry + Engagement) per worker thread.
+  const sim::EpoScenarioParams params;
+  std::vector<std::unique_ptr<sim::EpoEpisodeRunner>> runners;
+  for (int w = 0; w < run.opt.jobs; ++w) runners.push_back(std::make_unique<sim::EpoEpisodeRunner>(params, run.seed));
+  const planners::EpisodeEvaluator train = [&](const Eigen::Matrix3d& M, int n, int w) {
+    return runners[w]->Run(M, kTrainStream, n).survivability;
+  };
+  const std::unique_ptr<planners::Epo> epo = Optimise(run, train, dir / "checkpoint.json", elapsed);
+  const Eigen::Matrix3d Mstar = epo->best();
+
+  // Held-out evaluation on episodes never used in training (their own stream).
+  if (isatty(STDERR_FILENO)) std::cerr << "exp epo: held-out evaluation on " << run.heldout << " episodes\n";
+  const HeldOut held = EvaluateHeldOut(run, Mstar, runners);
+  const json results = WriteEpoResults(run, params, *epo, held, dir);
+  const double train_s = elapsed();
+  RunPlotScript("epo.py", {dir.string()});
+  if (run.images) WriteAllocationImages(run, params, Mstar, dir);
+  WriteFileAtomic((dir / "timing.json").string(),
+                  json({{"wall_time_s", elapsed()}, {"optimisation_and_heldout_s", train_s}, {"jobs", run.opt.jobs}})
+                          .dump(2) +
+                      "\n");
   const json& h = results["heldout"];
   std::printf("M* = %s\nheld-out survivability (%d episodes): M* %.3f, distance only %.3f, random M %.3f, thesis M* %.3f\n"
               "wall time %.1f s (jobs %d); results in %s\n",
-              MatrixJson(Mstar).dump().c_str(), heldout, h["M_star"]["mean"].get<double>(),
+              MatrixJson(Mstar).dump().c_str(), run.heldout, h["M_star"]["mean"].get<double>(),
               h["distance_only"]["mean"].get<double>(), h["random_M"]["mean"].get<double>(),
-              h["thesis_M_star"]["mean"].get<double>(), elapsed(), opt.jobs, (dir / "results.json").c_str());
+              h["thesis_M_star"]["mean"].get<double>(), elapsed(), run.opt.jobs, (dir / "results.json").c_str());
   return 0;
 }
 

@@ -1,4 +1,4 @@
-// `mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE]` (issue 7):
+// `mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE]`:
 // the threat visibility maps of Sect. 2.4 swept on the world's grid, drawn
 // like Fig. 2.7, and checked against exact FCL ray casting.
 #include <chrono>

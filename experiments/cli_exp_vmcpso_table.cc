@@ -98,6 +98,84 @@ Eigen::Vector2d ExecutedAt(const std::vector<Sample>& s, double t) {
   return {s.back().x, s.back().y};
 }
 
+// Executes `plan` with the world's e-puck placed at the start, facing the
+// plan's initial heading, through the Kanayama controller on the plan's exact
+// reference; appends the executed path to `paths`.
+struct Execution {
+  ArrivalDetector arrival;
+  sim::EpisodeResult episode;
+  double gamma_sum_deg = std::nan("");  // (4.31)'s angle term on the executed path
+};
+
+Execution Execute(const TableOptions& opt, const sim::Model& model, const PlanProblem& pp,
+                  const planners::PlanResult& plan, double td, double g, int c, int seed, std::ostringstream& paths) {
+  sim::WorldDef def = model.def();
+  const planners::PathReference ref(plan.info);
+  const planners::DesiredState d0 = ref.At(ref.t0());
+  def.ugvs[0].pose.xyz_m.x() = pp.problem.start.x();
+  def.ugvs[0].pose.xyz_m.y() = pp.problem.start.y();
+  def.ugvs[0].pose.rpy_rad = {0, 0, d0.theta};
+  sim::WorldOptions wo;
+  wo.physics = opt.physics;
+  wo.uavs = false;  // one e-puck: the world's UAVs (if any) play no part
+  sim::World sim_world(sim::Model::Compile(def, model.assets()), wo, static_cast<std::uint64_t>(seed));
+  planners::KanayamaGains gains;
+  gains.v_max_mps = pp.problem.cost.v_max_mps;
+  gains.w_max_radps = pp.problem.cost.w_max_radps;
+  const Eigen::Vector2d goal = pp.problem.goal;
+  Execution ex{ArrivalDetector(opt.arrival_radius_m), {}};
+  ArrivalDetector& arrival = ex.arrival;
+  std::vector<Sample> samples;
+  planners::team::FunctionPolicy controller([&](const planners::team::Observation& obs) {
+    planners::team::Commands u;
+    u.ugvs.resize(obs.ugvs.size());
+    if (!arrival.arrived()) {
+      const Eigen::Vector2d vw = planners::KanayamaControl(obs.ugvs[0].pose, ref.At(obs.t_s), gains);
+      u.ugvs[0] = {vw(0), vw(1)};
+    }
+    return u;
+  });
+  auto observe = [&](const sim::World&, const sim::EpisodeFrame& f) {
+    const double t = f.t_s;
+    const planners::Pose2& p = f.ugvs[0].pose;
+    samples.push_back({t, p.x, p.y, p.theta});
+    const planners::DesiredState d = ref.At(t);
+    char row[200];
+    std::snprintf(row, sizeof row, "%d,%d,%.3f,%.5f,%.5f,%.5f,%.5f,%.5f\n", c, seed, t, p.x, p.y, p.theta, d.x, d.y);
+    paths << row;
+    arrival.Update(t, std::hypot(p.x - goal.x(), p.y - goal.y()), p.theta);
+  };
+  sim::FunctionObserver observer(observe, [&](const sim::World&, const sim::EpisodeFrame&) { return arrival.arrived(); });
+  sim::EpisodeOptions eo;
+  eo.control_dt_s = 0.05;
+  eo.duration_s = std::max(td, plan.info.tf_s) + 10.0;
+  sim::EpisodeObserver* observers[] = {&observer};
+  ex.episode = sim::RunEpisode(sim_world, controller, eo, observers);
+
+  // (4.31)'s sum_{k=N-5}^{N-1} |gamma_err(k)| on the executed path: the
+  // robot's positions at the planned node times t_est(k), x(N) = where it arrived.
+  if (arrival.arrived()) {
+    const Eigen::Index N = plan.path.t.size() - 1;
+    const int m = std::min<int>(pp.problem.cost.weights.angle_nodes, static_cast<int>(N));
+    planners::VmcPath tail;
+    tail.t.resize(m + 1);
+    tail.x.resize(m + 1);
+    tail.y.resize(m + 1);
+    for (int i = 0; i < m; ++i) {
+      const Eigen::Vector2d q = ExecutedAt(samples, plan.path.t(N - m + i));
+      tail.t(i) = plan.path.t(N - m + i);
+      tail.x(i) = q.x();
+      tail.y(i) = q.y();
+    }
+    const Eigen::Vector2d qa = ExecutedAt(samples, arrival.time_s());
+    tail.t(m) = arrival.time_s();
+    tail.x(m) = qa.x();
+    tail.y(m) = qa.y();
+    ex.gamma_sum_deg = planners::TerminalAngleError(tail, g * kDeg, m) / kDeg;
+  }
+  return ex;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
@@ -146,72 +224,12 @@ int RunExpVmcpsoTable(const Args& args) {
           for (Eigen::Index s = 0; s < plan.particle_history.cols(); ++s)
             parts << k << ',' << s << ',' << plan.particle_history(k, s) << '\n';
 
-        // Execution: the world's e-puck at the start, facing the plan's initial heading.
-        sim::WorldDef def = world;
+        const Execution ex = Execute(opt, *model, pp, plan, td, g, c, seed, paths);
+        const ArrivalDetector& arrival = ex.arrival;
+        const sim::EpisodeResult& er = ex.episode;
+        const double exec_gamma_sum = ex.gamma_sum_deg;
         const planners::PathReference ref(plan.info);
-        const planners::DesiredState d0 = ref.At(ref.t0());
-        def.ugvs[0].pose.xyz_m.x() = pp.problem.start.x();
-        def.ugvs[0].pose.xyz_m.y() = pp.problem.start.y();
-        def.ugvs[0].pose.rpy_rad = {0, 0, d0.theta};
-        sim::WorldOptions wo;
-        wo.physics = opt.physics;
-        wo.uavs = false;  // one e-puck: the world's UAVs (if any) play no part
-        sim::World sim_world(sim::Model::Compile(def, model->assets()), wo, static_cast<std::uint64_t>(seed));
-        planners::KanayamaGains gains;
-        gains.v_max_mps = pp.problem.cost.v_max_mps;
-        gains.w_max_radps = pp.problem.cost.w_max_radps;
         const Eigen::Vector2d goal = pp.problem.goal;
-        ArrivalDetector arrival(opt.arrival_radius_m);
-        std::vector<Sample> samples;
-        planners::team::FunctionPolicy controller([&](const planners::team::Observation& obs) {
-          planners::team::Commands u;
-          u.ugvs.resize(obs.ugvs.size());
-          if (!arrival.arrived()) {
-            const Eigen::Vector2d vw = planners::KanayamaControl(obs.ugvs[0].pose, ref.At(obs.t_s), gains);
-            u.ugvs[0] = {vw(0), vw(1)};
-          }
-          return u;
-        });
-        auto observe = [&](const sim::World&, const sim::EpisodeFrame& f) {
-          const double t = f.t_s;
-          const planners::Pose2& p = f.ugvs[0].pose;
-          samples.push_back({t, p.x, p.y, p.theta});
-          const planners::DesiredState d = ref.At(t);
-          char row[200];
-          std::snprintf(row, sizeof row, "%d,%d,%.3f,%.5f,%.5f,%.5f,%.5f,%.5f\n", c, seed, t, p.x, p.y, p.theta, d.x,
-                        d.y);
-          paths << row;
-          arrival.Update(t, std::hypot(p.x - goal.x(), p.y - goal.y()), p.theta);
-        };
-        sim::FunctionObserver observer(observe, [&](const sim::World&, const sim::EpisodeFrame&) { return arrival.arrived(); });
-        sim::EpisodeOptions eo;
-        eo.control_dt_s = 0.05;
-        eo.duration_s = std::max(td, plan.info.tf_s) + 10.0;
-        sim::EpisodeObserver* observers[] = {&observer};
-        const sim::EpisodeResult er = sim::RunEpisode(sim_world, controller, eo, observers);
-
-        // (4.31)'s sum_{k=N-5}^{N-1} |gamma_err(k)| on the executed path: the
-        // robot's positions at the planned node times t_est(k), x(N) = where it arrived.
-        double exec_gamma_sum = std::nan("");
-        if (arrival.arrived()) {
-          const Eigen::Index N = plan.path.t.size() - 1;
-          const int m = std::min<int>(pp.problem.cost.weights.angle_nodes, static_cast<int>(N));
-          planners::VmcPath tail;
-          tail.t.resize(m + 1);
-          tail.x.resize(m + 1);
-          tail.y.resize(m + 1);
-          for (int i = 0; i < m; ++i) {
-            const Eigen::Vector2d q = ExecutedAt(samples, plan.path.t(N - m + i));
-            tail.t(i) = plan.path.t(N - m + i);
-            tail.x(i) = q.x();
-            tail.y(i) = q.y();
-          }
-          const Eigen::Vector2d qa = ExecutedAt(samples, arrival.time_s());
-          tail.t(m) = arrival.time_s();
-          tail.x(m) = qa.x();
-          tail.y(m) = qa.y();
-          exec_gamma_sum = planners::TerminalAngleError(tail, g * kDeg, m) / kDeg;
-        }
         const ArrivalDetector planned = PlannedArrival(ref, goal, opt.arrival_radius_m);
         auto num = [](bool ok, double v) {
           char b[32];

@@ -1,4 +1,4 @@
-// `mrsim world render FILE -o IMAGE.png [--view top|perspective] [--size WxH]` (issue 4).
+// `mrsim world render FILE -o IMAGE.png [--view top|perspective] [--size WxH]`.
 #include <iostream>
 #include <string>
 

@@ -1,4 +1,4 @@
-// `mrsim world check|info|generate` (issue 3).
+// `mrsim world check|info|generate`.
 #include <cstdlib>
 #include <filesystem>
 #include <optional>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Consensus-based bundle algorithm (SPEC §2.1, thesis (3.1)–(3.6),
+/// Consensus-based bundle algorithm (docs/decisions.md, thesis (3.1)–(3.6),
 /// Algorithms 2–3; Choi, Brunet, How 2009) with bid warping (Johnson, Ponda,
 /// Choi, How 2012). Each agent is an object holding its own (b, p, y, z, s);
 /// agents only learn about each other through messages carried by a Network
@@ -33,7 +33,7 @@ struct CbbaTaskSpec {
 struct CbbaSettings {
   int max_tasks = 3;                                  ///< L_t
   Eigen::Matrix3d scoring = Eigen::Matrix3d::Ones();  ///< M: rows robot type, columns task type
-  /// Bids never increase along a bundle (SPEC §2.1 decision): (3.6) is not
+  /// Bids never increase along a bundle (docs/decisions.md): (3.6) is not
   /// diminishing-marginal-gain, and unwarped CBBA may then cycle.
   bool bid_warping = true;
   /// Give up after this many rounds (0: 4 * N_min * D + 10).
@@ -69,7 +69,7 @@ class CbbaAgent {
   bool BuildBundle();
   /// The message it sends now.
   CbbaMessage Message() const;
-  /// Phase 2 (Algorithm 3): the update/reset/leave table of SPEC §2.1 for a
+  /// Phase 2 (Algorithm 3): the update/reset/leave table of docs/decisions.md for a
   /// message from a neighbour received at time `now`; then releases the
   /// tasks it was outbid on and all tasks added after them.
   void Receive(const CbbaMessage& m, double now);

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Decentralised VMCPSO (SPEC §3.4, thesis Algorithms 7–8): a team of robots
+/// Decentralised VMCPSO (docs/decisions.md, thesis Algorithms 7–8): a team of robots
 /// planning in a fixed order for a stationary target, and the global/local
 /// path planning (GPP/LPP) loop for a moving target.
 

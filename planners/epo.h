@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Episodic parameter optimisation, EPO (SPEC §2.3, thesis (3.7)–(3.9),
+/// Episodic parameter optimisation, EPO (docs/decisions.md, thesis (3.7)–(3.9),
 /// Algorithm 4, Table 3.1): a particle is a scoring matrix M (9 entries,
 /// row-major: m11 m12 m13 m21 ... m33); its value is the mean return
 /// R̄ = (1/N_ep) Σ R^(n) over N_ep episodes (3.9), maximised by the shared PSO

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Legendre–Gauss–Lobatto nodes, quadrature weights and differentiation matrix
-/// (SPEC §3.1, thesis (4.12)–(4.15)).
+/// (docs/decisions.md, thesis (4.12)–(4.15)).
 
 #include <Eigen/Dense>
 

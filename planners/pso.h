@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Bounded particle swarm optimisation with Clerc's constriction factor
-/// (SPEC §2.2, thesis (3.10)–(3.11), (4.23); pBest/gBest bookkeeping of
+/// (docs/decisions.md, thesis (3.10)–(3.11), (4.23); pBest/gBest bookkeeping of
 /// Algorithms 4–5). One PSO serves VMCPSO and EPO.
 
 #include <Eigen/Dense>

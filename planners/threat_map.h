@@ -9,7 +9,7 @@
 /// (unobserved cells keep their value), then the whole grid is normalised to
 /// sum 1 (2.11).
 ///
-/// Decision (SPEC §1.2 leaves it open): by default (2.10) is applied to an
+/// Decision (the thesis leaves it open; docs/decisions.md): by default (2.10) is applied to an
 /// unnormalised threat level l(x_c) in [0, 1] — uniform prior_level at start,
 /// observed cells take the Gaussian sum, unobserved cells keep their level —
 /// and (2.11) gives p = l / sum l. Applied literally to the normalised p
@@ -19,7 +19,7 @@
 /// for one threat in a 40 x 40 map): the map forgets everything outside the
 /// current footprints within a few seconds.
 ///
-/// Decisions (SPEC §1.2): "detected j" is the list of threats known so far
+/// Decisions (docs/decisions.md): "detected j" is the list of threats known so far
 /// (position estimate and sigma_j), so that an observed cell next to a known
 /// threat outside the current view keeps that threat's tail. If the update
 /// leaves every cell at 0 (the whole grid observed, nothing detected) the map

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Path tracking (SPEC §1 and §3.3): the desired path conditions of
+/// Path tracking (docs/decisions.md and §3.3): the desired path conditions of
 /// Algorithm 6, an exact continuous-time reference from the PCP polynomial,
 /// and the Kanayama et al. (1990) tracking controller.
 

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Visibility maps on a sampled signed-distance grid (thesis Sect. 2.4,
-/// SPEC §1.3): the implicit ray casting of Tsai et al. 2004 [58].
+/// docs/decisions.md): the implicit ray casting of Tsai et al. 2004 [58].
 ///
 /// rho(x; x_o) = min over the segment x_o -> x of the signed distance
 /// varrho (2.12); x is visible from the vantage point x_o iff rho >= 0.

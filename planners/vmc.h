@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Virtual motion camouflage (VMC) path parametrisation and the thesis's
-/// trajectory costs (SPEC §3.1–3.2; thesis (4.15)–(4.20), (4.25)–(4.31)).
+/// trajectory costs (docs/decisions.md; thesis (4.15)–(4.20), (4.25)–(4.31)).
 ///
 /// The aggressor path is x_a(t) = x_r + lambda(t) (x_p(t) - x_r) with a fixed
 /// reference point x_r and a virtual prey moving uniformly in time on the
@@ -98,7 +98,7 @@ double RepairFinalTime(VmcPath* path, double t0_s, double v_max_mps, double w_ma
 
 /// Weights and scales of the costs. C0..C3, I_T, I_A are the thesis's
 /// (Table 4.1). Scales: a speed excess of 1 cm/s costs C1 (the thesis's
-/// cm/s), the risk distance is in cm (SPEC §3.2). Decision: the obstacle term
+/// cm/s), the risk distance is in cm (docs/decisions.md). Decision: the obstacle term
 /// 1/d is taken in 1/m; in the thesis's 1/cm a node 6 cm inside the 16 cm safe
 /// radius costs only 3.75 and the optimum cuts through buildings, against the
 /// thesis's result that no trajectory collides.

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// VMCPSO: virtual motion camouflage optimised by particle swarm (SPEC §3.2,
+/// VMCPSO: virtual motion camouflage optimised by particle swarm (docs/decisions.md,
 /// thesis Algorithm 5, (4.21)–(4.23)). The decision vector of a particle is
 /// (c_1, ..., c_{N-1}, t_f) with interior PCP nodes lambda = 1 + B c (B the
 /// harmonic basis, or the identity in node coordinates): the end nodes are fixed at

@@ -1,5 +1,5 @@
 # mrsim_render: OSMesa GL 4.5 core renderer, PNG and MP4 output; reads sim
-# through const references and never changes it (DESIGN.md).
+# through const references and never changes it (docs/architecture.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MRSIM_OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(ZLIB REQUIRED)

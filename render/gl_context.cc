@@ -29,7 +29,7 @@ GlInfo ReadInfo(GetStringFn get_string) {
 class OsmesaContext final : public GlContext {
  public:
   OsmesaContext() {
-    // Core profile 4.5: asking for 4.6 returns NULL on Mesa 22 (PITFALLS).
+    // Core profile 4.5: asking for 4.6 returns NULL on Mesa 22 (docs/dependencies.md).
     const int attribs[] = {OSMESA_FORMAT,         OSMESA_RGBA,
                            OSMESA_DEPTH_BITS,     0,
                            OSMESA_STENCIL_BITS,   0,

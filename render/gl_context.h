@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The one place that knows how an OpenGL context is made (PITFALLS: Mesa
+/// The one place that knows how an OpenGL context is made (docs/dependencies.md: Mesa
 /// removed OSMesa in 25.1, so an EGL surfaceless backend must be able to
 /// replace it). The renderer needs only a current GL >= 4.5 core context and
 /// a way to look up functions; it draws into its own framebuffer objects and

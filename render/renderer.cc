@@ -1062,7 +1062,7 @@ struct Renderer::Impl {
     readback.resize(static_cast<size_t>(w) * h * 4);
     gl.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
     internal::CheckGlError(gl, "Renderer::Render");
-    // GL rows are bottom-up (PITFALLS): flip while dropping alpha.
+    // GL rows are bottom-up (docs/dependencies.md): flip while dropping alpha.
     for (int y = 0; y < h; ++y) {
       const std::uint8_t* src = readback.data() + static_cast<size_t>(h - 1 - y) * w * 4;
       std::uint8_t* dst = out->rgb.data() + static_cast<size_t>(y) * w * 3;

@@ -3,7 +3,7 @@
 /// MP4 (H.264) video output through an ffmpeg child process fed raw RGB
 /// frames over a local socket. Odd frame sizes are padded to even ones
 /// (libx264 needs them), pixels are yuv420p, and the bitexact flags keep the
-/// file free of version strings and dates (PITFALLS). The video is written
+/// file free of version strings and dates (docs/dependencies.md). The video is written
 /// to a temporary file next to the target and renamed on a successful
 /// Close(): a failed or abandoned recording leaves no file behind.
 

@@ -1,7 +1,7 @@
-# mrsim_sim: world files, URDF, meshes, Bullet physics, FCL geometry (DESIGN.md).
+# mrsim_sim: world files, URDF, meshes, Bullet physics, FCL geometry (docs/architecture.md).
 # Never includes render/ or GL.
 find_package(PkgConfig REQUIRED)
-# Bullet: the double-precision build only (PITFALLS: mixing the float
+# Bullet: the double-precision build only (docs/dependencies.md: mixing the float
 # libraries with BT_USE_DOUBLE_PRECISION links and returns wrong numbers).
 # pkg-config's Cflags carry -DBT_USE_DOUBLE_PRECISION, so the define is
 # PUBLIC through the imported target; sim/internal/bullet_convert.h static_asserts it.

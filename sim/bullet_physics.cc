@@ -54,7 +54,7 @@ struct BulletPhysics::Impl : internal::BulletWorld {
       case ShapeKind::kCylinder: return Shape<btCylinderShapeZ>(btVector3(s.radius_m, s.radius_m, 0.5 * s.length_m));
       case ShapeKind::kSphere: return Shape<btSphereShape>(s.radius_m);
       case ShapeKind::kMesh: {
-        // Moving bodies need convex shapes (PITFALLS): the mesh's convex hull.
+        // Moving bodies need convex shapes (docs/dependencies.md): the mesh's convex hull.
         const TriangleMesh mesh = LoadMesh(s.mesh_path, s.mesh_scale, Diagnostic{});
         auto* hull = Shape<btConvexHullShape>();
         for (const auto& v : mesh.vertices) hull->addPoint(ToBt(v), false);

@@ -4,7 +4,7 @@
 /// (1 s) it takes the UAVs' detections and observed cells, keeps the list of
 /// known threats (position, type, alive) that the robots receive, and
 /// updates the threat map (2.10)–(2.11) with sigma_j = sigma_scale x the
-/// attack range of the threat's type (SPEC §1.2, EngagementDef).
+/// attack range of the threat's type (docs/decisions.md, EngagementDef).
 ///
 /// Association: a detection belongs to the nearest known threat of the same
 /// type within association_radius_m (its position becomes the running mean

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Differential-drive kinematics (SPEC §1): unicycle commands (v, w) to
+/// Differential-drive kinematics (docs/decisions.md): unicycle commands (v, w) to
 /// wheel speeds and back, and wheel odometry.
 
 #include "planners/tracking.h"

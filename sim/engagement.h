@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Probabilistic engagement between UGVs and threats (SPEC §1.1, thesis
+/// Probabilistic engagement between UGVs and threats (docs/decisions.md, thesis
 /// (2.6)–(2.9), Tables 2.1–2.3): every unit carries the attack status
 /// Ξ = ⟨W, A, S, V⟩, attacks are Bernoulli kills drawn from the episode's Rng,
 /// line of sight comes from the FCL Geometry, and every attack is logged.

@@ -5,7 +5,7 @@
 /// definite and physically consistent, non-zero joint axes, mesh files that
 /// load), then parsed by urdfdom for the kinematic tree. urdfdom alone accepts
 /// mass="nan", negative inertia and zero axes and crashes on deep nesting
-/// (PITFALLS), hence the first two stages.
+/// (docs/dependencies.md), hence the first two stages.
 
 #include <Eigen/Geometry>
 #include <optional>

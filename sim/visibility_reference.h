@@ -3,7 +3,7 @@
 /// The exact answer the visibility sweep (planners/visibility.h) is checked
 /// against: brute-force ray casting with FCL line of sight from every cell
 /// centre to the vantage point, and the cell-by-cell comparison of two maps
-/// (SPEC §1.3: they must agree except on shadow boundaries).
+/// (docs/decisions.md: they must agree except on shadow boundaries).
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// Plain creation parameters of a world (DESIGN.md "The world"): filled by the
+/// Plain creation parameters of a world (docs/architecture.md): filled by the
 /// world-file loader, by generators or by code, then compiled into a physics
 /// world and an FCL geometry. A Def holds values only; nothing here is
 /// validated until a loader or a consumer (Geometry, MakePhysics) reads it.
@@ -117,13 +117,13 @@ struct ArrivalDef {
   SourceLocation source;
 };
 
-/// Per-type engagement parameters (Table 2.3 and attack ranges, SPEC §1.1).
+/// Per-type engagement parameters (Table 2.3 and attack ranges, docs/decisions.md).
 struct EngagementTypeDef {
   double attack_range_m = 0.3;
   double cooldown_s = 5.0;  ///< t_ac of (2.9).
 };
 
-/// Engagement model (2.6)–(2.9); defaults are SPEC §1.1 (Tables 2.1–2.3).
+/// Engagement model (2.6)–(2.9); defaults are docs/decisions.md (Tables 2.1–2.3).
 struct EngagementDef {
   /// Table 2.1: ugv_kill[k_i - 1][k_j - 1] = P(UGV of type k_i destroys threat of type k_j).
   std::array<std::array<double, 3>, 3> ugv_kill = {{{0.8, 0, 0}, {0.8, 0.8, 0}, {0.8, 0.8, 0.8}}};

@@ -44,6 +44,7 @@ mrsim_add_test(sim_test
   sim/mesh_test.cc
   sim/diff_drive_test.cc
   sim/world_def_test.cc
+  sim/world_test.cc
 )
 add_dependencies(sim_test mrsim)  # world_file_test runs the CLI
 # Optional: libsdformat12 (Debian libsdformat-dev) checks worlds/ in Gazebo's parser.

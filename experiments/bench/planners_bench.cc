@@ -1,4 +1,4 @@
-// Planner benchmarks (issue: trajectory planning library). Thesis reference:
+// Planner benchmarks. Thesis reference:
 // Table 4.3 (VMCPSO 0.076 / 0.107 / 0.167 s for S = 100 / 200 / 300) and
 // Table 4.4 (GPP + LPP 0.05 s), Core i7 2.9 GHz laptop.
 #include <benchmark/benchmark.h>

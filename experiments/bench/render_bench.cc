@@ -1,4 +1,4 @@
-// Rendering benchmarks (issue 4). Goals: urban_mesh with 6 robots at
+// Rendering benchmarks. Goals: urban_mesh with 6 robots at
 // >= 200 frames/s at 320x240 and >= 60 at 640x480 (reference: PyBullet's CPU
 // TinyRenderer ~374 frames/s at 100x100). Counter fps = frames per wall
 // second (llvmpipe renders on worker threads, so wall time, not CPU time).

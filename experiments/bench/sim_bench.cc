@@ -1,4 +1,4 @@
-// Simulation benchmarks (issue 3). Goals: Bullet 100 e-pucks >= 20x real
+// Simulation benchmarks. Goals: Bullet 100 e-pucks >= 20x real
 // time, 1000 >= 2x; kinematic 10 000 robots >= 2x; >= 1e6 line-of-sight
 // queries/s on urban_mesh. Counter rtf = simulated s per wall s.
 #include <benchmark/benchmark.h>

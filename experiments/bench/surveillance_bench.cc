@@ -1,4 +1,4 @@
-// Surveillance benchmarks (issue 7): one threat-map update (2.10)–(2.11), one
+// Surveillance benchmarks: one threat-map update (2.10)–(2.11), one
 // camera detection pass over the 20 threats of worlds/surveillance.world
 // (frustum, range, FCL line of sight), the observed-cell marking of one camera,
 // and one Bullet step of the world's two UAVs (control + physics).

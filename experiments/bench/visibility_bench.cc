@@ -1,4 +1,4 @@
-// Visibility-map benchmarks (issue 7). Goals: one 200 x 200 map <= 1 ms;
+// Visibility-map benchmarks. Goals: one 200 x 200 map <= 1 ms;
 // the sweep >= 50x faster than brute-force FCL ray casting of the same map
 // (counter speedup on VisibilityBruteForce); the common map over 20 threats.
 // All on the urban13 arena (2 m x 2 m): cell 0.01 m -> 200 x 200,

@@ -4,7 +4,7 @@
 
 #include <Eigen/Geometry>
 
-// PITFALLS: the float and double builds link alike; only one is right.
+// docs/dependencies.md: the float and double builds link alike; only one is right.
 static_assert(sizeof(btScalar) == sizeof(double), "mrsim links bullet-float64: BT_USE_DOUBLE_PRECISION must be set");
 
 namespace mrsim::sim::internal {

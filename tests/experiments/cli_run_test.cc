@@ -1,5 +1,7 @@
 #include "experiments/cli.h"
 
+#include "sim/assets.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -122,6 +124,74 @@ TEST(CliRun, BadArgumentsExitTwo) {
   EXPECT_EQ(Mrsim("run"), 2);
   EXPECT_EQ(Mrsim("run /nonexistent.world"), 2);
   EXPECT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous.world --physics ode"), 2);
+}
+
+}  // namespace
+}  // namespace mrsim::experiments
+
+namespace mrsim::experiments {
+namespace {
+
+// One e-puck, one mesh building and a target 0.35 m ahead: `mrsim run` with
+// a video and snapshots, in this process, so that the reads can be counted.
+std::string TinyWorld() {
+  return std::string(R"(<?xml version="1.0"?>
+<sdf version="1.9" xmlns:mrsim="https://mrsim.dev/sdf/1">
+  <world name="tiny">
+    <mrsim:arena><mrsim:min>-0.6 -0.6</mrsim:min><mrsim:max>0.6 0.6</mrsim:max></mrsim:arena>
+    <model name="block">
+      <static>true</static>
+      <pose>-0.35 0.35 0 0 0 0</pose>
+      <link name="link">
+        <collision name="c"><geometry><mesh><uri>)") + MRSIM_SOURCE_DIR + R"(/models/meshes/building_block.obj</uri><scale>0.1 0.1 0.1</scale></mesh></geometry></collision>
+        <visual name="v"><geometry><mesh><uri>)" + MRSIM_SOURCE_DIR + R"(/models/meshes/building_block.obj</uri><scale>0.1 0.1 0.1</scale></mesh></geometry></visual>
+      </link>
+    </model>
+    <include>
+      <uri>)" + MRSIM_SOURCE_DIR + R"(/models/epuck.urdf</uri>
+      <name>ugv1</name>
+      <pose>-0.1 -0.2 0 0 0 0</pose>
+      <mrsim:ugv><mrsim:type>1</mrsim:type></mrsim:ugv>
+    </include>
+    <mrsim:mission>
+      <mrsim:rendezvous name="target"><mrsim:position>0.25 -0.2</mrsim:position></mrsim:rendezvous>
+      <mrsim:arrival robot="ugv1" target="target"><mrsim:time>4</mrsim:time><mrsim:heading>0</mrsim:heading></mrsim:arrival>
+    </mrsim:mission>
+  </world>
+</sdf>
+)";
+}
+
+TEST(CliRun, ReadsEachModelFileOnceWithVideoAndSnapshots) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_reads_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string world = (dir / "tiny.world").string();
+  std::ofstream(world) << TinyWorld();
+  sim::ResetModelFileReads();
+  ASSERT_EQ(RunRunCommand({world, "--physics", "kinematic", "--out", (dir / "out").string(), "--video",
+                           (dir / "out" / "run.mp4").string(), "--snapshots", "0,1"}),
+            0);
+  const std::map<std::string, int> reads = sim::ModelFileReads();
+  EXPECT_EQ(reads.count(MRSIM_SOURCE_DIR "/models/epuck.urdf"), 1u);
+  EXPECT_EQ(reads.count(MRSIM_SOURCE_DIR "/models/meshes/building_block.obj"), 1u);
+  for (const auto& [path, n] : reads) EXPECT_EQ(n, 1) << path;
+  EXPECT_TRUE(fs::exists(dir / "out" / "run.mp4"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "snapshot_t001.0.png"));
+  const nlohmann::json s = ReadJson(dir / "out" / "summary.json");
+  EXPECT_FALSE(s["robots"][0]["arrival_time_s"].is_null());
+  fs::remove_all(dir);
+}
+
+TEST(CliRun, SurveillanceWithVideoReadsEachModelFileOnce) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_reads_s_" + std::to_string(getpid()));
+  sim::ResetModelFileReads();
+  ASSERT_EQ(RunExpSurveillanceCommand({MRSIM_SOURCE_DIR "/worlds/surveillance.world", "--out", dir.string(), "--video",
+                                       (dir / "s.mp4").string(), "--duration", "2"}),
+            0);
+  const std::map<std::string, int> reads = sim::ModelFileReads();
+  EXPECT_EQ(reads.count(MRSIM_SOURCE_DIR "/models/quadrotor.urdf"), 1u);
+  for (const auto& [path, n] : reads) EXPECT_EQ(n, 1) << path;
+  fs::remove_all(dir);
 }
 
 }  // namespace
