@@ -72,6 +72,8 @@ struct BulletPhysics::Impl : internal::BulletWorld {
   }
 };
 
+BulletPhysics::BulletPhysics(const WorldDef& def, const PhysicsOptions& options) : BulletPhysics(*Model::Compile(def), options) {}
+
 BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) : impl_(std::make_unique<Impl>()) {
   const WorldDef& def = model.def();
   const double dt = options.dt_s > 0 ? options.dt_s : def.dt_s;

@@ -22,6 +22,8 @@ namespace mrsim::sim {
 class BulletPhysics final : public Physics {
  public:
   BulletPhysics(const Model& model, const PhysicsOptions& options);
+  /// As above for a WorldDef, compiled on the spot (its files are read).
+  BulletPhysics(const WorldDef& def, const PhysicsOptions& options);
   ~BulletPhysics() override;
 
   PhysicsBackend backend() const override { return PhysicsBackend::kBullet; }

@@ -110,6 +110,8 @@ struct KinematicPhysics::Impl {
   }
 };
 
+KinematicPhysics::KinematicPhysics(const WorldDef& def, const PhysicsOptions& options) : KinematicPhysics(*Model::Compile(def), options) {}
+
 KinematicPhysics::KinematicPhysics(const Model& model, const PhysicsOptions& options) {
   const WorldDef& def = model.def();
   const double dt = options.dt_s > 0 ? options.dt_s : def.dt_s;

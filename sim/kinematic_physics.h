@@ -15,6 +15,8 @@ namespace mrsim::sim {
 class KinematicPhysics final : public Physics {
  public:
   KinematicPhysics(const Model& model, const PhysicsOptions& options);
+  /// As above for a WorldDef, compiled on the spot (its files are read).
+  KinematicPhysics(const WorldDef& def, const PhysicsOptions& options);
   ~KinematicPhysics() override;
 
   PhysicsBackend backend() const override { return PhysicsBackend::kKinematic; }

@@ -134,8 +134,9 @@ TEST(World, HashDivergesWhenAnyOneSubsystemIsPerturbed) {
 }
 
 TEST(World, TwoWorldsSteppedOnTwoThreadsEqualTheSameSteppedInTurn) {
+  // Two different Worlds (Bullet and kinematic physics) from one Model.
   auto run = [](std::uint64_t seed, std::uint64_t* hash) {
-    World w(Town(), Everything(), seed);
+    World w(Town(), Everything(seed == 11 ? PhysicsBackend::kBullet : PhysicsBackend::kKinematic), seed);
     planners::team::UavPatrol p = Patrol(w);
     Drive(w, p, 1500);
     *hash = w.state_hash();
@@ -177,7 +178,8 @@ TEST(World, ObservationCarriesPosesKnownThreatsAndTargets) {
   Drive(w, p, 6000);  // 30 s of patrol
   const planners::team::Observation o = w.Observe();
   EXPECT_DOUBLE_EQ(o.t_s, w.time_s());
-  EXPECT_EQ(o.uavs.size(), 2u);
+  EXPECT_EQ(o.uavs.size(), w.model().uavs().size());
+  EXPECT_FALSE(o.known_threats.empty());  // 30 s of patrol find threats
   for (const auto& k : o.known_threats) {  // every known threat lies near a true one of its type
     double best = 1e9;
     for (const ThreatDef& t : w.model().def().threats)
