@@ -10,7 +10,7 @@ DEB_PACKAGES := cmake make g++ pkg-config libeigen3-dev nlohmann-json3-dev \
   libosmesa6-dev liburdfdom-dev libtinyxml-dev libtinyxml2-dev ffmpeg \
   python3-matplotlib libsdformat-dev zlib1g-dev
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test demo bench clean mutation coverage
 
 all: build
 
@@ -42,6 +42,33 @@ demo: build
 
 bench: build
 	./$(BUILD)/mrsim_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+# Mutation check (docs/testing.md): every mutant of tools/mutation/mutants.txt
+# applied to a copy of the tree in $(MUTATION_DIR), its test target rebuilt
+# and run; prints the kill rate and the survivors. MUTANTS=a,b runs only those.
+MUTATION_DIR ?= /tmp/mrsim-mutation
+mutation: deps
+	python3 tools/mutation/mutate.py --work $(MUTATION_DIR) --jobs $(JOBS) \
+	  --report $(MUTATION_DIR)/report.txt $(if $(MUTANTS),--only $(MUTANTS))
+
+# Line and branch coverage per module (gcovr): its own instrumented build in
+# $(COVERAGE_BUILD), the whole ctest suite, then coverage/summary.txt and
+# coverage/index.html there. Not part of `make test`.
+COVERAGE_BUILD ?= build-coverage
+coverage: deps
+	@dpkg-query -W -f='$${Status}' gcovr 2>/dev/null | grep -q 'install ok installed' || \
+	  { $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends gcovr; }
+	@[ -f $(COVERAGE_BUILD)/CMakeCache.txt ] || cmake -S . -B $(COVERAGE_BUILD) -DCMAKE_BUILD_TYPE=Coverage \
+	  -DCMAKE_CXX_FLAGS="-O1 -DNDEBUG --coverage" -DCMAKE_EXE_LINKER_FLAGS=--coverage -DMRSIM_BUILD_BENCH=OFF
+	cmake --build $(COVERAGE_BUILD) -j $(JOBS)
+	find $(COVERAGE_BUILD) -name '*.gcda' -delete
+	cd $(COVERAGE_BUILD) && ctest -j $(JOBS) --timeout 3600 --output-on-failure
+	mkdir -p $(COVERAGE_BUILD)/coverage
+	gcovr -r . --object-directory $(COVERAGE_BUILD) -j $(JOBS) --exclude-unreachable-branches \
+	  --filter 'planners/' --filter 'sim/' --filter 'render/' --filter 'experiments/' \
+	  --json-summary $(COVERAGE_BUILD)/coverage/summary.json \
+	  --html-details $(COVERAGE_BUILD)/coverage/index.html
+	python3 tools/coverage/modules.py $(COVERAGE_BUILD)/coverage/summary.json | tee $(COVERAGE_BUILD)/coverage/summary.txt
 
 clean:
 	rm -rf $(BUILD)

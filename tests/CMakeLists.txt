@@ -19,6 +19,7 @@ mrsim_add_test(planners_test
   planners/cbba_test.cc
   planners/separation_test.cc
   planners/pair_refinement_test.cc
+  planners/threat_map_test.cc
 )
 mrsim_add_test(experiments_test
   experiments/plan_problem_test.cc

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -48,12 +49,24 @@ TEST(CliExpEpo, ResultsDoNotDependOnJobs) {
   const auto j = nlohmann::json::parse(ra);
   EXPECT_EQ(j["per_iteration"].size(), 3u);
   EXPECT_EQ(j["per_iteration"][0]["survivability"].size(), 3u);
+  // The held-out statistics recomputed from heldout.csv: every episode's
+  // survivability is N_s / N_u with N_u = 5 robots (Sect. 3.3), the mean and
+  // sample deviation over the 20 episodes, ci95 = mean -+ 1.96 sd / sqrt(20).
+  const auto rows = test::ReadCsv(a / "heldout.csv");
+  ASSERT_EQ(rows.size(), 20u);
   for (const char* k : {"M_star", "distance_only", "random_M"}) {
-    const double m = j["heldout"][k]["mean"];
-    EXPECT_GE(m, 0.0);
-    EXPECT_LE(m, 1.0);
-    EXPECT_LE(j["heldout"][k]["ci95"][0].get<double>(), m);
-    EXPECT_GE(j["heldout"][k]["ci95"][1].get<double>(), m);
+    double sum = 0, ss = 0;
+    for (const auto& row : rows) {
+      const double v = std::stod(row.at(k));
+      EXPECT_NEAR(v * 5, std::round(v * 5), 1e-9) << k << " " << v;
+      sum += v;
+    }
+    const double mean = sum / 20;
+    for (const auto& row : rows) ss += (std::stod(row.at(k)) - mean) * (std::stod(row.at(k)) - mean);
+    const double half = 1.959963984540054 * std::sqrt(ss / 19) / std::sqrt(20.0);
+    EXPECT_NEAR(j["heldout"][k]["mean"].get<double>(), mean, 1e-9) << k;
+    EXPECT_NEAR(j["heldout"][k]["ci95"][0].get<double>(), mean - half, 1e-6) << k;
+    EXPECT_NEAR(j["heldout"][k]["ci95"][1].get<double>(), mean + half, 1e-6) << k;
   }
 }
 

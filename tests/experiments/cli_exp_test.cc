@@ -18,27 +18,6 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
-std::vector<std::map<std::string, std::string>> ReadCsv(const fs::path& p) {
-  std::ifstream f(p);
-  std::string line;
-  std::getline(f, line);
-  std::vector<std::string> head;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) head.push_back(c);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(f, line)) {
-    std::stringstream ls(line);
-    std::map<std::string, std::string> row;
-    size_t i = 0;
-    for (std::string c; i < head.size(); ++i) {
-      if (!std::getline(ls, c, ',')) c.clear();
-      row[head[i]] = c;
-    }
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 double Wrap(double a) { return std::remainder(a, 2 * kPi); }
 
 fs::path TempDir(const std::string& name) {

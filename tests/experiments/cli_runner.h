@@ -6,8 +6,12 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <filesystem>
 #include <iterator>
+#include <map>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace mrsim::experiments::test {
 
@@ -38,6 +42,29 @@ inline std::string WriteTemp(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + "/" + std::to_string(getpid()) + "_" + name;
   std::ofstream(path) << text;
   return path;
+}
+
+// A CSV file with a header row, one map (column -> field) per row; missing
+// trailing fields are empty.
+inline std::vector<std::map<std::string, std::string>> ReadCsv(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::string line;
+  std::getline(f, line);
+  std::vector<std::string> head;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) head.push_back(c);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(f, line)) {
+    std::stringstream ls(line);
+    std::map<std::string, std::string> row;
+    size_t i = 0;
+    for (std::string c; i < head.size(); ++i) {
+      if (!std::getline(ls, c, ',')) c.clear();
+      row[head[i]] = c;
+    }
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 }  // namespace mrsim::experiments::test

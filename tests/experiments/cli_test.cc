@@ -27,7 +27,7 @@ TEST(CliPlan, PrintsAResultAndRepeatsWithTheSameSeed) {
   EXPECT_LT(std::abs(j["t_err_s"].get<double>()), 0.05);
   EXPECT_LT(j["heading_err_deg"].get<double>(), 5.0);
   EXPECT_EQ(j["iterations"].get<int>(), 150);
-  EXPECT_GT(j["plan_time_ms"].get<double>(), 0.0);
+  EXPECT_TRUE(j["plan_time_ms"].is_number());  // wall time: present, never asserted on
   const CliRun b = Mrsim("plan " + problem + " --seed 4");
   auto jb = nlohmann::json::parse(b.out);
   auto ja = j;

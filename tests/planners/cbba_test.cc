@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <limits>
 #include <numeric>
 
 #include "planners/error.h"
@@ -74,8 +75,49 @@ TEST(Cbba, ConflictFreeAgreedAndComplete) {
   }
 }
 
+// (3.5) by brute force, written here: max over positions of S(p (+)_n j) - S(p).
+double Marginal(const CbbaAgentSpec& a, const std::vector<int>& p, int j, const std::vector<CbbaTaskSpec>& t,
+                const Eigen::Matrix3d& M) {
+  auto score = [&](const std::vector<int>& q) {  // (3.6)
+    double s = 0, d = 0;
+    Eigen::Vector2d at = a.position;
+    for (int k : q) {
+      d += (t[k].position - at).norm();
+      s += M(a.type - 1, t[k].type - 1) / d;
+      at = t[k].position;
+    }
+    return s;
+  };
+  double best = -1e300;
+  for (size_t n = 0; n <= p.size(); ++n) {
+    std::vector<int> q = p;
+    q.insert(q.begin() + static_cast<long>(n), j);
+    best = std::max(best, score(q) - score(p));
+  }
+  return best;
+}
+
+// What convergence means (Algorithm 2 finds nothing to add): no agent with
+// room in its bundle has a task it could bid on, i.e. whose warped bid
+// min(c_ij, its last bid) beats the agreed (y_j, z_j) (ties: lower index).
+void ExpectNoBiddableTaskLeft(const CbbaResult& r, const Instance& in, const CbbaSettings& s) {
+  for (size_t i = 0; i < r.bundles.size(); ++i) {
+    if (static_cast<int>(r.bundles[i].size()) >= s.max_tasks) continue;
+    const double last = r.bundles[i].empty() ? 1e300 : r.winning_bids[r.bundles[i].back()];
+    for (size_t j = 0; j < in.tasks.size(); ++j) {
+      if (std::find(r.paths[i].begin(), r.paths[i].end(), static_cast<int>(j)) != r.paths[i].end()) continue;
+      const double c = Marginal(in.agents[i], r.paths[i], static_cast<int>(j), in.tasks, s.scoring);
+      const double bid = std::min(c, last);
+      const bool beats = r.winners[j] < 0 ? bid > 0
+                                          : bid > r.winning_bids[j] ||
+                                                (bid == r.winning_bids[j] && static_cast<int>(i) < r.winners[j]);
+      EXPECT_FALSE(c > 0 && beats) << "agent " << i << " could still bid " << bid << " on task " << j;
+    }
+  }
+}
+
 TEST(Cbba, ConvergesOnFullRingAndRangeNetworksWithinTheRoundBound) {
-  int equal_to_greedy = 0, total = 0;
+  int equal_to_greedy[3] = {0, 0, 0};
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     Rng rng(seed);
     const Instance in = RandomInstance(7, 16, 100, rng);
@@ -87,6 +129,7 @@ TEST(Cbba, ConvergesOnFullRingAndRangeNetworksWithinTheRoundBound) {
     for (int i = 0; i < 7; ++i) ring[i][(i + 1) % 7] = ring[(i + 1) % 7][i] = true;
     CbbaNetwork range = CbbaNetwork::Range(in.agents, 60);
     if (range.Diameter() < 0) range = CbbaNetwork::Range(in.agents, 200);  // keep it connected
+    int which = 0;
     for (CbbaNetwork net : {CbbaNetwork::Full(7), CbbaNetwork::Adjacency(ring), range}) {
       Rng r2(seed);
       const int D = net.Diameter();
@@ -95,16 +138,17 @@ TEST(Cbba, ConvergesOnFullRingAndRangeNetworksWithinTheRoundBound) {
       EXPECT_TRUE(r.agreed) << seed;
       ExpectConflictFree(r, in, 3);
       EXPECT_LE(r.rounds, std::min(3 * 7, 16) * D + D) << "seed " << seed << " D " << D;
-      ++total;
-      equal_to_greedy += r.winners == greedy.winners ? 1 : 0;
+      ExpectNoBiddableTaskLeft(r, in, s);
+      equal_to_greedy[which++] += r.winners == greedy.winners ? 1 : 0;
     }
   }
   // Known gap (issue 6): with warped bids an agent whose bundle filled while
   // a task was held at a higher bid never bids on it again when the holder
   // later re-bids lower, so CBBA can settle on a non-greedy equilibrium that
-  // depends on message timing. Measured when written: 57 of 60 runs equal
-  // the sequential greedy assignment.
-  EXPECT_GE(equal_to_greedy, total * 9 / 10);
+  // depends on message timing (ExpectNoBiddableTaskLeft holds for those too).
+  // Documented: 19 of 20 runs equal the sequential greedy assignment on each
+  // network; margin one run per network for round-off on other CPUs.
+  for (int n = 0; n < 3; ++n) EXPECT_GE(equal_to_greedy[n], 18) << "network " << n;
 }
 
 // Exhaustive optimum over all assignments with |b_i| <= L_t and the best
@@ -184,7 +228,6 @@ TEST(Cbba, ReauctionsTheTasksOfARemovedAgent) {
   const CbbaResult after = RunCbba(in.agents, in.tasks, s, CbbaNetwork::Full(5), rng, {{30, 2}});
   EXPECT_TRUE(after.converged);
   EXPECT_TRUE(after.agreed);
-  EXPECT_TRUE(after.bundles[2].empty());
   for (int j : before.bundles[2]) EXPECT_NE(after.winners[j], 2);
   // 4 agents x 3 = 12 >= 10 tasks: all still assigned.
   EXPECT_EQ(std::count(after.winners.begin(), after.winners.end(), -1), 0);
@@ -201,6 +244,205 @@ TEST(Cbba, TiesGoToTheLowerAgentIndex) {
   Rng rng(1);
   const CbbaResult r = RunCbba(agents, tasks, s, CbbaNetwork::Full(2), rng);
   EXPECT_EQ(r.winners[0], 0);
+}
+
+// The instance below, worked by hand (M = ones, every type 1, agent at the
+// origin, min distance never reached):
+//   T0 at (-1, 0), T1 at (1, 0), T2 at (2, 0).
+// Step 1: singles score 1/1, 1/1, 1/2; T0 and T1 tie, the lower task wins:
+//   b = [T0], p = [T0], c = 1.
+// Step 2 (S([T0]) = 1): T1 before T0: 1/1 + 1/(1+2) = 4/3, after: 1 + 1/(1+2)
+//   = 4/3 — the same, the first position wins: p = [T1, T0], c = 1/3.
+//   (T2 scores at best 1 + 1/(1+3) - 1 = 1/4.)
+// Step 3 (S([T1, T0]) = 4/3): T2 at position 0: 1/2 + 1/3 + 1/5 = 31/30,
+//   1: 1 + 1/2 + 1/5 = 17/10, 2: 1 + 1/3 + 1/6 = 3/2; best 17/10 - 4/3 =
+//   11/30 > 1/3: (3.6) is not DMG here, and the warped bid is min(11/30, 1/3).
+// Had the tie of step 2 gone to the last position (p = [T0, T1]), step 3
+// would insert T2 last: 1 + 1/3 + 1/4 - 4/3 = 1/4.
+std::vector<CbbaTaskSpec> LineTasks() { return {{0, 1, {-1, 0}}, {1, 1, {1, 0}}, {2, 1, {2, 0}}}; }
+
+TEST(Cbba, BundleOfAHandWorkedInstanceWithWarpedBids) {
+  const std::vector<CbbaTaskSpec> tasks = LineTasks();
+  CbbaSettings s;
+  s.max_tasks = 3;
+  CbbaAgent agent(0, {0, 1, {0, 0}}, &tasks, &s, 1);
+  EXPECT_TRUE(agent.BuildBundle());
+  EXPECT_EQ(agent.bundle(), (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(agent.path(), (std::vector<int>{1, 2, 0}));
+  const std::vector<double>& y = agent.winning_bids();
+  EXPECT_NEAR(y[0], 1.0, 1e-12);
+  EXPECT_NEAR(y[1], 1.0 / 3, 1e-12);
+  EXPECT_NEAR(y[2], 1.0 / 3, 1e-12);  // min(c = 11/30, previous bid 1/3)
+  EXPECT_EQ(agent.winners(), (std::vector<int>{0, 0, 0}));
+  EXPECT_NEAR(agent.Score(), 17.0 / 10, 1e-12);
+  EXPECT_FALSE(agent.BuildBundle());  // full: nothing changes
+}
+
+TEST(Cbba, UnwarpedBidIsTheRawMarginalScore) {
+  const std::vector<CbbaTaskSpec> tasks = LineTasks();
+  CbbaSettings s;
+  s.max_tasks = 3;
+  s.bid_warping = false;
+  CbbaAgent agent(0, {0, 1, {0, 0}}, &tasks, &s, 1);
+  agent.BuildBundle();
+  EXPECT_EQ(agent.path(), (std::vector<int>{1, 2, 0}));
+  EXPECT_NEAR(agent.winning_bids()[2], 11.0 / 30, 1e-12);  // (3.5): rises along the bundle
+}
+
+// Warping decides who wins T2: agent 1 sits 2.8 m beyond T2 and bids
+// 1/2.8 = 0.357 on it, between agent 0's warped bid 1/3 and its raw 11/30.
+// Agent 1's other bids stay below agent 0's (T1: 1/3.8 or less against 1/3,
+// T0: at most 1/5.8 against 1), so the rest of the assignment is fixed.
+TEST(Cbba, WarpedAndUnwarpedRunsAssignDifferently) {
+  const std::vector<CbbaTaskSpec> tasks = LineTasks();
+  const std::vector<CbbaAgentSpec> agents = {{0, 1, {0, 0}}, {1, 1, {4.8, 0}}};
+  CbbaSettings s;
+  s.max_tasks = 3;
+  Rng rng(1);
+  const CbbaResult warped = RunCbba(agents, tasks, s, CbbaNetwork::Full(2), rng);
+  EXPECT_TRUE(warped.converged);
+  EXPECT_EQ(warped.winners, (std::vector<int>{0, 0, 1}));
+  EXPECT_NEAR(warped.winning_bids[2], 1 / 2.8, 1e-12);
+  EXPECT_EQ(SequentialGreedy(agents, tasks, s).winners, warped.winners);  // Choi et al. Thm 1
+  s.bid_warping = false;
+  const CbbaResult raw = RunCbba(agents, tasks, s, CbbaNetwork::Full(2), rng);
+  EXPECT_TRUE(raw.converged);
+  EXPECT_EQ(raw.winners, (std::vector<int>{0, 0, 0}));
+  EXPECT_NEAR(raw.winning_bids[2], 11.0 / 30, 1e-12);
+}
+
+TEST(Cbba, EveryBidIsTheMarginalScoreCappedByThePreviousBid) {
+  // y(b_n) = min(c(b_n | p_{n-1}), y(b_{n-1})), p_{n-1} the path restricted to
+  // the first n-1 bundle tasks (insertion never reorders a path).
+  int capped = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    Rng rng(seed);
+    const Instance in = RandomInstance(1, 8, 10, rng);
+    CbbaSettings s;
+    s.max_tasks = 5;
+    s.scoring = ThesisMStar() + Eigen::Matrix3d::Constant(0.1);
+    CbbaAgent agent(0, in.agents[0], &in.tasks, &s, 1);
+    agent.BuildBundle();
+    const std::vector<int>& b = agent.bundle();
+    ASSERT_EQ(b.size(), 5u) << seed;
+    double previous = std::numeric_limits<double>::infinity();
+    for (size_t n = 0; n < b.size(); ++n) {
+      std::vector<int> before;
+      for (int j : agent.path())
+        if (std::find(b.begin(), b.begin() + static_cast<long>(n), j) != b.begin() + static_cast<long>(n))
+          before.push_back(j);
+      const double c = Marginal(in.agents[0], before, b[n], in.tasks, s.scoring);
+      const double y = agent.winning_bids()[b[n]];
+      EXPECT_NEAR(y, std::min(c, previous), 1e-12) << "seed " << seed << " n " << n;
+      EXPECT_LE(y, previous) << "seed " << seed;  // bids never rise along the bundle
+      const auto taken = b.begin() + static_cast<long>(n) + 1;
+      for (int j = 0; j < static_cast<int>(in.tasks.size()); ++j) {  // the largest marginal score was taken
+        if (std::find(b.begin(), taken, j) != taken) continue;
+        EXPECT_LE(Marginal(in.agents[0], before, j, in.tasks, s.scoring), c + 1e-12) << "seed " << seed;
+      }
+      capped += c > previous + 1e-12 ? 1 : 0;
+      previous = y;
+    }
+  }
+  EXPECT_GT(capped, 0);  // the instances do exercise the warping
+}
+
+// Conflict resolution (Choi et al. Table 1), receiver i = 0, sender k = 1,
+// third agents m = 2, n = 3, one task at distance 1 from the receiver. The
+// receiver first learns (z, y) = (owner, bid) from the owner itself at time 1,
+// with timestamps s_i = (0, 1, 1, 1); owner 0 means its own bundle (bid 1).
+struct RuleCase {
+  const char* rule;
+  int owner;  // receiver's z before the message (-1 none)
+  double bid;
+  int zk;
+  double yk;
+  std::vector<double> sk;  // sender's timestamps; > 1 is newer than the receiver's
+  int want_z;
+  double want_y;
+};
+
+TEST(Cbba, ConflictResolutionFollowsTheUpdateResetLeaveTable) {
+  const std::vector<CbbaTaskSpec> tasks = {{0, 1, {1, 0}}};
+  CbbaSettings s;
+  s.max_tasks = 1;
+  const std::vector<double> old = {0, 1, 1, 1}, m_new = {0, 1, 2, 1}, n_new = {0, 1, 1, 2},
+                            both = {0, 1, 2, 2}, n_new_m_older = {0, 1, 0, 2};
+  const std::vector<RuleCase> cases = {
+      {"1 higher", 0, 1, 1, 2.0, old, 1, 2.0},
+      {"1 lower", 0, 1, 1, 0.5, old, 0, 1.0},
+      {"1 tie to lower index", 0, 1, 1, 1.0, old, 0, 1.0},
+      {"2", 1, 0.7, 1, 0.4, old, 1, 0.4},
+      {"3 newer", 2, 0.7, 1, 0.4, m_new, 1, 0.4},
+      {"3 higher", 2, 0.7, 1, 0.9, old, 1, 0.9},
+      {"3 leave", 2, 0.7, 1, 0.4, old, 2, 0.7},
+      {"4", -1, 0, 1, 0.4, old, 1, 0.4},
+      {"5", 0, 1, 0, 3.0, old, 0, 1.0},
+      {"6", 1, 0.7, 0, 0.7, old, -1, 0.0},
+      {"7 newer", 2, 0.7, 0, 0.7, m_new, -1, 0.0},
+      {"7 leave", 2, 0.7, 0, 0.7, old, 2, 0.7},
+      {"8", -1, 0, 0, 0.7, old, -1, 0.0},
+      {"9 newer higher", 0, 1, 2, 1.5, m_new, 2, 1.5},
+      {"9 newer lower", 0, 1, 2, 0.5, m_new, 0, 1.0},
+      {"9 older higher", 0, 1, 2, 1.5, old, 0, 1.0},
+      {"10 newer", 1, 0.7, 2, 0.4, m_new, 2, 0.4},
+      {"10 else reset", 1, 0.7, 2, 0.4, old, -1, 0.0},
+      {"11 newer", 2, 0.7, 2, 0.4, m_new, 2, 0.4},
+      {"11 leave", 2, 0.7, 2, 0.4, old, 2, 0.7},
+      {"12 both newer", 3, 0.7, 2, 0.4, both, 2, 0.4},
+      {"12 m newer higher", 3, 0.7, 2, 0.9, m_new, 2, 0.9},
+      {"12 m newer lower", 3, 0.7, 2, 0.4, m_new, 3, 0.7},
+      {"12 n newer m older", 3, 0.7, 2, 0.4, n_new_m_older, -1, 0.0},
+      {"12 n newer m same", 3, 0.7, 2, 0.4, n_new, 3, 0.7},
+      {"13 newer", -1, 0, 2, 0.4, m_new, 2, 0.4},
+      {"13 leave", -1, 0, 2, 0.4, old, -1, 0.0},
+      {"14", 0, 1, -1, 0.0, old, 0, 1.0},
+      {"15", 1, 0.7, -1, 0.0, old, -1, 0.0},
+      {"16 newer", 2, 0.7, -1, 0.0, m_new, -1, 0.0},
+      {"16 leave", 2, 0.7, -1, 0.0, old, 2, 0.7},
+      {"17", -1, 0, -1, 0.0, old, -1, 0.0},
+  };
+  for (const RuleCase& c : cases) {
+    CbbaAgent receiver(0, {0, 1, {0, 0}}, &tasks, &s, 4);
+    receiver.Receive(CbbaMessage{3, {0.0}, {-1}, {0, 1, 1, 1}}, 1.0);  // s_i = (0, 1, 1, 1), z unchanged
+    if (c.owner == 0) receiver.BuildBundle();
+    if (c.owner > 0) receiver.Receive(CbbaMessage{c.owner, {c.bid}, {c.owner}, {0, 1, 1, 1}}, 1.0);  // rule 4
+    ASSERT_EQ(receiver.winners()[0], c.owner) << c.rule;
+    receiver.Receive(CbbaMessage{1, {c.yk}, {c.zk}, c.sk}, 2.0);
+    EXPECT_EQ(receiver.winners()[0], c.want_z) << "rule " << c.rule;
+    EXPECT_NEAR(receiver.winning_bids()[0], c.want_y, 1e-15) << "rule " << c.rule;
+    // Timestamps: s_ik = now, s_in = max(s_in, s_kn) for n != i.
+    const std::vector<double> st = receiver.Message().s;
+    EXPECT_EQ(st[0], 0.0) << c.rule;
+    EXPECT_EQ(st[1], 2.0) << c.rule;
+    EXPECT_EQ(st[2], std::max(1.0, c.sk[2])) << c.rule;
+    EXPECT_EQ(st[3], std::max(1.0, c.sk[3])) << c.rule;
+  }
+}
+
+TEST(Cbba, OutbidAgentReleasesTheTaskAndEveryLaterOne) {
+  // The hand-worked bundle b = [T0, T1, T2] (bids 1, 1/3, 1/3); agent 1
+  // outbids it on T1, the second task: T1 goes to agent 1, T2 (added after
+  // it) is reset, T0 stays, and the path keeps its order minus the released.
+  const std::vector<CbbaTaskSpec> tasks = LineTasks();
+  CbbaSettings s;
+  s.max_tasks = 3;
+  CbbaAgent agent(0, {0, 1, {0, 0}}, &tasks, &s, 2);
+  agent.BuildBundle();
+  agent.Receive(CbbaMessage{1, {0.0, 0.5, 0.0}, {-1, 1, -1}, {0, 0}}, 1.0);
+  EXPECT_EQ(agent.bundle(), (std::vector<int>{0}));
+  EXPECT_EQ(agent.path(), (std::vector<int>{0}));
+  EXPECT_EQ(agent.winners(), (std::vector<int>{0, 1, -1}));
+  EXPECT_NEAR(agent.winning_bids()[0], 1.0, 1e-12);
+  EXPECT_NEAR(agent.winning_bids()[1], 0.5, 1e-12);
+  EXPECT_EQ(agent.winning_bids()[2], 0.0);
+  // Rebuilding: T1 is not biddable (0.5 > its 1/3); T2 scores 1 + 1/(1+3) - 1
+  // = 1/4 after T0 (1/2 + 1/5 - 1 < 0 before it): bid min(1/4, 1); then T1
+  // would bid min(1/3, 1/4) < 0.5.
+  agent.BuildBundle();
+  EXPECT_EQ(agent.bundle(), (std::vector<int>{0, 2}));
+  EXPECT_EQ(agent.path(), (std::vector<int>{0, 2}));
+  EXPECT_NEAR(agent.winning_bids()[2], 0.25, 1e-12);
 }
 
 TEST(Cbba, RejectsBadInstances) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "planners/error.h"
@@ -33,6 +34,51 @@ TEST(Pso, ConstrictionFactorIsClercs) {
   // (3.11) with phi = 4.1: K = 2 / |2 - 4.1 - sqrt(4.1^2 - 16.4)|.
   EXPECT_NEAR(ConstrictionFactor(4.1), 0.7298437881283576, 1e-12);
   EXPECT_THROW(ConstrictionFactor(4.0), PlannerError);
+}
+
+// One step of (3.10) written out: v <- K [v + c1 r1 (pBest - x) + c2 r2 (gBest - x)],
+// x <- x + v, r1 and r2 per dimension and particle (particle-major, one
+// 64-bit draw for both), then clamped to the bounds with that velocity
+// component set to zero. K from (3.11) with phi = 4.1.
+TEST(PsoSwarm, OneMoveIsEq310) {
+  const double K = 2.0 / std::abs(2.0 - 4.1 - std::sqrt(4.1 * 4.1 - 4 * 4.1));
+  Eigen::MatrixXd X0(2, 3), V0(2, 3);
+  X0 << 0.0, 1.0, 2.0, 0.0, -1.0, 0.5;
+  V0 << 0.3, -0.2, 10.0, 0.1, 0.0, -0.4;  // particle 2 is pushed past x = 3
+  const Eigen::VectorXd lb = Eigen::Vector2d(-3, -3), ub = Eigen::Vector2d(3, 3);
+  PsoSwarm swarm(X0, lb, ub, 2.05, 2.05, V0);
+  swarm.Tell(Eigen::Vector3d(3.0, 1.0, 2.0));  // all improve on +inf; gBest = particle 1
+  EXPECT_EQ(swarm.state().gbest, 1);
+  EXPECT_EQ(swarm.state().pbest, X0);
+  Rng rng(21), replay(21);
+  swarm.Move(rng);
+  Eigen::MatrixXd X = X0, V = V0;
+  for (int s = 0; s < 3; ++s)
+    for (int d = 0; d < 2; ++d) {
+      double r1, r2;
+      replay.UniformPair(&r1, &r2);
+      const double v = K * (V0(d, s) + 2.05 * r1 * (X0(d, s) - X0(d, s)) + 2.05 * r2 * (X0(d, 1) - X0(d, s)));
+      const double x = X0(d, s) + v;
+      X(d, s) = std::clamp(x, -3.0, 3.0);
+      V(d, s) = x == X(d, s) ? v : 0.0;
+    }
+  EXPECT_EQ(X(0, 2), 3.0);  // clamped
+  EXPECT_EQ(V(0, 2), 0.0);
+  for (int s = 0; s < 3; ++s)
+    for (int d = 0; d < 2; ++d) {
+      EXPECT_NEAR(swarm.positions()(d, s), X(d, s), 1e-15) << d << ", " << s;
+      EXPECT_NEAR(swarm.state().V(d, s), V(d, s), 1e-15) << d << ", " << s;
+    }
+  // pBest moves only where the cost improved (Algorithm 5 lines 9-13);
+  // gBest is the best pBest.
+  const Eigen::MatrixXd moved = swarm.positions();
+  swarm.Tell(Eigen::Vector3d(5.0, 0.5, 1.5));
+  EXPECT_EQ(swarm.state().pbest.col(0), X0.col(0));
+  EXPECT_EQ(swarm.state().pbest.col(1), moved.col(1));
+  EXPECT_EQ(swarm.state().pbest.col(2), moved.col(2));
+  EXPECT_EQ(swarm.state().pbest_cost, Eigen::Vector3d(3.0, 0.5, 1.5));
+  EXPECT_EQ(swarm.state().gbest, 1);
+  EXPECT_EQ(swarm.best_cost(), 0.5);
 }
 
 TEST(Pso, FindsSphereOptimumFromManySeeds) {

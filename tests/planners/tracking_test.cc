@@ -109,6 +109,64 @@ TEST(PathReference, ReproducesTheNodesAndRestsAfterArrival) {
   EXPECT_NEAR(before.x, 0.0, 1e-12);
 }
 
+// Kanayama et al. (1990), as the thesis uses it:
+//   v = v_r cos e_theta + K_x e_x,  w = w_r + v_r (K_y e_y + K_theta sin e_theta),
+// errors in the robot frame. Gains and limits chosen so nothing saturates.
+KanayamaGains Unsaturated() {
+  KanayamaGains k;
+  k.kx = 2.0;
+  k.ky = 400.0;
+  k.ktheta = 40.0;
+  k.v_max_mps = 10.0;
+  k.w_max_radps = 100.0;
+  return k;
+}
+
+TEST(Kanayama, ControlOutputForGivenErrors) {
+  // Robot at the origin facing +y (theta = pi/2): the robot frame's x axis
+  // is world +y and its y axis world -x, so a reference 0.05 m ahead (world
+  // +y) and 0.02 m to the left (world -x) gives e_x = 0.05, e_y = 0.02.
+  const double pi = std::numbers::pi;
+  const Pose2 pose{0.0, 0.0, pi / 2};
+  const DesiredState ref{-0.02, 0.05, pi / 2 + 0.3, 0.08, 0.4};  // e_theta = 0.3
+  const Eigen::Vector2d u = KanayamaControl(pose, ref, Unsaturated());
+  // v = 0.08 cos(0.3) + 2 (0.05) = 0.0764269 + 0.1
+  EXPECT_NEAR(u(0), 0.08 * 0.955336489125606 + 0.1, 1e-12);
+  // w = 0.4 + 0.08 (400 (0.02) + 40 sin(0.3)) = 0.4 + 0.08 (8 + 11.8208083)
+  EXPECT_NEAR(u(1), 0.4 + 0.08 * (8.0 + 40 * 0.29552020666133955), 1e-12);
+}
+
+TEST(Kanayama, ErrorsAreInTheRobotFrameAndTheHeadingErrorIsWrapped) {
+  // theta = pi - 0.1, reference heading -pi + 0.2: e_theta = wrap(-2 pi + 0.3) = 0.3.
+  // World offset (dx, dy) = (-0.03, 0.04) in the robot frame:
+  // e_x = cos(th) dx + sin(th) dy, e_y = -sin(th) dx + cos(th) dy.
+  const double pi = std::numbers::pi, th = pi - 0.1;
+  const Pose2 pose{1.0, 2.0, th};
+  const DesiredState ref{0.97, 2.04, -pi + 0.2, 0.1, -0.2};
+  const double c = -0.9950041652780257, s = 0.09983341664682836;  // cos(pi - 0.1), sin(pi - 0.1)
+  const double ex = c * -0.03 + s * 0.04, ey = -s * -0.03 + c * 0.04;
+  const Eigen::Vector2d u = KanayamaControl(pose, ref, Unsaturated());
+  EXPECT_NEAR(u(0), 0.1 * 0.955336489125606 + 2.0 * ex, 1e-12);
+  EXPECT_NEAR(u(1), -0.2 + 0.1 * (400.0 * ey + 40.0 * 0.29552020666133955), 1e-12);
+  // At rest on the reference: (v, w) = (v_r, w_r).
+  const Eigen::Vector2d on = KanayamaControl({0.3, -0.2, 0.7}, {0.3, -0.2, 0.7, 0.05, 0.3}, Unsaturated());
+  EXPECT_NEAR(on(0), 0.05, 1e-15);
+  EXPECT_NEAR(on(1), 0.3, 1e-15);
+}
+
+TEST(Kanayama, OutputSaturatesAtTheLimits) {
+  KanayamaGains k = Unsaturated();
+  k.v_max_mps = 0.13;
+  k.w_max_radps = 2.0;
+  // e_x = 1 m ahead: v = 0.1 + 2 > 0.13; e_y = -1 m: w = 0.1 (400 (-1)) < -2.
+  const Eigen::Vector2d u = KanayamaControl({0, 0, 0}, {1.0, -1.0, 0.0, 0.1, 0.0}, k);
+  EXPECT_EQ(u(0), 0.13);
+  EXPECT_EQ(u(1), -2.0);
+  const Eigen::Vector2d back = KanayamaControl({0, 0, 0}, {-1.0, 1.0, 0.0, 0.1, 0.0}, k);
+  EXPECT_EQ(back(0), -0.13);
+  EXPECT_EQ(back(1), 2.0);
+}
+
 TEST(Kanayama, ConvergesFromAnOffsetStart) {
   // Reference: straight line along +x at 0.1 m/s; robot 5 cm to the side,
   // 3 cm behind, heading 30 deg off.

@@ -216,6 +216,96 @@ TEST(Visibility, DisagreementShrinksWithCellSize) {
   EXPECT_LT(frac[2], 0.75 * frac[1]);
 }
 
+// A 7 x 5 grid of unit cells with hand-set signed distances: a two-cell
+// obstacle at (3, 2) and (3, 3), everything else positive and uneven so that
+// the interpolation of (2.14) is visible in the values.
+std::vector<double> HandPhi() {
+  std::vector<double> phi(7 * 5);
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 7; ++i) phi[j * 7 + i] = 1.0 + 0.3 * i - 0.2 * j + 0.1 * ((i * j) % 3);
+  phi[2 * 7 + 3] = -0.5;
+  phi[3 * 7 + 3] = -0.2;
+  phi[0 * 7 + 6] = 0.0;  // on an obstacle surface: rho = 0 is still visible
+  return phi;
+}
+
+// (2.14) by recursion on the ray geometry, independent of any sweep order:
+// rho(x_v) = min(rho(x'_v), phi(x_v)), x'_v where the ray from x_v to the
+// vantage point (a, b) (index coordinates, cell centres at integers) meets the
+// next grid line across its dominant axis, rho there interpolated linearly
+// between the two cells on that line (the one inside the grid where the
+// crossing lies beyond the last centre); within one step of the vantage
+// point, x'_v = x_o and rho(x_o) = phi read bilinearly (Algorithm 1 line 2).
+struct HandGrid {
+  std::vector<double> phi;
+  int nx, ny;
+  double a, b, rho_o;
+
+  double Rho(int i, int j) const {
+    const double dx = i - a, dy = j - b;
+    double prev;
+    if (std::max(std::abs(dx), std::abs(dy)) < 1) {
+      prev = rho_o;
+    } else if (std::abs(dx) >= std::abs(dy)) {
+      const int ic = dx > 0 ? i - 1 : i + 1;
+      prev = OnLine(j - dy / std::abs(dx), ny, [&](int jj) { return Rho(ic, jj); });
+    } else {
+      const int jc = dy > 0 ? j - 1 : j + 1;
+      prev = OnLine(i - dx / std::abs(dy), nx, [&](int ii) { return Rho(ii, jc); });
+    }
+    return std::min(prev, phi[j * nx + i]);
+  }
+
+  template <class F>
+  static double OnLine(double q, int n, const F& rho) {
+    const int q0 = static_cast<int>(std::floor(q));
+    const double f = q - q0;
+    if (f == 0) return rho(q0);
+    if (q0 < 0) return rho(0);
+    if (q0 + 1 >= n) return rho(n - 1);
+    return (1 - f) * rho(q0) + f * rho(q0 + 1);
+  }
+};
+
+TEST(Visibility, SweepOnAHandGridMatchesEq214) {
+  const std::vector<double> phi = HandPhi();
+  const SdfGrid sdf({0, 0}, 1.0, 7, 5, phi, 0.1);
+  // Vantage at the centre of cell (1, 2): rho_o = phi(1, 2) = 1.3 - 0.4 + 0.2 = 1.1.
+  const VisibilityMap m = ComputeVisibility(sdf, {1.5, 2.5}, Untruncated());
+  // The vantage row, by hand: rho(i, 2) = min(phi(1, 2), ..., phi(i, 2)).
+  EXPECT_NEAR(m.Rho(1, 2), 1.1, 1e-12);
+  EXPECT_NEAR(m.Rho(2, 2), 1.1, 1e-12);   // phi(2, 2) = 1.6 - 0.4 + 0.1 = 1.3
+  EXPECT_NEAR(m.Rho(0, 2), 0.6, 1e-12);   // phi(0, 2) = 1 - 0.4
+  EXPECT_NEAR(m.Rho(3, 2), -0.5, 1e-12);  // the obstacle
+  for (int i = 4; i < 7; ++i) {           // the shadow behind it
+    EXPECT_NEAR(m.Rho(i, 2), -0.5, 1e-12) << i;
+    EXPECT_FALSE(m.Visible(i, 2)) << i;
+  }
+  // (5, 3): dx = 4, dy = 1, the ray crosses column 4 a quarter row down:
+  // rho = min(phi(5, 3), 0.75 rho(4, 3) + 0.25 rho(4, 2)) = 0.75 rho(4, 3) - 0.125.
+  EXPECT_NEAR(m.Rho(5, 3), std::min(phi[3 * 7 + 5], 0.75 * m.Rho(4, 3) + 0.25 * -0.5), 1e-12);
+  EXPECT_EQ(m.Rho(6, 0), 0.0);
+  EXPECT_TRUE(m.Visible(6, 0));
+  EXPECT_TRUE(m.Visible(0, 4));
+  for (const Vector2d& v : {Vector2d(1.5, 2.5), Vector2d(2.2, 1.9), Vector2d(5.9, 4.6), Vector2d(0.3, 0.8)}) {
+    const VisibilityMap mv = ComputeVisibility(sdf, v, Untruncated());
+    const double a = v.x() - 0.5, b = v.y() - 0.5;
+    // Bilinear phi at the vantage point (centres at integers in index coordinates).
+    const int i0 = std::clamp(static_cast<int>(std::floor(a)), 0, 5), j0 = std::clamp(static_cast<int>(std::floor(b)), 0, 3);
+    const double fx = std::clamp(a - i0, 0.0, 1.0), fy = std::clamp(b - j0, 0.0, 1.0);
+    auto at = [&](int i, int j) { return phi[j * 7 + i]; };
+    const double rho_o = (1 - fy) * ((1 - fx) * at(i0, j0) + fx * at(i0 + 1, j0)) +
+                         fy * ((1 - fx) * at(i0, j0 + 1) + fx * at(i0 + 1, j0 + 1));
+    const HandGrid ref{phi, 7, 5, a, b, rho_o};
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 7; ++i) {
+        const double want = ref.Rho(i, j);
+        EXPECT_NEAR(mv.Rho(i, j), want, 1e-12) << i << ", " << j << " vantage " << v.transpose();
+        EXPECT_EQ(mv.Visible(i, j), want >= 0) << i << ", " << j << " vantage " << v.transpose();
+      }
+  }
+}
+
 TEST(Visibility, EmptyWorldIsAllVisible) {
   const SdfGrid sdf = Grid([](const Vector2d&) { return 1e3; }, 0.05);
   const VisibilityMap m = ComputeVisibility(sdf, {0.13, -0.71}, Untruncated());

@@ -161,6 +161,128 @@ TEST_F(HandCase, CollisionRiskTerm) {
               1e-12);
 }
 
+// (4.15)-(4.20), (4.25)-(4.27) at a curved lambda, by hand. N = 2 (nodes
+// tau = -1, 0, 1), lambda = (1, 1.2, 1), i.e. lambda(tau) = 1 + 0.2 (1 - tau^2):
+// d lambda/d tau = -0.4 tau = (0.4, 0, -0.4), d2 lambda/d tau2 = -0.4.
+// Prey (0, 0) -> (1, 0) in t_f - t0 = 10 s (x_p' = (0.1, 0)), x_r = (0.5, -1),
+// d tau/dt = 0.2: lambda' = (0.08, 0, -0.08) /s, lambda'' = -0.016 /s^2.
+// x_p - x_r = (-0.5, 1), (0, 1), (0.5, 1) at the nodes, so
+//   x_a   = x_r + lambda (x_p - x_r)                = (0, 0), (0.5, 0.2), (1, 0)
+//   x_a'  = lambda' (x_p - x_r) + lambda x_p'       = (0.06, 0.08), (0.12, 0), (0.06, -0.08)
+//   x_a'' = lambda'' (x_p - x_r) + 2 lambda' x_p'   = (0.024, -0.016), (0, -0.016), (-0.024, -0.016)
+//   v = 0.1, 0.12, 0.1;  w = (x' y'' - y' x'') / v^2 = -0.288, -0.00192/0.0144, -0.288.
+struct CurvedCase : ::testing::Test {
+  Lgl lgl = MakeLgl(2);
+  VmcGeometry g = Geometry({0, 0}, {1, 0}, {0.5, -1});
+  VmcPath p;
+  void SetUp() override { EvaluateVmcPath(lgl, g, Eigen::Vector3d(1, 1.2, 1), 10.0, &p); }
+};
+
+TEST_F(CurvedCase, NodeQuantitiesOfEqs416To427) {
+  const double x[] = {0, 0.5, 1}, y[] = {0, 0.2, 0}, vx[] = {0.06, 0.12, 0.06}, vy[] = {0.08, 0, -0.08};
+  const double ax[] = {0.024, 0, -0.024}, ay[] = {-0.016, -0.016, -0.016}, v[] = {0.1, 0.12, 0.1};
+  const double w[] = {-0.288, -0.00192 / 0.0144, -0.288}, t[] = {0, 5, 10};
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(p.t(k), t[k], 1e-12) << k;
+    EXPECT_NEAR(p.x(k), x[k], 1e-12) << k;
+    EXPECT_NEAR(p.y(k), y[k], 1e-12) << k;
+    EXPECT_NEAR(p.vx(k), vx[k], 1e-12) << k;
+    EXPECT_NEAR(p.vy(k), vy[k], 1e-12) << k;
+    EXPECT_NEAR(p.ax(k), ax[k], 1e-12) << k;
+    EXPECT_NEAR(p.ay(k), ay[k], 1e-12) << k;
+    EXPECT_NEAR(p.v(k), v[k], 1e-12) << k;
+    EXPECT_NEAR(p.w(k), w[k], 1e-10) << k;
+  }
+  EXPECT_NEAR(p.theta(0), std::atan2(0.08, 0.06), 1e-12);
+  EXPECT_NEAR(p.theta(2), -std::atan2(0.08, 0.06), 1e-12);
+}
+
+TEST_F(CurvedCase, MinimumTimeCostTerms) {
+  // (4.28) with v_max = 0.11, w_max = 0.2, an obstacle of safe radius 0.1 at
+  // (0.5, 0.25) (node 1 is 0.05 from it): time 10; C1 (0.12 - 0.11) / 1 cm =
+  // 100; C2 (2 x 0.088) = 17.6; C3 (1/0.05 - 1/0.1) = 1000.
+  SafeRadiusObstacles obs;
+  obs.Add({0.5, 0.25}, 0.1);
+  CostSpec spec;
+  spec.v_max_mps = 0.11;
+  spec.w_max_radps = 0.2;
+  spec.obstacles = &obs;
+  const CostTerms c = EvaluateCost(p, spec);
+  EXPECT_NEAR(c.time, 10.0, 1e-12);
+  EXPECT_NEAR(c.speed, 100.0, 1e-9);
+  EXPECT_NEAR(c.turn, 17.6, 1e-9);
+  EXPECT_NEAR(c.obstacle, 1000.0, 1e-9);
+  EXPECT_NEAR(c.total(), 1127.6, 1e-8);
+  const Violations viol = CheckConstraints(p, spec);
+  EXPECT_EQ(viol.violating_nodes, 3);  // node 1 too fast and too close, nodes 0, 2 turn too fast
+  EXPECT_NEAR(viol.max_speed_excess_mps, 0.01, 1e-12);
+  EXPECT_NEAR(viol.max_turn_excess_radps, 0.088, 1e-10);
+  EXPECT_NEAR(viol.min_margin_m, -0.05, 1e-12);
+}
+
+TEST_F(CurvedCase, TerminalStartHeadingAndRiskTerms) {
+  // (4.31) with t_d = 12 and gamma_d = 0: I_T |12 - 10| = 2; chords to the goal
+  // (1, 0) from node 0 (heading 0) and node 1 (atan2(-0.2, 0.5)): I_A 0.3805;
+  // start heading 0 against atan2(0.08, 0.06): I_S 0.9273.
+  // (4.29)-(4.30): a teammate standing at node 1's point at t = 0, 5, 10 s:
+  // node 1 pairs exp(-(0 + 5)), exp(0), exp(-5); node 0 and 2 pairs are
+  // 0.54 m away (exponent > 50, cut): C0 (1 + 2 e^-5).
+  CostSpec spec;
+  spec.v_max_mps = 1;
+  spec.w_max_radps = 1;
+  spec.arrival_time_s = 12.0;
+  spec.arrival_heading_rad = 0.0;
+  spec.start_heading_rad = 0.0;
+  TeammatePath mate;
+  mate.t = Eigen::Vector3d(0, 5, 10);
+  mate.x = Eigen::Vector3d(0.5, 0.5, 0.5);
+  mate.y = Eigen::Vector3d(0.2, 0.2, 0.2);
+  spec.teammates.push_back(mate);
+  const CostTerms c = EvaluateCost(p, spec);
+  EXPECT_NEAR(c.time, 2.0, 1e-12);
+  spec.arrival_time_s = 7.5;  // early or late alike: |t_err|
+  EXPECT_NEAR(EvaluateCost(p, spec).time, 2.5, 1e-12);
+  spec.arrival_time_s = 12.0;
+  EXPECT_NEAR(c.angle, 10.0 * std::atan2(0.2, 0.5), 1e-11);
+  EXPECT_NEAR(c.start_heading, 10.0 * std::atan2(0.08, 0.06), 1e-11);
+  EXPECT_NEAR(c.risk, 100.0 * (1 + 2 * std::exp(-5.0)), 1e-9);
+  EXPECT_EQ(c.penalty(), 0.0);
+  // Only the chords of the last n nodes before N count (k = N - n .. N - 1).
+  EXPECT_NEAR(TerminalAngleError(p, kPi / 2, 1), kPi / 2 + std::atan2(0.2, 0.5), 1e-12);
+  EXPECT_NEAR(TerminalAngleError(p, kPi / 2, 2), kPi / 2 + (kPi / 2 + std::atan2(0.2, 0.5)), 1e-12);
+  spec.arrival_heading_rad = kPi / 2;
+  spec.weights.angle_nodes = 1;
+  EXPECT_NEAR(EvaluateCost(p, spec).angle, 10.0 * (kPi / 2 + std::atan2(0.2, 0.5)), 1e-11);
+}
+
+TEST_F(CurvedCase, RepairStretchesTimeByTheWorstRateRatio) {
+  // v_max = 0.1, w_max = 0.2: ratios 0.12 / 0.1 = 1.2 and 0.288 / 0.2 = 1.44;
+  // the path is the same curve with t_f - t0 = 14.4 s (here from t0 = 2 s).
+  g.t0_s = 2.0;
+  EvaluateVmcPath(lgl, g, Eigen::Vector3d(1, 1.2, 1), 12.0, &p);
+  const double r = RepairFinalTime(&p, 2.0, 0.1, 0.2);
+  EXPECT_NEAR(r, 1.44, 1e-9);
+  VmcPath slow;
+  EvaluateVmcPath(lgl, g, Eigen::Vector3d(1, 1.2, 1), 16.4, &slow);
+  EXPECT_NEAR(p.t(0), 2.0, 1e-12);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(p.t(k), slow.t(k), 1e-9) << k;
+    EXPECT_NEAR(p.x(k), slow.x(k), 1e-15) << k;
+    EXPECT_NEAR(p.vx(k), slow.vx(k), 1e-12) << k;
+    EXPECT_NEAR(p.vy(k), slow.vy(k), 1e-12) << k;
+    EXPECT_NEAR(p.v(k), slow.v(k), 1e-12) << k;
+    EXPECT_NEAR(p.ax(k), slow.ax(k), 1e-12) << k;
+    EXPECT_NEAR(p.ay(k), slow.ay(k), 1e-12) << k;
+    EXPECT_NEAR(p.w(k), slow.w(k), 1e-10) << k;
+    EXPECT_LE(std::abs(p.w(k)), 0.2) << k;
+  }
+  EXPECT_NEAR(p.w(0), -0.2, 1e-10);
+  // Only v_max binding (w_max = 1): the speed ratio 1.2 decides.
+  EvaluateVmcPath(lgl, g, Eigen::Vector3d(1, 1.2, 1), 12.0, &p);
+  EXPECT_NEAR(RepairFinalTime(&p, 2.0, 0.1, 1.0), 1.2, 1e-9);
+  EXPECT_NEAR(p.v(1), 0.1, 1e-9);
+}
+
 TEST(Vmc, RepairSlowsThePathToTheLimits) {
   const Lgl lgl = MakeLgl(6);
   const VmcGeometry g = Geometry({0, 0}, {1, 0}, {0.5, -5});

@@ -43,10 +43,18 @@ TEST(Vmcpso, MinimumTimeOnTheThesisArenaIsFeasibleAndShort) {
 }
 
 // Table 4.2: t_d in {20, 25, 30} s x gamma_d in {0, 45, 90} deg, cost (4.31).
-// Thesis J per cell (same order): its optimiser's results, our bound.
+// Two bounds per cell on the medians over seeds 1-5: the thesis's J (mrsim
+// must still beat its optimiser), and mrsim's own medians of J and planned
+// |t_err| as README "mrsim exp vmcpso-table" documents them (same seeds, same
+// settings) with a margin of 50 % (+ 5 ms for |t_err|, whose documented
+// values are down to 0.3 ms) for round-off on other CPUs: a cost regression
+// of that size fails in every cell.
 TEST(Vmcpso, TerminalTimeAndAngleCasesOfTable42) {
   const double td[] = {20, 25, 30}, gd[] = {0, 45, 90};
   const double thesis_J[3][3] = {{3.2251, 3.8580, 4.6457}, {9.5107, 7.5441, 10.5731}, {1.7508, 2.1583, 3.4264}};
+  const double readme_J[3][3] = {{1.320, 0.158, 0.123}, {0.047, 0.027, 0.032}, {0.618, 0.079, 0.142}};
+  const double readme_terr[3][3] = {
+      {1.008, 0.0008485, 0.0002676}, {0.0007855, 0.001636, 0.0004507}, {0.3475, 0.002707, 0.002623}};
   for (int i = 0; i < 3; ++i) {      // gamma
     for (int j = 0; j < 3; ++j) {    // t_d
       experiments::PlanProblem a = Arena();
@@ -63,12 +71,11 @@ TEST(Vmcpso, TerminalTimeAndAngleCasesOfTable42) {
       }
       const std::string where = "t_d " + std::to_string(td[j]) + " gamma " + std::to_string(gd[i]);
       EXPECT_LT(Median(J), thesis_J[i][j]) << where;
+      EXPECT_LE(Median(J), 1.5 * readme_J[i][j]) << where;
       // At t_d = 20 s an arrival from due west or south needs more than the
       // 1.5 s of slack the straight line leaves: the optimum of (4.31) arrives
       // a fraction of a second late rather than pay 10/rad of heading error.
-      if (td[j] > 20 || gd[i] == 45) {
-        EXPECT_LE(Median(terr), 0.05) << where;
-      }
+      EXPECT_LE(Median(terr), 1.5 * readme_terr[i][j] + 0.005) << where;
     }
   }
 }
@@ -129,6 +136,62 @@ TEST(Vmcpso, HarmonicInitialisationFollowsEq422) {
     const Eigen::VectorXd c = S.colPivHouseholderQr().solve(d);
     EXPECT_LT((S * c - d).norm(), 1e-12);
     EXPECT_LE(c.cwiseAbs().maxCoeff(), 0.2 + 1e-12);  // r in [-1, 1] times A
+  }
+}
+
+// The swarm cost (one matrix product for all particles, then (4.16)-(4.31))
+// against the path built node by node: lambda_k = 1 + sum_m c_m sin(m pi h_k),
+// h_k = (tau_k + 1) / 2, lambda_0 = lambda_N = 1, then EvaluateVmcPath, the
+// final-time repair and EvaluateCost.
+TEST(VmcBatchCost, EqualsTheCostOfThePathBuiltNodeByNode) {
+  const int N = 6;
+  const Lgl lgl = MakeLgl(N);
+  VmcGeometry g;
+  g.start = {0, 0};
+  g.goal = {1, 0.5};
+  g.reference = {1.5, -2};
+  g.t0_s = 1.0;
+  SafeRadiusObstacles obs;
+  obs.Add({0.5, 0.3}, 0.15);
+  CostSpec spec;
+  spec.v_max_mps = 0.1;
+  spec.w_max_radps = 0.5;
+  spec.arrival_time_s = 14.0;
+  spec.arrival_heading_rad = 0.3;
+  spec.start_heading_rad = -0.2;
+  spec.obstacles = &obs;
+  Eigen::MatrixXd X(N, 3);
+  X << 0.02, -0.05, 0.0,  //
+      -0.03, 0.01, 0.04,  //
+      0.01, 0.0, -0.02,   //
+      0.0, 0.02, 0.01,    //
+      0.005, -0.01, 0.0,  //
+      9.0, 15.0, 30.0;    // t_f: too fast (repaired), about right, slow
+  for (bool repair : {false, true}) {
+    VmcBatchCost batch(lgl, g, spec, repair, HarmonicBasis(lgl));
+    Eigen::VectorXd J(3);
+    batch(X, J);
+    for (int s = 0; s < 3; ++s) {
+      Eigen::VectorXd lambda = Eigen::VectorXd::Ones(N + 1);
+      for (int k = 1; k < N; ++k)
+        for (int m = 1; m < N; ++m) lambda(k) += X(m - 1, s) * std::sin(m * std::numbers::pi * (lgl.tau(k) + 1) / 2);
+      VmcPath p;
+      EvaluateVmcPath(lgl, g, lambda, X(N - 1, s), &p);
+      if (repair) RepairFinalTime(&p, g.t0_s, spec.v_max_mps, spec.w_max_radps);
+      const double want = EvaluateCost(p, spec).total();
+      EXPECT_NEAR(J(s), want, 1e-9 * std::max(1.0, std::abs(want))) << "particle " << s << " repair " << repair;
+      Eigen::VectorXd decoded;
+      double tf = 0;
+      VmcPath dp;
+      batch.Decode(X.col(s), &decoded, &tf, &dp);
+      EXPECT_LT((decoded - lambda).cwiseAbs().maxCoeff(), 1e-14);
+      EXPECT_NEAR(tf, p.t(N), 1e-12);
+    }
+    if (repair) {
+      VmcPath p;
+      EvaluateVmcPath(lgl, g, Eigen::VectorXd::Ones(N + 1), 9.0, &p);
+      EXPECT_GT(RepairFinalTime(&p, g.t0_s, spec.v_max_mps, spec.w_max_radps), 1.0);  // particle 0 was too fast
+    }
   }
 }
 

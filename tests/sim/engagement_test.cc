@@ -144,6 +144,51 @@ TEST(Engagement, KillFrequenciesMatchProbabilities) {
   }
 }
 
+// The draws of one step, replayed from a copy of the stream: shots in order
+// robots 0, 1, then threats 0, 1; shot k kills iff u_k < mu_k (Bern(S = 0 | mu),
+// (2.7)-(2.8)), u_k the k-th Uniform() of the stream; kills after all draws.
+// U3 at x = 0 and U2 at x = 1 face T2 at x = 5 and T3 at x = 6:
+//   robot 0 (U3): T2 and T3 both mu 0.8, the nearer T2;  robot 1 (U2): T2 (0.8; T3 is 0);
+//   threat 0 (T2): only U2 (0.5; U3 is 0);  threat 1 (T3): U3 and U2 both 0.5, the nearer U2.
+TEST(Engagement, StepDrawsOneBernoulliPerShotInUnitOrder) {
+  const Geometry g{WorldDef{}};
+  const Engagement e(Def(10.0), g);
+  int both_dead = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    planners::Rng rng(seed), replay(seed);
+    std::vector<EngagementUnit> robots{Unit(3, 0), Unit(2, 1)}, threats{Unit(2, 5), Unit(3, 6)};
+    std::vector<EngagementEvent> log;
+    const int destroyed = e.Step(2.0, robots, threats, rng, &log);
+    ASSERT_EQ(log.size(), 4u) << seed;
+    const Side side[4] = {Side::kRobot, Side::kRobot, Side::kThreat, Side::kThreat};
+    const int attacker[4] = {0, 1, 0, 1}, target[4] = {0, 0, 1, 1};
+    const double mu[4] = {0.8, 0.8, 0.5, 0.5};
+    bool killed[4];
+    for (int k = 0; k < 4; ++k) {
+      killed[k] = replay.Uniform() < mu[k];
+      EXPECT_EQ(log[k].attacker_side, side[k]) << seed << " shot " << k;
+      EXPECT_EQ(log[k].attacker, attacker[k]) << seed << " shot " << k;
+      EXPECT_EQ(log[k].target, target[k]) << seed << " shot " << k;
+      EXPECT_EQ(log[k].p_kill, mu[k]) << seed << " shot " << k;
+      EXPECT_EQ(log[k].killed, killed[k]) << seed << " shot " << k;
+      EXPECT_EQ(log[k].t_s, 2.0);
+    }
+    const bool t0_dead = killed[0] || killed[1], r1_dead = killed[2] || killed[3];
+    EXPECT_EQ(threats[0].status.S, !t0_dead) << seed;
+    EXPECT_EQ(robots[1].status.S, !r1_dead) << seed;
+    EXPECT_TRUE(robots[0].status.S && threats[1].status.S) << seed;
+    EXPECT_EQ(destroyed, int{t0_dead} + int{r1_dead}) << seed;
+    // Every attacker's weapon is now cooling down from t_a = 2 (2.9).
+    for (const auto* side_units : {&robots, &threats})
+      for (const EngagementUnit& u : *side_units) EXPECT_EQ(u.status.t_attack_s, 2.0) << seed;
+    EXPECT_EQ(rng.NextU64(), replay.NextU64()) << seed;  // exactly four draws
+    both_dead += t0_dead && r1_dead;
+  }
+  // Kills take effect after all draws: T2 fires although it may die in the
+  // same step (P(both die) = 0.96 * 0.75 per seed).
+  EXPECT_GT(both_dead, 0);
+}
+
 TEST(Engagement, SimultaneousFireCanDestroyBoth) {
   const Geometry g{WorldDef{}};
   EngagementDef d = Def(10.0);
@@ -187,6 +232,26 @@ TEST(Engagement, PreferredTargetAndOnlyPreferred) {
   log.clear();
   strict.Step(0.5, robots, threats, rng, &log, {1});
   EXPECT_TRUE(log.empty());
+}
+
+TEST(Engagement, NoShotAtAnEnemyThatIsNotSeen) {
+  // (2.7): a robot fires only at a threat with V = 1. With a 3 m vision range
+  // a threat 5 m away is in attack range (10 m) but unseen, so nobody fires;
+  // at 2 m both sides see each other and fire.
+  const Geometry g{WorldDef{}};
+  EngagementOptions o;
+  o.vision_range_m = 3.0;
+  const Engagement e(Def(10.0), g, o);
+  planners::Rng rng(1);
+  std::vector<EngagementUnit> robots{Unit(3, 0)}, threats{Unit(3, 5)};
+  std::vector<EngagementEvent> log;
+  e.Step(0, robots, threats, rng, &log);
+  EXPECT_TRUE(robots[0].status.A);
+  EXPECT_FALSE(threats[0].status.V);
+  EXPECT_TRUE(log.empty());
+  threats = {Unit(3, 2)};
+  e.Step(0, robots, threats, rng, &log);
+  EXPECT_EQ(log.size(), 2u);
 }
 
 TEST(Engagement, ObstacleBlocksLineOfSightAndAttack) {

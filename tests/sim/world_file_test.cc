@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 
 #include <nlohmann/json.hpp>
@@ -149,26 +150,61 @@ CliRun Cli(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out, err};
 }
 
-TEST(WorldFileCli, RejectsEveryMalformedCaseWithFileAndLine) {
+// tests/testdata/malformed/expected.txt: "CASE | FILE:LINE | FRAGMENT" per case.
+struct ExpectedDiagnostic {
+  std::string where;     // FILE:LINE, FILE relative to the corpus folder
+  std::string fragment;  // a piece of the message
+};
+
+std::map<std::string, ExpectedDiagnostic> LoadExpectedDiagnostics(const fs::path& file) {
+  std::map<std::string, ExpectedDiagnostic> out;
+  std::ifstream in(file);
+  std::string line;
+  auto trim = [](std::string v) {
+    v.erase(0, v.find_first_not_of(' '));
+    v.erase(v.find_last_not_of(' ') + 1);
+    return v;
+  };
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const size_t a = line.find(" | "), b = line.find(" | ", a + 3);
+    if (a == std::string::npos || b == std::string::npos) {
+      ADD_FAILURE() << file << ": bad line " << line;
+      continue;
+    }
+    out[trim(line.substr(0, a))] = {trim(line.substr(a + 3, b - a - 3)), trim(line.substr(b + 3))};
+  }
+  return out;
+}
+
+TEST(WorldFileCli, RejectsEveryMalformedCaseAtItsLineWithItsMessage) {
+  const fs::path dir = kSrc + "/tests/testdata/malformed";
+  const auto expected = LoadExpectedDiagnostics(dir / "expected.txt");
   std::vector<fs::path> cases;
-  for (const auto& e : fs::directory_iterator(kSrc + "/tests/testdata/malformed"))
+  for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".world") cases.push_back(e.path());
   std::sort(cases.begin(), cases.end());
   ASSERT_GE(cases.size(), 25u);
+  EXPECT_EQ(expected.size(), cases.size()) << "expected.txt and the corpus differ";
   const std::regex line_re(R"(^(\S+):(\d+): .+$)");
   for (const auto& c : cases) {
+    const auto want = expected.find(c.filename().string());
+    ASSERT_NE(want, expected.end()) << c << " has no line in expected.txt";
     const CliRun r = Cli("world check " + c.string());
     EXPECT_EQ(r.code, 2) << c << "\n" << r.err;  // not 0, not a crash (>= 128), not a timeout (124)
     EXPECT_TRUE(r.out.empty()) << c;
     ASSERT_FALSE(r.err.empty()) << c;
     std::istringstream lines(r.err);
     std::string line;
-    while (std::getline(lines, line)) {
+    std::getline(lines, line);
+    // The first diagnostic names the defect: its file and line, then what is wrong.
+    const std::string prefix = (dir / want->second.where).string() + ": ";
+    EXPECT_EQ(line.compare(0, prefix.size(), prefix), 0) << c << ": " << line << "\nwanted " << prefix;
+    EXPECT_NE(line.find(want->second.fragment), std::string::npos) << c << ": " << line;
+    do {
       std::smatch m;
       ASSERT_TRUE(std::regex_match(line, m, line_re)) << c << ": " << line;
-      EXPECT_NE(m[1].str().find("tests/testdata/malformed/"), std::string::npos) << line;
-      EXPECT_GE(std::stoi(m[2].str()), 1) << line;
-    }
+    } while (std::getline(lines, line));
     // No partial state: `world info` prints nothing on stdout either.
     const CliRun info = Cli("world info " + c.string());
     EXPECT_EQ(info.code, 2) << c;
