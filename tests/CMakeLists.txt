@@ -86,3 +86,10 @@ mrsim_add_test(surveillance_test
   experiments/cli_exp_surveillance_test.cc
 )
 add_dependencies(surveillance_test mrsim)  # cli_exp_surveillance_test runs the CLI
+# The mutant list of `make mutation` still matches the sources (patterns found
+# exactly once); the mutation run itself is `make mutation`, not part of ctest.
+find_program(MRSIM_PYTHON3 python3)
+if(MRSIM_PYTHON3)
+  add_test(NAME MutationList.PatternsMatchTheSources
+           COMMAND ${MRSIM_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/mutation/mutate.py --check)
+endif()

@@ -59,6 +59,34 @@ def parse_list(path):
     return mutants
 
 
+def sync_tree(src, dst):
+    """Makes dst a copy of src's files (without build*/, out/, .git). Files
+    whose content is unchanged keep their mtime, so the kept build directory
+    only rebuilds what changed; copied files get a new mtime."""
+    def skip(rel):
+        top = rel.parts[0]
+        return top.startswith("build") or top in ("out", ".git") or ".git" in rel.parts
+    wanted = set()
+    for path in sorted(src.rglob("*")):
+        rel = path.relative_to(src)
+        if skip(rel) or path.is_dir():
+            continue
+        wanted.add(rel)
+        target = dst / rel
+        data = path.read_bytes()
+        if target.is_file() and target.read_bytes() == data:
+            continue
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(data)
+        target.chmod(path.stat().st_mode & 0o777)
+    for path in sorted(dst.rglob("*"), reverse=True):
+        rel = path.relative_to(dst)
+        if skip(rel):
+            continue
+        if path.is_file() and rel not in wanted:
+            path.unlink()
+
+
 def run(cmd, cwd=None, timeout=None, env=None):
     try:
         p = subprocess.run(cmd, cwd=cwd, env=env, timeout=timeout, stdout=subprocess.PIPE,
@@ -80,6 +108,8 @@ def main():
     ap.add_argument("--only", default="", help="comma-separated mutant names (default: all)")
     ap.add_argument("--first", type=int, default=0, help="run only the first N mutants (smoke)")
     ap.add_argument("--report", default="", help="also write the report here")
+    ap.add_argument("--check", action="store_true",
+                    help="only check the list: every pattern occurs exactly once in the source tree")
     args = ap.parse_args()
 
     mutants = parse_list(args.list)
@@ -93,14 +123,17 @@ def main():
         mutants = mutants[: args.first]
 
     src, work = Path(args.source).resolve(), Path(args.work).resolve()
+    for m in mutants:
+        f = src / m["file"]
+        n = f.read_text().count(m["from"]) if f.is_file() else 0
+        if n != 1:
+            sys.exit(f"{args.list}:{m['line']}: mutant {m['name']}: pattern found {n} times in {m['file']} (need 1)")
+    if args.check:
+        print(f"{len(mutants)} mutants, every pattern found once")
+        return 0
     tree, build = work / "tree", work / "tree" / "build"
     work.mkdir(parents=True, exist_ok=True)
-    # Copy the tree; --checksum keeps the mtimes of unchanged files, so the
-    # kept build directory only rebuilds what changed.
-    code, out = run(["rsync", "-rlp", "--checksum", "--delete", "--exclude=/build*", "--exclude=/out",
-                     "--exclude=.git", f"{src}/", f"{tree}/"])
-    if code != 0:
-        sys.exit(f"rsync failed:\n{out}")
+    sync_tree(src, tree)
     env = dict(os.environ)
     env.setdefault("CCACHE_DIR", "/work/.ccache")
     env["CCACHE_BASEDIR"] = str(work)  # paths below it hash relative: hits from other trees' builds
