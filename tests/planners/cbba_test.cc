@@ -289,6 +289,24 @@ TEST(Cbba, UnwarpedBidIsTheRawMarginalScore) {
   EXPECT_NEAR(agent.winning_bids()[2], 11.0 / 30, 1e-12);  // (3.5): rises along the bundle
 }
 
+// Two tasks capped at once: T0 (-2, 0), T1 (2, 0), T2 (4, 0), T3 (3, 0), M =
+// ones, agent at the origin. Steps 1-2 as above give p = [T1, T0] (T0 and T1
+// tie at 1/2, then 1/6 at either position), bids 1/2, 1/6. Step 3 (S = 2/3):
+// T2 best between T1 and T0, 1/2 + 1/4 + 1/10 - 2/3 = 11/60; T3 there,
+// 1/2 + 1/3 + 1/8 - 2/3 = 7/24. Both warp to 1/6; the larger c_ij (T3) is
+// taken, not the lower task index.
+TEST(Cbba, WarpedBidsThatTieGoToTheLargestMarginalScore) {
+  const std::vector<CbbaTaskSpec> tasks = {{0, 1, {-2, 0}}, {1, 1, {2, 0}}, {2, 1, {4, 0}}, {3, 1, {3, 0}}};
+  CbbaSettings s;
+  s.max_tasks = 3;
+  CbbaAgent agent(0, {0, 1, {0, 0}}, &tasks, &s, 1);
+  agent.BuildBundle();
+  EXPECT_EQ(agent.bundle(), (std::vector<int>{0, 1, 3}));
+  EXPECT_EQ(agent.path(), (std::vector<int>{1, 3, 0}));
+  EXPECT_NEAR(agent.winning_bids()[3], 1.0 / 6, 1e-12);
+  EXPECT_NEAR(agent.Score(), 1.0 / 2 + 1.0 / 3 + 1.0 / 8, 1e-12);
+}
+
 // Warping decides who wins T2: agent 1 sits 2.8 m beyond T2 and bids
 // 1/2.8 = 0.357 on it, between agent 0's warped bid 1/3 and its raw 11/30.
 // Agent 1's other bids stay below agent 0's (T1: 1/3.8 or less against 1/3,
