@@ -102,6 +102,29 @@ TEST(Epo, CommonRandomNumbersSameEpisodesEveryCall) {
   for (int c : seen) EXPECT_EQ(c, 3 * 4);
 }
 
+TEST(Epo, ParticlesAreRowMajorScoringMatrices) {
+  // A particle is (m11 m12 m13 m21 ... m33): row k of M is robot type k.
+  Eigen::VectorXd x(9);
+  x << 1, 2, 3, 4, 5, 6, 7, 8, 9;
+  const Eigen::Matrix3d M = MatrixFromParticle(x);
+  EXPECT_EQ(M, (Eigen::Matrix3d() << 1, 2, 3, 4, 5, 6, 7, 8, 9).finished());
+  EXPECT_EQ(ParticleFromMatrix(M), x);
+  // The evaluator sees the matrix of each stored position, read row-major.
+  std::vector<Eigen::Matrix3d> seen;
+  std::mutex mu;
+  EpisodeEvaluator record = [&](const Eigen::Matrix3d& m, int, int) {
+    std::lock_guard<std::mutex> lock(mu);
+    seen.push_back(m);
+    return 0.0;
+  };
+  Epo epo(Sized(2, 1, 1), record, 4);
+  epo.Iterate();
+  ASSERT_EQ(seen.size(), 2u);
+  for (int s = 0; s < 2; ++s)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(seen[s](r, c), epo.state().positions[0][s][3 * r + c]) << s;
+}
+
 TEST(Epo, RejectsBadOptionsAndStates) {
   EpoOptions o;
   o.particles = 0;
