@@ -26,12 +26,35 @@ endif()
 option(MRSIM_X86_64_V3 "Compile for x86-64-v3 (AVX2, FMA)" ${_mrsim_v3_default})
 option(MRSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MRSIM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Warnings are errors in the normal build. The sanitizer and fuzzing builds
+# turn this off: GCC 12 with -fsanitize=address,undefined reports a false
+# maybe-uninitialized inside std::function under <regex>, and clang warns
+# where GCC does not.
+option(MRSIM_WERROR "Treat warnings as errors" ON)
+# make test-asan: AddressSanitizer + UndefinedBehaviorSanitizer on every target.
+option(MRSIM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# make fuzz: libFuzzer targets under tests/fuzz (clang only; implies the sanitizers).
+option(MRSIM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+if(MRSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MRSIM_FUZZ needs clang: CXX=clang++ cmake -DMRSIM_FUZZ=ON ... (make fuzz does this)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+elseif(MRSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Warnings are errors on our own code only (never on third-party headers,
 # which are included as SYSTEM by their imported targets).
 function(mrsim_target_options target)
   # -fno-math-errno: nothing reads errno, and sqrt can then vectorise.
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -fno-math-errno)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -fno-math-errno)
+  if(MRSIM_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
   if(MRSIM_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
   elseif(MRSIM_X86_64_V3)
@@ -54,4 +77,9 @@ if(MRSIM_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+# The fuzz targets: libFuzzer programs with MRSIM_FUZZ, and in every test
+# build the same entry points as corpus-replay tests (no clang needed).
+if(MRSIM_FUZZ OR MRSIM_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -8,9 +8,10 @@ SUDO  := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 DEB_PACKAGES := cmake make g++ pkg-config libeigen3-dev nlohmann-json3-dev \
   libgtest-dev libbenchmark-dev libbullet-dev libfcl-dev libassimp-dev \
   libosmesa6-dev liburdfdom-dev libtinyxml-dev libtinyxml2-dev ffmpeg \
-  python3-matplotlib libsdformat-dev zlib1g-dev
+  python3-matplotlib libsdformat-dev zlib1g-dev clang libclang-rt-14-dev \
+  libfuzzer-14-dev
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test test-asan fuzz demo bench clean
 
 all: build
 
@@ -32,6 +33,39 @@ build: configure
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# AddressSanitizer + UndefinedBehaviorSanitizer: its own build folder, the
+# whole suite with leak detection on. -Werror stays out of this build only
+# (GCC 12 reports a false maybe-uninitialized in std::function under <regex>
+# with the sanitizers). tests/sanitizers/lsan.supp names the third-party leaks.
+ASAN_BUILD ?= build-asan
+SANITIZER_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0 \
+  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitizers/lsan.supp:print_suppressions=0 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+test-asan: deps
+	@[ -f $(ASAN_BUILD)/CMakeCache.txt ] || cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DMRSIM_SANITIZE=ON -DMRSIM_WERROR=OFF -DMRSIM_BUILD_BENCH=OFF
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && $(SANITIZER_ENV) ctest --output-on-failure -j $(JOBS) --timeout 1800
+
+# libFuzzer (clang): tests/fuzz/README.md. Each target runs FUZZ_SECONDS with
+# its seed corpus (tests/fuzz/corpus/T); new inputs go to $(FUZZ_BUILD)/corpus/T,
+# crashes to $(FUZZ_BUILD)/artifacts/.
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?= world urdf mesh plan cbba
+fuzz: deps
+	@[ -f $(FUZZ_BUILD)/CMakeCache.txt ] || CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMRSIM_FUZZ=ON -DMRSIM_WERROR=OFF -DMRSIM_BUILD_TESTS=OFF -DMRSIM_BUILD_BENCH=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
+	@mkdir -p $(FUZZ_BUILD)/artifacts
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$t; \
+	  echo "make fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	  $(SANITIZER_ENV) ./$(FUZZ_BUILD)/tests/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
+	    -rss_limit_mb=2048 -max_len=1048576 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$t- $(FUZZ_BUILD)/corpus/$$t tests/fuzz/corpus/$$t || exit 1; \
+	done
 
 # The main job: the thesis's rendezvous experiment (Sect. 4.4) planned with
 # Dec-VMCPSO and driven in Bullet; summary, trajectory, video and snapshots.

@@ -4,6 +4,7 @@ add_library(mrsim_experiments STATIC
   json_input.cc
   cli_plan.cc
   cli_cbba.cc
+  cbba_instance.cc
   cli_run.cc
   cli_world.cc
   cli_render.cc

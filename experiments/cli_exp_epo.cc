@@ -325,11 +325,16 @@ int RunExpEpoCommand(const Args& args) {
   std::unique_ptr<planners::Epo> epo;
   if (resume && fs::exists(checkpoint)) {
     const json cj = ParseJsonText(ReadTextFile(checkpoint.string()), checkpoint.string());
-    if (cj.value("format", "") != "mrsim-epo-checkpoint-1")
-      throw InputError(checkpoint.string() + ": not an mrsim EPO checkpoint");
-    if (cj.at("run") != key)
-      throw InputError(checkpoint.string() + ": run " + cj.at("run").dump() + " does not match the options " + key.dump());
-    epo = std::make_unique<planners::Epo>(opt, train, StateOf(cj));
+    if (!cj.is_object() || !cj.contains("format") || cj["format"] != "mrsim-epo-checkpoint-1")
+      throw InputError(checkpoint.string() + ": not an mrsim EPO checkpoint (delete it or drop --resume)");
+    if (!cj.contains("run") || cj["run"] != key)
+      throw InputError(checkpoint.string() + ": written by a run with other options (" + Describe(cj.value("run", json())) +
+                       ", expected " + sim::Excerpt(key.dump(), 300) + "): delete it or drop --resume");
+    try {  // A damaged checkpoint: name the file, never echo its values.
+      epo = std::make_unique<planners::Epo>(opt, train, StateOf(cj));
+    } catch (const std::exception& e) {
+      throw InputError(checkpoint.string() + ": damaged EPO checkpoint: " + sim::Excerpt(e.what(), 200));
+    }
     if (tty) std::cerr << "exp epo: resuming after iteration " << epo->state().iteration << "\n";
   } else {
     epo = std::make_unique<planners::Epo>(opt, train, seed);

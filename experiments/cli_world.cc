@@ -11,9 +11,11 @@
 #include "planners/rng.h"
 #include "sim/error.h"
 #include "sim/geometry.h"
+#include "sim/input_file.h"
 #include "sim/parse.h"
 #include "sim/world_file.h"
 #include "sim/world_generator.h"
+#include "sim/world_validate.h"
 
 namespace mrsim::experiments {
 
@@ -36,8 +38,10 @@ int Check(const Args& files) {
   if (files.empty()) throw InputError(std::string("world check: missing FILE\n") + kWorldUsage);
   bool ok = true;
   for (const auto& f : files) {
-    const auto diags = sim::CheckFile(f);
+    std::vector<sim::Diagnostic> warnings;
+    const auto diags = sim::CheckFile(f, &warnings);
     for (const auto& d : diags) std::cerr << d.ToString() << "\n";
+    for (const auto& d : warnings) std::cerr << d.ToString() << "\n";  // Warnings do not fail the check.
     ok = ok && diags.empty();
   }
   return ok ? 0 : 2;
@@ -120,6 +124,11 @@ int Generate(const Args& args) {
   }
   if (!seed || !size || !buildings || out.empty())
     throw InputError(std::string("world generate needs --seed, --size, --buildings and -o\n") + kWorldUsage);
+  // About 700 bytes of SDF per building: refuse before generating what
+  // cannot fit in a world file.
+  if (static_cast<double>(*buildings) * 700.0 > static_cast<double>(sim::kMaxWorldFileBytes))
+    throw InputError("--buildings: " + std::to_string(*buildings) + " buildings make a world file larger than " +
+                     sim::SizeText(sim::kMaxWorldFileBytes) + " (at least 700 bytes each; at most about 95000)");
   sim::UrbanWorldOptions o;
   o.width_m = size->first;
   o.height_m = size->second;
@@ -133,7 +142,17 @@ int Generate(const Args& args) {
   sim::WorldDef def = sim::GenerateUrbanWorld(o, rng);
   def.name = "urban_seed" + std::to_string(*seed);
   const fs::path out_dir = fs::path(out).parent_path();
-  sim::WriteFileAtomic(out, sim::WorldToSdf(def, out_dir.empty() ? "." : out_dir.string()));
+  const std::string text = sim::WorldToSdf(def, out_dir.empty() ? "." : out_dir.string());
+  // Refuse, before writing, a world the loader would refuse.
+  if (text.size() > sim::kMaxWorldFileBytes)
+    throw InputError("world generate: the world would be " + std::to_string(text.size() >> 20) +
+                     " MiB, more than the world-file limit of " + sim::SizeText(sim::kMaxWorldFileBytes) +
+                     ": use fewer --buildings");
+  std::vector<sim::Diagnostic> errors;
+  def.source_file = out;
+  sim::ValidateWorld(def, &errors, nullptr);
+  if (!errors.empty()) throw sim::FileError(std::move(errors));
+  sim::WriteFileAtomic(out, text);
   return 0;
 }
 

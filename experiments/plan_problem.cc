@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <numbers>
 #include <set>
@@ -14,6 +15,9 @@ namespace {
 
 using nlohmann::json;
 constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr PlanLimits kLimits;
+constexpr double kMaxTime = 1e6;       // [s] any time in a problem
+constexpr double kMaxAngleDeg = 3600;  // [deg] any heading
 
 }  // namespace
 
@@ -33,25 +37,33 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
   p.start = rd.Point(rd.Required(j, "start"), "start");
   p.goal = rd.Point(rd.Required(j, "goal"), "goal");
   if ((p.goal - p.start).norm() < 1e-9) rd.Fail("goal", "must differ from start");
-  if (j.contains("t0_s")) p.t0_s = rd.Number(j["t0_s"], "t0_s");
-  if (j.contains("start_heading_deg")) c.start_heading_rad = rd.Number(j["start_heading_deg"], "start_heading_deg") * kDeg;
+  if (j.contains("t0_s")) p.t0_s = rd.NumberIn(j["t0_s"], "t0_s", -kMaxTime, kMaxTime);
+  if (j.contains("start_heading_deg"))
+    c.start_heading_rad = rd.NumberIn(j["start_heading_deg"], "start_heading_deg", -kMaxAngleDeg, kMaxAngleDeg) * kDeg;
   if (j.contains("arrival_time_s")) {
-    c.arrival_time_s = rd.Number(j["arrival_time_s"], "arrival_time_s");
+    c.arrival_time_s = rd.NumberIn(j["arrival_time_s"], "arrival_time_s", -kMaxTime, kMaxTime);
     if (!(*c.arrival_time_s > p.t0_s)) rd.Fail("arrival_time_s", "must be later than t0_s");
   }
-  if (j.contains("arrival_heading_deg")) c.arrival_heading_rad = rd.Number(j["arrival_heading_deg"], "arrival_heading_deg") * kDeg;
+  if (j.contains("arrival_heading_deg"))
+    c.arrival_heading_rad = rd.NumberIn(j["arrival_heading_deg"], "arrival_heading_deg", -kMaxAngleDeg, kMaxAngleDeg) * kDeg;
   c.v_max_mps = rd.Positive(rd.Required(j, "v_max"), "v_max");
+  if (c.v_max_mps > kLimits.max_speed_mps) rd.Fail("v_max", "expected at most " + Reader::Short(kLimits.max_speed_mps) + " m/s");
   c.w_max_radps = rd.Positive(rd.Required(j, "w_max_deg"), "w_max_deg") * kDeg;
+  if (c.w_max_radps > kLimits.max_turn_deg_s * kDeg)
+    rd.Fail("w_max_deg", "expected at most " + Reader::Short(kLimits.max_turn_deg_s) + " deg/s");
   if (j.contains("reference_point")) p.reference_point = rd.Point(j["reference_point"], "reference_point");
 
   planners::VmcpsoOptions& o = out.options;
-  if (j.contains("nodes")) o.nodes = rd.Integer(j["nodes"], "nodes", 2);
-  if (j.contains("particles")) o.particles = rd.Integer(j["particles"], "particles", 1);
-  if (j.contains("iterations")) o.iterations = rd.Integer(j["iterations"], "iterations", 1);
-  if (j.contains("harmonics")) o.harmonics = rd.Integer(j["harmonics"], "harmonics", 0);
-  if (j.contains("amplitude")) {
-    o.amplitude = rd.Number(j["amplitude"], "amplitude");
-    if (o.amplitude < 0) rd.Fail("amplitude", "expected a number >= 0");
+  if (j.contains("nodes")) o.nodes = rd.Integer(j["nodes"], "nodes", 2, kLimits.max_nodes);
+  if (j.contains("particles")) o.particles = rd.Integer(j["particles"], "particles", 1, kLimits.max_particles);
+  if (j.contains("iterations")) o.iterations = rd.Integer(j["iterations"], "iterations", 1, kLimits.max_iterations);
+  if (j.contains("harmonics")) o.harmonics = rd.Integer(j["harmonics"], "harmonics", 0, kLimits.max_harmonics);
+  if (j.contains("amplitude")) o.amplitude = rd.NumberIn(j["amplitude"], "amplitude", 0, kLimits.max_amplitude);
+  {
+    const double work = static_cast<double>(o.particles) * o.iterations * (o.nodes + 1);
+    if (work > kLimits.max_work)
+      rd.Fail("particles", "particles x iterations x (nodes + 1) = " + Reader::Short(work) + " exceeds the limit " +
+                               Reader::Short(kLimits.max_work) + " (about a minute of planning)");
   }
 
   for (const auto& [key, ptr] : {std::pair<const char*, bool*>{"harmonic_coordinates", &o.harmonic_coordinates},
@@ -60,7 +72,7 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
     if (!j[key].is_boolean()) rd.Fail(key, "expected true or false");
     *ptr = j[key].get<bool>();
   }
-  if (j.contains("tail_exponent")) o.tail_exponent = rd.Number(j["tail_exponent"], "tail_exponent");
+  if (j.contains("tail_exponent")) o.tail_exponent = rd.NumberIn(j["tail_exponent"], "tail_exponent", 0, 100);
   if (j.contains("weights")) {
     const json& w = j["weights"];
     if (!w.is_object()) rd.Fail("weights", "expected an object");
@@ -74,25 +86,26 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
     for (const auto& [k, ptr] : fields) {
       keys.insert(k);
       if (w.contains(k)) {
-        *ptr = rd.Number(w[k], std::string("weights.") + k);
-        if (*ptr < 0) rd.Fail(std::string("weights.") + k, "expected a number >= 0");
+        *ptr = rd.NumberIn(w[k], std::string("weights.") + k, 0, kLimits.max_weight);
       }
     }
     rd.OnlyKeys(w, keys, "weights.");
     for (double s : {cw.speed_length_scale_m, cw.obstacle_length_scale_m, cw.risk_length_m, cw.risk_time_s})
-      if (!(s > 0)) rd.Fail("weights", "length and time scales must be > 0");
+      if (!(s >= 1e-9)) rd.Fail("weights", "length and time scales must be >= 1e-9");
   }
 
   out.obstacles = std::make_unique<planners::SafeRadiusObstacles>();
   if (j.contains("obstacles")) {
     const json& obs = j["obstacles"];
     if (!obs.is_array()) rd.Fail("obstacles", "expected an array of {center, radius}");
+    if (obs.size() > static_cast<size_t>(kLimits.max_obstacles))
+      rd.Fail("obstacles", "more than " + std::to_string(kLimits.max_obstacles) + " obstacles (" + std::to_string(obs.size()) + ")");
     for (size_t i = 0; i < obs.size(); ++i) {
       const std::string f = "obstacles[" + std::to_string(i) + "]";
       if (!obs[i].is_object()) rd.Fail(f, "expected {\"center\": [x, y], \"radius\": r}");
       rd.OnlyKeys(obs[i], {"center", "radius"}, f + ".");
       out.obstacles->Add(rd.Point(rd.Required(obs[i], "center"), f + ".center"),
-                         rd.Positive(rd.Required(obs[i], "radius"), f + ".radius"));
+                         rd.NumberIn(rd.Required(obs[i], "radius"), f + ".radius", 1e-9, 1e6));
     }
   }
   for (int i = 0; i < out.obstacles->size(); ++i) {
@@ -107,6 +120,13 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
   if (j.contains("teammates")) {
     const json& tm = j["teammates"];
     if (!tm.is_array()) rd.Fail("teammates", "expected an array of node lists");
+    if (tm.size() > static_cast<size_t>(kLimits.max_teammates))
+      rd.Fail("teammates", "more than " + std::to_string(kLimits.max_teammates) + " teammates (" + std::to_string(tm.size()) + ")");
+    size_t total = 0;
+    for (const auto& t : tm) total += t.is_array() ? t.size() : 0;
+    if (total > static_cast<size_t>(kLimits.max_teammate_nodes))
+      rd.Fail("teammates", "more than " + std::to_string(kLimits.max_teammate_nodes) + " teammate nodes in all (" +
+                               std::to_string(total) + ")");
     for (size_t m = 0; m < tm.size(); ++m) {
       const std::string f = "teammates[" + std::to_string(m) + "]";
       if (!tm[m].is_array() || tm[m].empty()) rd.Fail(f, "expected a non-empty array of {t, x, y}");
@@ -119,9 +139,9 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
         const json& node = tm[m][static_cast<size_t>(k)];
         const std::string fk = f + "[" + std::to_string(k) + "]";
         if (!node.is_object()) rd.Fail(fk, "expected {t, x, y}");
-        path.t(k) = rd.Number(rd.Required(node, "t"), fk + ".t");
-        path.x(k) = rd.Number(rd.Required(node, "x"), fk + ".x");
-        path.y(k) = rd.Number(rd.Required(node, "y"), fk + ".y");
+        path.t(k) = rd.NumberIn(rd.Required(node, "t"), fk + ".t", -kMaxTime, kMaxTime);
+        path.x(k) = rd.NumberIn(rd.Required(node, "x"), fk + ".x", -1e6, 1e6);
+        path.y(k) = rd.NumberIn(rd.Required(node, "y"), fk + ".y", -1e6, 1e6);
       }
       c.teammates.push_back(std::move(path));
     }
@@ -130,6 +150,22 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
 }
 
 PlanProblem LoadPlanProblem(const std::string& path) { return ParsePlanProblem(ReadTextFile(path), path); }
+
+double SegmentMargin(const planners::VmcPath& path, const planners::SafeRadiusObstacles& obstacles) {
+  double best = std::numeric_limits<double>::infinity();
+  const Eigen::Index n = path.x.size();
+  for (int i = 0; i < obstacles.size(); ++i) {
+    const Eigen::Vector2d c = obstacles.center(i);
+    for (Eigen::Index k = 0; k + 1 < n; ++k) {
+      const Eigen::Vector2d a(path.x(k), path.y(k)), b(path.x(k + 1), path.y(k + 1));
+      const Eigen::Vector2d ab = b - a;
+      const double len2 = ab.squaredNorm();
+      const double t = len2 > 0 ? std::clamp((c - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      best = std::min(best, (a + t * ab - c).norm() - obstacles.radius(i));
+    }
+  }
+  return best;
+}
 
 nlohmann::json PlanResultToJson(const planners::PlanResult& r, double plan_time_ms) {
   using nlohmann::json;

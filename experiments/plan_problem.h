@@ -19,6 +19,26 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// Documented maxima of a plan problem (README.md, "mrsim plan"): larger
+/// values are refused as bad input, so that no problem file can plan for
+/// hours or exhaust memory.
+struct PlanLimits {
+  int max_nodes = 100;          ///< N (the thesis uses 24).
+  int max_particles = 10000;    ///< S (Table 4.1: 200).
+  int max_iterations = 10000;   ///< iter_max (Table 4.1: 150).
+  int max_harmonics = 50;       ///< M (Table 4.1: 4).
+  double max_amplitude = 100;   ///< A (Table 4.1: 1).
+  /// particles x iterations x (nodes + 1): about a minute of planning
+  /// (Table 4.1's 200 x 150 x 25 = 7.5e5 takes about 0.1 s).
+  double max_work = 5e8;
+  int max_obstacles = 10000;
+  int max_teammates = 100;
+  int max_teammate_nodes = 100000;  ///< Summed over all teammates.
+  double max_speed_mps = 100;       ///< v_max.
+  double max_turn_deg_s = 36000;    ///< w_max_deg.
+  double max_weight = 1e12;         ///< Any cost weight.
+};
+
 /// A parsed planning problem. `problem.cost.obstacles` points into `obstacles`.
 struct PlanProblem {
   planners::VmcpsoProblem problem;
@@ -33,6 +53,12 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
 
 /// Reads and parses a problem file. Throws InputError.
 PlanProblem LoadPlanProblem(const std::string& path);
+
+/// Smallest margin [m] between a straight segment joining consecutive nodes of
+/// `path` and an obstacle's safe radius (negative: a segment enters it);
+/// +infinity without obstacles. The planner checks nodes only; `mrsim plan`
+/// reports a path feasible only when its segments are clear as well.
+double SegmentMargin(const planners::VmcPath& path, const planners::SafeRadiusObstacles& obstacles);
 
 /// The result JSON of `mrsim plan`.
 nlohmann::json PlanResultToJson(const planners::PlanResult& r, double plan_time_ms);

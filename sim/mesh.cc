@@ -1,5 +1,6 @@
 #include "sim/mesh.h"
 
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -7,8 +8,11 @@
 #include <assimp/Importer.hpp>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <system_error>
+
+#include "sim/parse.h"
 
 namespace mrsim::sim {
 
@@ -25,7 +29,73 @@ std::string Lower(std::string s) {
   throw FileError({d});
 }
 
+namespace fs = std::filesystem;
+
+fs::path Canonical(const std::string& p) {
+  std::error_code ec;
+  fs::path c = fs::weakly_canonical(fs::absolute(p.empty() ? std::string(".") : p, ec), ec);
+  return ec ? fs::path() : c;
+}
+
+// assimp's file system for untrusted meshes: the default one, restricted to
+// the allowed folders and to regular files of bounded size. The first refused
+// path is kept for the error message.
+class RootedIOSystem : public Assimp::DefaultIOSystem {
+ public:
+  RootedIOSystem(std::vector<std::string> roots, long long max_bytes) : roots_(std::move(roots)), max_bytes_(max_bytes) {}
+  bool Exists(const char* file) const override { return Allowed(file) && DefaultIOSystem::Exists(file); }
+  Assimp::IOStream* Open(const char* file, const char* mode = "rb") override {
+    if (std::string(mode ? mode : "").find_first_of("wa+") != std::string::npos) return Refuse(file, "opened for writing");
+    if (!Allowed(file)) return Refuse(file, "outside the allowed folders (the world's folder tree, the models folder)");
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) return Refuse(file, "not a regular file");
+    const auto size = fs::file_size(file, ec);
+    if (ec || static_cast<long long>(size) > max_bytes_) return Refuse(file, "larger than " + std::to_string(max_bytes_) + " bytes");
+    return DefaultIOSystem::Open(file, mode);
+  }
+  const std::string& refused() const { return refused_; }
+
+ private:
+  bool Allowed(const char* file) const { return file && IsInsideRoots(file, roots_); }
+  Assimp::IOStream* Refuse(const char* file, const std::string& why) {
+    if (refused_.empty()) {  // Appended: GCC 12 warns falsely (-Wrestrict) on "\"" + temporary.
+      std::string r(1, '"');
+      r.append(Excerpt(file ? file : "", 200)).append("\" is ").append(why);
+      refused_ = std::move(r);
+    }
+    return nullptr;
+  }
+  std::vector<std::string> roots_;
+  long long max_bytes_;
+  std::string refused_;
+};
+
 }  // namespace
+
+std::string ModelsDir() {
+  const char* env = std::getenv("MRSIM_MODELS_DIR");
+  return env && *env ? std::string(env) : std::string(MRSIM_MODELS_DIR);
+}
+
+bool IsInsideRoots(const std::string& path, const std::vector<std::string>& roots) {
+  const fs::path p = Canonical(path);
+  if (p.empty()) return false;
+  for (const auto& r : roots) {
+    const fs::path root = Canonical(r);
+    if (root.empty()) continue;
+    auto pi = p.begin();
+    bool inside = true;
+    for (auto ri = root.begin(); ri != root.end(); ++ri, ++pi) {
+      if (ri->empty()) continue;  // A trailing separator.
+      if (pi == p.end() || *pi != *ri) {
+        inside = false;
+        break;
+      }
+    }
+    if (inside) return true;
+  }
+  return false;
+}
 
 bool IsSupportedMeshFile(const std::string& path) {
   const std::string ext = Lower(std::filesystem::path(path).extension().string());
@@ -46,16 +116,24 @@ TriangleMesh LoadMesh(const std::string& path, const Eigen::Vector3d& scale, con
   if (static_cast<long long>(size) > limits.max_file_bytes)
     Fail(where, path, "file larger than " + std::to_string(limits.max_file_bytes) + " bytes");
 
+  std::vector<std::string> roots = limits.allowed_roots;
+  if (roots.empty()) roots = {fs::path(path).parent_path().string(), ModelsDir()};
+  if (!IsInsideRoots(path, roots))
+    Fail(where, path, "outside the allowed folders (the world's folder tree, the models folder)");
+
   Assimp::Importer importer;
+  auto* io = new RootedIOSystem(roots, limits.max_file_bytes);
+  importer.SetIOHandler(io);  // The importer owns and deletes it.
   // Drop point and line primitives after triangulation; keep only triangles.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
                          aiProcess_PreTransformVertices | aiProcess_ValidateDataStructure |
                          aiProcess_FindInvalidData;
   const aiScene* scene = importer.ReadFile(path, flags);
+  if (!io->refused().empty()) Fail(where, path, "refers to " + io->refused());
   if (scene == nullptr) {
     std::string why = importer.GetErrorString();
-    if (why.size() > 200) why.resize(200);
+    why = Excerpt(why, 200);
     Fail(where, path, "cannot be read (" + (why.empty() ? std::string("assimp error") : why) + ")");
   }
   if (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) Fail(where, path, "incomplete scene");

@@ -24,16 +24,32 @@ struct TriangleMesh {
 
 /// Limits applied to every mesh file.
 struct MeshLimits {
-  long long max_file_bytes = 64LL << 20;
+  long long max_file_bytes = 64LL << 20;  ///< The mesh and every file it references (glTF buffers, OBJ materials).
   long long max_vertices = 2'000'000;
   long long max_triangles = 2'000'000;
+  /// Folders the mesh and every file it references must lie in (after
+  /// resolving `..` and symbolic links). Empty: the mesh file's own folder
+  /// and ModelsDir().
+  std::vector<std::string> allowed_roots;
 };
+
+/// The models folder (URDFs, meshes): $MRSIM_MODELS_DIR when set, else the
+/// repository's models/ folder.
+std::string ModelsDir();
+
+/// True if `path` lies inside one of `roots` after resolving `.`, `..` and
+/// symbolic links (a root counts as inside itself).
+bool IsInsideRoots(const std::string& path, const std::vector<std::string>& roots);
 
 /// Loads `path` (.obj, .stl, .gltf, .glb), applies `scale` per axis.
 /// `referenced_from` (file and line of the element naming the mesh) is where
-/// problems are reported. Throws FileError when the file is missing, too
-/// large, of another format, unreadable, incomplete, holds non-finite or
-/// out-of-range data, or has no triangles.
+/// problems are reported. Every file assimp opens (the mesh, glTF buffers,
+/// OBJ material libraries) goes through a file system that refuses paths
+/// outside `limits.allowed_roots` and files beyond max_file_bytes. Throws
+/// FileError when the file is missing, outside the allowed folders, too
+/// large, of another format, unreadable, incomplete, refers to a file outside
+/// the allowed folders, holds non-finite or out-of-range data, or has no
+/// triangles.
 TriangleMesh LoadMesh(const std::string& path, const Eigen::Vector3d& scale,
                       const Diagnostic& referenced_from, const MeshLimits& limits = {});
 

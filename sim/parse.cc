@@ -1,11 +1,24 @@
 #include "sim/parse.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
 #include "sim/error.h"
 
 namespace mrsim::sim {
+
+std::string Excerpt(std::string_view text, std::size_t max_chars) {
+  std::string s;
+  const std::size_t n = std::min(text.size(), max_chars);
+  s.reserve(n + 24);
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    s.push_back(c >= 0x20 && c < 0x7f ? static_cast<char>(c) : '?');
+  }
+  if (text.size() > max_chars) s += "... (" + std::to_string(text.size()) + " bytes)";
+  return s;
+}
 
 std::string Diagnostic::ToString() const {
   std::string s = file.empty() ? std::string("<input>") : file;
@@ -14,18 +27,22 @@ std::string Diagnostic::ToString() const {
     s.append(std::to_string(line));
   }
   s += ": ";
-  if (!element.empty()) s += element + ": ";
-  s += message;
+  // Element and message are cut: whatever built them, one problem stays one
+  // readable line.
+  if (!element.empty()) s += Excerpt(element, 200) + ": ";
+  s += message.size() > 1000 ? Excerpt(message, 1000) : message;
   return s;
 }
 
 namespace {
 std::string Join(const std::vector<Diagnostic>& d) {
   std::string s;
-  for (size_t i = 0; i < d.size(); ++i) {
+  constexpr size_t kMaxLines = 100;  // A file with a million bad elements is still a short message.
+  for (size_t i = 0; i < d.size() && i < kMaxLines; ++i) {
     if (i) s += "\n";
     s += d[i].ToString();
   }
+  if (d.size() > kMaxLines) s += "\n... and " + std::to_string(d.size() - kMaxLines) + " more problems";
   return s.empty() ? std::string("invalid input") : s;
 }
 bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }

@@ -25,4 +25,9 @@ std::optional<std::vector<double>> ParseFiniteList(std::string_view text);
 /// Removes leading and trailing ASCII white space.
 std::string_view Trim(std::string_view text);
 
+/// At most `max_chars` characters of `text` for an error message: control
+/// and non-ASCII bytes become '?', and a cut text ends in "... (N bytes)".
+/// Input files are untrusted: a 100 MB value must not become a 100 MB line.
+std::string Excerpt(std::string_view text, std::size_t max_chars = 60);
+
 }  // namespace mrsim::sim

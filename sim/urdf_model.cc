@@ -13,6 +13,8 @@
 #include <set>
 #include <sstream>
 
+#include "sim/input_file.h"
+#include "sim/internal/xml_safety.h"
 #include "sim/mesh.h"
 #include "sim/parse.h"
 
@@ -87,12 +89,12 @@ class DomChecker {
     if (!v || (n >= 0 && static_cast<int>(v->size()) != n)) {
       Err(e, std::string(attr) + ": expected " + (n >= 0 ? std::to_string(n) + " finite number" + (n > 1 ? "s" : "")
                                                          : std::string("finite numbers")) +
-                 ", got \"" + t + "\"");
+                 ", got \"" + Excerpt(t) + "\"");
       return std::nullopt;
     }
     for (double x : *v) {
       if (std::abs(x) > 1e9) {
-        Err(e, std::string(attr) + ": value out of range (|x| <= 1e9), got \"" + t + "\"");
+        Err(e, std::string(attr) + ": value out of range (|x| <= 1e9), got \"" + Excerpt(t) + "\"");
         return std::nullopt;
       }
     }
@@ -126,7 +128,7 @@ class DomChecker {
       if (n == "box") {
         if (auto v = Numbers(s, "size", 3, true))
           if (*std::min_element(v->begin(), v->end()) <= 0 || *std::max_element(v->begin(), v->end()) > kMaxLength)
-            Err(s, "size: expected 3 numbers in (0, 1000] m, got \"" + std::string(s->Attribute("size")) + "\"");
+            Err(s, "size: expected 3 numbers in (0, 1000] m, got \"" + Excerpt(s->Attribute("size")) + "\"");
       } else if (n == "cylinder" || n == "sphere") {
         if (auto r = Number(s, "radius", true))
           if (*r <= 0 || *r > kMaxLength) Err(s, "radius: expected a number in (0, 1000] m");
@@ -159,11 +161,14 @@ class DomChecker {
     std::string path;
     if (!ResolveUri(f, &path)) {
       Err(s, "filename: only relative paths, absolute paths and file:// URIs are supported, got \"" +
-                 std::string(f) + "\"");
+                 Excerpt(f) + "\"");
       return;
     }
     try {
-      LoadMesh(path, scale, Diagnostic{file_, s->GetLineNum(), Label(s), ""});
+      // Meshes of a URDF come from its folder tree or the models folder.
+      MeshLimits limits;
+      limits.allowed_roots = {base_.empty() ? std::string(".") : base_.string(), ModelsDir()};
+      LoadMesh(path, scale, Diagnostic{file_, s->GetLineNum(), Label(s), ""}, limits);
     } catch (const FileError& e) {
       for (const auto& d : e.diagnostics()) errs_.push_back(d);
     }
@@ -192,7 +197,7 @@ class DomChecker {
       if (!m) {
         Err(in, "missing <mass>");
       } else if (auto v = Number(m, "value", true)) {
-        if (!(*v > 0) || *v > kMaxMass) Err(m, "value: expected a mass in (0, 1e6] kg, got \"" + std::string(m->Attribute("value")) + "\"");
+        if (!(*v > 0) || *v > kMaxMass) Err(m, "value: expected a mass in (0, 1e6] kg, got \"" + Excerpt(m->Attribute("value")) + "\"");
       }
       const XMLElement* I = in->FirstChildElement("inertia");
       if (!I) {
@@ -249,7 +254,7 @@ class DomChecker {
     if (!type) {
       Err(j, "missing attribute type");
     } else if (!kTypes.count(type)) {
-      Err(j, "type: expected fixed, continuous, revolute, prismatic, floating or planar, got \"" + std::string(type) + "\"");
+      Err(j, "type: expected fixed, continuous, revolute, prismatic, floating or planar, got \"" + Excerpt(type) + "\"");
     }
     const std::string t = type ? type : "";
     CheckOrigin(j);
@@ -263,7 +268,7 @@ class DomChecker {
       if (auto v = Numbers(a, "xyz", 3, true)) {
         const double n = std::sqrt((*v)[0] * (*v)[0] + (*v)[1] * (*v)[1] + (*v)[2] * (*v)[2]);
         if (!(n > 1e-9) && t != "fixed" && t != "floating")
-          Err(a, "xyz: joint axis must be non-zero, got \"" + std::string(a->Attribute("xyz")) + "\"");
+          Err(a, "xyz: joint axis must be non-zero, got \"" + Excerpt(a->Attribute("xyz")) + "\"");
       }
     }
     const XMLElement* lim = j->FirstChildElement("limit");
@@ -388,11 +393,9 @@ int UrdfModel::ParentJoint(const std::string& link) const {
 }
 
 UrdfModel ParseUrdf(const std::string& xml, const std::string& file) {
+  if (xml.size() > kMaxUrdfFileBytes) throw FileError({{file, 0, "", "URDF larger than " + SizeText(kMaxUrdfFileBytes)}});
   tinyxml2::XMLDocument doc;
-  if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
-    std::string why = doc.ErrorStr() ? doc.ErrorStr() : "malformed XML";
-    throw FileError({{file, std::max(1, doc.ErrorLineNum()), "", "XML error: " + why}});
-  }
+  internal::ParseXmlSafely(&doc, xml, file);
   const fs::path base = fs::path(file).parent_path();
   DomChecker checker(file, base);
   std::vector<Diagnostic> errs = checker.Check(doc.RootElement());
@@ -499,14 +502,7 @@ UrdfModel ParseUrdf(const std::string& xml, const std::string& file) {
 }
 
 UrdfModel LoadUrdf(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw FileError({{path, 0, "", "URDF file not found"}});
-  if (fs::file_size(path, ec) > (16u << 20)) throw FileError({{path, 0, "", "URDF file larger than 16 MiB"}});
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (!in && !in.eof()) throw FileError({{path, 0, "", "cannot read URDF file"}});
-  return ParseUrdf(ss.str(), path);
+  return ParseUrdf(ReadInputFile(path, kMaxUrdfFileBytes, "URDF file"), path);
 }
 
 DiffDriveModel ExtractDiffDrive(const UrdfModel& model) {

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/error.h"
+
 namespace mrsim::sim {
 
 /// SDF-style pose: translation [m] and fixed-axis roll, pitch, yaw [rad]
@@ -159,6 +161,9 @@ struct WorldDef {
   std::vector<UavDef> uavs;
   std::vector<ThreatDef> threats;
   MissionDef mission;
+  /// What the loader found suspicious but not wrong (e.g. a t_d with little
+  /// margin, sim/world_validate.h); `FILE:LINE: element: warning: ...`.
+  std::vector<Diagnostic> warnings;
 };
 
 }  // namespace mrsim::sim

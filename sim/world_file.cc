@@ -15,9 +15,12 @@
 #include <set>
 #include <sstream>
 
+#include "sim/input_file.h"
+#include "sim/internal/xml_safety.h"
 #include "sim/mesh.h"
 #include "sim/parse.h"
 #include "sim/urdf_model.h"
+#include "sim/world_validate.h"
 
 namespace mrsim::sim {
 
@@ -57,7 +60,7 @@ constexpr Range kAccel{-1e3, 1e3, false, "finite number"};
 
 bool InRange(double v, const Range& r) { return (r.lo_open ? v > r.lo : v >= r.lo) && v <= r.hi; }
 
-std::string Quote(const char* t) { return "\"" + std::string(t ? t : "") + "\""; }
+std::string Quote(const char* t) { return "\"" + Excerpt(t ? t : "") + "\""; }
 
 class Parser {
  public:
@@ -106,7 +109,15 @@ class Parser {
     if (p) s = "<" + std::string(p->Name()) + ">" + s;
     return s;
   }
-  void Err(const XMLElement* e, const std::string& msg) { errs_.push_back({file_, e ? e->GetLineNum() : 0, Label(e), msg}); }
+  void Err(const XMLElement* e, const std::string& msg) {
+    constexpr size_t kMaxErrors = 1000;  // A file of a million bad elements: a bounded report.
+    if (errs_.size() > kMaxErrors) return;
+    if (errs_.size() == kMaxErrors) {
+      errs_.push_back({file_, e ? e->GetLineNum() : 0, "", "more than 1000 problems; the rest are not reported"});
+      return;
+    }
+    errs_.push_back({file_, e ? e->GetLineNum() : 0, Label(e), msg});
+  }
   void Unknown(const XMLElement* e, const std::string& allowed) {
     Err(e, "unknown element <" + std::string(e->Name()) + "> here (allowed: " + allowed + ")");
   }
@@ -155,7 +166,7 @@ class Parser {
         os << r.hi;
         want += " with |x| <= " + os.str();
       }
-      Err(e, "expected " + want + ", got \"" + std::string(Trim(*t)) + "\"");
+      Err(e, "expected " + want + ", got \"" + Excerpt(Trim(*t)) + "\"");
       return std::nullopt;
     }
     return v;
@@ -172,7 +183,7 @@ class Parser {
     auto v = ParseInteger(*t);
     if (!v || *v < lo || *v > hi) {
       Err(e, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got \"" +
-                 std::string(Trim(*t)) + "\"");
+                 Excerpt(Trim(*t)) + "\"");
       return std::nullopt;
     }
     return static_cast<int>(*v);
@@ -204,7 +215,7 @@ class Parser {
     if (!t) return std::nullopt;
     auto v = ParseFinite(*t);
     if (!v || std::abs(*v) > 1e3 * (deg ? 180 : 1)) {
-      Err(e, "expected an angle (" + std::string(deg ? "degrees" : "radians") + "), got \"" + std::string(Trim(*t)) + "\"");
+      Err(e, "expected an angle (" + std::string(deg ? "degrees" : "radians") + "), got \"" + Excerpt(Trim(*t)) + "\"");
       return std::nullopt;
     }
     return deg ? *v * std::numbers::pi / 180 : *v;
@@ -236,7 +247,7 @@ class Parser {
       for (int i = 0; i < 6; ++i) ok = ok && std::abs((*v)[i]) <= (i < 3 ? kMaxCoord : 1e3 * (deg ? 180 : 1));
     if (!ok) {
       Err(e, "expected 6 finite numbers \"x y z roll pitch yaw\" (m, " + std::string(deg ? "deg" : "rad") + "), got \"" +
-                 std::string(Trim(*t)) + "\"");
+                 Excerpt(Trim(*t)) + "\"");
       return std::nullopt;
     }
     PoseDef p;
@@ -272,7 +283,7 @@ class Parser {
       return {};
     }
     if (uri.find("://") != std::string::npos) {
-      Err(e, "only relative paths, absolute paths and file:// URIs are supported, got \"" + uri + "\"");
+      Err(e, "only relative paths, absolute paths and file:// URIs are supported, got \"" + Excerpt(uri) + "\"");
       return {};
     }
     *ok = true;
@@ -558,7 +569,10 @@ class Parser {
     const std::string key = path;
     if (auto it = mesh_ok_.find(key); it != mesh_ok_.end() && it->second) return true;
     try {
-      LoadMesh(path, scale, Diagnostic{file_, e->GetLineNum(), Label(e), ""});
+      // Meshes of a world come from its folder tree or the models folder.
+      MeshLimits limits;
+      limits.allowed_roots = {dir_.empty() ? std::string(".") : dir_.string(), ModelsDir()};
+      LoadMesh(path, scale, Diagnostic{file_, e->GetLineNum(), Label(e), ""}, limits);
       mesh_ok_[key] = true;
       return true;
     } catch (const FileError& err) {
@@ -896,21 +910,7 @@ class Parser {
       if (!ugvs.count(a.robot)) errs_.push_back({file_, a.source.line, "<mrsim:arrival>", "robot \"" + a.robot + "\" is not a UGV of this world"});
       if (!rvs.count(a.target)) errs_.push_back({file_, a.source.line, "<mrsim:arrival>", "target \"" + a.target + "\" is not a <mrsim:rendezvous>"});
     }
-    auto inside = [&](const Eigen::Vector2d& p) {
-      return (p.array() >= def.arena_min_m.array()).all() && (p.array() <= def.arena_max_m.array()).all();
-    };
-    for (const auto& u : def.ugvs)
-      if (!inside(u.pose.xyz_m.head<2>()))
-        errs_.push_back({file_, u.source.line, "<include>", "UGV \"" + u.name + "\" starts outside the arena"});
-    for (const auto& u : def.uavs)
-      for (const auto& w : u.waypoints_m)
-        if (!inside(w)) {
-          errs_.push_back({file_, u.source.line, "<mrsim:uav>", "waypoint of \"" + u.name + "\" outside the arena"});
-          break;
-        }
-    for (const auto& t : def.threats)
-      if (!inside(t.position_m.head<2>()))
-        errs_.push_back({file_, t.source.line, "<mrsim:threat>", "threat \"" + t.name + "\" outside the arena"});
+    // Positions against the arena and the obstacles: sim/world_validate.h.
   }
 
   std::string file_;
@@ -924,33 +924,29 @@ class Parser {
 };
 
 std::string ReadText(const std::string& path, std::vector<Diagnostic>* errs) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) {
-    errs->push_back({path, 0, "", "file not found"});
+  try {
+    return ReadInputFile(path, kMaxWorldFileBytes, "world file");
+  } catch (const FileError& e) {
+    *errs = e.diagnostics();
     return {};
   }
-  if (fs::file_size(path, ec) > (64u << 20)) {
-    errs->push_back({path, 0, "", "file larger than 64 MiB"});
-    return {};
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 }  // namespace
 
 WorldDef ParseWorld(const std::string& xml, const std::string& file) {
+  if (xml.size() > kMaxWorldFileBytes)
+    throw FileError({{file, 0, "", "world file larger than " + SizeText(kMaxWorldFileBytes)}});
   tinyxml2::XMLDocument doc;
-  if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
-    std::string why = doc.ErrorStr() ? doc.ErrorStr() : "malformed XML";
-    throw FileError({{file, std::max(1, doc.ErrorLineNum()), "", "XML error: " + why}});
-  }
+  internal::ParseXmlSafely(&doc, xml, file);
   Parser p(file);
   WorldDef def;
   p.Parse(doc.RootElement(), &def);
   if (!p.errors().empty()) throw FileError(std::move(p.errors()));
+  // Missions that cannot succeed: positions, overlaps, moving targets, t_d.
+  std::vector<Diagnostic> errs;
+  ValidateWorld(def, &errs, &def.warnings);
+  if (!errs.empty()) throw FileError(std::move(errs));
   return def;
 }
 
@@ -961,19 +957,22 @@ WorldDef LoadWorldFile(const std::string& path) {
   return ParseWorld(text, path);
 }
 
-std::vector<Diagnostic> CheckFile(const std::string& path) {
+std::vector<Diagnostic> CheckFile(const std::string& path, std::vector<Diagnostic>* warnings) {
   std::vector<Diagnostic> errs;
   const std::string text = ReadText(path, &errs);
   if (!errs.empty()) return errs;
   tinyxml2::XMLDocument doc;
-  if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
-    return {{path, std::max(1, doc.ErrorLineNum()), "", std::string("XML error: ") + (doc.ErrorStr() ? doc.ErrorStr() : "malformed XML")}};
+  try {
+    internal::ParseXmlSafely(&doc, text, path);
+  } catch (const FileError& e) {
+    return e.diagnostics();
   }
   try {
     if (doc.RootElement() && std::string(doc.RootElement()->Name()) == "robot") {
       ParseUrdf(text, path);
     } else {
-      ParseWorld(text, path);
+      WorldDef def = ParseWorld(text, path);
+      if (warnings) warnings->insert(warnings->end(), def.warnings.begin(), def.warnings.end());
     }
   } catch (const FileError& e) {
     return e.diagnostics();

@@ -17,8 +17,11 @@ namespace mrsim::sim {
 /// The XML namespace of mrsim's own elements (`xmlns:mrsim="..."`).
 inline constexpr const char* kMrsimNamespace = "https://mrsim.dev/sdf/1";
 
-/// Loads and validates the world file at `path`. Relative URIs resolve
-/// against the file's directory. Throws FileError listing every problem.
+/// Loads and validates the world file at `path`: every element, then the
+/// mission as a whole (sim/world_validate.h). Relative URIs resolve against
+/// the file's directory; mesh URIs must resolve inside its folder tree or the
+/// models folder. Throws FileError listing every problem; warnings are in
+/// WorldDef::warnings.
 WorldDef LoadWorldFile(const std::string& path);
 
 /// As LoadWorldFile for text in memory; `file` names it in messages and its
@@ -26,8 +29,9 @@ WorldDef LoadWorldFile(const std::string& path);
 WorldDef ParseWorld(const std::string& xml, const std::string& file);
 
 /// Checks a world file or, when its root element is `<robot>`, a URDF.
-/// Returns every problem (empty: valid). Does not throw on bad input.
-std::vector<Diagnostic> CheckFile(const std::string& path);
+/// Returns every problem (empty: valid) and appends a world's warnings
+/// (WorldDef::warnings) to `warnings` when given. Does not throw on bad input.
+std::vector<Diagnostic> CheckFile(const std::string& path, std::vector<Diagnostic>* warnings = nullptr);
 
 /// The SDF text of `def`. File paths (URDFs, meshes) are written relative to
 /// `output_dir` when they are absolute or relative to the working directory.

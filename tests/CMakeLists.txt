@@ -85,3 +85,10 @@ mrsim_add_test(surveillance_test
   experiments/cli_exp_surveillance_test.cc
 )
 add_dependencies(surveillance_test mrsim)  # cli_exp_surveillance_test runs the CLI
+# Robustness: semantic world checks, the bad-input corpus (tests/testdata/bad),
+# limits on JSON and XML input.
+mrsim_add_test(robustness_test
+  sim/world_validate_test.cc
+  experiments/bad_inputs_test.cc
+)
+add_dependencies(robustness_test mrsim)  # bad_inputs_test runs the CLI
