@@ -42,7 +42,6 @@ CbbaInstance ParseCbbaInstance(const std::string& text, const std::string& sourc
     const size_t max = static_cast<size_t>(agents ? kLimits.max_agents : kLimits.max_tasks);
     if (list.size() > max)
       rd.Fail(key, "more than " + std::to_string(max) + " " + key + " (" + std::to_string(list.size()) + ")");
-    if (agents && list.empty()) rd.Fail(key, "expected at least one agent");
     for (size_t i = 0; i < list.size(); ++i) {
       const std::string f = std::string(key) + "[" + std::to_string(i) + "]";
       if (!list[i].is_object()) rd.Fail(f, "expected {id, type, position}");
@@ -100,6 +99,8 @@ CbbaInstance ParseCbbaInstance(const std::string& text, const std::string& sourc
     in.network->message_loss = rd.Number(j["message_loss"], "message_loss");
     if (in.network->message_loss < 0 || in.network->message_loss >= 1) rd.Fail("message_loss", "expected a number in [0, 1)");
   }
+  // Last, so that every field is checked first: an auction needs a bidder.
+  if (in.agents.empty()) rd.Fail("agents", "expected at least one agent");
   return in;
 }
 

@@ -25,11 +25,12 @@ std::string ReadInputFile(const std::string& path, std::size_t max_bytes, std::s
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st)) return fail("not found");
   if (fs::is_directory(st)) return fail("is a directory, expected a file");
-  if (fs::is_regular_file(st)) {
-    const auto size = fs::file_size(path, ec);
-    if (!ec && size > max_bytes) return fail("larger than " + SizeText(max_bytes) + " (" + std::to_string(size) + " bytes)");
-  }
-  // Read in chunks and stop past the limit: devices and pipes report no size.
+  // Devices, pipes and sockets may never end (/dev/zero) or never answer
+  // (/dev/stdin, a FIFO nobody writes): only regular files are read.
+  if (!fs::is_regular_file(st)) return fail("is not a regular file (a device, pipe or socket)");
+  const auto size = fs::file_size(path, ec);
+  if (!ec && size > max_bytes) return fail("larger than " + SizeText(max_bytes) + " (" + std::to_string(size) + " bytes)");
+  // Read in chunks and stop past the limit: the file may grow meanwhile.
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) return fail(std::string("cannot be opened: ") + std::strerror(errno));
   std::string out;

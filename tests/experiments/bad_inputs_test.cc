@@ -27,6 +27,7 @@ const std::string kBad = std::string(MRSIM_SOURCE_DIR) + "/tests/testdata/bad/";
 struct Case {
   std::string args, file, line, fragment;
 };
+void PrintTo(const Case& c, std::ostream* os) { *os << c.args; }
 
 std::vector<Case> LoadCases() {
   std::vector<Case> out;

@@ -309,10 +309,19 @@ doctype = open(os.path.join(HERE, "assets/doctype.urdf")).read()
 case("world check @/assets/doctype.urdf", REL + "assets/doctype.urdf", line_of(doctype, "<!DOCTYPE"), "not allowed")
 
 # ------------------------------------------------------------------ files that are not files
-case("world check /dev/zero", "/dev/zero", "-", "larger than 64 MiB")
+case("world check /dev/zero", "/dev/zero", "-", "world file is not a regular file")
 case("world check @/", REL, "-", "is a directory")
-case("plan /dev/zero", "/dev/zero", "-", "larger than 16 MiB")
-case("cbba /dev/zero", "/dev/zero", "-", "larger than 16 MiB")
+case("plan /dev/zero", "/dev/zero", "-", "is not a regular file")
+case("cbba /dev/zero", "/dev/zero", "-", "is not a regular file")
+case("plan /dev/stdin", "/dev/stdin", "-", "is not a regular file")
+text = world("""    <include>
+      <uri>/dev/zero</uri>
+      <name>ugv1</name>
+      <mrsim:ugv/>
+    </include>
+""")
+write("include_dev_zero.world", text)
+case("world check @/include_dev_zero.world", REL + "include_dev_zero.world", line_of(text, "<uri>"), "URDF file is not a regular file")
 case("plan @/", REL, "-", "is a directory")
 case("plan @/no_such_problem.json", REL + "no_such_problem.json", "-", "not found")
 
