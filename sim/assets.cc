@@ -1,5 +1,6 @@
 #include "sim/assets.h"
 
+#include <filesystem>
 #include <mutex>
 
 #include "sim/internal/file_reads.h"
@@ -43,15 +44,21 @@ std::shared_ptr<const UrdfModel> Assets::LoadUrdf(const std::string& path) {
 }
 
 std::shared_ptr<const TriangleMesh> Assets::LoadMesh(const std::string& path, const Eigen::Vector3d& scale,
-                                                     const Diagnostic& where) {
+                                                     const Diagnostic& where, const MeshLimits& limits) {
+  auto raw = raw_meshes_.find(path);
+  if (raw != raw_meshes_.end()) {
+    // Read before: the request's folders still apply to the file itself.
+    std::vector<std::string> roots = limits.allowed_roots;
+    if (roots.empty()) roots = {std::filesystem::path(path).parent_path().string(), ModelsDir()};
+    if (!IsInsideRoots(path, roots)) return std::make_shared<const TriangleMesh>(sim::LoadMesh(path, scale, where, limits));
+  }
   const MeshKey key{path, scale.x(), scale.y(), scale.z()};
   if (auto it = meshes_.find(key); it != meshes_.end()) return it->second;
   // Bad format or scale: LoadMesh throws its own message before any read.
   if (!IsSupportedMeshFile(path) || !scale.allFinite() || (scale.array() <= 0).any())
-    return std::make_shared<const TriangleMesh>(sim::LoadMesh(path, scale, where));
-  auto raw = raw_meshes_.find(path);
+    return std::make_shared<const TriangleMesh>(sim::LoadMesh(path, scale, where, limits));
   if (raw == raw_meshes_.end())
-    raw = raw_meshes_.emplace(path, std::make_shared<const TriangleMesh>(ReadMesh(path, where))).first;
+    raw = raw_meshes_.emplace(path, std::make_shared<const TriangleMesh>(ReadMesh(path, where, limits))).first;
   auto m = std::make_shared<const TriangleMesh>(ScaleMesh(*raw->second, scale, path, where));
   meshes_.emplace(key, m);
   return m;

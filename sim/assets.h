@@ -29,8 +29,10 @@ class Assets {
   std::shared_ptr<const UrdfModel> LoadUrdf(const std::string& path);
   /// The mesh at `path` scaled per axis (sim/mesh.h LoadMesh); the file is
   /// read on the first request for `path`, whatever the scale. Throws FileError.
+  /// `limits.allowed_roots` is checked on every request (the files a mesh
+  /// refers to, such as glTF buffers, on its first).
   std::shared_ptr<const TriangleMesh> LoadMesh(const std::string& path, const Eigen::Vector3d& scale,
-                                               const Diagnostic& referenced_from);
+                                               const Diagnostic& referenced_from, const MeshLimits& limits = {});
   /// Loads every URDF and mesh that `def` refers to (obstacles, UGVs, UAVs).
   void LoadWorld(const WorldDef& def);
   /// Loads the meshes of the obstacles of `def`.

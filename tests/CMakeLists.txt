@@ -94,3 +94,10 @@ if(MRSIM_PYTHON3)
   add_test(NAME MutationList.PatternsMatchTheSources
            COMMAND ${MRSIM_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/mutation/mutate.py --check)
 endif()
+# Robustness: semantic world checks, the bad-input corpus (tests/testdata/bad),
+# limits on JSON and XML input.
+mrsim_add_test(robustness_test
+  sim/world_validate_test.cc
+  experiments/bad_inputs_test.cc
+)
+add_dependencies(robustness_test mrsim)  # bad_inputs_test runs the CLI
