@@ -59,12 +59,12 @@ coverage: deps
 	@dpkg-query -W -f='$${Status}' gcovr 2>/dev/null | grep -q 'install ok installed' || \
 	  { $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends gcovr; }
 	@[ -f $(COVERAGE_BUILD)/CMakeCache.txt ] || cmake -S . -B $(COVERAGE_BUILD) -DCMAKE_BUILD_TYPE=Coverage \
-	  -DCMAKE_CXX_FLAGS="-O1 -DNDEBUG --coverage" -DCMAKE_EXE_LINKER_FLAGS=--coverage -DMRSIM_BUILD_BENCH=OFF
+	  -DCMAKE_CXX_FLAGS="-O1 -DNDEBUG --coverage -fprofile-update=atomic" -DCMAKE_EXE_LINKER_FLAGS=--coverage -DMRSIM_BUILD_BENCH=OFF
 	cmake --build $(COVERAGE_BUILD) -j $(JOBS)
 	find $(COVERAGE_BUILD) -name '*.gcda' -delete
 	cd $(COVERAGE_BUILD) && ctest -j $(JOBS) --timeout 3600 --output-on-failure
 	mkdir -p $(COVERAGE_BUILD)/coverage
-	gcovr -r . --object-directory $(COVERAGE_BUILD) -j $(JOBS) --exclude-unreachable-branches \
+	gcovr -r . --object-directory $(COVERAGE_BUILD) -j $(JOBS) --exclude-unreachable-branches --gcov-ignore-parse-errors \
 	  --filter 'planners/' --filter 'sim/' --filter 'render/' --filter 'experiments/' \
 	  --json-summary $(COVERAGE_BUILD)/coverage/summary.json \
 	  --html-details $(COVERAGE_BUILD)/coverage/index.html
