@@ -569,14 +569,11 @@ class Parser {
   }
 
   bool CheckMesh(const XMLElement* e, const std::string& path, const Eigen::Vector3d& scale) {
-    const std::string key = path;
-    if (auto it = mesh_ok_.find(key); it != mesh_ok_.end() && it->second) return true;
-    try {
+    try {  // Assets reads each file once; every scale is checked (and kept for the validator).
       // Meshes of a world come from its folder tree or the models folder.
       MeshLimits limits;
       limits.allowed_roots = {dir_.empty() ? std::string(".") : dir_.string(), ModelsDir()};
       assets_->LoadMesh(path, scale, Diagnostic{file_, e->GetLineNum(), Label(e), ""}, limits);
-      mesh_ok_[key] = true;
       return true;
     } catch (const FileError& err) {
       for (const auto& d : err.diagnostics()) errs_.push_back(d);
@@ -923,7 +920,6 @@ class Parser {
   int arena_line_ = 0;
   std::set<std::string> names_;
   std::map<std::string, std::optional<UrdfModel>> urdf_;
-  std::map<std::string, bool> mesh_ok_;
   Assets own_assets_;  // when the caller keeps none
   Assets* assets_;
 
