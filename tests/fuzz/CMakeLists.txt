@@ -9,11 +9,17 @@ set(MRSIM_FUZZ_INPUT_SOURCES
   ${PROJECT_SOURCE_DIR}/experiments/plan_problem.cc
   ${PROJECT_SOURCE_DIR}/experiments/cbba_instance.cc)
 
+if(MRSIM_FUZZ)
+  # Only sim, planners and the JSON readers: the fuzz build compiles no GL.
+  add_library(mrsim_fuzz_inputs STATIC ${MRSIM_FUZZ_INPUT_SOURCES})
+  target_link_libraries(mrsim_fuzz_inputs PUBLIC mrsim_sim mrsim_planners nlohmann_json::nlohmann_json)
+  mrsim_target_options(mrsim_fuzz_inputs)
+endif()
+
 foreach(t ${MRSIM_FUZZ_TARGETS})
   if(MRSIM_FUZZ)
-    # Only sim, planners and the JSON readers: the fuzz build compiles no GL.
-    add_executable(fuzz_${t} fuzz_${t}.cc ${MRSIM_FUZZ_INPUT_SOURCES})
-    target_link_libraries(fuzz_${t} PRIVATE mrsim_sim mrsim_planners nlohmann_json::nlohmann_json)
+    add_executable(fuzz_${t} fuzz_${t}.cc)
+    target_link_libraries(fuzz_${t} PRIVATE mrsim_fuzz_inputs)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   else()
     add_executable(fuzz_${t} fuzz_${t}.cc replay_main.cc)
