@@ -62,8 +62,11 @@ class PathGrid {
     std::vector<double> dist(v.size(), kInf);
     using Item = std::pair<double, int>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+    // A*: the straight-line distance to the goal cell never overestimates.
+    const int gi = g % nx, gj = g / nx;
+    auto heuristic = [&](int c) { return h * std::hypot(c % nx - gi, c / nx - gj); };
     dist[s] = 0;
-    open.push({0, s});
+    open.push({heuristic(s), s});
     // 16 moves: the 8 neighbours and the 8 knight moves, each with the cells
     // it passes through; the octile metric would overestimate lengths by up
     // to 8.2 %, this one by at most 2.75 % (1 / cos(13.3 deg)).
@@ -82,9 +85,10 @@ class PathGrid {
     }();
     auto free = [&](int i, int j) { return i >= 0 && j >= 0 && i < nx && j < ny && (j * nx + i == g || v[j * nx + i] > threshold); };
     while (!open.empty()) {
-      const auto [d, c] = open.top();
+      const auto [f, c] = open.top();
       open.pop();
-      if (d > dist[c]) continue;
+      const double d = dist[c];
+      if (f > d + heuristic(c) + 1e-12) continue;  // A stale entry.
       if (c == g) return d;
       const int ci = c % nx, cj = c / nx;
       for (const Move& m : kMoves) {
@@ -100,7 +104,7 @@ class PathGrid {
         const double nd = d + m.len * h;
         if (nd < dist[n]) {
           dist[n] = nd;
-          open.push({nd, n});
+          open.push({nd + heuristic(n), n});
         }
       }
     }
@@ -386,7 +390,7 @@ class Validator {
                 Fmt(straight / v) + " s at v_max = " + Fmt(v) + " m/s");
         continue;
       }
-      if (++checked > 100) continue;  // Grid searches for the first 100 arrivals only.
+      if (++checked > opt_.max_grid_searches) continue;  // Beyond: the straight-line check only.
       const PathGrid& grid = GridFor(s);
       const double h = grid.cell();
       // Relaxed grid: free within half a cell diagonal of free space.

@@ -40,7 +40,11 @@ struct WorldCheckOptions {
   double td_warning_margin = 0.05;
   /// Most grid cells along the longer arena side (the cell is at most half
   /// the robot radius unless that needs more cells than this).
-  int max_grid_cells_per_axis = 500;
+  int max_grid_cells_per_axis = 300;
+  /// Arrivals whose t_d is checked on the grid (two A* searches each); the
+  /// others get the straight-line check only. Bounds the time of a hostile
+  /// world with thousands of arrivals.
+  int max_grid_searches = 16;
   /// Most UGVs and UAVs a world may hold.
   int max_robots = 1000;
 };
