@@ -65,14 +65,14 @@ mrsim_add_test(render_test
   render/video_test.cc
 )
 add_dependencies(render_test mrsim)  # cli_render_test runs the CLI
-# Visibility maps (issue 7): the sweep against closed forms and against FCL ray casting.
+# Visibility maps: the sweep against closed forms and against FCL ray casting.
 mrsim_add_test(visibility_test
   planners/visibility_test.cc
   sim/visibility_agreement_test.cc
   experiments/cli_exp_visibility_test.cc
 )
 add_dependencies(visibility_test mrsim)  # cli_exp_visibility_test runs the CLI
-# Engagement model, EPO scenario, EPO and `mrsim exp epo` (issue 6).
+# Engagement model, EPO scenario, EPO and `mrsim exp epo`.
 mrsim_add_test(epo_test
   sim/engagement_test.cc
   sim/epo_scenario_test.cc
@@ -80,7 +80,7 @@ mrsim_add_test(epo_test
   experiments/cli_exp_epo_test.cc
 )
 add_dependencies(epo_test mrsim)  # cli_exp_epo_test runs the CLI
-# Surveillance: UAVs, gimbal cameras, the C2 vehicle's threat map (issue 7).
+# Surveillance: UAVs, gimbal cameras, the C2 vehicle's threat map.
 mrsim_add_test(surveillance_test
   sim/uav_test.cc
   sim/camera_test.cc

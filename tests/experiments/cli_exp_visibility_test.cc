@@ -1,4 +1,4 @@
-// `mrsim exp visibility` end to end (issue 7): PNGs, agreement.json, errors.
+// `mrsim exp visibility` end to end: PNGs, agreement.json, errors.
 #include "experiments/visibility_maps.h"
 
 #include <gtest/gtest.h>

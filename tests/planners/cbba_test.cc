@@ -26,7 +26,7 @@ Instance RandomInstance(int n_agents, int n_tasks, double size_m, Rng& rng) {
   return in;
 }
 
-Eigen::Matrix3d ThesisMStar() {  // SPEC §2.3
+Eigen::Matrix3d ThesisMStar() {  // docs/decisions.md
   Eigen::Matrix3d m;
   m << 3.48517, 0, 0, 0.464493, 4.23875, 0, 3.15284, 4.93702, 9.29547;
   return m;
@@ -142,7 +142,7 @@ TEST(Cbba, ConvergesOnFullRingAndRangeNetworksWithinTheRoundBound) {
       equal_to_greedy[which++] += r.winners == greedy.winners ? 1 : 0;
     }
   }
-  // Known gap (issue 6): with warped bids an agent whose bundle filled while
+  // Known gap: with warped bids an agent whose bundle filled while
   // a task was held at a higher bid never bids on it again when the holder
   // later re-bids lower, so CBBA can settle on a non-greedy equilibrium that
   // depends on message timing (ExpectNoBiddableTaskLeft holds for those too).

@@ -9,7 +9,7 @@
 namespace mrsim::planners {
 namespace {
 
-// Closed-form LGL rules (SPEC §3.1 and Canuto et al., Spectral Methods).
+// Closed-form LGL rules (docs/decisions.md and Canuto et al., Spectral Methods).
 TEST(Lgl, OrderTwoMatchesClosedForm) {
   const Lgl r = MakeLgl(2);
   const double nodes[] = {-1, 0, 1}, weights[] = {1.0 / 3, 4.0 / 3, 1.0 / 3};

@@ -195,7 +195,7 @@ TEST(Visibility, EdgeRefinementFollowsACornerCloseToTheVantage) {
 }
 
 TEST(Visibility, DisagreementShrinksWithCellSize) {
-  // SPEC §1.3: first order, the disagreeing fraction of plain (2.14) falls
+  // docs/decisions.md: first order, the disagreeing fraction of plain (2.14) falls
   // about linearly with h.
   const Disc disc{{0.15, 0.2}, 0.18};
   const Vector2d v(-0.6, -0.45);

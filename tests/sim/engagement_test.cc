@@ -24,7 +24,7 @@ EngagementDef Def(double range_m = 10.0) {
 TEST(Engagement, KillProbabilitiesAreTables21And22) {
   const Geometry g{WorldDef{}};
   const Engagement e(Def(), g);
-  // Table 2.1 (rows U1..U3, columns T1..T3), with the SPEC decision U3 = 0.8 everywhere.
+  // Table 2.1 (rows U1..U3, columns T1..T3), with the decision U3 = 0.8 everywhere (docs/decisions.md).
   const double ugv[3][3] = {{0.8, 0, 0}, {0.8, 0.8, 0}, {0.8, 0.8, 0.8}};
   // Table 2.2 (rows T1..T3, columns U1..U3).
   const double thr[3][3] = {{0.5, 0, 0}, {0.5, 0.5, 0}, {0, 0.5, 0.5}};

@@ -1,5 +1,5 @@
 // The visibility sweep (planners/visibility.h) against exact FCL ray casting
-// (sim/visibility_reference.h) on the project's worlds (issue 7, SPEC §1.3):
+// (sim/visibility_reference.h) on the project's worlds (docs/decisions.md):
 // at the default grid >= 99 % of the cells agree and the disagreeing cells
 // lie on shadow boundaries of the exact map; the figures at half the cell
 // size are recorded as test properties and printed.

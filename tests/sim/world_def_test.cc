@@ -132,7 +132,7 @@ TEST(UavDef, DefaultsFlyALoopAtOneMetre) {
 
 TEST(EngagementDef, DefaultKillTablesAreSpecTables21And22) {
   const EngagementDef e;
-  // SPEC §1.1: rows U1..U3 x columns T1..T3, and T1..T3 x U1..U3.
+  // docs/decisions.md: rows U1..U3 x columns T1..T3, and T1..T3 x U1..U3.
   const double ugv[3][3] = {{0.8, 0, 0}, {0.8, 0.8, 0}, {0.8, 0.8, 0.8}};
   const double threat[3][3] = {{0.5, 0, 0}, {0.5, 0.5, 0}, {0, 0.5, 0.5}};
   for (int i = 0; i < 3; ++i)
@@ -158,7 +158,7 @@ TEST(MissionDef, DefaultEngagementIsTheSpecModel) {
   const MissionDef m;
   EXPECT_TRUE(m.rendezvous.empty());
   EXPECT_TRUE(m.arrivals.empty());
-  EXPECT_DOUBLE_EQ(m.engagement.ugv_kill[2][2], 0.8);  // U3 deals with all threats (SPEC decision)
+  EXPECT_DOUBLE_EQ(m.engagement.ugv_kill[2][2], 0.8);  // U3 deals with all threats (docs/decisions.md)
 }
 
 }  // namespace

@@ -89,8 +89,7 @@ TEST(World, HashDivergesWhenAnyOneSubsystemIsPerturbed) {
     planners::team::UavPatrol pa = Patrol(a), pb = Patrol(b);
     Drive(a, pa, 300);
     Drive(b, pb, 300);
-    EXPECT_EQ(a.state_hash() == b.state_hash(), oa.c2_options.sigma_scale == ob.c2_options.sigma_scale &&
-                                                     oa.c2_options.rows == ob.c2_options.rows);
+    EXPECT_EQ(a.state_hash(), b.state_hash());  // equal until the perturbation
     perturb(b);
     Drive(a, pa, 300);
     Drive(b, pb, 300);
