@@ -12,6 +12,7 @@ add_library(mrsim_planners STATIC
   epo.cc
   parallel.cc
   team/policy.cc
+  team/assignment.cc
   team/moving_target.cc
   team/rendezvous.cc
   limit_cycle.cc
