@@ -41,6 +41,8 @@ int RunExpSurveillanceCommand(const Args& args);
 int RunExpVmcpsoTable(const Args& args);
 /// `mrsim exp moving-target --out DIR ...` (Sect. 4.3.2, GPP/LPP).
 int RunExpMovingTarget(const Args& args);
+/// `mrsim exp engagement-baselines` (cli_exp_engagement.cc).
+int RunExpEngagementBaselines(const Args& args);
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

@@ -20,7 +20,9 @@ const char* kExpUsage =
     "  vmcpso-table --out DIR [--seeds K] [--physics bullet|kinematic]\n"
     "                 Table 4.2's nine (t_d, gamma_d) cases on urban13, planned and executed\n"
     "  moving-target --out DIR [--world FILE] [--video FILE] [--seed N] [--physics bullet|kinematic]\n"
-    "                 Sect. 4.3.2: GPP/LPP rendezvous with a moving target\n";
+    "                 Sect. 4.3.2: GPP/LPP rendezvous with a moving target\n"
+    "  engagement-baselines --out DIR [--scenarios 200] [--jobs N] [--physics kinematic|bullet]\n"
+    "                 rule, fixed and random behaviour policies on generated engagement scenarios\n";
 
 }  // namespace
 
@@ -37,6 +39,7 @@ int RunExpCommand(const Args& args) {
   if (name == "surveillance") return RunExpSurveillanceCommand(rest);
   if (name == "vmcpso-table") return RunExpVmcpsoTable(rest);
   if (name == "moving-target") return RunExpMovingTarget(rest);
+  if (name == "engagement-baselines") return RunExpEngagementBaselines(rest);
   throw InputError("exp: unknown experiment \"" + name + "\"\n" + kExpUsage);
 }
 

@@ -341,11 +341,6 @@ void WriteSurveillanceSummary(const Options& opt, const sim::World& world, const
   std::cout << brief.dump(2) << "\n";
 }
 
-planners::team::UavPatrol MakePatrol(const sim::Model& model, double dt_s) {
-  std::vector<planners::team::UavPatrol::Route> routes;
-  for (const sim::UavDef& u : model.uavs()) routes.push_back({u.waypoints_m, u.loop, sim::InitialReference(u)});
-  return planners::team::UavPatrol(routes, dt_s);
-}
 
 }  // namespace
 
@@ -362,7 +357,7 @@ int RunExpSurveillanceCommand(const Args& args) {
   wo.c2_options.rows = opt.rows;
   wo.c2_options.cols = opt.cols;
   sim::World world(model, wo, opt.seed);
-  planners::team::UavPatrol patrol = MakePatrol(*model, world.dt_s());
+  planners::team::UavPatrol patrol = MakeUavPatrol(*model, world.dt_s());
   const long steps = std::lround(opt.duration_s / world.dt_s());
   std::filesystem::create_directories(opt.out);
   SurveillanceOutputs out(*model, opt, patrol, steps);

@@ -5,6 +5,7 @@
 
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
+#include "experiments/engagement_mission.h"
 #include "experiments/missions.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
@@ -13,14 +14,26 @@
 namespace mrsim::experiments {
 namespace {
 
-StationaryRendezvousRun ParseArgs(const Args& args) {
+struct RunArgs {
+  StationaryRendezvousRun run;
+  std::string policy = "rule";
+  std::string scoring_file;
+};
+
+RunArgs ParseArgs(const Args& args) {
   static const char* kUsage =
       "usage: mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
       "                 [--snapshots T1,T2,...] [--no-refine-pairs] [--jobs N]\n"
-      "Plans the world's rendezvous mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
+      "                 [--policy rule|fixed:N|random] [--scoring-matrix FILE.json]\n"
+      "Rendezvous worlds: plans the mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
       "controller and writes DIR/summary.json and DIR/trajectory.csv (README). --jobs: planning threads\n"
-      "(default: the cores; the results do not depend on it).\n";
-  StationaryRendezvousRun o;
+      "(default: the cores; the results do not depend on it).\n"
+      "Engagement worlds (threats, a goal and a duration, no rendezvous): the integrated mission of\n"
+      "thesis Ch. 5 (README \"Engagement mission\"); --policy picks the behaviour policy (default rule),\n"
+      "--scoring-matrix the CBBA matrix M (JSON with M_star or scoring_matrix; default: the world's,\n"
+      "else the M* of exp epo). Writes summary.json, events.csv, options.csv, trajectory.csv.\n";
+  RunArgs ra;
+  StationaryRendezvousRun& o = ra.run;
   ArgCursor cur(args, kUsage);
   while (cur.Next()) {
     const std::string& a = cur.arg();
@@ -38,20 +51,40 @@ StationaryRendezvousRun ParseArgs(const Args& args) {
       o.jobs = cur.PositiveInt();
     } else if (a == "--snapshots") {
       o.snapshots = cur.Times();
+    } else if (a == "--policy") {
+      ra.policy = cur.Value();
+    } else if (a == "--scoring-matrix") {
+      ra.scoring_file = cur.Value();
     } else {
       cur.Positional(&o.world, "run", "world file");
     }
   }
   cur.Require(o.world, "WORLD");
-  return o;
+  return ra;
 }
 
 }  // namespace
 
 int RunRunCommand(const Args& args) {
-  const StationaryRendezvousRun run = ParseArgs(args);
+  const RunArgs ra = ParseArgs(args);
+  const StationaryRendezvousRun& run = ra.run;
   const std::shared_ptr<const sim::Model> model = sim::Model::Load(run.world);
   if (model->ugvs().empty()) throw InputError(run.world + ": the world has no UGVs");
+  if (IsEngagementWorld(model->def())) {
+    EngagementRun er;
+    er.world = run.world;
+    er.out = run.out;
+    er.video = run.video;
+    er.snapshots = run.snapshots;
+    er.settings.seed = run.seed;
+    er.settings.physics = run.physics;
+    er.settings.policy = ra.policy;
+    er.settings.jobs = run.jobs;
+    if (!ra.scoring_file.empty()) er.settings.scoring = ReadScoringMatrix(ra.scoring_file);
+    return RunEngagementMission(model, er);
+  }
+  if (ra.policy != "rule" || !ra.scoring_file.empty())
+    throw InputError(run.world + ": --policy and --scoring-matrix are for engagement worlds");
   bool moving = false;
   for (const sim::RendezvousDef& r : model->def().mission.rendezvous) moving = moving || r.velocity_mps.norm() > 0;
   if (!moving) return RunStationaryRendezvous(model, run);

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/cli.h"
+#include "experiments/engagement_mission.h"
+#include "experiments/run_support.h"
 #include "experiments/plan_problem.h"
 #include "planners/rng.h"
 #include "sim/error.h"
@@ -30,6 +32,9 @@ const char* kWorldUsage =
     "       mrsim world generate --seed N --size WxH --buildings K\n"
     "                            [--mesh-fraction F] -o FILE\n"
     "                                      generate an urban world (same seed, same file)\n"
+    "       mrsim world generate --mission engagement --seed N [--size WxH] [--ugvs K] [--threats K]\n"
+    "                            [--obstacles K] [--duration S] -o FILE\n"
+    "                                      a random engagement scenario (thesis Sect. 5.5; README)\n"
     "       mrsim world render FILE -o IMAGE.png [--view top|perspective] [--size WxH]\n"
     "                                      draw a world offscreen (render --help)\n"
     "The format is documented in worlds/README.md.\n";
@@ -79,17 +84,15 @@ int Info(const Args& args) {
   return 0;
 }
 
-fs::path ModelsDir() {
-  const char* env = std::getenv("MRSIM_MODELS_DIR");
-  return env && *env ? fs::path(env) : fs::path(MRSIM_MODELS_DIR);
-}
+int WriteGenerated(sim::WorldDef def, const std::string& out);
 
 int Generate(const Args& args) {
   std::optional<unsigned long long> seed;
   std::optional<std::pair<double, double>> size;
   std::optional<int> buildings;
   double mesh_fraction = 0;
-  std::string out;
+  std::string out, mission;
+  sim::EngagementWorldOptions eo;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> const std::string& {
@@ -118,9 +121,41 @@ int Generate(const Args& args) {
       mesh_fraction = *f;
     } else if (a == "-o" || a == "--output") {
       out = value();
+    } else if (a == "--mission") {
+      mission = value();
+      if (mission != "engagement") throw InputError("--mission: expected engagement, got \"" + mission + "\"");
+    } else if (a == "--ugvs" || a == "--threats" || a == "--obstacles") {
+      const std::string v = value();
+      const auto k = sim::ParseInteger(v);
+      const long max = a == "--ugvs" ? 64 : 500;
+      if (!k || *k < (a == "--ugvs" ? 1 : 0) || *k > max)
+        throw InputError(a + ": expected an integer in [" + (a == "--ugvs" ? "1" : "0") + ", " + std::to_string(max) +
+                         "], got \"" + v + "\"");
+      if (a == "--ugvs") {
+        // Types (1, 1, 2, 2, 3, 3) as in Sect. 5.5, repeated.
+        eo.ugv_types.clear();
+        for (long i = 0; i < *k; ++i) eo.ugv_types.push_back(1 + static_cast<int>((i * 3) / std::max(3L, *k)) % 3);
+      } else {
+        (a == "--threats" ? eo.threats : eo.obstacles) = static_cast<int>(*k);
+      }
+    } else if (a == "--duration") {
+      const std::string v = value();
+      const auto d = sim::ParseFinite(v);
+      if (!d || *d <= 0 || *d > 1e5) throw InputError("--duration: expected seconds in (0, 1e5], got \"" + v + "\"");
+      eo.mission_time_s = *d;
     } else {
       throw InputError("world generate: unknown argument " + a + "\n" + kWorldUsage);
     }
+  }
+  if (mission == "engagement") {
+    if (!seed || out.empty()) throw InputError(std::string("world generate --mission engagement needs --seed and -o\n") + kWorldUsage);
+    if (size) {
+      if (size->first < 1 || size->second < 1 || size->first > 100 || size->second > 100)
+        throw InputError("--size: an engagement arena is 1 to 100 m per side");
+      eo.width_m = size->first;
+      eo.height_m = size->second;
+    }
+    return WriteGenerated(experiments::GenerateEngagementScenario(*seed, eo), out);
   }
   if (!seed || !size || !buildings || out.empty())
     throw InputError(std::string("world generate needs --seed, --size, --buildings and -o\n") + kWorldUsage);
@@ -141,6 +176,11 @@ int Generate(const Args& args) {
   planners::Rng rng = planners::Rng::Derive(*seed, {0x776f726c64ULL});  // "world"
   sim::WorldDef def = sim::GenerateUrbanWorld(o, rng);
   def.name = "urban_seed" + std::to_string(*seed);
+  return WriteGenerated(std::move(def), out);
+}
+
+// Writes a generated world, refusing before writing what the loader would refuse.
+int WriteGenerated(sim::WorldDef def, const std::string& out) {
   const fs::path out_dir = fs::path(out).parent_path();
   const std::string text = sim::WorldToSdf(def, out_dir.empty() ? "." : out_dir.string());
   // Refuse, before writing, a world the loader would refuse.

@@ -10,6 +10,7 @@
 
 #include "experiments/plan_problem.h"
 #include "planners/vmc.h"
+#include "sim/uav.h"
 #include "sim/world_file.h"
 
 namespace mrsim::experiments {
@@ -116,6 +117,17 @@ bool RunPlotScript(const std::string& script, const std::vector<std::string>& ar
     return false;
   }
   return true;
+}
+
+std::string ModelsDir() {
+  const char* env = std::getenv("MRSIM_MODELS_DIR");
+  return env && *env ? std::string(env) : std::string(MRSIM_MODELS_DIR);
+}
+
+planners::team::UavPatrol MakeUavPatrol(const sim::Model& model, double dt_s) {
+  std::vector<planners::team::UavPatrol::Route> routes;
+  for (const sim::UavDef& u : model.uavs()) routes.push_back({u.waypoints_m, u.loop, sim::InitialReference(u)});
+  return planners::team::UavPatrol(routes, dt_s);
 }
 
 }  // namespace mrsim::experiments

@@ -15,6 +15,7 @@
 #include "experiments/cli.h"
 #include "planners/tracking.h"
 #include "planners/team/policy.h"
+#include "sim/model.h"
 #include "sim/physics.h"
 #include "sim/world_def.h"
 #include "sim/world_file.h"
@@ -75,6 +76,13 @@ ArrivalDetector PlannedArrival(const planners::PathReference& ref, const Eigen::
 ArrivalDetector PlannedArrival(const planners::PathReference& ref,
                                const std::function<Eigen::Vector2d(double)>& target_at, double radius_m,
                                double dt_s = 1e-3);
+
+/// The models folder: $MRSIM_MODELS_DIR, else the source tree's models/.
+std::string ModelsDir();
+
+/// The UAVs' patrol of a world: each UAV's waypoints from its initial
+/// desired state (sim/uav.h InitialReference), advanced every dt_s.
+planners::team::UavPatrol MakeUavPatrol(const sim::Model& model, double dt_s);
 
 /// Runs `python3 experiments/plots/SCRIPT ARGS...` from the source tree.
 /// Returns false, after a note on stderr, when python3 or matplotlib is

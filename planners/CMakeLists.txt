@@ -13,6 +13,8 @@ add_library(mrsim_planners STATIC
   parallel.cc
   team/policy.cc
   team/assignment.cc
+  team/behaviours.cc
+  team/engagement.cc
   team/moving_target.cc
   team/rendezvous.cc
   limit_cycle.cc

@@ -239,13 +239,34 @@ Eigen::Vector2d TeammatePath::At(double t_s) const {
 
 double SeparationRisk(const VmcPath& p, const TeammatePath& m, double separation_m) {
   const double inv_sep = 1.0 / separation_m;
+  // Beyond the separation a sample adds exactly 0; the squared test (with a
+  // margin far above rounding) skips hypot there without changing the sum.
+  const double far2 = separation_m * separation_m * (1.0 + 1e-9);
   auto term = [&](double t, double x, double y) {
     const Eigen::Vector2d q = m.At(t);
-    const double d = std::max(1e-3, std::hypot(x - q.x(), y - q.y()));
+    const double dx = x - q.x(), dy = y - q.y();
+    if (dx * dx + dy * dy > far2) return 0.0;
+    const double d = std::max(1e-3, std::hypot(dx, dy));
     return std::max(0.0, 1.0 / d - inv_sep);
   };
   double sum = 0.0;
   const Eigen::Index n = p.t.size();
+  // Exact shortcut: every term is 0 when the path's bounding box and the
+  // teammate's lie more than the separation apart along x or y.
+  {
+    const bool dense = p.dense_x.size() > 1;
+    const Eigen::VectorXd& px = dense ? p.dense_x : p.x;
+    const Eigen::VectorXd& py = dense ? p.dense_y : p.y;
+    const bool mdense = m.dense_x.size() > 0;
+    const Eigen::VectorXd& mx = mdense ? m.dense_x : m.x;
+    const Eigen::VectorXd& my = mdense ? m.dense_y : m.y;
+    if (px.size() > 0 && mx.size() > 0) {
+      const double gap = separation_m * (1.0 + 1e-9);
+      if (px.minCoeff() - mx.maxCoeff() > gap || mx.minCoeff() - px.maxCoeff() > gap ||
+          py.minCoeff() - my.maxCoeff() > gap || my.minCoeff() - py.maxCoeff() > gap)
+        return 0.0;
+    }
+  }
   if (p.dense_x.size() > 1) {
     const Eigen::Index M = p.dense_x.size();
     const double t0 = p.t(0), T = p.t(n - 1) - p.t(0);

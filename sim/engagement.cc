@@ -147,7 +147,10 @@ int Engagement::Step(double t_s, std::vector<EngagementUnit>& robots, std::vecto
     mine[s.attacker].status.W = true;
     const bool killed = rng.Bernoulli(s.mu);  // Bern(S_j = 0 | mu): P(S -> 0) = mu
     if (killed) kills.emplace_back(s.side, s.target);
-    if (log) log->push_back({t_s, s.side, s.attacker, s.target, s.mu, killed});
+    if (log) {
+      const std::vector<EngagementUnit>& theirs = s.side == Side::kRobot ? threats : robots;
+      log->push_back({t_s, s.side, s.attacker, s.target, s.mu, killed, mine[s.attacker].p_W, theirs[s.target].p_W});
+    }
   }
   for (const auto& [side, target] : kills) {
     EngagementUnit& victim = side == Side::kRobot ? threats[target] : robots[target];

@@ -55,6 +55,8 @@ struct EngagementEvent {
   int target = 0;    ///< index in the other side's list
   double p_kill = 0; ///< μ of Table 2.1 / 2.2
   bool killed = false;
+  Eigen::Vector3d attacker_p_m = Eigen::Vector3d::Zero();  ///< Weapon positions at the attack.
+  Eigen::Vector3d target_p_m = Eigen::Vector3d::Zero();
 };
 
 struct EngagementOptions {

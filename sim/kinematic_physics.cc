@@ -183,7 +183,11 @@ void KinematicPhysics::Step() {
     const bool translated = next.x != r.pose.x || next.y != r.pose.y;
     const bool hit = translated && (m.HitsObstacle(r, next) || m.HitsRobot(static_cast<int>(k), next));
     if (hit) {
-      r.v = r.w = 0;
+      // The translation is refused; the round base still turns in place
+      // (its wheels spin in opposite directions), which never collides.
+      r.pose.theta = next.theta;
+      r.v = 0;
+      r.w = r.w_cmd;
       r.blocked = true;
     } else {
       r.pose = next;

@@ -3,7 +3,9 @@
 /// The `kinematic` backend: exact unicycle integration of the saturated
 /// command (planners::IntegrateUnicycle); a step that would make a robot's
 /// cylinder touch an obstacle (FCL) or another robot is not taken: the robot
-/// stays where it was, with zero speed, and reports `blocked`. Robots are
+/// stays where it was, with zero forward speed, turns in place by the
+/// commanded yaw rate (a round base cannot collide by turning) and reports
+/// `blocked`. Robots are
 /// updated one after the other in canonical order.
 
 #include <memory>

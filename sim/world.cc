@@ -248,7 +248,8 @@ planners::team::Observation World::Observe() const {
   obs.ugvs.resize(ugv_count());
   for (int i = 0; i < ugv_count(); ++i) {
     const UgvState s = state(ugv(i));
-    obs.ugvs[i] = {s.pose, s.v_mps, s.w_radps, model_->ugvs()[i].def.type, robot_units_[i].status.S};
+    const AttackStatus& st = robot_units_[i].status;
+    obs.ugvs[i] = {s.pose, s.v_mps, s.w_radps, model_->ugvs()[i].def.type, st.S, st.W, st.A, st.V};
   }
   for (int i = 0; i < uav_count(); ++i) {
     const UavState s = uavs_->state(i);
@@ -271,6 +272,21 @@ void World::Apply(const planners::team::Commands& commands) {
     if (static_cast<int>(commands.ugvs.size()) != ugv_count())
       throw SimError("world: the policy must return one command per UGV");
     for (int i = 0; i < ugv_count(); ++i) SetCommand(ugv(i), commands.ugvs[i].v_mps, commands.ugvs[i].w_radps);
+    // Fire control: the threat a robot may fire at, as the team knows it
+    // (a known-threat id with a C2 vehicle, else a threat index); a false
+    // alarm or -1 holds fire.
+    if (engagement_)
+      for (int i = 0; i < ugv_count(); ++i) {
+        const int id = commands.ugvs[i].fire_at;
+        int truth = -1;
+        if (id >= 0 && c2_) {
+          if (id >= static_cast<int>(c2_->known_threats().size())) throw SimError("world: fire_at names no known threat");
+          truth = c2_->known_threats()[id].truth;
+        } else if (id >= 0) {
+          truth = id;
+        }
+        SetEngagementTarget(ugv(i), truth);
+      }
   }
   if (!commands.uavs.empty()) {
     if (static_cast<int>(commands.uavs.size()) != uav_count())

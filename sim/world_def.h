@@ -144,6 +144,9 @@ struct MissionDef {
   std::vector<RendezvousDef> rendezvous;
   std::vector<ArrivalDef> arrivals;
   EngagementDef engagement;
+  /// CBBA scoring matrix M (3.6), rows robot type, columns threat type
+  /// (`<mrsim:scoring_matrix>`, 9 numbers row by row); absent: the mission's default.
+  std::optional<std::array<std::array<double, 3>, 3>> scoring_matrix;
 };
 
 /// Everything a world is built from.

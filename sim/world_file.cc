@@ -854,8 +854,16 @@ class Parser {
         m->arrivals.push_back(a);
       } else if (Is(c, "mrsim:engagement")) {
         if (s.Once(c)) ParseEngagement(c, &m->engagement);
+      } else if (Is(c, "mrsim:scoring_matrix")) {
+        if (s.Once(c))
+          if (auto v = Numbers(c, 9, {0, 1e9, false, "number in [0, 1e9]"})) {
+            std::array<std::array<double, 3>, 3> t{};
+            for (int i = 0; i < 9; ++i) t[i / 3][i % 3] = (*v)[i];
+            m->scoring_matrix = t;
+          }
       } else {
-        Unknown(c, "<mrsim:start>, <mrsim:goal>, <mrsim:duration>, <mrsim:rendezvous>, <mrsim:arrival>, <mrsim:engagement>");
+        Unknown(c, "<mrsim:start>, <mrsim:goal>, <mrsim:duration>, <mrsim:rendezvous>, <mrsim:arrival>, "
+                   "<mrsim:engagement>, <mrsim:scoring_matrix>");
       }
     }
   }
@@ -1131,6 +1139,7 @@ std::string WorldToSdf(const WorldDef& def, const std::string& output_dir) {
       }
     return s;
   };
+  if (m.scoring_matrix) o << "      <mrsim:scoring_matrix>" << table(*m.scoring_matrix) << "</mrsim:scoring_matrix>\n";
   o << "      <mrsim:engagement>\n        <mrsim:ugv_kill>" << table(g.ugv_kill) << "</mrsim:ugv_kill>\n"
     << "        <mrsim:threat_kill>" << table(g.threat_kill) << "</mrsim:threat_kill>\n";
   for (int side = 0; side < 2; ++side)

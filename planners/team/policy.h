@@ -25,6 +25,10 @@ struct UgvObservation {
   double w_radps = 0;     ///< Yaw rate.
   int type = 1;           ///< k_i.
   bool alive = true;      ///< S_i.
+  /// Attack status (2.6) of the robot's own weapon and sensors (all false
+  /// without an engagement): W cooling down, A an enemy in range and in
+  /// line of sight, V seen by an enemy.
+  bool W = false, A = false, V = false;
 };
 
 /// A UAV as the team sees it.
@@ -61,6 +65,9 @@ struct Observation {
 /// A UGV's command: forward speed and yaw rate (saturated by the robot).
 struct Command {
   double v_mps = 0, w_radps = 0;
+  /// The threat the robot may fire at (ThreatObservation::id), -1: the
+  /// robot holds fire (the world decides whether a ready weapon can hit).
+  int fire_at = -1;
 };
 
 /// A UAV's command: the desired state of (2.1) and its heading rate u, which

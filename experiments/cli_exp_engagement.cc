@@ -1,0 +1,161 @@
+// `mrsim exp engagement-baselines`: the hand-written behaviour policies
+// (rule, each fixed option, random) on the same generated engagement
+// scenarios (thesis Sect. 5.5; common random numbers: scenario s has one
+// world and one seed for every policy). Writes results.csv, table.md and a
+// plot (README "Engagement mission").
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "experiments/cli.h"
+#include "experiments/cli_args.h"
+#include "experiments/engagement_mission.h"
+#include "experiments/plan_problem.h"
+#include "experiments/run_support.h"
+#include "planners/parallel.h"
+
+namespace mrsim::experiments {
+namespace {
+
+const char* kUsage =
+    "usage: mrsim exp engagement-baselines --out DIR [--scenarios N] [--jobs N] [--seed S]\n"
+    "                                      [--physics kinematic|bullet] [--policies P1,P2,...]\n"
+    "Runs the rule policy, fixed:1 .. fixed:5 and random on N generated engagement scenarios\n"
+    "(default 200; scenario s is `mrsim world generate --mission engagement --seed S+s`, run with\n"
+    "seed S+s for every policy). Writes DIR/results.csv (one row per scenario and policy),\n"
+    "DIR/table.md (mean survival, destruction and their sum with 95 % intervals) and\n"
+    "DIR/baselines.png. --jobs: worker threads (results do not depend on it). Default physics:\n"
+    "kinematic.\n";
+
+struct Options {
+  std::string out;
+  int scenarios = 200;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::uint64_t seed = 1;
+  sim::PhysicsBackend physics = sim::PhysicsBackend::kKinematic;
+  std::vector<std::string> policies{"rule", "fixed:1", "fixed:2", "fixed:3", "fixed:4", "fixed:5", "random"};
+};
+
+Options ParseArgs(const Args& args) {
+  Options o;
+  ArgCursor cur(args, kUsage);
+  while (cur.Next()) {
+    const std::string& a = cur.arg();
+    if (a == "--out") {
+      o.out = cur.Value();
+    } else if (a == "--scenarios") {
+      o.scenarios = cur.PositiveInt();
+    } else if (a == "--jobs") {
+      o.jobs = cur.PositiveInt();
+    } else if (a == "--seed") {
+      o.seed = ParseSeed("--seed", cur.Value());
+    } else if (a == "--physics") {
+      o.physics = ParsePhysicsFlag("--physics", cur.Value());
+    } else if (a == "--policies") {
+      o.policies.clear();
+      std::stringstream ss(cur.Value());
+      std::string p;
+      while (std::getline(ss, p, ','))
+        if (!p.empty()) o.policies.push_back(p);
+      if (o.policies.empty()) throw InputError("--policies: expected a comma-separated list");
+    } else {
+      throw InputError("exp engagement-baselines: unknown argument " + a + "\n" + kUsage);
+    }
+  }
+  if (o.out.empty()) throw InputError(std::string("exp engagement-baselines needs --out DIR\n") + kUsage);
+  if (o.scenarios > 100000) throw InputError("--scenarios: at most 100000");
+  for (const std::string& p : o.policies)
+    if (!planners::team::MakeBehaviourPolicy(p, 0, 1))
+      throw InputError("--policies: unknown policy \"" + p + "\" (rule, fixed:1 .. fixed:5, random)");
+  return o;
+}
+
+struct Row {
+  double survival = 0, destruction = 0, end_time = 0, wall = 0;
+  int attacks = 0;
+};
+
+struct Stat {
+  double mean = 0, lo = 0, hi = 0;
+};
+Stat MeanCi(const std::vector<double>& x) {
+  Stat s;
+  const double n = static_cast<double>(x.size());
+  for (double v : x) s.mean += v / n;
+  double var = 0;
+  for (double v : x) var += (v - s.mean) * (v - s.mean);
+  const double sd = x.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0;
+  s.lo = s.mean - 1.96 * sd / std::sqrt(n);
+  s.hi = s.mean + 1.96 * sd / std::sqrt(n);
+  return s;
+}
+
+std::string Table(const Options& o, const std::vector<std::vector<Row>>& rows) {
+  std::ostringstream t;
+  t << "| policy | survival | destruction | sum |\n|---|---|---|---|\n";
+  for (size_t p = 0; p < o.policies.size(); ++p) {
+    std::vector<double> s, d, sum;
+    for (const Row& r : rows[p]) {
+      s.push_back(r.survival);
+      d.push_back(r.destruction);
+      sum.push_back(r.survival + r.destruction);
+    }
+    auto cell = [](const Stat& x) {
+      char b[96];
+      std::snprintf(b, sizeof b, "%.3f [%.3f, %.3f]", x.mean, x.lo, x.hi);
+      return std::string(b);
+    };
+    t << "| " << o.policies[p] << " | " << cell(MeanCi(s)) << " | " << cell(MeanCi(d)) << " | " << cell(MeanCi(sum))
+      << " |\n";
+  }
+  return t.str();
+}
+
+}  // namespace
+
+int RunExpEngagementBaselines(const Args& args) {
+  const Options o = ParseArgs(args);
+  std::filesystem::create_directories(o.out);
+  const int np = static_cast<int>(o.policies.size());
+  std::vector<std::vector<Row>> rows(np, std::vector<Row>(o.scenarios));
+  std::mutex progress;
+  int done = 0;
+  // Every (scenario, policy) pair is independent; each builds its own Model.
+  planners::ParallelFor(static_cast<long>(o.scenarios) * np, o.jobs, [&](long k, int) {
+    const int s = static_cast<int>(k / np), p = static_cast<int>(k % np);
+    const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(s);
+    const auto model = sim::Model::Compile(GenerateEngagementScenario(seed));
+    EngagementSettings es;
+    es.seed = seed;
+    es.physics = o.physics;
+    es.policy = o.policies[p];
+    EngagementEpisode ep(model, es);
+    const EngagementResult r = ep.Run();
+    rows[p][s] = {r.survival_rate, r.destruction_rate, r.end_time_s, r.wall_time_s, static_cast<int>(r.events.size())};
+    std::lock_guard<std::mutex> lock(progress);
+    if (++done % 50 == 0) std::fprintf(stderr, "engagement-baselines: %d / %ld episodes\n", done, static_cast<long>(o.scenarios) * np);
+  });
+  std::ostringstream csv;
+  csv << "scenario,seed,policy,survival_rate,destruction_rate,sum,end_time_s,attacks,wall_time_s\n";
+  for (int s = 0; s < o.scenarios; ++s)
+    for (int p = 0; p < np; ++p) {
+      const Row& r = rows[p][s];
+      char line[256];
+      std::snprintf(line, sizeof line, "%d,%llu,%s,%.6f,%.6f,%.6f,%.3f,%d,%.3f\n", s,
+                    static_cast<unsigned long long>(o.seed + s), o.policies[p].c_str(), r.survival, r.destruction,
+                    r.survival + r.destruction, r.end_time, r.attacks, r.wall);
+      csv << line;
+    }
+  WriteFileAtomic(o.out + "/results.csv", csv.str());
+  const std::string table = Table(o, rows);
+  WriteFileAtomic(o.out + "/table.md", table);
+  std::cout << table;
+  RunPlotScript("engagement_baselines.py", {o.out + "/results.csv", o.out + "/baselines.png"});
+  return 0;
+}
+
+}  // namespace mrsim::experiments
