@@ -107,6 +107,14 @@ EngagementEpisode::EngagementEpisode(std::shared_ptr<const sim::Model> model, co
   wo.c2 = true;
   wo.engagement = true;
   wo.engagement_options.robots_fire_only_at_preferred = true;
+  // Units see enemies up to 1.25 x the longest attack range: an attack needs
+  // the target in the attacker's own range and sight, so it never depends on
+  // this; only the V feature does (docs/engagement.md).
+  double longest = 0;
+  for (int k = 0; k < 3; ++k)
+    longest = std::max({longest, def.mission.engagement.ugv_types[k].attack_range_m,
+                        def.mission.engagement.threat_types[k].attack_range_m});
+  wo.engagement_options.vision_range_m = 1.25 * longest;
   wo.weapon_height_m = kWeaponHeightM;
   world_ = std::make_unique<sim::World>(model_, wo, settings_.seed);
 
@@ -261,9 +269,10 @@ class EngagementOutputs final : public sim::EpisodeObserver {
       render::RecorderOptions rec;
       rec.width = rec.height = 720;
       rec.video.fps = 20;
+      rec.renderer = View();
       recorder_ = std::make_unique<render::EpisodeRecorder>(model, run.video, rec);
     }
-    if (!pending_.empty() && !recorder_) still_ = std::make_unique<render::Renderer>(model);
+    if (!pending_.empty() && !recorder_) still_ = std::make_unique<render::Renderer>(model, View());
   }
   void Observe(const sim::World& world, const sim::EpisodeFrame& f) override {
     const planners::team::EngagementTeam& team = episode_.team();
@@ -303,6 +312,12 @@ class EngagementOutputs final : public sim::EpisodeObserver {
   std::string csv() const { return csv_.str(); }
 
  private:
+  // Twenty threats' range circles would hide the maps: off.
+  static render::RendererOptions View() {
+    render::RendererOptions o;
+    o.threat_ranges = false;
+    return o;
+  }
   // Figs 5.3-5.9: the threat map and the common visibility map under the
   // scene, robots ringed in their option's colour, CBBA paths, UAV
   // footprints, destroyed threats crossed out, a line for each recent attack.
@@ -311,6 +326,10 @@ class EngagementOutputs final : public sim::EpisodeObserver {
     render::WorldSceneOptions so;
     so.threat_map = so.known_threats = so.footprints = true;
     render::SceneState s = render::SceneFromWorld(world, so);
+    for (render::ScalarGrid& grid : s.grids) {
+      grid.alpha = 0.5f;
+      grid.color_bar = false;
+    }
     const planners::SdfGrid& g = team.visibility().grid();
     render::ScalarGrid hidden;
     hidden.min_m = g.origin();

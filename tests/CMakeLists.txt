@@ -101,3 +101,9 @@ mrsim_add_test(robustness_test
   experiments/bad_inputs_test.cc
 )
 add_dependencies(robustness_test mrsim)  # bad_inputs_test runs the CLI
+# The integrated engagement mission: rules, behaviours, generator, CLI.
+mrsim_add_test(engagement_test
+  experiments/engagement_test.cc
+  experiments/engagement_behaviours_test.cc
+)
+add_dependencies(engagement_test mrsim)  # engagement_test runs the CLI

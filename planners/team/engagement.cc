@@ -13,6 +13,8 @@ namespace mrsim::planners::team {
 
 namespace {
 
+constexpr int kHideTarget = -2;  // last_target_ of a robot concealing itself
+
 SdfGrid Resample(const SdfGrid& field, Eigen::Vector2d lo, Eigen::Vector2d hi, double cell_m) {
   if (!(cell_m > 0) || !std::isfinite(cell_m)) throw PlannerError("engagement team: visibility_cell_m must be > 0");
   return SdfGrid::Sample([&](double x, double y) { return field.Distance(x, y); }, lo, hi, cell_m,
@@ -60,6 +62,17 @@ void ThreatVisibility::Update(const std::vector<ThreatObservation>& known, int j
   }
 }
 
+bool ThreatVisibility::Hidden(const Eigen::Vector2d& p_m, double margin_m) const {
+  const double h = sdf_.cell();
+  const int k = static_cast<int>(std::ceil(margin_m / h - 1e-9));
+  const int i = std::clamp(static_cast<int>(std::floor((p_m.x() - sdf_.origin().x()) / h)), 0, sdf_.nx() - 1);
+  const int j = std::clamp(static_cast<int>(std::floor((p_m.y() - sdf_.origin().y()) / h)), 0, sdf_.ny() - 1);
+  for (int b = std::max(0, j - k); b <= std::min(sdf_.ny() - 1, j + k); ++b)
+    for (int a = std::max(0, i - k); a <= std::min(sdf_.nx() - 1, i + k); ++a)
+      if (common_[static_cast<size_t>(b) * sdf_.nx() + a]) return false;
+  return true;
+}
+
 const VisibilityMap* ThreatVisibility::map(int id) const {
   return id >= 0 && id < static_cast<int>(maps_.size()) && has_[id] ? &maps_[id] : nullptr;
 }
@@ -69,17 +82,28 @@ bool ThreatVisibility::Sees(int id, const Eigen::Vector2d& p_m) const {
   return m && m->VisibleAt(p_m);
 }
 
-std::optional<Eigen::Vector2d> ThreatVisibility::NearestHidden(const Eigen::Vector2d& p_m, double clearance_m) const {
+std::optional<Eigen::Vector2d> ThreatVisibility::NearestHidden(const Eigen::Vector2d& p_m, double clearance_m,
+                                                              double margin_m) const {
   std::optional<Eigen::Vector2d> best;
   double best_d2 = std::numeric_limits<double>::infinity();
   const double h = sdf_.cell();
-  for (int j = 0; j < sdf_.ny(); ++j)
-    for (int i = 0; i < sdf_.nx(); ++i) {
-      const size_t c = static_cast<size_t>(j) * sdf_.nx() + i;
+  const int nx = sdf_.nx(), ny = sdf_.ny();
+  const int k = static_cast<int>(std::ceil(margin_m / h - 1e-9));
+  // Hidden, free, and with every cell within the margin hidden too, so that
+  // a robot stopping near the cell is still out of sight.
+  auto deep = [&](int i, int j) {
+    for (int b = std::max(0, j - k); b <= std::min(ny - 1, j + k); ++b)
+      for (int a = std::max(0, i - k); a <= std::min(nx - 1, i + k); ++a)
+        if (common_[static_cast<size_t>(b) * nx + a]) return false;
+    return true;
+  };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const size_t c = static_cast<size_t>(j) * nx + i;
       if (common_[c] || sdf_.values()[c] < clearance_m) continue;
       const Eigen::Vector2d q = sdf_.origin() + h * Eigen::Vector2d(i + 0.5, j + 0.5);
       const double d2 = (q - p_m).squaredNorm();
-      if (d2 < best_d2) best_d2 = d2, best = q;
+      if (d2 < best_d2 && deep(i, j)) best_d2 = d2, best = q;
     }
   return best;
 }
@@ -106,6 +130,9 @@ EngagementTeam::EngagementTeam(const SdfGrid* obstacles, Eigen::Vector2d lo, Eig
   refs_.resize(n);
   fire_at_.assign(n, -1);
   plan_v_max_.assign(n, 0.0);
+  last_aim_.resize(n);
+  last_target_.assign(n, -1);
+  last_target_p_.assign(n, Eigen::Vector2d::Zero());
 }
 
 RobotFeatures EngagementTeam::Features(const Observation& obs, int i, int first) const {
@@ -159,7 +186,7 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
   }
   // Decisions (the SMDP step), then each robot's aim.
   std::vector<VmcpsoProblem> problems;
-  std::vector<int> who;
+  std::vector<int> who, kept;
   for (int i = 0; i < n; ++i) {
     const UgvObservation& u = obs.ugvs[i];
     const int first_id = first[i] ? first[i]->id : -1;
@@ -167,6 +194,7 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
     int target_id = first_id;
     if (first_id < 0 && !paths_[i].empty()) target_id = paths_[i].front();
     features_[i] = Features(obs, i, target_id);
+    const bool had_plan = has_plan_[i];
     has_plan_[i] = 0;
     aim_[i].reset();
     fire_at_[i] = -1;
@@ -183,9 +211,17 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
       case Option::kEngagement:
       case Option::kMoveToTarget:
         if (first[i]) {
-          const Eigen::Vector2d d = x - first[i]->p_m;
+          // The stand-off point on the line from the threat to the robot,
+          // fixed while the target and its estimate stay the same.
           const double s = options_.standoff_fraction * range;
-          aim_[i] = d.norm() > s ? Eigen::Vector2d(first[i]->p_m + d * (s / d.norm())) : x;
+          if (last_aim_[i] && last_target_[i] == first[i]->id && (last_target_p_[i] - first[i]->p_m).norm() < 1e-3) {
+            aim_[i] = last_aim_[i];
+          } else {
+            const Eigen::Vector2d d = x - first[i]->p_m;
+            aim_[i] = d.norm() > s ? Eigen::Vector2d(first[i]->p_m + d * (s / d.norm())) : x;
+          }
+          last_target_[i] = first[i]->id;
+          last_target_p_[i] = first[i]->p_m;
         }
         if (option_[i] == Option::kEngagement) {
           v_max *= options_.engagement_speed_fraction;
@@ -193,15 +229,32 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
         }
         break;
       case Option::kConcealment:
-        aim_[i] = visibility_.NearestHidden(x, options_.hide_clearance_m);
+        // The hiding place, kept while it stays hidden.
+        if (last_aim_[i] && last_target_[i] == kHideTarget && visibility_.Hidden(*last_aim_[i], options_.hide_margin_m))
+          aim_[i] = last_aim_[i];
+        else
+          aim_[i] = visibility_.NearestHidden(x, options_.hide_clearance_m, options_.hide_margin_m);
+        last_target_[i] = kHideTarget;
         break;
       case Option::kMoveToGoal:
         aim_[i] = options_.goal_m;
+        last_target_[i] = -1;
         break;
       case Option::kStandby:
+        last_target_[i] = -1;
         break;
     }
+    last_aim_[i] = aim_[i];
     if (!aim_[i] || (*aim_[i] - x).norm() < options_.arrive_radius_m) continue;
+    const bool same_aim = refs_[i] && (plans_[i].info.geometry.goal - *aim_[i]).norm() < 1e-3 && plan_v_max_[i] == v_max;
+    if (options_.keep_plan_drift_m > 0 && had_plan && same_aim && t < refs_[i]->tf()) {
+      const DesiredState d = refs_[i]->At(t);
+      if (std::hypot(d.x - x.x(), d.y - x.y()) < options_.keep_plan_drift_m) {
+        has_plan_[i] = 1;  // keeps its plan (and broadcasts it as before)
+        kept.push_back(i);
+        continue;
+      }
+    }
     VmcpsoProblem p;
     p.start = x;
     p.goal = *aim_[i];
@@ -212,18 +265,20 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
     p.cost.obstacles = obstacles_;
     p.cost.weights = options_.weights;
     // Re-planning towards the same aim starts from the last solution.
-    if (refs_[i] && (plans_[i].info.geometry.goal - p.goal).norm() < 1e-3 &&
-        plan_v_max_[i] == v_max)
-      p.initial_guesses.push_back(plans_[i].decision);
+    if (same_aim) p.initial_guesses.push_back(plans_[i].decision);
     problems.push_back(std::move(p));
     who.push_back(i);
   }
   if (!problems.empty()) {
     // Robots that stay (holding, in Standby, destroyed) are obstacles to the
-    // others: stationary teammates in the separation risk.
+    // others: stationary teammates in the separation risk. Robots that keep their plans are teammates on those plans.
     std::vector<std::uint8_t> moving(n, 0);
     for (int i : who) moving[i] = 1;
     std::vector<TeammatePath> still;
+    for (int i : kept) {
+      moving[i] = 1;
+      still.push_back(ReconstructPath(plans_[i].info));
+    }
     for (int i = 0; i < n; ++i) {
       if (moving[i]) continue;
       TeammatePath m;

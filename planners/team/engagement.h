@@ -46,11 +46,15 @@ class ThreatVisibility {
   const SdfGrid& grid() const { return sdf_; }
   /// Threat `id`'s map, or null if it has none.
   const VisibilityMap* map(int id) const;
+  /// Whether the cell containing p, and every cell within margin_m of it,
+  /// is hidden from every live known threat.
+  bool Hidden(const Eigen::Vector2d& p_m, double margin_m = 0) const;
   /// Whether known threat `id` sees p (its map; false without one).
   bool Sees(int id, const Eigen::Vector2d& p_m) const;
-  /// The centre of the free cell (signed distance >= clearance_m) hidden
-  /// from every live known threat that is nearest to p; nullopt if none.
-  std::optional<Eigen::Vector2d> NearestHidden(const Eigen::Vector2d& p_m, double clearance_m) const;
+  /// The centre of the free cell (signed distance >= clearance_m) nearest
+  /// to p that is Hidden with margin_m; nullopt if none.
+  std::optional<Eigen::Vector2d> NearestHidden(const Eigen::Vector2d& p_m, double clearance_m,
+                                               double margin_m = 0) const;
 
  private:
   SdfGrid sdf_;
@@ -79,7 +83,16 @@ struct EngagementTeamOptions {
   double visibility_cell_m = 0.02;
   /// Concealment looks for cells with at least this clearance to obstacles.
   double hide_clearance_m = 0.06;
+  /// ...and every cell within this distance hidden too (a robot stopping a
+  /// little off the cell stays out of sight).
+  double hide_margin_m = 0.05;
   int max_option_steps = 20;  ///< (5.45)
+  /// mrsim decision (docs/engagement.md): at a planning step a robot whose
+  /// aim and speed limit are unchanged, whose plan has not ended and which
+  /// is within this distance of its reference keeps its plan (the others
+  /// plan against it); 0: every robot re-plans every period, as Sect. 5.5
+  /// prints it.
+  double keep_plan_drift_m = 0.02;
   int jobs = 1;               ///< Threads for new visibility maps.
 };
 
@@ -140,6 +153,11 @@ class EngagementTeam final : public TeamPolicy {
   std::vector<OptionDecision> decisions_;
   std::vector<int> fire_at_;
   std::vector<double> plan_v_max_;
+  // Each robot's last aim and what it was for (a known-threat id, -2 a
+  // hiding place, -1 other), so that a fixed aim keeps its plan.
+  std::vector<std::optional<Eigen::Vector2d>> last_aim_;
+  std::vector<int> last_target_;
+  std::vector<Eigen::Vector2d> last_target_p_;
 };
 
 }  // namespace mrsim::planners::team
