@@ -45,6 +45,7 @@ if(MRSIM_BUILD_BENCH)
     bench/visibility_bench.cc
     bench/epo_bench.cc
     bench/surveillance_bench.cc
+    bench/engagement_bench.cc
   )
   target_link_libraries(mrsim_bench PRIVATE mrsim_experiments benchmark::benchmark)
   target_compile_definitions(mrsim_bench PRIVATE MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

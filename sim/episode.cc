@@ -34,11 +34,25 @@ void MetricsObserver::Observe(const World& world, const EpisodeFrame& frame) {
   }
   last_.resize(n);
   for (int i = 0; i < n; ++i) last_[i] = {s[i].pose.x, s[i].pose.y};
+  if (anchor_.size() != static_cast<size_t>(n)) {
+    anchor_.assign(n, Eigen::Vector2d::Zero());
+    anchor_clearance_.assign(n, -1.0);
+  }
   for (int i = 0; i < n; ++i) {
-    const double c = world.geometry().RobotClearance(BasePose(s[i]), shape_);
     RobotMetrics& m = robots_[i];
-    m.min_clearance_m = std::min(m.min_clearance_m, c);
-    bool contact = c <= 0.0;
+    // Clearance is 1-Lipschitz in the position: a robot d from where its
+    // clearance was c0 has at least c0 - d, and while that exceeds both 0
+    // and the minimum so far the query cannot change either; it is skipped.
+    const Eigen::Vector2d p(s[i].pose.x, s[i].pose.y);
+    const double bound = anchor_clearance_[i] - (p - anchor_[i]).norm();
+    bool contact = false;
+    if (!(bound > 0.0 && bound >= m.min_clearance_m)) {
+      const double c = world.geometry().RobotClearance(BasePose(s[i]), shape_);
+      m.min_clearance_m = std::min(m.min_clearance_m, c);
+      contact = c <= 0.0;
+      anchor_[i] = p;
+      anchor_clearance_[i] = c;
+    }
     for (int j = 0; j < n; ++j) {
       if (j == i) continue;
       const double d = std::hypot(s[i].pose.x - s[j].pose.x, s[i].pose.y - s[j].pose.y);

@@ -76,6 +76,8 @@ class MetricsObserver final : public EpisodeObserver {
   std::vector<RobotMetrics> robots_;
   std::vector<bool> in_contact_;
   std::vector<Eigen::Vector2d> last_;
+  std::vector<Eigen::Vector2d> anchor_;   // where each robot's clearance was last computed
+  std::vector<double> anchor_clearance_;  // and its value there
 };
 
 struct EpisodeResult {

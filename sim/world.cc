@@ -274,10 +274,11 @@ void World::Apply(const planners::team::Commands& commands) {
     for (int i = 0; i < ugv_count(); ++i) SetCommand(ugv(i), commands.ugvs[i].v_mps, commands.ugvs[i].w_radps);
     // Fire control: the threat a robot may fire at, as the team knows it
     // (a known-threat id with a C2 vehicle, else a threat index); a false
-    // alarm or -1 holds fire.
+    // alarm or kHoldFire holds fire, kKeepFire changes nothing.
     if (engagement_)
       for (int i = 0; i < ugv_count(); ++i) {
         const int id = commands.ugvs[i].fire_at;
+        if (id == planners::team::Command::kKeepFire) continue;
         int truth = -1;
         if (id >= 0 && c2_) {
           if (id >= static_cast<int>(c2_->known_threats().size())) throw SimError("world: fire_at names no known threat");

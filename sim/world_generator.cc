@@ -235,7 +235,7 @@ WorldDef GenerateEngagementWorld(const EngagementWorldOptions& o, planners::Rng&
     t.position_m = Eigen::Vector3d(p.x(), p.y(), 0.05);
     def.threats.push_back(t);
   }
-  // UAVs: each patrols a lawnmower over its share of the arena (west to east strips).
+  // UAVs: each flies a rectangular loop over its share of the arena (west to east).
   for (int a = 0; a < o.uavs; ++a) {
     UavDef u;
     u.name = "uav" + std::to_string(a + 1);

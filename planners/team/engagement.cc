@@ -128,7 +128,7 @@ EngagementTeam::EngagementTeam(const SdfGrid* obstacles, Eigen::Vector2d lo, Eig
   plans_.resize(n);
   has_plan_.assign(n, 0);
   refs_.resize(n);
-  fire_at_.assign(n, -1);
+  fire_at_.assign(n, Command::kHoldFire);
   plan_v_max_.assign(n, 0.0);
   last_aim_.resize(n);
   last_target_.assign(n, -1);
@@ -197,7 +197,7 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
     const bool had_plan = has_plan_[i];
     has_plan_[i] = 0;
     aim_[i].reset();
-    fire_at_[i] = -1;
+    fire_at_[i] = Command::kHoldFire;
     if (!u.alive) continue;
     if (clocks_[i].Step(features_[i], first_id)) {
       option_[i] = behaviour_->Choose(i, features_[i]);

@@ -65,9 +65,12 @@ struct Observation {
 /// A UGV's command: forward speed and yaw rate (saturated by the robot).
 struct Command {
   double v_mps = 0, w_radps = 0;
-  /// The threat the robot may fire at (ThreatObservation::id), -1: the
-  /// robot holds fire (the world decides whether a ready weapon can hit).
-  int fire_at = -1;
+  /// Fire control: the threat the robot may fire at (ThreatObservation::id),
+  /// kHoldFire: none, kKeepFire (default, for teams without fire control):
+  /// whatever the robot was told before. The world decides whether a ready
+  /// weapon can hit.
+  static constexpr int kHoldFire = -1, kKeepFire = -2;
+  int fire_at = kKeepFire;
 };
 
 /// A UAV's command: the desired state of (2.1) and its heading rate u, which
