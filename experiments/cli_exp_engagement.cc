@@ -128,7 +128,12 @@ int RunExpEngagementBaselines(const Args& args) {
   planners::ParallelFor(static_cast<long>(o.scenarios) * np, o.jobs, [&](long k, int) {
     const int s = static_cast<int>(k / np), p = static_cast<int>(k % np);
     const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(s);
-    const auto model = sim::Model::Compile(GenerateEngagementScenario(seed));
+    std::shared_ptr<const sim::Model> model;
+    try {
+      model = sim::Model::Compile(GenerateEngagementScenario(seed));
+    } catch (const Error& e) {
+      throw sim::SimError("scenario " + std::to_string(s) + " (seed " + std::to_string(seed) + "): " + e.what());
+    }
     EngagementSettings es;
     es.seed = seed;
     es.physics = o.physics;

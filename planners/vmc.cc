@@ -242,8 +242,13 @@ double SeparationRisk(const VmcPath& p, const TeammatePath& m, double separation
   // Beyond the separation a sample adds exactly 0; the squared test (with a
   // margin far above rounding) skips hypot there without changing the sum.
   const double far2 = separation_m * separation_m * (1.0 + 1e-9);
+  // A teammate standing still (no dense samples, every node at one point)
+  // is at that point whatever the time: At() is skipped.
+  const bool still = m.dense_x.size() == 0 && m.x.size() > 0 && (m.x.array() == m.x(0)).all() &&
+                     (m.y.array() == m.y(0)).all();
+  const Eigen::Vector2d q_still = still ? Eigen::Vector2d(m.x(0), m.y(0)) : Eigen::Vector2d::Zero();
   auto term = [&](double t, double x, double y) {
-    const Eigen::Vector2d q = m.At(t);
+    const Eigen::Vector2d q = still ? q_still : m.At(t);
     const double dx = x - q.x(), dy = y - q.y();
     if (dx * dx + dy * dy > far2) return 0.0;
     const double d = std::max(1e-3, std::hypot(dx, dy));

@@ -156,43 +156,57 @@ WorldDef GenerateEngagementWorld(const EngagementWorldOptions& o, planners::Rng&
     return true;
   };
   const double edge = 0.15;  // obstacles keep off the arena edge
-  for (int n = 0; n < o.obstacles; ++n) {
-    ObstacleDef b;
-    for (int attempt = 0;; ++attempt) {
-      if (attempt > 20000) bad("cannot fit " + std::to_string(o.obstacles) + " obstacles in this arena");
-      const Eigen::Vector2d fp(rng.Uniform(0.12, 0.3), rng.Uniform(0.12, 0.3));
-      const double r = 0.5 * fp.norm();
-      const Eigen::Vector2d p(rng.Uniform(lo.x() + edge + r, hi.x() - edge - r),
-                              rng.Uniform(lo.y() + o.start_strip_m + 0.15 + r, hi.y() - o.goal_margin_m - 0.1 - r));
-      if (!free_of(p, r + o.obstacle_gap_m)) continue;
-      const double h = rng.Uniform(0.15, 0.5);
-      const double u = rng.Uniform();
-      const double yaw = rng.Uniform(0, std::numbers::pi / 2);
-      const bool mesh = !o.mesh_paths.empty() && (n < 2 || u < o.mesh_fraction);
-      b.X_WS = Eigen::Translation3d(p.x(), p.y(), 0) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
-      if (mesh) {
-        b.shape = ShapeKind::kMesh;
-        b.mesh_path = o.mesh_paths[rng.UniformInt(o.mesh_paths.size())];
-        b.mesh_scale = Eigen::Vector3d(fp.x(), fp.y(), h);
-      } else if (u < o.mesh_fraction + 0.3 * (1 - o.mesh_fraction)) {
-        b.shape = ShapeKind::kCylinder;
-        b.radius_m = 0.5 * fp.maxCoeff();
-        b.length_m = h;
-        b.X_WS.translation().z() = h / 2;
-      } else {
-        b.shape = ShapeKind::kBox;
-        b.box_size_m = Eigen::Vector3d(fp.x(), fp.y(), h);
-        b.X_WS.translation().z() = h / 2;
+  // Random sequential placement; an obstacle that finds no room in 2000
+  // draws starts the whole layout again (at most 200 layouts), so a crowded
+  // draw does not fail the seed.
+  for (int layout = 0;; ++layout) {
+    if (layout == 200) bad("cannot fit " + std::to_string(o.obstacles) + " obstacles in this arena");
+    discs.clear();
+    def.obstacles.clear();
+    bool full = false;
+    for (int n = 0; n < o.obstacles && !full; ++n) {
+      ObstacleDef b;
+      for (int attempt = 0;; ++attempt) {
+        if (attempt == 2000) {
+          full = true;
+          break;
+        }
+        const Eigen::Vector2d fp(rng.Uniform(0.12, 0.3), rng.Uniform(0.12, 0.3));
+        const double r = 0.5 * fp.norm();
+        const Eigen::Vector2d p(rng.Uniform(lo.x() + edge + r, hi.x() - edge - r),
+                                rng.Uniform(lo.y() + o.start_strip_m + 0.15 + r, hi.y() - o.goal_margin_m - 0.1 - r));
+        if (!free_of(p, r + o.obstacle_gap_m)) continue;
+        const double h = rng.Uniform(0.15, 0.5);
+        const double u = rng.Uniform();
+        const double yaw = rng.Uniform(0, std::numbers::pi / 2);
+        const bool mesh = !o.mesh_paths.empty() && (n < 2 || u < o.mesh_fraction);
+        b.X_WS = Eigen::Translation3d(p.x(), p.y(), 0) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+        if (mesh) {
+          b.shape = ShapeKind::kMesh;
+          b.mesh_path = o.mesh_paths[rng.UniformInt(o.mesh_paths.size())];
+          b.mesh_scale = Eigen::Vector3d(fp.x(), fp.y(), h);
+        } else if (u < o.mesh_fraction + 0.3 * (1 - o.mesh_fraction)) {
+          b.shape = ShapeKind::kCylinder;
+          b.radius_m = 0.5 * fp.maxCoeff();
+          b.length_m = h;
+          b.X_WS.translation().z() = h / 2;
+        } else {
+          b.shape = ShapeKind::kBox;
+          b.box_size_m = Eigen::Vector3d(fp.x(), fp.y(), h);
+          b.X_WS.translation().z() = h / 2;
+        }
+        discs.push_back({p, r});
+        break;
       }
-      discs.push_back({p, r});
-      break;
+      if (full) break;
+      char name[32];
+      std::snprintf(name, sizeof name, "obstacle_%02d", n + 1);
+      b.name = name;
+      const double grey = rng.Uniform(0.45, 0.75);
+      b.rgba = Eigen::Vector4d(grey, grey, grey * 0.95, 1.0);
+      def.obstacles.push_back(b);
     }
-    char name[32];
-    std::snprintf(name, sizeof name, "obstacle_%02d", n + 1);
-    b.name = name;
-    const double grey = rng.Uniform(0.45, 0.75);
-    b.rgba = Eigen::Vector4d(grey, grey, grey * 0.95, 1.0);
-    def.obstacles.push_back(b);
+    if (!full) break;
   }
   // UGVs in the start strip, facing north, at least 0.15 m apart.
   std::vector<Eigen::Vector2d> starts;

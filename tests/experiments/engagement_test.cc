@@ -350,7 +350,11 @@ TEST(EngagementGenerator, SameSeedSameBytesAndFiftyScenariosPassCheckAndRun) {
   EXPECT_NE(Slurp(dir / "a.world"), Slurp(dir / "c.world"));
   const auto chk = Mrsim("world check " + (dir / "a.world").string());
   EXPECT_EQ(chk.code, 0) << chk.err;
-  for (int seed = 100; seed < 150; ++seed) {
+  // Seeds 100-149, and seed 80, whose crowded first obstacle layout once
+  // failed the generator (it now starts the layout again).
+  std::vector<int> seeds{80};
+  for (int seed = 100; seed < 150; ++seed) seeds.push_back(seed);
+  for (int seed : seeds) {
     sim::EngagementWorldOptions o;
     o.mission_time_s = 4.0;  // a short run each: the scenario must run, not finish
     sim::WorldDef def = GenerateEngagementScenario(static_cast<std::uint64_t>(seed), o);
