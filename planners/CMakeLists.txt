@@ -19,6 +19,10 @@ add_library(mrsim_planners STATIC
   team/rendezvous.cc
   limit_cycle.cc
   threat_map.cc
+  marl/features.cc
+  marl/gq.cc
+  marl/diffusion.cc
+  marl/learned_policy.cc
 )
 target_link_libraries(mrsim_planners PUBLIC Eigen3::Eigen)
 mrsim_target_options(mrsim_planners)
