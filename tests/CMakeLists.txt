@@ -107,3 +107,5 @@ mrsim_add_test(engagement_test
   experiments/engagement_behaviours_test.cc
 )
 add_dependencies(engagement_test mrsim)  # engagement_test runs the CLI
+# Learning (thesis Ch. 5): basis, GQ/TDC, diffusion, Baird's counterexample.
+mrsim_add_test(marl_test planners/marl_test.cc)

@@ -91,6 +91,10 @@ Eigen::VectorXd StateBasis(const Eigen::VectorXd& s) {
   return x / x.sum();  // sum >= 1: the constant term plus non-negative monomials
 }
 
+Eigen::VectorXd RobotStateBasis(const team::RobotFeatures& f, const FeatureScaling& scaling) {
+  return StateBasis(ScaleFeatures(f, scaling));
+}
+
 Eigen::VectorXd StateOptionVector(const Eigen::VectorXd& x, int o, int options) {
   if (options < 1 || o < 0 || o >= options) throw PlannerError("marl basis: option index out of range");
   Eigen::VectorXd phi = Eigen::VectorXd::Zero(x.size() * options);

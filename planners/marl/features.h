@@ -84,6 +84,9 @@ Eigen::VectorXd PolynomialBasis(const Eigen::VectorXd& s);
 /// in [0, 1] and sum to 1. Throws PlannerError on a negative entry of s.
 Eigen::VectorXd StateBasis(const Eigen::VectorXd& s);
 
+/// StateBasis(ScaleFeatures(f, scaling)): a robot's kStateBasisSize entries.
+Eigen::VectorXd RobotStateBasis(const team::RobotFeatures& f, const FeatureScaling& scaling);
+
 /// phi(s, o) of (5.11) for option index o (0-based) among `options`: zeros
 /// except the block [o * n, (o + 1) * n) that holds the state basis x.
 Eigen::VectorXd StateOptionVector(const Eigen::VectorXd& x, int o, int options);

@@ -22,14 +22,14 @@ const Eigen::VectorXd& LearnedPolicy::RobotWeights(int robot) const {
 }
 
 double LearnedPolicy::Value(int robot, const team::RobotFeatures& f, team::Option o) const {
-  return OptionValue(RobotWeights(robot), StateBasis(ScaleFeatures(f, scaling_)), OptionIndex(o), kOptions);
+  return OptionValue(RobotWeights(robot), RobotStateBasis(f, scaling_), OptionIndex(o), kOptions);
 }
 
 team::Option LearnedPolicy::Choose(int robot, const team::RobotFeatures& f) {
   const Eigen::VectorXd& w = RobotWeights(robot);
   if (epsilon_ > 0 && rng_->Uniform() < epsilon_)
     return OptionOfIndex(static_cast<int>(rng_->UniformInt(static_cast<std::uint64_t>(kOptions))));
-  return OptionOfIndex(GreedyOption(w, StateBasis(ScaleFeatures(f, scaling_)), kOptions));
+  return OptionOfIndex(GreedyOption(w, RobotStateBasis(f, scaling_), kOptions));
 }
 
 }  // namespace mrsim::planners::marl
