@@ -634,5 +634,56 @@ TEST(MarlPolicy, GreedyEpsilonGreedyAndValues) {
   EXPECT_THROW(LearnedPolicy({VectorXd::Zero(3)}, {3.0, 60.0}), PlannerError);
 }
 
+// End to end on the full basis: one-step (terminal) decisions whose reward
+// favours Engagement near the first target and Move-to-target far from it;
+// the learned policy follows the learner and mostly the better option.
+TEST(MarlPolicy, LearnsNearAndFarOnTheFullBasis) {
+  const FeatureScaling scaling{3.0, 60.0};
+  auto random_features = [](Rng& rng) {
+    team::RobotFeatures f;
+    f.W = rng.Bernoulli(0.5);
+    f.elapsed_s = rng.Uniform(0, 60);
+    f.A = rng.Bernoulli(0.5);
+    f.first_target_type = 1 + static_cast<int>(rng.UniformInt(3));
+    f.closest_threat_type = static_cast<int>(rng.UniformInt(4));
+    f.robot_type = 1 + static_cast<int>(rng.UniformInt(3));
+    f.goal_distance_m = rng.Uniform(0, 3);
+    f.first_target_distance_m = rng.Uniform(0, 3);
+    f.closest_threat_distance_m = rng.Uniform(0, 3);
+    f.first_target_alive = true;
+    f.V = rng.Bernoulli(0.5);
+    f.enemies_in_range = static_cast<int>(rng.UniformInt(3));
+    return f;
+  };
+  auto reward = [](const team::RobotFeatures& f, int o) {
+    const double d = f.first_target_distance_m / 3.0;
+    if (o == OptionIndex(team::Option::kEngagement)) return 1 - 2 * d;
+    if (o == OptionIndex(team::Option::kMoveToTarget)) return 2 * d - 1;
+    return -1.0;
+  };
+  GqLearner g(kStateBasisSize, kOptions, Params(Method::kTdc, 0.9, 0.5, 0, 1.0));
+  Rng rng(17);
+  for (int n = 1; n <= 20000; ++n) {
+    const team::RobotFeatures f = random_features(rng);
+    const int o = static_cast<int>(rng.UniformInt(kOptions));
+    const VectorXd x = RobotStateBasis(f, scaling);
+    g.Update({x, o, reward(f, o), 1, x, true}, n);
+  }
+  LearnedPolicy policy({g.weights()}, scaling);
+  int clear = 0, right = 0;
+  for (int t = 0; t < 500; ++t) {
+    const team::RobotFeatures f = random_features(rng);
+    const team::Option chosen = policy.Choose(0, f);
+    EXPECT_EQ(OptionIndex(chosen), g.Greedy(RobotStateBasis(f, scaling)));
+    const double d = f.first_target_distance_m / 3.0;
+    if (d < 0.375 || d > 0.625) {
+      ++clear;
+      right += chosen == (d < 0.5 ? team::Option::kEngagement : team::Option::kMoveToTarget);
+    }
+  }
+  std::printf("full basis: %d of %d clear-cut decisions right\n", right, clear);
+  EXPECT_GE(right, 0.9 * clear);
+}
+
 }  // namespace
 }  // namespace mrsim::planners::marl
