@@ -462,6 +462,15 @@ TEST(MarlDiffusion, SameTypeWeights) {
   EXPECT_EQ(SameTypeWeights(types, {true, false, true, true, true, true}), dead);
   // Three of one type.
   EXPECT_EQ(SameTypeWeights({2, 2, 2}), MatrixXd::Constant(3, 3, 1.0 / 3));
+  // Symmetric, so rows sum to 1 too: three robots of type 1, one of them destroyed.
+  const MatrixXd m = SameTypeWeights({1, 2, 1, 1}, {true, true, false, true});
+  EXPECT_EQ(m, m.transpose());
+  EXPECT_EQ(m(0, 0), 0.5);
+  EXPECT_EQ(m(3, 0), 0.5);
+  EXPECT_EQ(m(2, 2), 1.0);
+  EXPECT_EQ(m(1, 1), 1.0);
+  EXPECT_EQ(m.col(2).sum(), 1.0);
+  EXPECT_EQ(m.row(2).sum(), 1.0);
   DiffusionGq d(6, 2, 2, GqParams{});
   EXPECT_THROW(d.SetMatrices(MatrixXd::Constant(6, 6, 0.5), expected), PlannerError);
   EXPECT_NO_THROW(d.SetMatrices(expected, dead));
