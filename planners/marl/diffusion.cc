@@ -16,7 +16,8 @@ void CheckColumnStochastic(const Eigen::MatrixXd& m, int n, const char* name) {
         throw PlannerError(std::string("marl diffusion: ") + name + " must be non-negative and finite");
       sum += m(l, i);
     }
-    if (std::abs(sum - 1) > 1e-12) throw PlannerError(std::string("marl diffusion: the columns of ") + name + " must sum to 1");
+    if (std::abs(sum - 1) > 1e-12)
+      throw PlannerError(std::string("marl diffusion: the columns of ") + name + " must sum to 1");
   }
 }
 
@@ -66,7 +67,8 @@ GqLearner& DiffusionGq::agent(int i) {
 
 void DiffusionGq::Update(const std::vector<std::optional<Experience>>& experiences, long n) {
   const int agents_n = agents();
-  if (static_cast<int>(experiences.size()) != agents_n) throw PlannerError("marl diffusion: one experience slot per agent");
+  if (static_cast<int>(experiences.size()) != agents_n)
+    throw PlannerError("marl diffusion: one experience slot per agent");
   const GqParams& p = learners_[0].params();
   const double alpha = StepSize(p, n), beta = p.eta * alpha;
   // Adapt (Algorithm 10, lines 2, 4 and 7), every agent at its own estimates.

@@ -5,11 +5,9 @@
 /// basis (5.12) normalised by its sum (5.13), and the block one-hot
 /// state-option vector (5.11). Decisions: docs/learning.md.
 
-#include <array>
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "planners/team/behaviours.h"
 
@@ -26,19 +24,19 @@ inline constexpr int kStateOptionSize = kStateBasisSize * kOptions;
 
 /// Index of each feature in the state vector.
 enum Feature : int {
-  kW = 0,                ///< Weapon cooldown W_i, {0, 1}.
-  kElapsed = 1,          ///< Elapsed mission time / T_m.
-  kA = 2,                ///< Inside attack range A_i, {0, 1}.
-  kFirstTargetType = 3,  ///< k_j1, {0, 1, 2, 3} (0: no task).
-  kClosestThreatType = 4,  ///< k_j-, {0, 1, 2, 3} (0: no known live threat).
-  kRobotType = 5,        ///< k_i, {1, 2, 3}.
-  kGoalDistance = 6,     ///< D_g / arena diagonal.
+  kW = 0,                      ///< Weapon cooldown W_i, {0, 1}.
+  kElapsed = 1,                ///< Elapsed mission time / T_m.
+  kA = 2,                      ///< Inside attack range A_i, {0, 1}.
+  kFirstTargetType = 3,        ///< k_j1, {0, 1, 2, 3} (0: no task).
+  kClosestThreatType = 4,      ///< k_j-, {0, 1, 2, 3} (0: no known live threat).
+  kRobotType = 5,              ///< k_i, {1, 2, 3}.
+  kGoalDistance = 6,           ///< D_g / arena diagonal.
   kFirstTargetDistance = 7,    ///< D_j1 / arena diagonal (no task: kNoObjectDistance).
   kClosestThreatDistance = 8,  ///< D_j- / arena diagonal (no threat: kNoObjectDistance).
-  kFirstTargetAlive = 9,  ///< S_j1, {0, 1}.
-  kAlive = 10,            ///< S_i, {0, 1}.
-  kV = 11,                ///< Visibility of threats V_j, {0, 1}.
-  kEnemiesInRange = 12,   ///< N_e, {0, 1, ..., N_t}.
+  kFirstTargetAlive = 9,       ///< S_j1, {0, 1}.
+  kAlive = 10,                 ///< S_i, {0, 1}.
+  kV = 11,                     ///< Visibility of threats V_j, {0, 1}.
+  kEnemiesInRange = 12,        ///< N_e, {0, 1, ..., N_t}.
 };
 
 /// Short name of feature j (0..12), e.g. "W", "T", "D_j1".

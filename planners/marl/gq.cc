@@ -72,6 +72,23 @@ double MeanReward(const std::vector<double>& rewards) {
   return sum / static_cast<double>(rewards.size());
 }
 
+void OptionRecord::Start(const Eigen::VectorXd& state, int option) {
+  started_ = true;
+  state_ = state;
+  option_ = option;
+  rewards_.clear();
+}
+
+void OptionRecord::AddReward(double r) {
+  if (!started_) throw PlannerError("marl: a reward before any option started");
+  rewards_.push_back(r);
+}
+
+std::optional<Experience> OptionRecord::Transition(const Eigen::VectorXd& next_state, bool terminal) const {
+  if (!started_ || rewards_.empty()) return std::nullopt;
+  return Experience{state_, option_, MeanReward(rewards_), steps(), next_state, terminal};
+}
+
 double OptionValue(const Eigen::VectorXd& w, const Eigen::VectorXd& x, int o, int options) {
   if (options < 1 || w.size() != x.size() * options) throw PlannerError("marl: weights and state basis do not match");
   if (o < 0 || o >= options) throw PlannerError("marl: option index out of range");

@@ -7,6 +7,7 @@
 /// option values Q(s, o) = phi(s, o)^T varphi of (5.10)–(5.11). Decisions
 /// (step sizes, exploration, terminal states): docs/learning.md.
 
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -88,6 +89,29 @@ struct Experience {
 /// R-bar of (5.26): (R_1 + ... + R_K) / K of the rewards recorded over the
 /// option's K SMDP steps (R_0 = 0 in Algorithm 11). Throws on an empty list.
 double MeanReward(const std::vector<double>& rewards);
+
+/// Algorithm 11's bookkeeping of one agent's running option: the state and
+/// option it started in and the rewards R_1 .. R_k recorded since.
+class OptionRecord {
+ public:
+  /// A new option starts (k = 0, no rewards).
+  void Start(const Eigen::VectorXd& state, int option);
+  /// One SMDP step's reward (R_{k+1} = r, k = k + 1); throws before Start.
+  void AddReward(double r);
+  bool started() const { return started_; }
+  int steps() const { return static_cast<int>(rewards_.size()); }
+  /// The transition so far, ending in next_state: K = steps(), R-bar =
+  /// MeanReward of the rewards (5.26). nullopt before Start or before the
+  /// first step. The record is not reset, so this also serves for a
+  /// neighbour's partial transition when another agent asks (Algorithm 11).
+  std::optional<Experience> Transition(const Eigen::VectorXd& next_state, bool terminal) const;
+
+ private:
+  bool started_ = false;
+  Eigen::VectorXd state_;
+  int option_ = 0;
+  std::vector<double> rewards_;
+};
 
 /// One agent's learner: weights varphi and corrector chi, both
 /// basis_size * options long and zero at start (Algorithm 9); block o holds

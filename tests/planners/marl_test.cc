@@ -212,6 +212,31 @@ TEST(MarlGq, GreedyTiesGoToTheLowerOption) {
   for (int c : counts) EXPECT_NEAR(c, 1000, 150);
 }
 
+TEST(MarlGq, OptionRecordKeepsAlgorithm11sBookkeeping) {
+  OptionRecord rec;
+  VectorXd s(2), s2(2);
+  s << 1, 0;
+  s2 << 0, 1;
+  EXPECT_FALSE(rec.Transition(s2, false));
+  EXPECT_THROW(rec.AddReward(1), PlannerError);
+  rec.Start(s, 1);
+  EXPECT_FALSE(rec.Transition(s2, false));  // no step yet
+  rec.AddReward(2);
+  rec.AddReward(-1);
+  rec.AddReward(5);
+  const std::optional<Experience> e = rec.Transition(s2, true);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->state, s);
+  EXPECT_EQ(e->option, 1);
+  EXPECT_EQ(e->steps, 3);
+  EXPECT_DOUBLE_EQ(e->mean_reward, 2.0);
+  EXPECT_EQ(e->next_state, s2);
+  EXPECT_TRUE(e->terminal);
+  EXPECT_EQ(rec.steps(), 3);  // asking does not reset
+  rec.Start(s2, 0);
+  EXPECT_EQ(rec.steps(), 0);
+}
+
 // One update of each method, by hand. Basis of 2, two options.
 TEST(MarlGq, OneUpdateByHand) {
   VectorXd w0(4), h0(4), s(2), s2(2);
