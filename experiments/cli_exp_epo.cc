@@ -23,6 +23,7 @@
 #include "render/image.h"
 #include "render/renderer.h"
 #include "sim/epo_scenario.h"
+#include "sim/model.h"
 #include "sim/parse.h"
 
 namespace mrsim::experiments {
@@ -197,10 +198,12 @@ std::string TypeLabel(char side, int type) {
 }
 
 void RenderAllocation(const sim::EpoScenarioParams& p, const sim::EpoInitialCondition& ic, const Eigen::Matrix3d& M,
-                      const std::string& title, const fs::path& out, render::Renderer& renderer) {
+                      const sim::Engagement& engagement, const std::string& title, const fs::path& out,
+                      render::Renderer& renderer) {
   const int nu = static_cast<int>(p.robot_types.size());
-  const auto paths = sim::EpoAssign(p, ic, p.robot_starts_m, std::vector<bool>(nu, true),
-                                    std::vector<bool>(ic.threat_types.size(), true), M);
+  // The team's first auction: every robot at its start, every threat alive.
+  const sim::World world(sim::Model::Compile(sim::EpoWorldDef(p, ic)), sim::EpoWorldOptions(p), 0);
+  const auto paths = planners::team::EpoTeam(sim::EpoTeamOptionsFor(p, M, engagement)).Assign(world.Observe());
   render::SceneState scene;
   for (int i = 0; i < nu; ++i) {
     const render::Rgba col = render::RobotTypeColor(p.robot_types[i]);
@@ -400,8 +403,9 @@ void WriteAllocationImages(const EpoRun& run, const sim::EpoScenarioParams& para
     render::Renderer renderer(world, ro);
     sim::EpoEpisodeRunner r0(params, run.seed);
     const sim::EpoInitialCondition ic = r0.InitialCondition(kHeldOutStream, 0);
-    RenderAllocation(params, ic, Mstar, "CBBA with M* (held-out episode 0)", dir / "allocation_mstar.png", renderer);
-    RenderAllocation(params, ic, Eigen::Matrix3d::Ones(), "CBBA, distance only (M = ones)",
+    RenderAllocation(params, ic, Mstar, r0.engagement(), "CBBA with M* (held-out episode 0)",
+                     dir / "allocation_mstar.png", renderer);
+    RenderAllocation(params, ic, Eigen::Matrix3d::Ones(), r0.engagement(), "CBBA, distance only (M = ones)",
                      dir / "allocation_distance.png", renderer);
   } catch (const std::exception& e) {
     std::cerr << "mrsim exp epo: no allocation images: " << e.what() << "\n";

@@ -13,6 +13,7 @@ add_library(mrsim_planners STATIC
   parallel.cc
   team/policy.cc
   team/assignment.cc
+  team/epo_team.cc
   team/moving_target.cc
   team/rendezvous.cc
   limit_cycle.cc

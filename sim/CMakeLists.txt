@@ -31,6 +31,7 @@ add_library(mrsim_sim STATIC
   physics.cc
   bullet_physics.cc
   kinematic_physics.cc
+  point_physics.cc
   engagement.cc
   epo_scenario.cc
   uav.cc

@@ -72,7 +72,8 @@ void Assets::LoadObstacles(const WorldDef& def) {
 
 void Assets::LoadWorld(const WorldDef& def) {
   LoadObstacles(def);
-  for (const UgvDef& u : def.ugvs) LoadUrdf(u.urdf_path);
+  for (const UgvDef& u : def.ugvs)
+    if (!u.urdf_path.empty()) LoadUrdf(u.urdf_path);  // empty: a point robot (sim/model.h)
   for (const UavDef& u : def.uavs) LoadUrdf(u.urdf_path);
 }
 

@@ -61,7 +61,8 @@ EpisodeResult RunEpisode(World& world, planners::team::TeamPolicy& policy, const
   }
   if (!(options.duration_s > 0) || !std::isfinite(options.duration_s)) throw SimError("episode: duration must be > 0");
   MetricsObserver metrics(options.robot_shape);
-  std::vector<EpisodeObserver*> all{&metrics};
+  std::vector<EpisodeObserver*> all;
+  if (options.metrics) all.push_back(&metrics);
   all.insert(all.end(), observers.begin(), observers.end());
 
   EpisodeFrame frame;
@@ -83,8 +84,10 @@ EpisodeResult RunEpisode(World& world, planners::team::TeamPolicy& policy, const
     Measure(world, &frame);
     for (EpisodeObserver* o : all) o->Observe(world, frame);
   }
-  r.robots = metrics.robots();
-  r.robots.resize(world.ugv_count());
+  if (options.metrics) {
+    r.robots = metrics.robots();
+    r.robots.resize(world.ugv_count());
+  }
   r.end_time_s = world.time_s();
   return r;
 }

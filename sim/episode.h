@@ -21,6 +21,9 @@ struct EpisodeOptions {
   double control_dt_s = 0.05;  ///< Policy period; a multiple of the physics step.
   double duration_s = 30.0;    ///< Stop at this time at the latest.
   RobotShape robot_shape;      ///< For clearance and robot-robot contact.
+  /// Run the MetricsObserver; false for missions that read none of its
+  /// metrics (EpisodeResult::robots is then empty).
+  bool metrics = true;
 };
 
 /// What observers see after every control period (and once at the start).
@@ -64,7 +67,8 @@ struct RobotMetrics {
   double path_length_m = 0;
 };
 
-/// The per-robot metrics as an observer (RunEpisode always runs one).
+/// The per-robot metrics as an observer (RunEpisode runs one unless
+/// EpisodeOptions::metrics is false).
 class MetricsObserver final : public EpisodeObserver {
  public:
   explicit MetricsObserver(RobotShape shape) : shape_(shape) {}

@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
+
+#include "sim/episode.h"
+#include "sim/model.h"
 
 namespace mrsim::sim {
 
@@ -70,132 +74,166 @@ const char* EpoEndReasonName(EpoEndReason r) {
   return "?";
 }
 
-std::vector<std::vector<int>> EpoAssign(const EpoScenarioParams& p, const EpoInitialCondition& ic,
-                                        const std::vector<Eigen::Vector2d>& robot_positions_m,
-                                        const std::vector<bool>& robot_alive, const std::vector<bool>& threat_alive,
-                                        const Eigen::Matrix3d& scoring) {
-  const int nu = static_cast<int>(p.robot_types.size());
-  std::vector<planners::CbbaAgentSpec> agents;
-  std::vector<int> agent_robot;
-  for (int i = 0; i < nu; ++i) {
-    if (!robot_alive[i]) continue;
-    agents.push_back({i, p.robot_types[i], robot_positions_m[i]});
-    agent_robot.push_back(i);
+WorldDef EpoWorldDef(const EpoScenarioParams& p, const EpoInitialCondition& ic) {
+  if (ic.threat_positions_m.size() != ic.threat_types.size()) throw SimError("EPO scenario: inconsistent initial condition");
+  if (p.robot_starts_m.size() != p.robot_types.size()) throw SimError("EPO scenario: robot_starts_m needs one start per robot type");
+  WorldDef def;  // the open battlefield of Sect. 3.3: no obstacles
+  def.name = "epo";
+  def.arena_min_m = p.arena_min_m;
+  def.arena_max_m = p.arena_max_m;
+  def.dt_s = p.dt_s;
+  def.mission.goal_m = p.goal_m;
+  def.mission.duration_s = p.mission_time_s;
+  def.mission.engagement = p.engagement;
+  for (size_t i = 0; i < p.robot_types.size(); ++i) {
+    UgvDef u;
+    char name[32];
+    std::snprintf(name, sizeof name, "ugv%04zu", i);  // canonical (name) order = index
+    u.name = name;
+    u.type = p.robot_types[i];
+    u.pose.xyz_m = Eigen::Vector3d(p.robot_starts_m[i].x(), p.robot_starts_m[i].y(), 0.0);
+    u.v_max_mps = p.robot_speed_mps;
+    def.ugvs.push_back(u);
   }
-  std::vector<planners::CbbaTaskSpec> tasks;
-  std::vector<int> task_threat;
   for (size_t j = 0; j < ic.threat_types.size(); ++j) {
-    if (!threat_alive[j]) continue;
-    tasks.push_back({static_cast<int>(j), ic.threat_types[j], ic.threat_positions_m[j]});
-    task_threat.push_back(static_cast<int>(j));
+    ThreatDef t;
+    t.name = "threat" + std::to_string(j);
+    t.type = ic.threat_types[j];
+    t.position_m = Eigen::Vector3d(ic.threat_positions_m[j].x(), ic.threat_positions_m[j].y(), 0.0);
+    def.threats.push_back(t);
   }
-  std::vector<std::vector<int>> paths(nu);
-  if (agents.empty() || tasks.empty()) return paths;
-  planners::CbbaSettings settings;
-  settings.max_tasks = p.max_tasks;
-  settings.scoring = scoring;
-  // Fully connected, lossless (Sect. 2.2): the auction draws nothing random.
-  planners::Rng unused(0);
-  const planners::CbbaResult r =
-      planners::RunCbba(agents, tasks, settings, planners::CbbaNetwork::Full(static_cast<int>(agents.size())), unused);
-  for (size_t a = 0; a < agents.size(); ++a)
-    for (int t : r.paths[a]) paths[agent_robot[a]].push_back(task_threat[t]);
-  return paths;
+  return def;
 }
+
+WorldOptions EpoWorldOptions(const EpoScenarioParams& p) {
+  WorldOptions o;
+  o.physics = PhysicsBackend::kPoint;
+  o.uavs = false;
+  o.c2 = false;
+  o.engagement = true;
+  o.engagement_options.robots_fire_only_at_preferred = p.robots_engage_only_target;
+  o.engagement_until_s = p.mission_time_s;
+  o.observe_all_threats = true;
+  o.weapon_height_m = p.weapon_height_m;
+  return o;
+}
+
+planners::team::EpoTeamOptions EpoTeamOptionsFor(const EpoScenarioParams& p, const Eigen::Matrix3d& scoring,
+                                                 const Engagement& engagement) {
+  planners::team::EpoTeamOptions o;
+  o.cbba.max_tasks = p.max_tasks;
+  o.cbba.scoring = scoring;
+  for (int k = 1; k <= 3; ++k) o.attack_range_m[k - 1] = engagement.AttackRange(Side::kRobot, k);
+  o.standoff_fraction = p.standoff_fraction;
+  o.speed_mps = p.robot_speed_mps;
+  o.goal_m = p.goal_m;
+  o.idle_to_goal = p.idle_to_goal;
+  return o;
+}
+
+namespace {
+
+// The end conditions as an observer. The scenario checks them at every t
+// before the engagement at t; the World engages at the end of its step, so
+// when the observer sees time t the engagement at t has already run. It
+// therefore judges the state before that engagement — the counts it saw one
+// step earlier, the shots of the engagement one step earlier and the moves of
+// the step just taken (both dated at the step's start, as the moves are
+// decided then). Skipping the engagement at t after a stop changes nothing
+// the result holds: with one side gone or after a quiescent stretch nobody
+// can fire, and past the mission time the World does not engage
+// (WorldOptions::engagement_until_s).
+class EpoEndObserver final : public EpisodeObserver {
+ public:
+  // `world` before the engagement at t = 0.
+  EpoEndObserver(const World& world, const EpoScenarioParams& p, double longest_cooldown)
+      : p_(p), quiet_s_(longest_cooldown + 2.0 * p.dt_s) {
+    Count(world, &robots_before_, &threats_before_);
+  }
+  void Observe(const World& world, const EpisodeFrame& frame) override {
+    const long k = world.step_count();
+    if (k > 0) {
+      bool moved = false;
+      for (const UgvState& s : frame.ugvs) moved = moved || s.v_mps != 0;
+      if (moved || shot_before_) last_activity_s_ = static_cast<double>(k - 1) * p_.dt_s;
+    }
+    const double t = static_cast<double>(k) * p_.dt_s;
+    if (!done_) {
+      if (robots_before_ == 0 || threats_before_ == 0) {
+        reason_ = robots_before_ == 0 ? EpoEndReason::kRobotsGone : EpoEndReason::kThreatsGone;
+        done_ = true;
+      } else if (t > p_.mission_time_s) {
+        reason_ = EpoEndReason::kMissionTime;
+        done_ = true;
+      } else if (t - last_activity_s_ > quiet_s_) {
+        reason_ = EpoEndReason::kQuiescent;
+        done_ = true;
+      }
+    }
+    shot_before_ = world.events().size() != events_seen_;
+    events_seen_ = world.events().size();
+    Count(world, &robots_before_, &threats_before_);
+  }
+  bool Done(const World&, const EpisodeFrame&) override { return done_; }
+  // The opening engagement runs only if no side is gone at t = 0.
+  bool gone() const { return robots_before_ == 0 || threats_before_ == 0; }
+  EpoEndReason reason() const { return reason_; }
+
+ private:
+  static void Count(const World& world, int* robots, int* threats) {
+    *robots = *threats = 0;
+    for (int i = 0; i < world.ugv_count(); ++i) *robots += world.status(world.ugv(i)).S;
+    for (int j = 0; j < world.threat_count(); ++j) *threats += world.status(world.threat(j)).S;
+  }
+
+  const EpoScenarioParams& p_;
+  double quiet_s_;
+  int robots_before_ = 0, threats_before_ = 0;
+  bool shot_before_ = false;
+  size_t events_seen_ = 0;
+  double last_activity_s_ = 0.0;
+  bool done_ = false;
+  EpoEndReason reason_ = EpoEndReason::kMissionTime;
+};
+
+}  // namespace
 
 EpoEpisodeResult RunEpoEpisode(const EpoScenarioParams& p, const EpoInitialCondition& ic,
                                const Eigen::Matrix3d& scoring, const Engagement& engagement, planners::Rng& rng,
                                bool log_events) {
-  const int nu = static_cast<int>(p.robot_types.size());
-  const int nt = static_cast<int>(ic.threat_types.size());
-  if (static_cast<int>(ic.threat_positions_m.size()) != nt) throw SimError("EPO scenario: inconsistent initial condition");
-  const double h = p.weapon_height_m;
-  std::vector<EngagementUnit> robots(nu), threats(nt);
-  std::vector<Eigen::Vector2d> pos(p.robot_starts_m);
-  for (int i = 0; i < nu; ++i) {
-    robots[i].type = p.robot_types[i];
-    robots[i].p_W = Eigen::Vector3d(pos[i].x(), pos[i].y(), h);
-  }
-  for (int j = 0; j < nt; ++j) {
-    threats[j].type = ic.threat_types[j];
-    threats[j].p_W = Eigen::Vector3d(ic.threat_positions_m[j].x(), ic.threat_positions_m[j].y(), h);
-  }
+  WorldOptions options = EpoWorldOptions(p);
+  options.engagement_rules = &engagement;
+  options.engagement_rng = &rng;
+  World world(Model::Compile(EpoWorldDef(p, ic)), options, 0);
+  planners::team::EpoTeam team(EpoTeamOptionsFor(p, scoring, engagement));
   double longest_cooldown = 0;
   for (int k = 1; k <= 3; ++k)
     longest_cooldown = std::max({longest_cooldown, engagement.Cooldown(Side::kRobot, k), engagement.Cooldown(Side::kThreat, k)});
+  EpoEndObserver end(world, p, longest_cooldown);
+  // t = 0: the first auction, then the engagement before anyone moves.
+  world.Apply(team.Act(world.Observe()));
+  if (!end.gone()) world.EngageNow();
+  EpisodeOptions eo;
+  eo.control_dt_s = p.dt_s;
+  eo.duration_s = p.mission_time_s + 2.0 * p.dt_s;  // the observer ends it first
+  eo.metrics = false;
+  EpisodeObserver* const observers[] = {&end};
+  RunEpisode(world, team, eo, observers);
 
   EpoEpisodeResult res;
-  std::vector<int> target(nu, -1);
-  std::vector<bool> robot_alive(nu, true), threat_alive(nt, true);
-  // Shots are always logged (a shot is activity); kept only if asked for.
-  std::vector<EngagementEvent> step_log;
-  // Sect. 3.1: the live robots auction the live threats; each heads for the
-  // first task of its path.
-  auto assign = [&] {
-    const auto paths = EpoAssign(p, ic, pos, robot_alive, threat_alive, scoring);
-    for (int i = 0; i < nu; ++i) target[i] = paths[i].empty() ? -1 : paths[i].front();
-    ++res.cbba_runs;
-  };
-  assign();
-  int robots_left = nu, threats_left = nt;
-  double last_activity_s = 0.0;
-  const double step_m = p.robot_speed_mps * p.dt_s;
-  double t = 0.0;
-  res.end_reason = EpoEndReason::kMissionTime;
-  for (long step = 0;; ++step) {
-    t = static_cast<double>(step) * p.dt_s;  // no accumulated rounding
-    if (robots_left == 0 || threats_left == 0) {
-      res.end_reason = robots_left == 0 ? EpoEndReason::kRobotsGone : EpoEndReason::kThreatsGone;
-      break;
-    }
-    if (t > p.mission_time_s) {
-      res.end_reason = EpoEndReason::kMissionTime;
-      break;
-    }
-    if (t - last_activity_s > longest_cooldown + 2.0 * p.dt_s) {
-      res.end_reason = EpoEndReason::kQuiescent;
-      break;
-    }
-    step_log.clear();
-    const int destroyed = engagement.Step(t, robots, threats, rng, &step_log, target);
-    if (!step_log.empty()) last_activity_s = t;
-    if (log_events) res.events.insert(res.events.end(), step_log.begin(), step_log.end());
-    if (destroyed > 0) {
-      for (int i = 0; i < nu; ++i)
-        if (robot_alive[i] && !robots[i].status.S) robot_alive[i] = false, --robots_left;
-      for (int j = 0; j < nt; ++j)
-        if (threat_alive[j] && !threats[j].status.S) threat_alive[j] = false, ++res.threats_destroyed, --threats_left;
-      if (robots_left > 0 && threats_left > 0) assign();  // re-auction after every loss
-    }
-    // Kinematics: straight to the first task's stand-off point, else to the goal.
-    for (int i = 0; i < nu; ++i) {
-      if (!robot_alive[i]) continue;
-      Eigen::Vector2d aim;
-      double stop_m;
-      if (target[i] >= 0 && threat_alive[target[i]]) {
-        aim = ic.threat_positions_m[target[i]];
-        stop_m = p.standoff_fraction * engagement.AttackRange(Side::kRobot, p.robot_types[i]);
-      } else if (p.idle_to_goal) {
-        aim = p.goal_m;
-        stop_m = 0.0;
-      } else {
-        continue;
-      }
-      const Eigen::Vector2d d = aim - pos[i];
-      const double dist = d.norm();
-      const double move = std::min(step_m, dist - stop_m);
-      if (move > 1e-9) {
-        pos[i] += d * (move / dist);
-        robots[i].p_W.head<2>() = pos[i];
-        last_activity_s = t;
-      }
-    }
+  const int nu = world.ugv_count();
+  res.robot_alive.resize(nu);
+  for (int i = 0; i < nu; ++i) {
+    res.robot_alive[i] = world.status(world.ugv(i)).S;
+    res.survivors += res.robot_alive[i] ? 1 : 0;
   }
-  res.steps = static_cast<long>(std::lround(t / p.dt_s));
-  res.end_time_s = t;
-  res.survivors = robots_left;
-  res.robot_alive = robot_alive;
-  res.survivability = static_cast<double>(robots_left) / nu;
+  for (int j = 0; j < world.threat_count(); ++j) res.threats_destroyed += world.status(world.threat(j)).S ? 0 : 1;
+  res.end_time_s = world.time_s();
+  res.steps = static_cast<long>(std::lround(res.end_time_s / p.dt_s));
+  res.end_reason = end.reason();
+  res.cbba_runs = team.auctions();
+  res.survivability = static_cast<double>(res.survivors) / nu;
+  if (log_events) res.events = world.events();
   return res;
 }
 

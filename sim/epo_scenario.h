@@ -1,16 +1,23 @@
 #pragma once
 /// @file
-/// The EPO engagement scenario of thesis Sect. 3.3 as a fast kinematic
-/// episode: a 30 km x 30 km battlefield, N_u = 5 UGVs of types (1, 2, 2, 3, 3)
-/// and N_t = 20 stationary threats with uniformly random positions and types.
-/// The UGVs assign threats with CBBA (planners/cbba.h, score (3.6) with the
-/// scoring matrix M), drive straight to the first task of their path, stop at
-/// a stand-off distance inside their own attack range and engage
-/// (sim/engagement.h). CBBA re-runs whenever a robot or a threat is destroyed;
-/// a robot without a task drives to the mission goal. The episode ends when
-/// one side is gone, at the mission time, or when nothing can change any
+/// The EPO engagement scenario of thesis Sect. 3.3: a 30 km x 30 km
+/// battlefield, N_u = 5 UGVs of types (1, 2, 2, 3, 3) and N_t = 20 stationary
+/// threats with uniformly random positions and types, run on the one episode
+/// loop (sim/episode.h, docs/architecture.md): a World with point robots
+/// (sim/point_physics.h) and the engagement (sim/engagement.h), and the
+/// drive-and-engage team planners::team::EpoTeam (planners/team/epo_team.h:
+/// CBBA with the scoring matrix M, re-auctioned after every loss; straight to
+/// the stand-off point of the first task, else to the goal). The episode ends
+/// when one side is gone, at the mission time, or when nothing can change any
 /// more (no robot moving and no shot for longer than the longest cooldown).
 /// Return (3.8): R = N_s / N_u.
+///
+/// Order within a step of dt: at t the engagement (kills), then the team's
+/// commands, then the move to t + dt; the end conditions are checked at every
+/// t before its engagement. The World engages after its move, so the
+/// engagement at t = 0 is the World's EngageNow() before the loop, and the end
+/// conditions are an observer that judges the state before the latest
+/// engagement (sim/epo_scenario.cc).
 ///
 /// Parameters and the reasons for their defaults: README "EPO experiment".
 
@@ -19,10 +26,11 @@
 #include <string>
 #include <vector>
 
-#include "planners/cbba.h"
 #include "planners/rng.h"
+#include "planners/team/epo_team.h"
 #include "sim/engagement.h"
 #include "sim/geometry.h"
+#include "sim/world.h"
 #include "sim/world_def.h"
 
 namespace mrsim::sim {
@@ -86,16 +94,24 @@ struct EpoEpisodeResult {
   std::vector<EngagementEvent> events;  ///< filled if asked for
 };
 
-/// CBBA paths (threat indices per robot, path order) for the live robots at
-/// `robot_positions_m` against the live threats. Dead robots get empty paths.
-std::vector<std::vector<int>> EpoAssign(const EpoScenarioParams& params, const EpoInitialCondition& ic,
-                                        const std::vector<Eigen::Vector2d>& robot_positions_m,
-                                        const std::vector<bool>& robot_alive, const std::vector<bool>& threat_alive,
-                                        const Eigen::Matrix3d& scoring);
+/// The battlefield as a WorldDef: robots "ugv0000", "ugv0001", ... (canonical
+/// order = robot index) at their starts, point robots without URDF with
+/// v_max = robot_speed_mps; the threats of `ic` at z = 0 in index order; the
+/// arena, dt_s and params.engagement. No obstacles.
+WorldDef EpoWorldDef(const EpoScenarioParams& params, const EpoInitialCondition& ic);
+/// World options for it: point physics, no UAVs or C2, every threat observed,
+/// engagement (robots fire only at their target if robots_engage_only_target)
+/// until mission_time_s, at weapon_height_m.
+WorldOptions EpoWorldOptions(const EpoScenarioParams& params);
+/// The drive-and-engage team's options for M, with the robots' attack ranges of `engagement`.
+planners::team::EpoTeamOptions EpoTeamOptionsFor(const EpoScenarioParams& params, const Eigen::Matrix3d& scoring,
+                                                 const Engagement& engagement);
 
-/// Runs one episode with scoring matrix M. `engagement` must be built from
-/// params.engagement on a Geometry of the battlefield's obstacles; kills draw
-/// from `rng` (the episode's own stream). Deterministic given its inputs.
+/// Runs one episode with scoring matrix M: EpoWorldDef on EpoWorldOptions
+/// whose engagement rules are `engagement` (built from params.engagement on a
+/// Geometry of the battlefield's obstacles) and whose kills draw from `rng`
+/// (the episode's own stream), the EpoTeam, sim::RunEpisode. Deterministic
+/// given its inputs.
 EpoEpisodeResult RunEpoEpisode(const EpoScenarioParams& params, const EpoInitialCondition& ic,
                                const Eigen::Matrix3d& scoring, const Engagement& engagement, planners::Rng& rng,
                                bool log_events = false);

@@ -33,6 +33,11 @@ std::shared_ptr<const Model> Model::Compile(WorldDef def, Assets assets, const M
       throw SimError("physics: UGV \"" + u.name + "\" has a non-finite pose");
     if (!(std::isfinite(u.v_max_mps) && u.v_max_mps > 0 && std::isfinite(u.w_max_radps) && u.w_max_radps > 0))
       throw SimError("physics: UGV \"" + u.name + "\" needs finite v_max, w_max > 0");
+    // No URDF: a point robot (sim/point_physics.h), with no drive structure.
+    if (u.urdf_path.empty()) {
+      m->ugvs_.push_back({u, nullptr, DiffDriveModel{}});
+      continue;
+    }
     auto urdf = m->assets_.FindUrdf(u.urdf_path);
     m->ugvs_.push_back({u, urdf, ExtractDiffDrive(*urdf)});
   }

@@ -34,7 +34,9 @@ struct ModelOptions {
   double sdf_safe_distance_m = 0.06;
 };
 
-/// A UGV with its validated URDF and its differential-drive structure.
+/// A UGV with its validated URDF and its differential-drive structure; a UGV
+/// whose urdf_path is empty is a point robot: null urdf, an empty drive, and
+/// only the point backend (sim/point_physics.h) simulates it.
 struct UgvModel {
   UgvDef def;
   std::shared_ptr<const UrdfModel> urdf;

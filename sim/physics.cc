@@ -8,10 +8,18 @@
 #include "sim/bullet_physics.h"
 #include "sim/error.h"
 #include "sim/kinematic_physics.h"
+#include "sim/point_physics.h"
 
 namespace mrsim::sim {
 
-const char* PhysicsBackendName(PhysicsBackend b) { return b == PhysicsBackend::kBullet ? "bullet" : "kinematic"; }
+const char* PhysicsBackendName(PhysicsBackend b) {
+  switch (b) {
+    case PhysicsBackend::kBullet: return "bullet";
+    case PhysicsBackend::kKinematic: return "kinematic";
+    case PhysicsBackend::kPoint: return "point";
+  }
+  return "?";
+}
 
 PhysicsBackend ParsePhysicsBackend(std::string_view name) {
   if (name == "bullet") return PhysicsBackend::kBullet;
@@ -19,7 +27,14 @@ PhysicsBackend ParsePhysicsBackend(std::string_view name) {
   throw SimError("physics: expected bullet or kinematic, got \"" + std::string(name) + "\"");
 }
 
+void Physics::SetGoal(RobotId, const Eigen::Vector2d&, double) {
+  throw SimError(std::string("physics: the ") + PhysicsBackendName(backend()) + " backend takes (v, w) commands, not goals");
+}
+
 std::unique_ptr<Physics> MakePhysics(PhysicsBackend backend, const Model& model, const PhysicsOptions& options) {
+  if (backend == PhysicsBackend::kPoint) return std::make_unique<PointPhysics>(model, options);
+  for (const UgvModel& u : model.ugvs())
+    if (!u.urdf) throw SimError("physics: UGV \"" + u.def.name + "\" has no URDF; only the point backend can simulate it");
   if (backend == PhysicsBackend::kBullet) return std::make_unique<BulletPhysics>(model, options);
   return std::make_unique<KinematicPhysics>(model, options);
 }

@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// Physics backends behind one interface: `bullet` (rigid bodies with wheel
-/// contact) and `kinematic` (unicycle integration, FCL collision stops the
-/// robot). Both step with the fixed dt_s of the world, never read a clock,
+/// contact), `kinematic` (unicycle integration, FCL collision stops the
+/// robot) and `point` (holonomic go-to points at battlefield scale,
+/// sim/point_physics.h; not offered by ParsePhysicsBackend). All step with the fixed dt_s of the world, never read a clock,
 /// create bodies in canonical order (robots sorted by name, obstacles in
 /// file order) and hash their state for replay checks. UAVs are simulated
 /// by sim/uav.h (UavSim, its own Bullet world stepped with the same dt).
@@ -17,9 +18,9 @@
 
 namespace mrsim::sim {
 
-enum class PhysicsBackend { kBullet, kKinematic };
+enum class PhysicsBackend { kBullet, kKinematic, kPoint };
 
-/// "bullet" or "kinematic".
+/// "bullet", "kinematic" or "point".
 const char* PhysicsBackendName(PhysicsBackend b);
 /// Parses a backend name; throws SimError on anything else.
 PhysicsBackend ParsePhysicsBackend(std::string_view name);
@@ -63,6 +64,9 @@ class Physics {
   /// Sets the unicycle command held until the next call. Saturated at the
   /// robot's v_max, w_max. Throws SimError on a non-finite command or bad id.
   virtual void SetCommand(RobotId id, double v_mps, double w_radps) = 0;
+  /// Point backend only (sim/point_physics.h): drive toward goal_m and halt
+  /// stop_m short of it. The other backends throw SimError.
+  virtual void SetGoal(RobotId id, const Eigen::Vector2d& goal_m, double stop_m);
   /// Advances by dt_s().
   virtual void Step() = 0;
   virtual UgvState ugv_state(RobotId id) const = 0;
@@ -75,7 +79,8 @@ class Physics {
 class Model;
 
 /// Builds a backend from a compiled model (its URDFs and meshes; no file is
-/// read). Throws SimError on bad input before any state exists.
+/// read). Throws SimError on bad input before any state exists, and when a
+/// UGV without a URDF is given to any backend but `point`.
 std::unique_ptr<Physics> MakePhysics(PhysicsBackend backend, const Model& model, const PhysicsOptions& options = {});
 /// As above for a WorldDef, compiled on the spot (its files are read).
 std::unique_ptr<Physics> MakePhysics(PhysicsBackend backend, const WorldDef& def, const PhysicsOptions& options = {});

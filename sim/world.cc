@@ -66,6 +66,8 @@ void World::Build() {
     engagement_ = std::make_unique<Engagement>(def.mission.engagement, *geometry_, options_.engagement_options);
     kill_rng_.emplace(planners::Rng::Derive(seed_, {kEngagementStream}));
   }
+  rules_ = options_.engagement_rules && engagement_ ? options_.engagement_rules : engagement_.get();
+  kills_ = options_.engagement_rng && engagement_ ? options_.engagement_rng : (kill_rng_ ? &*kill_rng_ : nullptr);
 }
 
 double World::time_s() const {
@@ -81,7 +83,7 @@ void World::Step() {
   ++steps_;
   passed_this_step_ = false;
   if (c2_ && steps_ % c2_every_ == 0) CameraPassAndC2();
-  if (engagement_) Engage();
+  if (engagement_ && time_s() <= options_.engagement_until_s) Engage();
 }
 
 void World::CameraPassAndC2() {
@@ -118,7 +120,7 @@ void World::Engage() {
       const UgvState s = physics_->ugv_state(physics_->ugv(static_cast<int>(i)));
       robot_units_[i].p_W.head<2>() = Eigen::Vector2d(s.pose.x, s.pose.y);
     }
-  const int destroyed = engagement_->Step(time_s(), robot_units_, threat_units_, *kill_rng_, &events_, robot_targets_);
+  const int destroyed = rules_->Step(time_s(), robot_units_, threat_units_, *kills_, &events_, robot_targets_);
   if (destroyed == 0) return;
   for (size_t i = 0; i < robot_units_.size(); ++i)
     if (!robot_units_[i].status.S && physics_) physics_->SetCommand(physics_->ugv(static_cast<int>(i)), 0, 0);
@@ -203,6 +205,14 @@ void World::SetEngagementTarget(RobotId id, int threat_index) {
   if (threat_index < -1 || threat_index >= threat_count()) throw SimError("world: engagement target out of range");
   robot_targets_[i] = threat_index;
 }
+void World::EngageNow() {
+  if (!engagement_) throw SimError("world: EngageNow needs the engagement option");
+  Engage();
+}
+void World::SetGoal(RobotId id, const Eigen::Vector2d& goal_m, double stop_m) {
+  const std::uint32_t i = CheckId(id.index, id.generation, ugv_count(), "robot");
+  if (physics_ && robot_units_[i].status.S) physics_->SetGoal(physics_->ugv(static_cast<int>(i)), goal_m, stop_m);
+}
 void World::Destroy(RobotId id) {
   const std::uint32_t i = CheckId(id.index, id.generation, ugv_count(), "robot");
   robot_units_[i].status.S = false;
@@ -262,6 +272,11 @@ planners::team::Observation World::Observe() const {
     const auto& known = c2_->known_threats();
     for (size_t k = 0; k < known.size(); ++k)
       if (!known[k].dismissed) obs.known_threats.push_back({static_cast<int>(k), known[k].p_m, known[k].type, known[k].alive});
+  } else if (options_.observe_all_threats) {
+    const std::vector<ThreatDef>& threats = model_->def().threats;
+    obs.known_threats.reserve(threats.size());
+    for (size_t j = 0; j < threats.size(); ++j)
+      obs.known_threats.push_back({static_cast<int>(j), threats[j].position_m.head<2>(), threats[j].type, threat_units_[j].status.S});
   }
   return obs;
 }
@@ -271,6 +286,9 @@ void World::Apply(const planners::team::Commands& commands) {
     if (static_cast<int>(commands.ugvs.size()) != ugv_count())
       throw SimError("world: the policy must return one command per UGV");
     for (int i = 0; i < ugv_count(); ++i) SetCommand(ugv(i), commands.ugvs[i].v_mps, commands.ugvs[i].w_radps);
+    if (options_.physics == PhysicsBackend::kPoint)
+      for (int i = 0; i < ugv_count(); ++i) SetGoal(ugv(i), commands.ugvs[i].goal_m, commands.ugvs[i].stop_m);
+    for (int i = 0; i < ugv_count(); ++i) SetEngagementTarget(ugv(i), commands.ugvs[i].engage_target);
   }
   if (!commands.uavs.empty()) {
     if (static_cast<int>(commands.uavs.size()) != uav_count())

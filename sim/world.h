@@ -19,6 +19,7 @@
 /// Model may run on several threads.
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -64,6 +65,19 @@ struct WorldOptions {
   bool engagement = false;
   EngagementOptions engagement_options;
   double weapon_height_m = 0.03;  ///< z of weapons and sensors above the ground [m].
+
+  // For battlefields built in code (the EPO scenario, sim/epo_scenario.h):
+  /// Borrowed engagement rules (and their Geometry for line of sight) used
+  /// instead of rules built from the Model's mission; must outlive the World.
+  const Engagement* engagement_rules = nullptr;
+  /// Borrowed stream the kills draw from instead of (seed, kEngagementStream);
+  /// it advances with every draw and Reset does not rewind it.
+  planners::Rng* engagement_rng = nullptr;
+  /// No engagement in a Step that ends after this mission time [s].
+  double engagement_until_s = std::numeric_limits<double>::infinity();
+  /// Without a C2: Observe() reports every threat of the world as known
+  /// (id = threat index, true position, type, alive).
+  bool observe_all_threats = false;
 };
 
 /// Stream index of the engagement's kill draws (the UAVs use 0, 1, ...).
@@ -110,6 +124,9 @@ class World {
   /// Sets the held (v, w) command; ignored for a destroyed robot. Throws
   /// SimError on a bad id or non-finite command.
   void SetCommand(RobotId id, double v_mps, double w_radps);
+  /// Point backend: the go-to command (sim/point_physics.h); ignored for a
+  /// destroyed robot or when UGVs are not simulated.
+  void SetGoal(RobotId id, const Eigen::Vector2d& goal_m, double stop_m);
   /// The physics backend (null when UGVs are not simulated).
   const Physics* physics() const { return physics_.get(); }
 
@@ -143,6 +160,10 @@ class World {
   const std::vector<EngagementEvent>& events() const { return events_; }
   /// Robot i's preferred target (threat index, -1 none) for the next engagements.
   void SetEngagementTarget(RobotId id, int threat_index);
+  /// One engagement at the current time without stepping: units that start
+  /// inside each other's range fire before anyone moves (sim/epo_scenario.cc).
+  /// Needs the engagement option.
+  void EngageNow();
   /// Marks a unit destroyed (a scripted loss; the engagement does this itself).
   void Destroy(RobotId id);
   void Destroy(ThreatId id);
@@ -152,8 +173,10 @@ class World {
 
   /// What a team sees now: UGV states, UAVs, the C2's known threats and map.
   planners::team::Observation Observe() const;
-  /// Applies a policy's commands (empty lists leave robots as they are).
-  /// Throws SimError when a non-empty list has the wrong length.
+  /// Applies a policy's commands (empty lists leave robots as they are): (v, w)
+  /// or, on the point backend, also the go-to command; and every UGV
+  /// command's engage_target (SetEngagementTarget). Throws SimError when a
+  /// non-empty list has the wrong length.
   void Apply(const planners::team::Commands& commands);
 
  private:
@@ -182,6 +205,8 @@ class World {
   std::vector<int> robot_targets_;
   std::vector<EngagementEvent> events_;
   std::optional<planners::Rng> kill_rng_;
+  const Engagement* rules_ = nullptr;  // engagement_ or options_.engagement_rules
+  planners::Rng* kills_ = nullptr;     // kill_rng_ or options_.engagement_rng
 };
 
 }  // namespace mrsim::sim

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -61,6 +62,12 @@ struct Observation {
 /// A UGV's command: forward speed and yaw rate (saturated by the robot).
 struct Command {
   double v_mps = 0, w_radps = 0;
+  /// Point robots (sim/point_physics.h) only: drive toward goal_m at v_mps
+  /// and halt stop_m short of it; a non-finite goal: hold the position.
+  Eigen::Vector2d goal_m = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double stop_m = 0;
+  /// The threat (index in the world) this robot engages first; -1 none.
+  int engage_target = -1;
 };
 
 /// A UAV's command: the desired state of (2.1) and its heading rate u, which

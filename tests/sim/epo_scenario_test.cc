@@ -1,5 +1,7 @@
 #include "sim/epo_scenario.h"
 
+#include "sim/model.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,9 +79,11 @@ TEST(EpoScenario, ZeroScoringSendsEveryoneToTheGoal) {
   EpoInitialCondition ic;
   ic.threat_types = {3};
   ic.threat_positions_m = {{1000, 29000}};  // far from the goal's column
-  const auto paths = EpoAssign(p, ic, p.robot_starts_m, std::vector<bool>(5, true), {true}, Eigen::Matrix3d::Zero());
+  const World world(Model::Compile(EpoWorldDef(p, ic)), EpoWorldOptions(p), 0);
+  const Engagement& e = run.engagement();
+  const auto paths = planners::team::EpoTeam(EpoTeamOptionsFor(p, Eigen::Matrix3d::Zero(), e)).Assign(world.Observe());
   for (const auto& path : paths) EXPECT_TRUE(path.empty());
-  const auto ones = EpoAssign(p, ic, p.robot_starts_m, std::vector<bool>(5, true), {true}, Eigen::Matrix3d::Ones());
+  const auto ones = planners::team::EpoTeam(EpoTeamOptionsFor(p, Eigen::Matrix3d::Ones(), e)).Assign(world.Observe());
   int assigned = 0;
   for (const auto& path : ones) assigned += static_cast<int>(path.size());
   EXPECT_EQ(assigned, 1);
