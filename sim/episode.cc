@@ -60,6 +60,7 @@ EpisodeResult RunEpisode(World& world, planners::team::TeamPolicy& policy, const
                    " s must be a positive multiple of the physics step " + std::to_string(dt) + " s");
   }
   if (!(options.duration_s > 0) || !std::isfinite(options.duration_s)) throw SimError("episode: duration must be > 0");
+  if (options.metrics && !options.measure) throw SimError("episode: the metrics need the measured frames");
   MetricsObserver metrics(options.robot_shape);
   std::vector<EpisodeObserver*> all;
   if (options.metrics) all.push_back(&metrics);
@@ -75,13 +76,20 @@ EpisodeResult RunEpisode(World& world, planners::team::TeamPolicy& policy, const
     bool done = false;
     for (EpisodeObserver* o : all) done = o->Done(world, frame) || done;
     if (done) break;
-    frame.commands = policy.Act(world.Observe());
-    world.Apply(frame.commands);
+    if (!options.act_if || options.act_if(world)) {
+      frame.commands = policy.Act(world.Observe());
+      world.Apply(frame.commands);
+    }
     for (int k = 0; k < substeps && r.physics_steps < max_steps; ++k) {
       world.Step();
       ++r.physics_steps;
     }
-    Measure(world, &frame);
+    if (options.measure) {
+      Measure(world, &frame);
+    } else {
+      frame.t_s = world.time_s();
+      frame.ugvs.clear();
+    }
     for (EpisodeObserver* o : all) o->Observe(world, frame);
   }
   if (options.metrics) {

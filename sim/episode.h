@@ -24,6 +24,14 @@ struct EpisodeOptions {
   /// Run the MetricsObserver; false for missions that read none of its
   /// metrics (EpisodeResult::robots is then empty).
   bool metrics = true;
+  /// Asked before every period: false skips the policy (and building its
+  /// observation) for that period and the World keeps the commands it holds —
+  /// for a policy whose commands change only on events (the EPO team after a
+  /// loss, sim/epo_scenario.cc). Empty: the policy acts every period.
+  std::function<bool(const World&)> act_if;
+  /// Fill EpisodeFrame::ugvs after every period; false leaves them empty
+  /// after the start (observers that read the World themselves; needs metrics off).
+  bool measure = true;
 };
 
 /// What observers see after every control period (and once at the start).

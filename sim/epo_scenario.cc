@@ -8,6 +8,7 @@
 
 #include "sim/episode.h"
 #include "sim/model.h"
+#include "sim/point_physics.h"
 
 namespace mrsim::sim {
 
@@ -147,16 +148,13 @@ class EpoEndObserver final : public EpisodeObserver {
  public:
   // `world` before the engagement at t = 0.
   EpoEndObserver(const World& world, const EpoScenarioParams& p, double longest_cooldown)
-      : p_(p), quiet_s_(longest_cooldown + 2.0 * p.dt_s) {
+      : p_(p), quiet_s_(longest_cooldown + 2.0 * p.dt_s), physics_(dynamic_cast<const PointPhysics*>(world.physics())) {
+    if (!physics_) throw SimError("EPO scenario: the world needs the point backend");
     Count(world, &robots_before_, &threats_before_);
   }
-  void Observe(const World& world, const EpisodeFrame& frame) override {
+  void Observe(const World& world, const EpisodeFrame&) override {
     const long k = world.step_count();
-    if (k > 0) {
-      bool moved = false;
-      for (const UgvState& s : frame.ugvs) moved = moved || s.v_mps != 0;
-      if (moved || shot_before_) last_activity_s_ = static_cast<double>(k - 1) * p_.dt_s;
-    }
+    if (k > 0 && (physics_->moved_count() > 0 || shot_before_)) last_activity_s_ = static_cast<double>(k - 1) * p_.dt_s;
     const double t = static_cast<double>(k) * p_.dt_s;
     if (!done_) {
       if (robots_before_ == 0 || threats_before_ == 0) {
@@ -170,13 +168,19 @@ class EpoEndObserver final : public EpisodeObserver {
         done_ = true;
       }
     }
-    shot_before_ = world.events().size() != events_seen_;
-    events_seen_ = world.events().size();
-    Count(world, &robots_before_, &threats_before_);
+    const std::vector<EngagementEvent>& events = world.events();
+    shot_before_ = events.size() != events_seen_;
+    bool killed = false;
+    for (size_t e = events_seen_; e < events.size(); ++e) killed = killed || events[e].killed;
+    events_seen_ = events.size();
+    killed_ = killed;
+    if (killed) Count(world, &robots_before_, &threats_before_);  // only kills change the counts
   }
   bool Done(const World&, const EpisodeFrame&) override { return done_; }
   // The opening engagement runs only if no side is gone at t = 0.
   bool gone() const { return robots_before_ == 0 || threats_before_ == 0; }
+  // The latest engagement destroyed a unit: the team must act (re-auction, new targets).
+  bool killed() const { return killed_; }
   EpoEndReason reason() const { return reason_; }
 
  private:
@@ -188,11 +192,13 @@ class EpoEndObserver final : public EpisodeObserver {
 
   const EpoScenarioParams& p_;
   double quiet_s_;
+  const PointPhysics* physics_;
   int robots_before_ = 0, threats_before_ = 0;
   bool shot_before_ = false;
   size_t events_seen_ = 0;
   double last_activity_s_ = 0.0;
   bool done_ = false;
+  bool killed_ = false;
   EpoEndReason reason_ = EpoEndReason::kMissionTime;
 };
 
@@ -217,6 +223,10 @@ EpoEpisodeResult RunEpoEpisode(const EpoScenarioParams& p, const EpoInitialCondi
   eo.control_dt_s = p.dt_s;
   eo.duration_s = p.mission_time_s + 2.0 * p.dt_s;  // the observer ends it first
   eo.metrics = false;
+  eo.measure = false;  // the observer reads the World
+  // The team's go-to commands and targets change only after a loss (the
+  // World holds them in between), so it acts only then.
+  eo.act_if = [&end](const World&) { return end.killed(); };
   EpisodeObserver* const observers[] = {&end};
   RunEpisode(world, team, eo, observers);
 

@@ -18,14 +18,15 @@ struct PointPhysics::Impl {
     Eigen::Vector2d goal = Eigen::Vector2d::Zero();
     double stop = 0;
     bool has_goal = false;
-    double v = 0;  // speed of the last step
-    double heading = 0;  // the start pose's yaw: a point robot does not turn
+    double v = 0;      // speed of the last step
+    double theta = 0;  // the start pose's yaw: a point robot does not turn
     Eigen::Quaterniond R = Eigen::Quaterniond::Identity();
   };
   std::vector<Robot> robots;
   double dt = 0;
   long steps = 0;
   std::uint32_t generation = 0;
+  int moved = 0;
 
   Robot& at(RobotId id) {
     if (id.generation != generation || id.index >= robots.size())
@@ -45,8 +46,8 @@ PointPhysics::PointPhysics(const Model& model, const PhysicsOptions& options) : 
     r.name = &m.def.name;
     r.v_max = m.def.v_max_mps;
     r.p = m.def.pose.xyz_m.head<2>();
-    r.heading = m.def.pose.rpy_rad.z();
-    r.R = Eigen::Quaterniond(Eigen::AngleAxisd(r.heading, Eigen::Vector3d::UnitZ()));
+    r.theta = m.def.pose.rpy_rad.z();
+    r.R = Eigen::Quaterniond(Eigen::AngleAxisd(r.theta, Eigen::Vector3d::UnitZ()));
     impl_->robots.push_back(r);
   }
 }
@@ -78,6 +79,7 @@ void PointPhysics::SetGoal(RobotId id, const Eigen::Vector2d& goal_m, double sto
 
 void PointPhysics::Step() {
   Impl& m = *impl_;
+  m.moved = 0;
   for (Impl::Robot& r : m.robots) {
     r.v = 0;
     if (!r.has_goal) continue;
@@ -87,6 +89,7 @@ void PointPhysics::Step() {
     if (move > 1e-9) {
       r.p += d * (move / dist);
       r.v = move / m.dt;
+      ++m.moved;
     }
   }
   ++m.steps;
@@ -94,14 +97,12 @@ void PointPhysics::Step() {
 
 UgvState PointPhysics::ugv_state(RobotId id) const {
   const Impl::Robot& r = impl_->at(id);
-  UgvState s;
-  s.pose = {r.p.x(), r.p.y(), r.heading};
-  s.p_WB = Eigen::Vector3d(r.p.x(), r.p.y(), 0);
-  s.R_WB = r.R;
-  s.v_mps = r.v;
-  s.odometry = s.pose;
-  return s;
+  const planners::Pose2 pose{r.p.x(), r.p.y(), r.theta};
+  // Ideal: odometry is exact. (Built in one go: the World reads this every step.)
+  return UgvState{pose, Eigen::Vector3d(r.p.x(), r.p.y(), 0), r.R, r.v, 0.0, pose, false};
 }
+
+int PointPhysics::moved_count() const { return impl_->moved; }
 
 double PointPhysics::time_s() const { return static_cast<double>(impl_->steps) * impl_->dt; }
 double PointPhysics::dt_s() const { return impl_->dt; }

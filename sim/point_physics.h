@@ -37,6 +37,8 @@ class PointPhysics final : public Physics {
   double time_s() const override;
   double dt_s() const override;
   std::uint64_t state_hash() const override;
+  /// How many robots moved in the last step (an observer's cheap activity check).
+  int moved_count() const;
 
  private:
   struct Impl;

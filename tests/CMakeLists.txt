@@ -72,11 +72,13 @@ mrsim_add_test(visibility_test
   experiments/cli_exp_visibility_test.cc
 )
 add_dependencies(visibility_test mrsim)  # cli_exp_visibility_test runs the CLI
-# Engagement model, EPO scenario, EPO and `mrsim exp epo`.
+# Engagement model, EPO scenario (point physics, EPO team), EPO and `mrsim exp epo`.
 mrsim_add_test(epo_test
   sim/engagement_test.cc
   sim/epo_scenario_test.cc
+  sim/point_physics_test.cc
   planners/epo_test.cc
+  planners/epo_team_test.cc
   experiments/cli_exp_epo_test.cc
 )
 add_dependencies(epo_test mrsim)  # cli_exp_epo_test runs the CLI

@@ -1,4 +1,5 @@
-// EPO scenario (thesis Sect. 3.3): kinematic episodes per second.
+// EPO scenario (thesis Sect. 3.3): episodes per second (World with point robots,
+// EpoTeam, sim::RunEpisode; sim/epo_scenario.h).
 #include <benchmark/benchmark.h>
 
 #include "sim/epo_scenario.h"

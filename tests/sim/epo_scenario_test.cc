@@ -1,10 +1,12 @@
 #include "sim/epo_scenario.h"
 
-#include "sim/model.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
+
+#include "sim/model.h"
 
 namespace mrsim::sim {
 namespace {
@@ -87,6 +89,79 @@ TEST(EpoScenario, ZeroScoringSendsEveryoneToTheGoal) {
   int assigned = 0;
   for (const auto& path : ones) assigned += static_cast<int>(path.size());
   EXPECT_EQ(assigned, 1);
+}
+
+// Episodes recorded with the scenario's former loop of its own (the kinematic
+// loop sim/epo_scenario.cc had before it ran on sim::RunEpisode: engagement at
+// t, re-auction, straight moves, end checks before every engagement). Four
+// parameter sets (default; robots fire at any threat; idle robots hold), the
+// seeds 1, 2, 3, M = ones and the thesis's M*, both streams; all four end
+// reasons occur, and shots at t = 0 (before anyone moves) in every episode.
+TEST(EpoScenario, ReproducesTheRecordedEpisodesOfTheFormerLoop) {
+  struct Recorded {
+    int params, matrix, stream, n, survivors, destroyed;
+    double end_time_s;
+    EpoEndReason reason;
+    int cbba_runs;
+    long steps;
+    int shots, kills, shots_at_0;
+    double last_shot_s;
+  };
+  const Recorded recorded[] = {
+      {0, 0, 0,  0, 2, 20,   1863, EpoEndReason::kThreatsGone, 23, 1863, 33, 23, 1,   1862},
+      {0, 0, 0,  1, 2, 20,   2193, EpoEndReason::kThreatsGone, 23, 2193, 28, 23, 1,   2192},
+      {0, 0, 0,  2, 1,  2,    104, EpoEndReason::kQuiescent,  7,  104, 11,  6, 2,     54},
+      {0, 0, 0,  3, 0,  1,    212, EpoEndReason::kRobotsGone,  6,  212,  8,  6, 1,    211},
+      {0, 0, 0,  4, 1, 20,   2802, EpoEndReason::kThreatsGone, 21, 2802, 32, 24, 6,   2801},
+      {0, 0, 0,  5, 1, 20,   2351, EpoEndReason::kThreatsGone, 20, 2351, 37, 24, 5,   2350},
+      {0, 0, 0,  6, 1, 20,   2730, EpoEndReason::kThreatsGone, 22, 2730, 41, 24, 7,   2729},
+      {0, 0, 0,  7, 3, 19,   3011, EpoEndReason::kQuiescent, 21, 3011, 27, 21, 3,   1801},
+      {0, 0, 0,  8, 1,  2,    385, EpoEndReason::kQuiescent,  6,  385, 12,  6, 3,    200},
+      {0, 0, 0,  9, 2, 18,   3601, EpoEndReason::kMissionTime, 20, 3601, 31, 21, 3,   2735},
+      {0, 0, 0, 10, 3, 20,   2238, EpoEndReason::kThreatsGone, 22, 2238, 31, 22, 1,   2237},
+      {0, 0, 0, 11, 2, 20,   1562, EpoEndReason::kThreatsGone, 21, 1562, 34, 23, 5,   1561},
+      {0, 1, 1,  0, 2, 20,   2559, EpoEndReason::kThreatsGone, 19, 2559, 29, 23, 5,   2558},
+      {0, 1, 1,  1, 2, 20,   2686, EpoEndReason::kThreatsGone, 21, 2686, 29, 23, 4,   2685},
+      {0, 1, 1,  2, 2, 20,   1641, EpoEndReason::kThreatsGone, 18, 1641, 34, 23, 8,   1640},
+      {0, 1, 1,  3, 1, 18,   3601, EpoEndReason::kMissionTime, 18, 3601, 34, 22, 7,   2787},
+      {0, 1, 1,  4, 3, 20,   2909, EpoEndReason::kThreatsGone, 19, 2909, 28, 22, 5,   2908},
+      {0, 1, 1,  5, 5, 20,   2270, EpoEndReason::kThreatsGone, 19, 2270, 23, 20, 2,   2269},
+      {1, 0, 0,  0, 1, 20,   3014, EpoEndReason::kThreatsGone, 22, 3014, 33, 24, 5,   3013},
+      {1, 0, 0,  1, 2, 20,   2750, EpoEndReason::kThreatsGone, 18, 2750, 29, 24, 6,   2749},
+      {1, 0, 0,  2, 0,  3,     28, EpoEndReason::kRobotsGone,  3,   28, 13, 10, 8,     27},
+      {1, 0, 0,  3, 2, 19,   3601, EpoEndReason::kMissionTime, 18, 3601, 36, 24, 7,   2547},
+      {2, 1, 0,  0, 3, 20,   2746, EpoEndReason::kThreatsGone, 18, 2746, 29, 22, 5,   2745},
+      {2, 1, 0,  1, 1, 19,   3601, EpoEndReason::kMissionTime, 21, 3601, 34, 23, 4,   3349},
+      {2, 1, 0,  2, 3, 20,   2425, EpoEndReason::kThreatsGone, 20, 2425, 28, 24, 6,   2424},
+      {2, 1, 0,  3, 2, 20,   2943, EpoEndReason::kThreatsGone, 19, 2943, 26, 23, 4,   2942},
+  };
+  std::vector<EpoScenarioParams> params(3);
+  params[1].robots_engage_only_target = false;
+  params[2].idle_to_goal = false;
+  Eigen::Matrix3d thesis;
+  thesis << 3.48517, 0, 0, 0.464493, 4.23875, 0, 3.15284, 4.93702, 9.29547;
+  const Eigen::Matrix3d matrices[] = {Eigen::Matrix3d::Ones(), thesis};
+  for (const Recorded& r : recorded) {
+    const EpoEpisodeRunner runner(params[r.params], 1 + r.params);
+    const EpoEpisodeResult e = runner.Run(matrices[r.matrix], r.stream, r.n, true);
+    SCOPED_TRACE("params " + std::to_string(r.params) + " M " + std::to_string(r.matrix) + " stream " +
+                 std::to_string(r.stream) + " episode " + std::to_string(r.n));
+    EXPECT_EQ(e.survivors, r.survivors);
+    EXPECT_EQ(e.threats_destroyed, r.destroyed);
+    EXPECT_EQ(e.end_time_s, r.end_time_s);
+    EXPECT_EQ(e.end_reason, r.reason);
+    EXPECT_EQ(e.cbba_runs, r.cbba_runs);
+    EXPECT_EQ(e.steps, r.steps);
+    ASSERT_EQ(static_cast<int>(e.events.size()), r.shots);
+    int kills = 0, at_0 = 0;
+    for (const EngagementEvent& ev : e.events) {
+      kills += ev.killed ? 1 : 0;
+      at_0 += ev.t_s == 0.0 ? 1 : 0;
+    }
+    EXPECT_EQ(kills, r.kills);
+    EXPECT_EQ(at_0, r.shots_at_0);
+    EXPECT_EQ(e.events.back().t_s, r.last_shot_s);
+  }
 }
 
 TEST(EpoScenario, RejectsBadParameters) {
