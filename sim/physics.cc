@@ -27,6 +27,11 @@ PhysicsBackend ParsePhysicsBackend(std::string_view name) {
   throw SimError("physics: expected bullet or kinematic, got \"" + std::string(name) + "\"");
 }
 
+Eigen::Vector2d Physics::ugv_xy(RobotId id) const {
+  const UgvState s = ugv_state(id);
+  return {s.pose.x, s.pose.y};
+}
+
 void Physics::SetGoal(RobotId, const Eigen::Vector2d&, double) {
   throw SimError(std::string("physics: the ") + PhysicsBackendName(backend()) + " backend takes (v, w) commands, not goals");
 }

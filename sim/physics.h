@@ -70,6 +70,9 @@ class Physics {
   /// Advances by dt_s().
   virtual void Step() = 0;
   virtual UgvState ugv_state(RobotId id) const = 0;
+  /// The base origin's (x, y): ugv_state(id).pose's, at less cost where a
+  /// backend can (the World's engagement reads it every step).
+  virtual Eigen::Vector2d ugv_xy(RobotId id) const;
   virtual double time_s() const = 0;
   virtual double dt_s() const = 0;
   /// Hash of every body's position, orientation, velocities and the time.

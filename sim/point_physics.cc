@@ -104,6 +104,8 @@ UgvState PointPhysics::ugv_state(RobotId id) const {
 
 int PointPhysics::moved_count() const { return impl_->moved; }
 
+Eigen::Vector2d PointPhysics::ugv_xy(RobotId id) const { return impl_->at(id).p; }
+
 double PointPhysics::time_s() const { return static_cast<double>(impl_->steps) * impl_->dt; }
 double PointPhysics::dt_s() const { return impl_->dt; }
 

@@ -34,6 +34,7 @@ class PointPhysics final : public Physics {
   void SetGoal(RobotId id, const Eigen::Vector2d& goal_m, double stop_m) override;
   void Step() override;
   UgvState ugv_state(RobotId id) const override;
+  Eigen::Vector2d ugv_xy(RobotId id) const override;
   double time_s() const override;
   double dt_s() const override;
   std::uint64_t state_hash() const override;

@@ -117,8 +117,7 @@ void World::CameraPassAndC2() {
 void World::Engage() {
   if (physics_)
     for (size_t i = 0; i < robot_units_.size(); ++i) {
-      const UgvState s = physics_->ugv_state(physics_->ugv(static_cast<int>(i)));
-      robot_units_[i].p_W.head<2>() = Eigen::Vector2d(s.pose.x, s.pose.y);
+      robot_units_[i].p_W.head<2>() = physics_->ugv_xy(physics_->ugv(static_cast<int>(i)));
     }
   const int destroyed = rules_->Step(time_s(), robot_units_, threat_units_, *kills_, &events_, robot_targets_);
   if (destroyed == 0) return;
@@ -288,7 +287,9 @@ void World::Apply(const planners::team::Commands& commands) {
     for (int i = 0; i < ugv_count(); ++i) SetCommand(ugv(i), commands.ugvs[i].v_mps, commands.ugvs[i].w_radps);
     if (options_.physics == PhysicsBackend::kPoint)
       for (int i = 0; i < ugv_count(); ++i) SetGoal(ugv(i), commands.ugvs[i].goal_m, commands.ugvs[i].stop_m);
-    for (int i = 0; i < ugv_count(); ++i) SetEngagementTarget(ugv(i), commands.ugvs[i].engage_target);
+    for (int i = 0; i < ugv_count(); ++i)
+      if (commands.ugvs[i].engage_target != planners::team::Command::kKeepTarget)
+        SetEngagementTarget(ugv(i), commands.ugvs[i].engage_target);
   }
   if (!commands.uavs.empty()) {
     if (static_cast<int>(commands.uavs.size()) != uav_count())

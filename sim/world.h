@@ -174,9 +174,9 @@ class World {
   /// What a team sees now: UGV states, UAVs, the C2's known threats and map.
   planners::team::Observation Observe() const;
   /// Applies a policy's commands (empty lists leave robots as they are): (v, w)
-  /// or, on the point backend, also the go-to command; and every UGV
-  /// command's engage_target (SetEngagementTarget). Throws SimError when a
-  /// non-empty list has the wrong length.
+  /// or, on the point backend, also the go-to command; and each UGV
+  /// command's engage_target unless kKeepTarget (SetEngagementTarget). Throws
+  /// SimError when a non-empty list has the wrong length.
   void Apply(const planners::team::Commands& commands);
 
  private:

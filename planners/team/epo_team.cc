@@ -51,6 +51,7 @@ Commands EpoTeam::Act(const Observation& obs) {
   for (size_t i = 0; i < nu; ++i) {
     Command& c = commands_.ugvs[i];
     c = Command{};  // hold
+    c.engage_target = -1;
     if (!obs.ugvs[i].alive) continue;
     if (obs.ugvs[i].type < 1 || obs.ugvs[i].type > 3) throw PlannerError("EPO team: robot types must be 1..3");
     const int t = targets_[i];

@@ -66,8 +66,10 @@ struct Command {
   /// and halt stop_m short of it; a non-finite goal: hold the position.
   Eigen::Vector2d goal_m = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   double stop_m = 0;
-  /// The threat (index in the world) this robot engages first; -1 none.
-  int engage_target = -1;
+  /// The threat (index in the world) this robot engages first, -1 none;
+  /// kKeepTarget (the default) leaves the World's choice as it is.
+  static constexpr int kKeepTarget = -2;
+  int engage_target = kKeepTarget;
 };
 
 /// A UAV's command: the desired state of (2.1) and its heading rate u, which
