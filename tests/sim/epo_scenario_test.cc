@@ -69,6 +69,29 @@ TEST(EpoScenario, OneRobotDestroysAHarmlessThreat) {
   for (const auto& ev : r.events) EXPECT_EQ(ev.attacker_side, Side::kRobot);
 }
 
+// The mission time ends the episode at the first step past T_m, before that
+// step's engagement: here the threat comes into range at t = 800 s, one step
+// after T_m = 799.5 s, so nobody fires.
+TEST(EpoScenario, StopsAtTheMissionTimeBeforeItsEngagement) {
+  EpoScenarioParams p;
+  p.robot_types = {3};
+  p.robot_starts_m = {{15000, 1000}};
+  p.start_clearance_m = 0;
+  p.mission_time_s = 799.5;
+  EpoInitialCondition ic;
+  ic.threat_types = {1};
+  ic.threat_positions_m = {{15000, 21000}};
+  const Geometry g{WorldDef{}};
+  const Engagement e(p.engagement, g);
+  planners::Rng rng(1);
+  const EpoEpisodeResult r = RunEpoEpisode(p, ic, Eigen::Matrix3d::Ones(), e, rng, true);
+  EXPECT_EQ(r.end_reason, EpoEndReason::kMissionTime);
+  EXPECT_EQ(r.end_time_s, 800.0);
+  EXPECT_EQ(r.steps, 800);
+  EXPECT_TRUE(r.events.empty());
+  EXPECT_EQ(r.threats_destroyed, 0);
+}
+
 // With M = 0 no robot bids, so every robot drives to the goal.
 TEST(EpoScenario, ZeroScoringSendsEveryoneToTheGoal) {
   EpoScenarioParams p;
