@@ -46,20 +46,27 @@ TEST(EpoScenario, ReplaysBitForBit) {
   }
 }
 
-// One U3 against one T1 that cannot hurt it: it drives to its stand-off
-// point, kills the threat (0.8 per shot) and the episode ends with all alive.
-TEST(EpoScenario, OneRobotDestroysAHarmlessThreat) {
+// One U3 at (15, 1) km against one T1 at (15, 21) km that cannot hurt it,
+// with mission time T_m.
+EpoEpisodeResult OneU3AgainstOneT1(double mission_time_s) {
   EpoScenarioParams p;
   p.robot_types = {3};
   p.robot_starts_m = {{15000, 1000}};
   p.start_clearance_m = 0;
+  p.mission_time_s = mission_time_s;
   EpoInitialCondition ic;
   ic.threat_types = {1};
   ic.threat_positions_m = {{15000, 21000}};
   const Geometry g{WorldDef{}};
   const Engagement e(p.engagement, g);
   planners::Rng rng(1);
-  const EpoEpisodeResult r = RunEpoEpisode(p, ic, Eigen::Matrix3d::Ones(), e, rng, true);
+  return RunEpoEpisode(p, ic, Eigen::Matrix3d::Ones(), e, rng, true);
+}
+
+// The U3 drives to its stand-off point, kills the threat (0.8 per shot) and
+// the episode ends with all alive.
+TEST(EpoScenario, OneRobotDestroysAHarmlessThreat) {
+  const EpoEpisodeResult r = OneU3AgainstOneT1(3600.0);
   EXPECT_EQ(r.survivors, 1);
   EXPECT_EQ(r.threats_destroyed, 1);
   EXPECT_EQ(r.end_reason, EpoEndReason::kThreatsGone);
@@ -70,21 +77,10 @@ TEST(EpoScenario, OneRobotDestroysAHarmlessThreat) {
 }
 
 // The mission time ends the episode at the first step past T_m, before that
-// step's engagement: here the threat comes into range at t = 800 s, one step
+// step's engagement: the threat comes into range at t = 800 s, one step
 // after T_m = 799.5 s, so nobody fires.
 TEST(EpoScenario, StopsAtTheMissionTimeBeforeItsEngagement) {
-  EpoScenarioParams p;
-  p.robot_types = {3};
-  p.robot_starts_m = {{15000, 1000}};
-  p.start_clearance_m = 0;
-  p.mission_time_s = 799.5;
-  EpoInitialCondition ic;
-  ic.threat_types = {1};
-  ic.threat_positions_m = {{15000, 21000}};
-  const Geometry g{WorldDef{}};
-  const Engagement e(p.engagement, g);
-  planners::Rng rng(1);
-  const EpoEpisodeResult r = RunEpoEpisode(p, ic, Eigen::Matrix3d::Ones(), e, rng, true);
+  const EpoEpisodeResult r = OneU3AgainstOneT1(799.5);
   EXPECT_EQ(r.end_reason, EpoEndReason::kMissionTime);
   EXPECT_EQ(r.end_time_s, 800.0);
   EXPECT_EQ(r.steps, 800);
