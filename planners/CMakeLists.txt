@@ -15,6 +15,7 @@ add_library(mrsim_planners STATIC
   team/assignment.cc
   team/behaviours.cc
   team/engagement.cc
+  team/epo_team.cc
   team/moving_target.cc
   team/rendezvous.cc
   limit_cycle.cc

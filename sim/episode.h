@@ -21,6 +21,17 @@ struct EpisodeOptions {
   double control_dt_s = 0.05;  ///< Policy period; a multiple of the physics step.
   double duration_s = 30.0;    ///< Stop at this time at the latest.
   RobotShape robot_shape;      ///< For clearance and robot-robot contact.
+  /// Run the MetricsObserver; false for missions that read none of its
+  /// metrics (EpisodeResult::robots is then empty).
+  bool metrics = true;
+  /// Asked before every period: false skips the policy (and building its
+  /// observation) for that period and the World keeps the commands it holds —
+  /// for a policy whose commands change only on events (the EPO team after a
+  /// loss, sim/epo_scenario.cc). Empty: the policy acts every period.
+  std::function<bool(const World&)> act_if;
+  /// Fill EpisodeFrame::ugvs after every period; false leaves them empty
+  /// after the start (observers that read the World themselves; needs metrics off).
+  bool measure = true;
 };
 
 /// What observers see after every control period (and once at the start).
@@ -64,7 +75,8 @@ struct RobotMetrics {
   double path_length_m = 0;
 };
 
-/// The per-robot metrics as an observer (RunEpisode always runs one).
+/// The per-robot metrics as an observer (RunEpisode runs one unless
+/// EpisodeOptions::metrics is false).
 class MetricsObserver final : public EpisodeObserver {
  public:
   explicit MetricsObserver(RobotShape shape) : shape_(shape) {}

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -71,6 +72,10 @@ struct Command {
   /// weapon can hit.
   static constexpr int kHoldFire = -1, kKeepFire = -2;
   int fire_at = kKeepFire;
+  /// Point robots (sim/point_physics.h) only: drive toward goal_m at v_mps
+  /// and halt stop_m short of it; a non-finite goal: hold the position.
+  Eigen::Vector2d goal_m = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double stop_m = 0;
 };
 
 /// A UAV's command: the desired state of (2.1) and its heading rate u, which
