@@ -21,6 +21,8 @@ add_library(mrsim_experiments STATIC
   moving_target_mission.cc
   engagement_mission.cc
   cli_exp_engagement.cc
+  cli_exp_marl.cc
+  marl_weights.cc
 )
 target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
 mrsim_target_options(mrsim_experiments)

@@ -43,6 +43,8 @@ int RunExpVmcpsoTable(const Args& args);
 int RunExpMovingTarget(const Args& args);
 /// `mrsim exp engagement-baselines` (cli_exp_engagement.cc).
 int RunExpEngagementBaselines(const Args& args);
+/// `mrsim exp marl` (cli_exp_marl.cc).
+int RunExpMarl(const Args& args);
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

@@ -22,7 +22,9 @@ const char* kExpUsage =
     "  moving-target --out DIR [--world FILE] [--video FILE] [--seed N] [--physics bullet|kinematic]\n"
     "                 Sect. 4.3.2: GPP/LPP rendezvous with a moving target\n"
     "  engagement-baselines --out DIR [--scenarios 200] [--jobs N] [--physics kinematic|bullet]\n"
-    "                 rule, fixed and random behaviour policies on generated engagement scenarios\n";
+    "                 rule, fixed and random behaviour policies on generated engagement scenarios\n"
+    "  marl --out DIR [--episodes 5000] [--heldout 50] [--jobs N] [--physics kinematic|bullet]\n"
+    "                 learns the behaviour coordination (Algorithm 11), compares it on held-out scenarios\n";
 
 }  // namespace
 
@@ -40,6 +42,7 @@ int RunExpCommand(const Args& args) {
   if (name == "vmcpso-table") return RunExpVmcpsoTable(rest);
   if (name == "moving-target") return RunExpMovingTarget(rest);
   if (name == "engagement-baselines") return RunExpEngagementBaselines(rest);
+  if (name == "marl") return RunExpMarl(rest);
   throw InputError("exp: unknown experiment \"" + name + "\"\n" + kExpUsage);
 }
 

@@ -24,12 +24,13 @@ RunArgs ParseArgs(const Args& args) {
   static const char* kUsage =
       "usage: mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
       "                 [--snapshots T1,T2,...] [--no-refine-pairs] [--jobs N]\n"
-      "                 [--policy rule|fixed:N|random] [--scoring-matrix FILE.json]\n"
+      "                 [--policy rule|fixed:N|random|WEIGHTS.json] [--scoring-matrix FILE.json]\n"
       "Rendezvous worlds: plans the mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
       "controller and writes DIR/summary.json and DIR/trajectory.csv (README). --jobs: planning threads\n"
       "(default: the cores; the results do not depend on it).\n"
       "Engagement worlds (threats, a goal and a duration, no rendezvous): the integrated mission of\n"
-      "thesis Ch. 5 (README \"Engagement mission\"); --policy picks the behaviour policy (default rule),\n"
+      "thesis Ch. 5 (README \"Engagement mission\"); --policy picks the behaviour policy (default rule;\n"
+      "a weights.json of `mrsim exp marl`: the learned greedy policy (5.52)),\n"
       "--scoring-matrix the CBBA matrix M (JSON with M_star or scoring_matrix; default: the world's,\n"
       "else the M* of exp epo). Writes summary.json, events.csv, options.csv, trajectory.csv.\n";
   RunArgs ra;

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/cli.h"
+#include "experiments/marl_weights.h"
 #include "experiments/missions.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
@@ -22,6 +23,7 @@
 #include "render/recorder.h"
 #include "render/renderer.h"
 #include "render/world_scene.h"
+#include "planners/marl/learned_policy.h"
 
 namespace mrsim::experiments {
 
@@ -92,16 +94,38 @@ EngagementEpisode::EngagementEpisode(std::shared_ptr<const sim::Model> model, co
   if (!IsEngagementWorld(def))
     throw InputError(def.source_file + ": not an engagement world (needs UGVs, threats, a goal and a duration)");
   mission_time_s_ = *def.mission.duration_s;
+  if (settings_.mission_time_s) {
+    if (!(*settings_.mission_time_s > 0)) throw InputError("mission time must be > 0");
+    mission_time_s_ = *settings_.mission_time_s;
+  }
   scoring_ = DefaultEngagementScoring();
   if (def.mission.scoring_matrix)
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) scoring_(r, c) = (*def.mission.scoring_matrix)[r][c];
   if (settings_.scoring) scoring_ = *settings_.scoring;
   const int n = static_cast<int>(model_->ugvs().size());
-  behaviour_ = planners::team::MakeBehaviourPolicy(
-      settings_.policy, planners::Rng::Derive(settings_.seed, {kBehaviourStream}).NextU64(), n);
-  if (!behaviour_)
-    throw InputError("--policy: expected rule, fixed:1 .. fixed:5 or random, got \"" + settings_.policy + "\"");
+  if (settings_.behaviour) {
+    chooser_ = settings_.behaviour;
+  } else if (IsWeightsFile(settings_.policy)) {
+    // A learned policy (5.52) from `mrsim exp marl`'s weights.json.
+    std::vector<MarlRobotWeights> w = ReadMarlWeights(settings_.policy);
+    if (static_cast<int>(w.size()) != n)
+      throw InputError(settings_.policy + ": weights for " + std::to_string(w.size()) + " robots, the world has " +
+                       std::to_string(n) + " UGVs");
+    std::vector<Eigen::VectorXd> weights;
+    for (MarlRobotWeights& r : w) weights.push_back(std::move(r.weights));
+    planners::marl::FeatureScaling scaling;
+    scaling.arena_diagonal_m = arena_diagonal_m();
+    scaling.mission_time_s = mission_time_s_;
+    behaviour_ = std::make_unique<planners::marl::LearnedPolicy>(std::move(weights), scaling);
+  } else {
+    behaviour_ = planners::team::MakeBehaviourPolicy(
+        settings_.policy, planners::Rng::Derive(settings_.seed, {kBehaviourStream}).NextU64(), n);
+    if (!behaviour_)
+      throw InputError("--policy: expected rule, fixed:1 .. fixed:5, random or a weights FILE.json, got \"" +
+                       settings_.policy + "\"");
+  }
+  if (!chooser_) chooser_ = behaviour_.get();
   sim::WorldOptions wo;
   wo.physics = settings_.physics;
   wo.c2 = true;
@@ -132,12 +156,17 @@ EngagementEpisode::EngagementEpisode(std::shared_ptr<const sim::Model> model, co
     w_max.push_back(u.def.w_max_radps);
   }
   team_ = std::make_unique<planners::team::EngagementTeam>(
-      &model_->planner_sdf(), def.arena_min_m, def.arena_max_m, to, behaviour_.get(), v_max, w_max,
+      &model_->planner_sdf(), def.arena_min_m, def.arena_max_m, to, chooser_, v_max, w_max,
       planners::Rng::Derive(settings_.seed, {kTeamStream}).NextU64());
   if (world_->uav_count() > 0) patrol_ = std::make_unique<planners::team::UavPatrol>(MakeUavPatrol(*model_, world_->dt_s()));
 }
 
 EngagementEpisode::~EngagementEpisode() = default;
+
+double EngagementEpisode::arena_diagonal_m() const {
+  const sim::WorldDef& def = model_->def();
+  return (def.arena_max_m - def.arena_min_m).head<2>().norm();
+}
 
 EngagementResult EngagementEpisode::Run(std::span<sim::EpisodeObserver* const> observers) {
   const auto t0 = std::chrono::steady_clock::now();

@@ -39,7 +39,12 @@ bool IsEngagementWorld(const sim::WorldDef& def);
 struct EngagementSettings {
   std::uint64_t seed = 1;
   sim::PhysicsBackend physics = sim::PhysicsBackend::kBullet;
-  std::string policy = "rule";           ///< rule | fixed:N | random
+  std::string policy = "rule";           ///< rule | fixed:N | random | a weights FILE.json of exp marl
+  /// When set (borrowed, must outlive the episode), chooses the options
+  /// instead of `policy` (a learner, `mrsim exp marl`).
+  planners::team::BehaviourPolicy* behaviour = nullptr;
+  /// Overrides the world's mission time T_m (> 0).
+  std::optional<double> mission_time_s;
   std::optional<Eigen::Matrix3d> scoring;  ///< Overrides the world's (or the default) M.
   int jobs = 1;                           ///< Threads for visibility maps; results do not depend on it.
   double control_dt_s = 0.05;             ///< Tracking-controller period.
@@ -93,6 +98,8 @@ class EngagementEpisode {
   const planners::team::EngagementTeam& team() const { return *team_; }
   const EngagementSettings& settings() const { return settings_; }
   double mission_time_s() const { return mission_time_s_; }
+  /// The features' scaling: the arena diagonal and T_m.
+  double arena_diagonal_m() const;
   const Eigen::Matrix3d& scoring() const { return scoring_; }
 
  private:
@@ -102,6 +109,7 @@ class EngagementEpisode {
   Eigen::Matrix3d scoring_;
   std::unique_ptr<sim::World> world_;
   std::unique_ptr<planners::team::BehaviourPolicy> behaviour_;
+  planners::team::BehaviourPolicy* chooser_ = nullptr;
   std::unique_ptr<planners::team::EngagementTeam> team_;
   std::unique_ptr<planners::team::UavPatrol> patrol_;
 };

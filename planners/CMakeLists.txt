@@ -23,6 +23,8 @@ add_library(mrsim_planners STATIC
   marl/gq.cc
   marl/diffusion.cc
   marl/learned_policy.cc
+  marl/rewards.cc
+  marl/team_learner.cc
 )
 target_link_libraries(mrsim_planners PUBLIC Eigen3::Eigen)
 mrsim_target_options(mrsim_planners)

@@ -108,4 +108,8 @@ mrsim_add_test(engagement_test
 )
 add_dependencies(engagement_test mrsim)  # engagement_test runs the CLI
 # Learning (thesis Ch. 5): basis, GQ/TDC, diffusion, Baird's counterexample.
-mrsim_add_test(marl_test planners/marl_test.cc)
+mrsim_add_test(marl_test planners/marl_test.cc planners/marl_rewards_test.cc)
+# The learner on the engagement mission: the team's step reports, `mrsim exp
+# marl`, `mrsim run --policy weights.json`.
+mrsim_add_test(marl_exp_test experiments/marl_exp_test.cc)
+add_dependencies(marl_exp_test mrsim)  # marl_exp_test runs the CLI

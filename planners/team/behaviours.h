@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "planners/rng.h"
 
 namespace mrsim::planners::team {
@@ -90,12 +92,38 @@ class OptionClock {
   int last_target_ = -1;
 };
 
+/// One SMDP step (planning period) of one robot as the team saw it, beyond
+/// its features: what a learner needs for the rewards (5.40)–(5.44) and for
+/// Algorithm 11's bookkeeping.
+struct SmdpStep {
+  double t_s = 0;
+  Eigen::Vector2d robot_m = Eigen::Vector2d::Zero();
+  /// The aim of the option that ran during the step (x_target of (5.41),
+  /// (5.44)); the robot's position when it had none.
+  Eigen::Vector2d target_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d closest_threat_m = Eigen::Vector2d::Zero();  ///< x_j- (if closest_threat_type > 0).
+  Eigen::Vector2d first_target_m = Eigen::Vector2d::Zero();    ///< x_j1 (if first_target_type > 0).
+  /// The first task of the previous step is now known to be destroyed
+  /// (S_j1 1 -> 0).
+  bool first_target_destroyed = false;
+  /// The robot was destroyed during the step (S_i 1 -> 0); its last report.
+  bool destroyed = false;
+  /// The running option terminated ((5.45)–(5.50)); Choose follows.
+  bool decision = false;
+};
+
 /// Chooses a robot's option at its decision points.
 class BehaviourPolicy {
  public:
   virtual ~BehaviourPolicy() = default;
   /// Robot `robot`'s option for features f (called in robot index order).
   virtual Option Choose(int robot, const RobotFeatures& f) = 0;
+  /// Every SMDP step, for every robot alive at the step's start, in robot
+  /// index order, before Choose (if s.decision). Default: nothing.
+  virtual void Step(int /*robot*/, const RobotFeatures& /*f*/, const SmdpStep& /*s*/) {}
+  /// After every robot's Step and Choose of the SMDP step at t_s.
+  virtual void EndStep(double /*t_s*/) {}
   /// "rule", "fixed:N", "random", ...
   virtual std::string name() const = 0;
 };

@@ -133,6 +133,8 @@ EngagementTeam::EngagementTeam(const SdfGrid* obstacles, Eigen::Vector2d lo, Eig
   last_aim_.resize(n);
   last_target_.assign(n, -1);
   last_target_p_.assign(n, Eigen::Vector2d::Zero());
+  reported_alive_.assign(n, 1);
+  reported_first_.assign(n, -1);
 }
 
 RobotFeatures EngagementTeam::Features(const Observation& obs, int i, int first) const {
@@ -198,8 +200,32 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
     has_plan_[i] = 0;
     aim_[i].reset();
     fire_at_[i] = Command::kHoldFire;
-    if (!u.alive) continue;
-    if (clocks_[i].Step(features_[i], first_id)) {
+    if (!reported_alive_[i]) continue;
+    // The SMDP step's report for the behaviour (a learner's rewards).
+    SmdpStep step;
+    step.t_s = t;
+    step.robot_m = Eigen::Vector2d(u.pose.x, u.pose.y);
+    step.target_m = last_aim_[i] ? *last_aim_[i] : step.robot_m;
+    if (options_.goal_m) step.goal_m = *options_.goal_m;
+    double closest = std::numeric_limits<double>::infinity();
+    for (const ThreatObservation& k : obs.known_threats) {
+      if (k.id == target_id) step.first_target_m = k.p_m;
+      if (k.id == reported_first_[i] && !k.alive) step.first_target_destroyed = true;
+      if (k.alive && (k.p_m - step.robot_m).norm() < closest) {
+        closest = (k.p_m - step.robot_m).norm();
+        step.closest_threat_m = k.p_m;
+      }
+    }
+    reported_first_[i] = first_id;
+    if (!u.alive) {
+      reported_alive_[i] = 0;
+      step.destroyed = step.decision = true;
+      behaviour_->Step(i, features_[i], step);
+      continue;
+    }
+    step.decision = clocks_[i].Step(features_[i], first_id);
+    behaviour_->Step(i, features_[i], step);
+    if (step.decision) {
       option_[i] = behaviour_->Choose(i, features_[i]);
       clocks_[i].Start(features_[i], first_id);
       decisions_.push_back({t, i, option_[i]});
@@ -269,6 +295,7 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
     problems.push_back(std::move(p));
     who.push_back(i);
   }
+  behaviour_->EndStep(t);
   if (!problems.empty()) {
     // Robots that stay (holding, in Standby, destroyed) are obstacles to the
     // others: stationary teammates in the separation risk. Robots that keep their plans are teammates on those plans.

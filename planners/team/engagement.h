@@ -158,6 +158,9 @@ class EngagementTeam final : public TeamPolicy {
   std::vector<std::optional<Eigen::Vector2d>> last_aim_;
   std::vector<int> last_target_;
   std::vector<Eigen::Vector2d> last_target_p_;
+  // For the behaviour's Step reports: alive at the last step, its first task.
+  std::vector<std::uint8_t> reported_alive_;
+  std::vector<int> reported_first_;
 };
 
 }  // namespace mrsim::planners::team

@@ -1,0 +1,117 @@
+#include "planners/marl/team_learner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "planners/error.h"
+#include "planners/marl/rewards.h"
+
+namespace mrsim::planners::marl {
+
+TeamLearner::TeamLearner(std::vector<int> types, const GqParams& params, const Exploration& exploration,
+                         bool cooperative)
+    : types_(std::move(types)), cooperative_(cooperative), exploration_(exploration),
+      gq_(static_cast<int>(types_.size()), kStateBasisSize, kOptions, params) {
+  if (types_.empty()) throw PlannerError("team learner: no robots");
+}
+
+void TeamLearner::BeginEpisode(long n, const FeatureScaling& scaling, std::uint64_t seed) {
+  if (n < 1) throw PlannerError("team learner: episode numbers start at 1");
+  const size_t N = types_.size();
+  n_ = n;
+  epsilon_ = exploration_.Epsilon(n);
+  scaling_ = scaling;
+  rngs_.clear();
+  for (size_t i = 0; i < N; ++i) rngs_.push_back(Rng::Derive(seed, {static_cast<std::uint64_t>(i)}));
+  records_.assign(N, OptionRecord());
+  last_basis_.assign(N, Eigen::VectorXd());
+  pending_.assign(N, std::nullopt);
+  alive_.assign(N, true);
+  dying_.assign(N, false);
+  stats_ = LearningStats();
+}
+
+team::Option TeamLearner::Choose(int robot, const team::RobotFeatures& f) {
+  const Eigen::VectorXd x = RobotStateBasis(f, scaling_);
+  const int o = gq_.agent(robot).EpsilonGreedy(x, epsilon_, rngs_.at(robot));
+  records_[robot].Start(x, o);
+  last_basis_[robot] = x;
+  return OptionOfIndex(o);
+}
+
+void TeamLearner::Step(int robot, const team::RobotFeatures& f, const team::SmdpStep& s) {
+  OptionRecord& rec = records_.at(robot);
+  const Eigen::VectorXd x = RobotStateBasis(f, scaling_);
+  last_basis_[robot] = x;
+  if (!rec.started()) return;  // the first step: no option has run yet
+  RewardInputs in;
+  in.robot_type = f.robot_type;
+  in.W = f.W;
+  in.A = f.A;
+  in.robot_m = s.robot_m;
+  in.target_m = s.target_m;
+  in.goal_m = s.goal_m;
+  in.closest_threat_type = f.closest_threat_type;
+  in.closest_threat_m = s.closest_threat_m;
+  in.first_target_type = f.first_target_type;
+  in.first_target_m = s.first_target_m;
+  in.first_target_destroyed = s.first_target_destroyed;
+  in.robot_destroyed = s.destroyed;
+  in.t_s = s.t_s;
+  in.mission_time_s = scaling_.mission_time_s;
+  in.distance_scale_m = scaling_.arena_diagonal_m;
+  const double r = Reward(in).total();
+  rec.AddReward(r);
+  stats_.reward_sum += r;
+  if (s.decision || s.destroyed) pending_[robot] = rec.Transition(x, s.destroyed);
+  if (s.destroyed) {
+    rec = OptionRecord();
+    dying_[robot] = true;
+  }
+}
+
+void TeamLearner::EndStep(double) { Round(); }
+
+void TeamLearner::Round() {
+  bool any = false;
+  for (size_t i = 0; i < pending_.size(); ++i) {
+    if (!pending_[i]) continue;
+    any = true;
+    // |delta| at the robot's own weights, before the round (learning.csv).
+    const Experience& e = *pending_[i];
+    const GqLearner& g = gq_.agent(static_cast<int>(i));
+    const double next = e.terminal ? 0.0 : g.Value(e.next_state, g.Greedy(e.next_state));
+    const double delta = e.mean_reward + std::pow(g.params().gamma, e.steps) * next - g.Value(e.state, e.option);
+    stats_.sum_abs_delta += std::abs(delta);
+    ++stats_.transitions;
+  }
+  if (any) {
+    // A robot destroyed in this step still reports its last transition; from
+    // the next round on nobody listens to it (Sect. 5.5).
+    if (cooperative_) {
+      const Eigen::MatrixXd w = SameTypeWeights(types_, alive_);
+      gq_.SetMatrices(w, w);
+    }
+    gq_.Update(pending_, n_);
+  }
+  for (size_t i = 0; i < pending_.size(); ++i) {
+    pending_[i].reset();
+    if (dying_[i]) alive_[i] = false;
+  }
+}
+
+LearningStats TeamLearner::EndEpisode() {
+  for (size_t i = 0; i < records_.size(); ++i)
+    if (records_[i].started() && records_[i].steps() > 0) pending_[i] = records_[i].Transition(last_basis_[i], true);
+  Round();
+  records_.assign(records_.size(), OptionRecord());
+  return stats_;
+}
+
+std::vector<Eigen::VectorXd> TeamLearner::Weights() const {
+  std::vector<Eigen::VectorXd> w;
+  for (int i = 0; i < gq_.agents(); ++i) w.push_back(gq_.agent(i).weights());
+  return w;
+}
+
+}  // namespace mrsim::planners::marl

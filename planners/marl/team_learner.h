@@ -1,0 +1,75 @@
+#pragma once
+/// @file
+/// Algorithm 11 on the engagement team (thesis Sect. 5.3–5.5): a
+/// team::BehaviourPolicy that chooses every robot's option epsilon-greedily
+/// under its own weights, records the reward (5.40)–(5.44) of every SMDP
+/// step, turns a terminated option into an SMDP transition (R-bar over its
+/// K steps, gamma^K) and, once per SMDP step, runs one round of cooperative
+/// GQ by diffusion over same-type robots ((5.51), SameTypeWeights).
+/// Decisions: docs/learning.md.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "planners/marl/diffusion.h"
+#include "planners/marl/features.h"
+#include "planners/marl/gq.h"
+#include "planners/rng.h"
+#include "planners/team/behaviours.h"
+
+namespace mrsim::planners::marl {
+
+/// What one episode's learning did.
+struct LearningStats {
+  long transitions = 0;      ///< SMDP transitions learned from.
+  double sum_abs_delta = 0;  ///< Sum of |delta| (each at its own robot's weights, before the round).
+  double reward_sum = 0;     ///< Sum of the recorded step rewards.
+  double mean_abs_delta() const { return transitions > 0 ? sum_abs_delta / static_cast<double>(transitions) : 0.0; }
+};
+
+class TeamLearner final : public team::BehaviourPolicy {
+ public:
+  /// One learner per robot, robot i of type types[i]; cooperative: (5.51)
+  /// matrices over same-type robots, else independent learners.
+  TeamLearner(std::vector<int> types, const GqParams& params, const Exploration& exploration, bool cooperative = true);
+
+  /// Starts episode n >= 1 (step sizes alpha_n, beta_n and epsilon_n):
+  /// features scaled by `scaling` (T_m = scaling.mission_time_s), robot i's
+  /// exploration drawn from Rng::Derive(seed, {i}). Every robot is alive.
+  void BeginEpisode(long n, const FeatureScaling& scaling, std::uint64_t seed);
+  /// The running options end as terminal transitions (mission over), one
+  /// last round; returns the episode's statistics.
+  LearningStats EndEpisode();
+
+  team::Option Choose(int robot, const team::RobotFeatures& f) override;
+  void Step(int robot, const team::RobotFeatures& f, const team::SmdpStep& s) override;
+  void EndStep(double t_s) override;
+  std::string name() const override { return "learning"; }
+
+  const DiffusionGq& learners() const { return gq_; }
+  DiffusionGq& learners() { return gq_; }
+  std::vector<Eigen::VectorXd> Weights() const;
+  double epsilon() const { return epsilon_; }
+
+ private:
+  void Round();
+  std::vector<int> types_;
+  bool cooperative_;
+  Exploration exploration_;
+  DiffusionGq gq_;
+  long n_ = 0;
+  double epsilon_ = 0;
+  FeatureScaling scaling_;
+  std::vector<Rng> rngs_;
+  std::vector<OptionRecord> records_;
+  std::vector<Eigen::VectorXd> last_basis_;
+  std::vector<std::optional<Experience>> pending_;
+  std::vector<bool> alive_, dying_;
+  LearningStats stats_;
+};
+
+}  // namespace mrsim::planners::marl

@@ -1,0 +1,157 @@
+// The learner on the engagement mission (thesis Sect. 5.4–5.5,
+// docs/learning.md): the team's SMDP step reports, `mrsim exp marl` and
+// `mrsim run --policy weights.json`.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "experiments/engagement_mission.h"
+#include "experiments/marl_weights.h"
+#include "planners/marl/features.h"
+#include "sim/model.h"
+#include "tests/experiments/cli_runner.h"
+
+namespace mrsim::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Mrsim;
+
+const std::string kWorld = std::string(MRSIM_SOURCE_DIR) + "/worlds/engagement.world";
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Wraps the rule policy and counts what the team reports.
+class Recorder final : public planners::team::BehaviourPolicy {
+ public:
+  planners::team::Option Choose(int robot, const planners::team::RobotFeatures& f) override {
+    ++chosen;
+    EXPECT_EQ(robot, last_step_robot) << "Choose follows the robot's Step";
+    EXPECT_TRUE(last_decision);
+    return rule.Choose(robot, f);
+  }
+  void Step(int robot, const planners::team::RobotFeatures& f, const planners::team::SmdpStep& s) override {
+    ++steps;
+    last_step_robot = robot;
+    last_decision = s.decision;
+    EXPECT_EQ(f.alive, !s.destroyed);
+    if (s.destroyed) ++destroyed;
+  }
+  void EndStep(double) override { ++rounds; }
+  std::string name() const override { return "recorder"; }
+  planners::team::RulePolicy rule;
+  int chosen = 0, steps = 0, rounds = 0, destroyed = 0, last_step_robot = -1;
+  bool last_decision = false;
+};
+
+TEST(MarlExp, TeamReportsEveryLiveRobotEverySmdpStep) {
+  const auto model = sim::Model::Load(kWorld);
+  Recorder rec;
+  EngagementSettings es;
+  es.physics = sim::PhysicsBackend::kKinematic;
+  es.behaviour = &rec;
+  es.mission_time_s = 8;
+  EngagementEpisode ep(model, es);
+  const EngagementResult r = ep.Run();
+  EXPECT_EQ(rec.rounds, r.planning_steps);
+  EXPECT_EQ(rec.chosen, static_cast<int>(r.decisions.size()));
+  // Rule decisions are the same as with --policy rule.
+  EngagementSettings rs = es;
+  rs.behaviour = nullptr;
+  EngagementEpisode rule(model, rs);
+  const EngagementResult rr = rule.Run();
+  ASSERT_EQ(rr.decisions.size(), r.decisions.size());
+  for (size_t k = 0; k < r.decisions.size(); ++k) EXPECT_EQ(rr.decisions[k].option, r.decisions[k].option);
+  // Every robot every step until (and including the step after) it died.
+  int expected = 0;
+  for (const EngagementRobotResult& robot : r.robots) {
+    const int until = robot.alive ? r.planning_steps - 1 : static_cast<int>(std::ceil(robot.destroyed_at_s / 0.5 - 1e-9));
+    expected += std::min(until, r.planning_steps - 1) + 1;
+  }
+  EXPECT_EQ(rec.steps, expected);
+  int dead = 0;
+  for (const EngagementRobotResult& robot : r.robots) dead += !robot.alive;
+  EXPECT_GT(dead, 0);  // seed 1: a robot is destroyed at 5.1 s
+  EXPECT_EQ(rec.destroyed, dead);
+}
+
+TEST(MarlExp, SmallRunWritesItsFilesIndependentOfJobsAndItsWeightsRun) {
+  const fs::path base = fs::path(::testing::TempDir()) / ("marl_exp_" + std::to_string(getpid()));
+  fs::remove_all(base);
+  const std::string common = " --episodes 3 --heldout 2 --mission-time 6 --physics kinematic --seed 5";
+  const test::CliRun a = Mrsim("exp marl --out " + (base / "j1").string() + common + " --jobs 1");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const test::CliRun b = Mrsim("exp marl --out " + (base / "j2").string() + common + " --jobs 2");
+  ASSERT_EQ(b.code, 0) << b.err;
+  for (const char* f : {"weights.json", "heldout.json", "learning.csv"}) {
+    ASSERT_TRUE(fs::exists(base / "j1" / f)) << f;
+    EXPECT_EQ(Slurp(base / "j1" / f), Slurp(base / "j2" / f)) << f;
+  }
+  // learning.csv: one row per episode; heldout.json: every policy and the paired difference.
+  const auto rows = test::ReadCsv(base / "j1" / "learning.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[2].at("episode"), "3");
+  EXPECT_GT(std::stol(rows[0].at("transitions")), 0);
+  const nlohmann::json h = nlohmann::json::parse(Slurp(base / "j1" / "heldout.json"));
+  for (const char* p : {"learned", "rule", "fixed:1", "fixed:5", "random"}) {
+    ASSERT_TRUE(h["policies"].contains(p)) << p;
+    EXPECT_EQ(h["policies"][p]["sum"]["ci95"].size(), 2u);
+  }
+  EXPECT_TRUE(h["learned_minus_rule"].contains("sum"));
+  // The weights read back: six robots, learned (not all zero).
+  const std::vector<MarlRobotWeights> w = ReadMarlWeights((base / "j1" / "weights.json").string());
+  ASSERT_EQ(w.size(), 6u);
+  EXPECT_GT(w[0].weights.lpNorm<Eigen::Infinity>(), 0);
+  EXPECT_EQ(w[0].weights, w[1].weights);  // same type, (5.51)
+
+  const test::CliRun run = Mrsim("run " + kWorld + " --physics kinematic --policy " + (base / "j1" / "weights.json").string() +
+                                 " --out " + (base / "run").string());
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_TRUE(fs::exists(base / "run" / "options.csv"));
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(base / "run" / "summary.json"));
+  EXPECT_GT(summary["decisions"].get<int>(), 0);
+
+  // Bad weights files: exit 2, naming the file.
+  nlohmann::json good = nlohmann::json::parse(Slurp(base / "j1" / "weights.json"));
+  std::vector<std::pair<std::string, std::string>> bad;
+  bad.push_back({"not_json.json", "{ nope"});
+  nlohmann::json j = good;
+  j["format"] = "other";
+  bad.push_back({"format.json", j.dump()});
+  j = good;
+  j["robots"][2]["weights"].erase(0);
+  bad.push_back({"short.json", j.dump()});
+  j = good;
+  j["robots"][1]["weights"][7] = "x";
+  bad.push_back({"nan.json", j.dump()});
+  j = good;
+  j["basis"][3] = "W^3";
+  bad.push_back({"basis.json", j.dump()});
+  j = good;
+  j["robots"].erase(5);
+  bad.push_back({"five_robots.json", j.dump()});
+  for (const auto& [name, text] : bad) {
+    const std::string path = test::WriteTemp(name, text);
+    const test::CliRun r = Mrsim("run " + kWorld + " --physics kinematic --policy " + path + " --out " + (base / "bad").string());
+    EXPECT_EQ(r.code, 2) << name;
+    EXPECT_NE(r.err.find(path), std::string::npos) << name << ": " << r.err;
+  }
+  const test::CliRun missing = Mrsim("run " + kWorld + " --policy " + (base / "missing.json").string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("missing.json"), std::string::npos);
+  fs::remove_all(base);
+}
+
+}  // namespace
+}  // namespace mrsim::experiments

@@ -1,0 +1,119 @@
+// The rewards (5.40)–(5.44) by hand, and the team learner's bookkeeping of
+// Algorithm 11 on hand-made SMDP steps (docs/learning.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "planners/error.h"
+#include "planners/marl/rewards.h"
+#include "planners/marl/team_learner.h"
+
+namespace mrsim::planners::marl {
+namespace {
+
+TEST(MarlRewards, HandComputedAttackAndKill) {
+  RewardInputs in;
+  in.robot_type = 1;
+  in.distance_scale_m = 3;  // the arena diagonal
+  in.robot_m = {0, 0};
+  in.closest_threat_type = 3;  // P[1, 3] = -1, v = 1.0, 1.5 m = 0.5 diagonals
+  in.closest_threat_m = {1.5, 0};
+  in.W = false;
+  in.A = true;
+  in.first_target_type = 2;  // v = 0.8, aim 0.6 m = 0.2 diagonals from it
+  in.first_target_m = {0, 2};
+  in.target_m = {0, 1.4};
+  in.goal_m = {3, 1.4};  // 3 m = 1 diagonal from the aim
+  in.first_target_destroyed = true;
+  in.t_s = 10;
+  in.mission_time_s = 60;
+  const RewardTerms r = Reward(in);
+  EXPECT_NEAR(r.r1, -0.60653065971263342, 1e-15);  // -1 exp(-0.5 / 1.0)
+  EXPECT_NEAR(r.r2, 1.5576015661428098, 1e-15);    // 2 exp(-0.2 / 0.8)
+  EXPECT_EQ(r.r3, 10);
+  EXPECT_EQ(r.r4, 0);
+  EXPECT_NEAR(r.r5, -1.8393972058572117, 1e-15);  // -5 exp(-1), t < T_m
+  EXPECT_NEAR(r.total(), -0.60653065971263342 + 1.5576015661428098 + 10 - 1.8393972058572117, 1e-14);
+}
+
+TEST(MarlRewards, HandComputedCooldownDeathAndMissionEnd) {
+  RewardInputs in;
+  in.robot_type = 2;
+  in.distance_scale_m = 3;
+  in.robot_m = {1, 1};
+  in.closest_threat_type = 2;  // P[2, 2] = -2 at distance 0
+  in.closest_threat_m = {1, 1};
+  in.W = true;                 // r2 = 1 - exp(-d(x_i, x_j1) / v)
+  in.first_target_type = 1;    // v = 0.5, 0.3 m = 0.1 diagonals from the robot
+  in.first_target_m = {1.3, 1};
+  in.target_m = {2, 2};        // ignored by r2 under cooldown
+  in.goal_m = {2, 2};          // r5 = +5 exp(0) at t >= T_m
+  in.robot_destroyed = true;
+  in.t_s = 60;
+  in.mission_time_s = 60;
+  const RewardTerms r = Reward(in);
+  EXPECT_NEAR(r.r1, -2, 1e-15);
+  EXPECT_NEAR(r.r2, 0.18126924692201818, 1e-15);
+  EXPECT_EQ(r.r3, 0);
+  EXPECT_EQ(r.r4, -10);
+  EXPECT_NEAR(r.r5, 5, 1e-15);
+  // Not in range, no cooldown: 1 x exp(-d(x_target, x_j1) / v); no threat, no task: 0.
+  in.W = false;
+  in.A = false;
+  in.first_target_type = 3;  // v = 1.0, aim 0.9 m = 0.3 diagonals away
+  in.target_m = {1.3, 1.9};
+  EXPECT_NEAR(Reward(in).r2, 0.74081822068171788, 1e-15);
+  in.first_target_type = 0;
+  in.closest_threat_type = 0;
+  EXPECT_EQ(Reward(in).r1, 0);
+  EXPECT_EQ(Reward(in).r2, 0);
+  in.distance_scale_m = 0;
+  EXPECT_THROW(Reward(in), PlannerError);
+  in.distance_scale_m = 1;
+  in.robot_type = 4;
+  EXPECT_THROW(Reward(in), PlannerError);
+}
+
+// Two robots of one type: a decision, three rewarded steps, a termination.
+TEST(MarlTeamLearner, TransitionsAfterTerminationAndSameTypeDiffusion) {
+  TeamLearner learner({1, 1}, GqParams{}, Exploration{});
+  learner.BeginEpisode(1, {3.0, 60.0}, 7);
+  team::RobotFeatures f;
+  f.robot_type = 1;
+  f.goal_distance_m = 1;
+  team::SmdpStep s;
+  s.goal_m = {1, 0};
+  s.decision = true;
+  // Step 0: no option ran yet; robot 0 and 1 choose.
+  for (int i = 0; i < 2; ++i) {
+    learner.Step(i, f, s);
+    learner.Choose(i, f);
+  }
+  learner.EndStep(0);
+  EXPECT_TRUE(learner.Weights()[0].isZero());
+  s.decision = false;
+  for (int k = 1; k <= 3; ++k) {
+    s.t_s = 0.5 * k;
+    s.decision = k == 3;  // robot 0's option ends after K = 3 steps
+    learner.Step(0, f, s);
+    if (s.decision) learner.Choose(0, f);
+    s.decision = false;
+    learner.Step(1, f, s);
+    learner.EndStep(s.t_s);
+    if (k < 3) {
+      EXPECT_TRUE(learner.Weights()[0].isZero()) << k;
+    }
+  }
+  // Robot 0's transition (R-bar = -5 exp(-1 / 3) each step) moved both
+  // robots' weights (same type, (5.51)) equally.
+  const std::vector<Eigen::VectorXd> w = learner.Weights();
+  EXPECT_GT(w[0].lpNorm<Eigen::Infinity>(), 0);
+  EXPECT_EQ(w[0], w[1]);
+  EXPECT_LT(w[0].sum(), 0);  // the rewards were negative
+  const LearningStats st = learner.EndEpisode();
+  EXPECT_EQ(st.transitions, 2);  // robot 0 once, robot 1 at the end (robot 0's new option ran no step)
+  EXPECT_NEAR(st.reward_sum, 6 * -5 * std::exp(-1.0 / 3.0), 1e-12);
+}
+
+}  // namespace
+}  // namespace mrsim::planners::marl
