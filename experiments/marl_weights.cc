@@ -1,9 +1,8 @@
 #include "experiments/marl_weights.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
+#include "experiments/json_input.h"
 #include "experiments/plan_problem.h"
 #include "planners/marl/features.h"
 #include "planners/team/behaviours.h"
@@ -57,16 +56,7 @@ json MarlWeightsJson(const std::vector<MarlRobotWeights>& robots, const json& ex
 }
 
 std::vector<MarlRobotWeights> ReadMarlWeights(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the weights file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  json j;
-  try {
-    j = json::parse(ss.str());
-  } catch (const json::exception& e) {
-    throw InputError(path + ": not JSON (" + e.what() + ")");
-  }
+  const json j = ParseJsonText(ReadTextFile(path), path);
   if (!j.is_object() || j.value("format", json()) != "mrsim-marl-weights")
     throw InputError(path + ": not a weights file of `mrsim exp marl` (\"format\": \"mrsim-marl-weights\" expected)");
   if (j.value("version", json()) != 1) throw InputError(path + ": unsupported weights file version (1 expected)");
