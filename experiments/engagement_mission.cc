@@ -179,6 +179,7 @@ EngagementResult EngagementEpisode::Run(std::span<sim::EpisodeObserver* const> o
   eo.control_dt_s = settings_.control_dt_s;
   eo.duration_s = mission_time_s_;
   const sim::EpisodeResult er = sim::RunEpisode(*world_, policy, eo, all);
+  team_->FinalStep(world_->Observe());  // the last SMDP step's report (a learner's last rewards)
 
   EngagementResult r;
   r.end_time_s = er.end_time_s;

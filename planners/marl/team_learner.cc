@@ -63,7 +63,8 @@ void TeamLearner::Step(int robot, const team::RobotFeatures& f, const team::Smdp
   const double r = Reward(in).total();
   rec.AddReward(r);
   stats_.reward_sum += r;
-  if (s.decision || s.destroyed) pending_[robot] = rec.Transition(x, s.destroyed);
+  if (s.decision || s.destroyed || s.final) pending_[robot] = rec.Transition(x, s.destroyed || s.final);
+  if (s.final) rec = OptionRecord();
   if (s.destroyed) {
     rec = OptionRecord();
     dying_[robot] = true;

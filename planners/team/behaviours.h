@@ -109,8 +109,12 @@ struct SmdpStep {
   bool first_target_destroyed = false;
   /// The robot was destroyed during the step (S_i 1 -> 0); its last report.
   bool destroyed = false;
-  /// The running option terminated ((5.45)–(5.50)); Choose follows.
+  /// The running option terminated ((5.45)–(5.50)); Choose follows unless
+  /// the robot was destroyed or the step is final.
   bool decision = false;
+  /// The episode is over (T_m, or one side gone): the team's last report,
+  /// after its last planning step (EngagementTeam::FinalStep).
+  bool final = false;
 };
 
 /// Chooses a robot's option at its decision points.

@@ -171,6 +171,40 @@ RobotFeatures EngagementTeam::Features(const Observation& obs, int i, int first)
   return f;
 }
 
+SmdpStep EngagementTeam::Report(const Observation& obs, int i, int target_id) const {
+  const UgvObservation& u = obs.ugvs[i];
+  SmdpStep step;
+  step.t_s = obs.t_s;
+  step.robot_m = Eigen::Vector2d(u.pose.x, u.pose.y);
+  step.target_m = last_aim_[i] ? *last_aim_[i] : step.robot_m;
+  if (options_.goal_m) step.goal_m = *options_.goal_m;
+  double closest = std::numeric_limits<double>::infinity();
+  for (const ThreatObservation& k : obs.known_threats) {
+    if (k.id == target_id) step.first_target_m = k.p_m;
+    if (k.id == reported_first_[i] && !k.alive) step.first_target_destroyed = true;
+    if (k.alive && (k.p_m - step.robot_m).norm() < closest) {
+      closest = (k.p_m - step.robot_m).norm();
+      step.closest_threat_m = k.p_m;
+    }
+  }
+  step.destroyed = !u.alive;
+  return step;
+}
+
+void EngagementTeam::FinalStep(const Observation& obs) {
+  const int n = static_cast<int>(v_max_.size());
+  if (static_cast<int>(obs.ugvs.size()) != n) throw PlannerError("engagement team: one observation per robot expected");
+  for (int i = 0; i < n; ++i) {
+    if (!reported_alive_[i]) continue;
+    reported_alive_[i] = obs.ugvs[i].alive;
+    const int first = reported_first_[i];
+    SmdpStep step = Report(obs, i, first);
+    step.decision = step.final = true;
+    behaviour_->Step(i, Features(obs, i, first), step);
+  }
+  behaviour_->EndStep(obs.t_s);
+}
+
 void EngagementTeam::PlanningStep(const Observation& obs) {
   const int n = static_cast<int>(v_max_.size());
   const double t = obs.t_s;
@@ -202,20 +236,7 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
     fire_at_[i] = Command::kHoldFire;
     if (!reported_alive_[i]) continue;
     // The SMDP step's report for the behaviour (a learner's rewards).
-    SmdpStep step;
-    step.t_s = t;
-    step.robot_m = Eigen::Vector2d(u.pose.x, u.pose.y);
-    step.target_m = last_aim_[i] ? *last_aim_[i] : step.robot_m;
-    if (options_.goal_m) step.goal_m = *options_.goal_m;
-    double closest = std::numeric_limits<double>::infinity();
-    for (const ThreatObservation& k : obs.known_threats) {
-      if (k.id == target_id) step.first_target_m = k.p_m;
-      if (k.id == reported_first_[i] && !k.alive) step.first_target_destroyed = true;
-      if (k.alive && (k.p_m - step.robot_m).norm() < closest) {
-        closest = (k.p_m - step.robot_m).norm();
-        step.closest_threat_m = k.p_m;
-      }
-    }
+    SmdpStep step = Report(obs, i, target_id);
     reported_first_[i] = first_id;
     if (!u.alive) {
       reported_alive_[i] = 0;

@@ -112,6 +112,11 @@ class EngagementTeam final : public TeamPolicy {
   EngagementTeam(const SdfGrid* obstacles, Eigen::Vector2d lo, Eigen::Vector2d hi, EngagementTeamOptions options,
                  BehaviourPolicy* behaviour, std::vector<double> v_max, std::vector<double> w_max, std::uint64_t seed);
   Commands Act(const Observation& obs) override;
+  /// The episode is over: one last SMDP step report (SmdpStep::final) to
+  /// the behaviour policy for every robot alive at the last planning step,
+  /// with the first tasks of the last auction, then EndStep. Changes nothing
+  /// the team does.
+  void FinalStep(const Observation& obs);
 
   const EngagementTeamOptions& options() const { return options_; }
   /// Robot i's current option (Standby before the first decision).
@@ -132,6 +137,8 @@ class EngagementTeam final : public TeamPolicy {
  private:
   void PlanningStep(const Observation& obs);
   RobotFeatures Features(const Observation& obs, int i, int first) const;
+  // The SmdpStep report of robot i (first task target_id) at obs.
+  SmdpStep Report(const Observation& obs, int i, int target_id) const;
 
   const SdfGrid* obstacles_;
   Eigen::Vector2d lo_, hi_;

@@ -39,10 +39,14 @@ class Recorder final : public planners::team::BehaviourPolicy {
     ++chosen;
     EXPECT_EQ(robot, last_step_robot) << "Choose follows the robot's Step";
     EXPECT_TRUE(last_decision);
+    EXPECT_FALSE(saw_final) << "no Choose after the final report";
     return rule.Choose(robot, f);
   }
   void Step(int robot, const planners::team::RobotFeatures& f, const planners::team::SmdpStep& s) override {
     ++steps;
+    EXPECT_TRUE(s.final || !saw_final) << "the final reports come last";
+    saw_final = saw_final || s.final;
+    finals += s.final;
     last_step_robot = robot;
     last_decision = s.decision;
     EXPECT_EQ(f.alive, !s.destroyed);
@@ -51,8 +55,8 @@ class Recorder final : public planners::team::BehaviourPolicy {
   void EndStep(double) override { ++rounds; }
   std::string name() const override { return "recorder"; }
   planners::team::RulePolicy rule;
-  int chosen = 0, steps = 0, rounds = 0, destroyed = 0, last_step_robot = -1;
-  bool last_decision = false;
+  int chosen = 0, steps = 0, rounds = 0, destroyed = 0, finals = 0, last_step_robot = -1;
+  bool last_decision = false, saw_final = false;
 };
 
 TEST(MarlExp, TeamReportsEveryLiveRobotEverySmdpStep) {
@@ -64,7 +68,7 @@ TEST(MarlExp, TeamReportsEveryLiveRobotEverySmdpStep) {
   es.mission_time_s = 8;
   EngagementEpisode ep(model, es);
   const EngagementResult r = ep.Run();
-  EXPECT_EQ(rec.rounds, r.planning_steps);
+  EXPECT_EQ(rec.rounds, r.planning_steps + 1);  // and the final report
   EXPECT_EQ(rec.chosen, static_cast<int>(r.decisions.size()));
   // Rule decisions are the same as with --policy rule.
   EngagementSettings rs = es;
@@ -73,15 +77,19 @@ TEST(MarlExp, TeamReportsEveryLiveRobotEverySmdpStep) {
   const EngagementResult rr = rule.Run();
   ASSERT_EQ(rr.decisions.size(), r.decisions.size());
   for (size_t k = 0; k < r.decisions.size(); ++k) EXPECT_EQ(rr.decisions[k].option, r.decisions[k].option);
-  // Every robot every step until (and including the step after) it died.
-  int expected = 0;
+  // Every robot every planning step until (and including the step after) it
+  // died, and once more at the end if it was alive at the last one.
+  const double last_plan_t = 0.5 * (r.planning_steps - 1);
+  int expected = 0, finals = 0, dead = 0;
   for (const EngagementRobotResult& robot : r.robots) {
-    const int until = robot.alive ? r.planning_steps - 1 : static_cast<int>(std::ceil(robot.destroyed_at_s / 0.5 - 1e-9));
-    expected += std::min(until, r.planning_steps - 1) + 1;
+    dead += !robot.alive;
+    const bool at_last = robot.alive || robot.destroyed_at_s > last_plan_t;
+    const int until = at_last ? r.planning_steps - 1 : static_cast<int>(std::ceil(robot.destroyed_at_s / 0.5 - 1e-9));
+    expected += until + 1 + (at_last ? 1 : 0);
+    finals += at_last;
   }
   EXPECT_EQ(rec.steps, expected);
-  int dead = 0;
-  for (const EngagementRobotResult& robot : r.robots) dead += !robot.alive;
+  EXPECT_EQ(rec.finals, finals);
   EXPECT_GT(dead, 0);  // seed 1: a robot is destroyed at 5.1 s
   EXPECT_EQ(rec.destroyed, dead);
 }

@@ -110,9 +110,42 @@ TEST(MarlTeamLearner, TransitionsAfterTerminationAndSameTypeDiffusion) {
   EXPECT_GT(w[0].lpNorm<Eigen::Infinity>(), 0);
   EXPECT_EQ(w[0], w[1]);
   EXPECT_LT(w[0].sum(), 0);  // the rewards were negative
+  // The final report at T_m: +5 exp(-1/3) each (5.44), terminal transitions.
+  s.t_s = 60;
+  s.final = s.decision = true;
+  learner.Step(0, f, s);
+  learner.Step(1, f, s);
+  learner.EndStep(60);
   const LearningStats st = learner.EndEpisode();
-  EXPECT_EQ(st.transitions, 2);  // robot 0 once, robot 1 at the end (robot 0's new option ran no step)
-  EXPECT_NEAR(st.reward_sum, 6 * -5 * std::exp(-1.0 / 3.0), 1e-12);
+  EXPECT_EQ(st.transitions, 3);  // robot 0 twice, robot 1 at the end
+  EXPECT_NEAR(st.reward_sum, (6 * -5 + 2 * 5) * std::exp(-1.0 / 3.0), 1e-12);
+}
+
+// With one step to go (K = 1, terminal) and zero weights, delta = R-bar: the
+// first update moves block o by alpha_1 * R * phi (TDC, chi = 0).
+TEST(MarlTeamLearner, FirstTerminalUpdateIsTheRewardTimesTheBasis) {
+  TeamLearner learner({2}, GqParams{}, Exploration{0.0, 1.0, 0.0}, false);
+  learner.BeginEpisode(1, {3.0, 60.0}, 1);
+  team::RobotFeatures f;
+  f.robot_type = 2;
+  team::SmdpStep s;
+  s.decision = true;
+  learner.Step(0, f, s);
+  const team::Option o = learner.Choose(0, f);
+  EXPECT_EQ(o, team::Option::kEngagement);  // greedy with zero weights: the lowest option
+  learner.EndStep(0);
+  s.t_s = 0.5;
+  s.destroyed = true;  // r4 = -10, r5 = -5 exp(0)
+  f.alive = false;
+  learner.Step(0, f, s);
+  learner.EndStep(0.5);
+  team::RobotFeatures f0;
+  f0.robot_type = 2;
+  const Eigen::VectorXd x = RobotStateBasis(f0, {3.0, 60.0});
+  const Eigen::VectorXd w = learner.Weights()[0];
+  EXPECT_TRUE(w.head(kStateBasisSize).isApprox(-15.0 * x, 1e-14));
+  EXPECT_TRUE(w.tail(kStateOptionSize - kStateBasisSize).isZero());
+  EXPECT_EQ(learner.EndEpisode().transitions, 1);
 }
 
 }  // namespace
