@@ -39,7 +39,8 @@ const char* kUsage =
     "is `mrsim world generate --mission engagement --seed S+n-1`), then runs the learned greedy\n"
     "policy, rule, fixed:1 .. fixed:5 and random on M held-out scenarios (default 50; seeds\n"
     "S+1000000+m). Writes DIR/weights.json (for `mrsim run --policy`), DIR/learning.csv (one row\n"
-    "per episode) and DIR/heldout.json. --mission-time: overrides the scenarios' T_m [s].\n"
+    "per episode), DIR/heldout.json and heldout.md, and DIR/learning.png. --mission-time: overrides\n"
+    "the scenarios' T_m [s].\n"
     "--jobs: threads for the held-out runs (training is sequential; results do not depend on it).\n"
     "Default physics: kinematic.\n";
 
@@ -190,10 +191,11 @@ int RunExpMarl(const Args& args) {
     if (p == 0) {
       if (model->ugvs().size() != weights.size())
         throw sim::SimError("held-out scenario (seed " + std::to_string(seed) + "): robot count differs from training");
-      // The scaling of this scenario, as in training.
-      const EngagementEpisode probe(model, es);
+      // The scaling of this scenario, as in training (EngagementEpisode's).
+      const sim::WorldDef& def = model->def();
       learned = std::make_unique<marl::LearnedPolicy>(
-          weights, marl::FeatureScaling{probe.arena_diagonal_m(), probe.mission_time_s()});
+          weights, marl::FeatureScaling{(def.arena_max_m - def.arena_min_m).norm(),
+                                        o.mission_time_s.value_or(*def.mission.duration_s)});
       es.behaviour = learned.get();
     }
     EngagementEpisode ep(model, es);
@@ -234,7 +236,9 @@ int RunExpMarl(const Args& args) {
   table << "| learned - rule (paired) | " << cell(Stats(ds)) << " | " << cell(Stats(dd)) << " | " << cell(Stats(dsum))
         << " |\n";
   WriteFileAtomic(o.out + "/heldout.json", h.dump(2) + "\n");
+  WriteFileAtomic(o.out + "/heldout.md", table.str());
   std::cout << table.str();
+  RunPlotScript("marl_learning.py", {o.out + "/learning.csv", o.out + "/learning.png"});
   std::printf("exp marl: %d training episodes in %.1f s, %d held-out scenarios x %d policies in %.1f s total\n",
               o.episodes, train_s, o.heldout, np,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
