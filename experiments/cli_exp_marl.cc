@@ -4,6 +4,7 @@
 // (5.51)) from the rewards (5.40)–(5.44), and the learned greedy policy
 // (5.52) is compared with the hand-written ones on held-out scenarios
 // (docs/learning.md, README "mrsim exp marl").
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -105,6 +106,7 @@ json Stats(const std::vector<double>& x) {
 
 struct Outcome {
   double survival = 0, destruction = 0;
+  std::array<double, planners::team::kOptionCount> option_seconds{};  ///< Summed over the robots.
 };
 
 }  // namespace
@@ -200,7 +202,11 @@ int RunExpMarl(const Args& args) {
     }
     EngagementEpisode ep(model, es);
     const EngagementResult r = ep.Run();
-    out[p][m] = {r.survival_rate, r.destruction_rate};
+    Outcome& x = out[p][m];
+    x.survival = r.survival_rate;
+    x.destruction = r.destruction_rate;
+    for (const EngagementRobotResult& robot : r.robots)
+      for (int q = 0; q < planners::team::kOptionCount; ++q) x.option_seconds[q] += robot.option_seconds[q];
   });
   json h;
   h["scenarios"] = o.heldout;
@@ -222,6 +228,14 @@ int RunExpMarl(const Args& args) {
       sum.push_back(x.survival + x.destruction);
     }
     h["policies"][policies[p]] = {{"survival", Stats(s)}, {"destruction", Stats(d)}, {"sum", Stats(sum)}};
+    // The share of the live robots' time in each option (Fig. 5.10's question).
+    std::array<double, planners::team::kOptionCount> t{};
+    double total = 0;
+    for (const Outcome& x : out[p])
+      for (int q = 0; q < planners::team::kOptionCount; ++q) t[q] += x.option_seconds[q], total += x.option_seconds[q];
+    for (int q = 0; q < planners::team::kOptionCount; ++q)
+      h["policies"][policies[p]]["option_share"][planners::team::OptionName(static_cast<planners::team::Option>(q + 1))] =
+          total > 0 ? t[q] / total : 0.0;
     table << "| " << policies[p] << " | " << cell(Stats(s)) << " | " << cell(Stats(d)) << " | " << cell(Stats(sum))
           << " |\n";
   }

@@ -117,6 +117,10 @@ TEST(MarlExp, SmallRunWritesItsFilesIndependentOfJobsAndItsWeightsRun) {
     EXPECT_EQ(h["policies"][p]["sum"]["ci95"].size(), 2u);
   }
   EXPECT_TRUE(h["learned_minus_rule"].contains("sum"));
+  EXPECT_EQ(h["policies"]["fixed:2"]["option_share"]["concealment"].get<double>(), 1.0);
+  double share = 0;
+  for (const auto& [option, x] : h["policies"]["learned"]["option_share"].items()) share += x.get<double>();
+  EXPECT_NEAR(share, 1.0, 1e-12);
   // The weights read back: six robots, learned (not all zero).
   const std::vector<MarlRobotWeights> w = ReadMarlWeights((base / "j1" / "weights.json").string());
   ASSERT_EQ(w.size(), 6u);
