@@ -79,20 +79,6 @@ struct Row {
   int attacks = 0;
 };
 
-struct Stat {
-  double mean = 0, lo = 0, hi = 0;
-};
-Stat MeanCi(const std::vector<double>& x) {
-  Stat s;
-  const double n = static_cast<double>(x.size());
-  for (double v : x) s.mean += v / n;
-  double var = 0;
-  for (double v : x) var += (v - s.mean) * (v - s.mean);
-  const double sd = x.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0;
-  s.lo = s.mean - 1.96 * sd / std::sqrt(n);
-  s.hi = s.mean + 1.96 * sd / std::sqrt(n);
-  return s;
-}
 
 std::string Table(const Options& o, const std::vector<std::vector<Row>>& rows) {
   std::ostringstream t;
@@ -104,12 +90,12 @@ std::string Table(const Options& o, const std::vector<std::vector<Row>>& rows) {
       d.push_back(r.destruction);
       sum.push_back(r.survival + r.destruction);
     }
-    auto cell = [](const Stat& x) {
+    auto cell = [](const MeanCi& x) {
       char b[96];
       std::snprintf(b, sizeof b, "%.3f [%.3f, %.3f]", x.mean, x.lo, x.hi);
       return std::string(b);
     };
-    t << "| " << o.policies[p] << " | " << cell(MeanCi(s)) << " | " << cell(MeanCi(d)) << " | " << cell(MeanCi(sum))
+    t << "| " << o.policies[p] << " | " << cell(MeanWithCi95(s)) << " | " << cell(MeanWithCi95(d)) << " | " << cell(MeanWithCi95(sum))
       << " |\n";
   }
   return t.str();
@@ -128,12 +114,7 @@ int RunExpEngagementBaselines(const Args& args) {
   planners::ParallelFor(static_cast<long>(o.scenarios) * np, o.jobs, [&](long k, int) {
     const int s = static_cast<int>(k / np), p = static_cast<int>(k % np);
     const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(s);
-    std::shared_ptr<const sim::Model> model;
-    try {
-      model = sim::Model::Compile(GenerateEngagementScenario(seed));
-    } catch (const Error& e) {
-      throw sim::SimError("scenario " + std::to_string(s) + " (seed " + std::to_string(seed) + "): " + e.what());
-    }
+    const auto model = CompileEngagementScenario(seed, "baseline " + std::to_string(s));
     EngagementSettings es;
     es.seed = seed;
     es.physics = o.physics;

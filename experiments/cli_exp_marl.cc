@@ -86,22 +86,9 @@ Options ParseArgs(const Args& args) {
   return o;
 }
 
-std::shared_ptr<const sim::Model> Scenario(std::uint64_t seed, const std::string& what) {
-  try {
-    return sim::Model::Compile(GenerateEngagementScenario(seed));
-  } catch (const Error& e) {
-    throw sim::SimError(what + " scenario (seed " + std::to_string(seed) + "): " + e.what());
-  }
-}
-
 json Stats(const std::vector<double>& x) {
-  const double n = static_cast<double>(x.size());
-  double mean = 0, var = 0;
-  for (double v : x) mean += v / n;
-  for (double v : x) var += (v - mean) * (v - mean);
-  const double sd = x.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0;
-  const double h = 1.96 * sd / std::sqrt(n);
-  return {{"mean", mean}, {"sd", sd}, {"ci95", {mean - h, mean + h}}};
+  const MeanCi s = MeanWithCi95(x);
+  return {{"mean", s.mean}, {"sd", s.sd}, {"ci95", {s.lo, s.hi}}};
 }
 
 struct Outcome {
@@ -125,7 +112,7 @@ int RunExpMarl(const Args& args) {
   // Training: sequential, episode n's updates before episode n + 1 starts.
   for (int n = 1; n <= o.episodes; ++n) {
     const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(n - 1);
-    const std::shared_ptr<const sim::Model> model = Scenario(seed, "training episode " + std::to_string(n));
+    const std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "training episode " + std::to_string(n));
     std::vector<int> t;
     for (const sim::UgvModel& u : model->ugvs()) t.push_back(u.def.type);
     if (!learner) {
@@ -183,7 +170,7 @@ int RunExpMarl(const Args& args) {
   planners::ParallelFor(static_cast<long>(o.heldout) * np, o.jobs, [&](long k, int) {
     const int m = static_cast<int>(k / np), p = static_cast<int>(k % np);
     const std::uint64_t seed = o.seed + kHeldoutOffset + static_cast<std::uint64_t>(m);
-    const std::shared_ptr<const sim::Model> model = Scenario(seed, "held-out " + std::to_string(m));
+    const std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "held-out " + std::to_string(m));
     EngagementSettings es;
     es.seed = seed;
     es.physics = o.physics;

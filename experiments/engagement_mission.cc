@@ -238,6 +238,14 @@ sim::WorldDef GenerateEngagementScenario(std::uint64_t seed, sim::EngagementWorl
   return def;
 }
 
+std::shared_ptr<const sim::Model> CompileEngagementScenario(std::uint64_t seed, const std::string& what) {
+  try {
+    return sim::Model::Compile(GenerateEngagementScenario(seed));
+  } catch (const Error& e) {
+    throw sim::SimError(what + " scenario (seed " + std::to_string(seed) + "): " + e.what());
+  }
+}
+
 Eigen::Matrix3d ReadScoringMatrix(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the scoring matrix file");
@@ -320,28 +328,24 @@ class EngagementOutputs final : public sim::EpisodeObserver {
       }
     const long frame_every = std::max(1L, std::lround(0.25 / world.dt_s()));
     if (recorder_ && k % frame_every == 0) recorder_->AddFrame(Scene(world));
-    while (!pending_.empty() && f.t_s + 1e-9 >= pending_.front()) {
-      render::Renderer& r = recorder_ ? recorder_->renderer() : *still_;
-      char name[64];
-      std::snprintf(name, sizeof name, "/snapshot_t%05.1f.png", pending_.front());
-      render::WritePng(r.Render(r.TopView(), Scene(world), 900, 900), run_.out + name);
-      pending_.erase(pending_.begin());
-    }
+    while (!pending_.empty() && f.t_s + 1e-9 >= pending_.front()) Snapshot(world);
   }
   void Close(const sim::World& world) {
     // Snapshots after the end (an early end) show the final state.
-    while (!pending_.empty()) {
-      render::Renderer& r = recorder_ ? recorder_->renderer() : *still_;
-      char name[64];
-      std::snprintf(name, sizeof name, "/snapshot_t%05.1f.png", pending_.front());
-      render::WritePng(r.Render(r.TopView(), Scene(world), 900, 900), run_.out + name);
-      pending_.erase(pending_.begin());
-    }
+    while (!pending_.empty()) Snapshot(world);
     if (recorder_) recorder_->Close();
   }
   std::string csv() const { return csv_.str(); }
 
  private:
+  // The next pending snapshot, of the world as it is now.
+  void Snapshot(const sim::World& world) {
+    render::Renderer& r = recorder_ ? recorder_->renderer() : *still_;
+    char name[64];
+    std::snprintf(name, sizeof name, "/snapshot_t%05.1f.png", pending_.front());
+    render::WritePng(r.Render(r.TopView(), Scene(world), 900, 900), run_.out + name);
+    pending_.erase(pending_.begin());
+  }
   // Twenty threats' range circles would hide the maps: off.
   static render::RendererOptions View() {
     render::RendererOptions o;

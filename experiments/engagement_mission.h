@@ -131,6 +131,10 @@ int RunEngagementMission(const std::shared_ptr<const sim::Model>& model, const E
 /// `mrsim world generate --mission engagement` writes.
 sim::WorldDef GenerateEngagementScenario(std::uint64_t seed, sim::EngagementWorldOptions options = {});
 
+/// Model::Compile of GenerateEngagementScenario(seed); a failure is a
+/// SimError that starts with `what` and the seed (e.g. "held-out 3").
+std::shared_ptr<const sim::Model> CompileEngagementScenario(std::uint64_t seed, const std::string& what);
+
 /// Reads a scoring matrix from a JSON file: `M_star` (an `exp epo`
 /// results.json) or `scoring_matrix`, 3 x 3 non-negative numbers. Throws
 /// InputError naming the file.

@@ -119,6 +119,19 @@ bool RunPlotScript(const std::string& script, const std::vector<std::string>& ar
   return true;
 }
 
+MeanCi MeanWithCi95(const std::vector<double>& x) {
+  MeanCi s;
+  const double n = static_cast<double>(x.size());
+  for (double v : x) s.mean += v / n;
+  double var = 0;
+  for (double v : x) var += (v - s.mean) * (v - s.mean);
+  s.sd = x.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0;
+  const double h = 1.96 * s.sd / std::sqrt(n);
+  s.lo = s.mean - h;
+  s.hi = s.mean + h;
+  return s;
+}
+
 std::string ModelsDir() {
   const char* env = std::getenv("MRSIM_MODELS_DIR");
   return env && *env ? std::string(env) : std::string(MRSIM_MODELS_DIR);

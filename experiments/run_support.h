@@ -77,6 +77,13 @@ ArrivalDetector PlannedArrival(const planners::PathReference& ref,
                                const std::function<Eigen::Vector2d(double)>& target_at, double radius_m,
                                double dt_s = 1e-3);
 
+/// Sample mean, standard deviation (n - 1) and the normal-approximation
+/// 95 % interval mean ± 1.96 sd / sqrt(n) (sd 0 for one sample).
+struct MeanCi {
+  double mean = 0, sd = 0, lo = 0, hi = 0;
+};
+MeanCi MeanWithCi95(const std::vector<double>& x);
+
 /// The models folder: $MRSIM_MODELS_DIR, else the source tree's models/.
 std::string ModelsDir();
 

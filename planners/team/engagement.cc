@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "planners/dec_vmcpso.h"
 #include "planners/error.h"
@@ -36,24 +37,26 @@ void ThreatVisibility::Update(const std::vector<ThreatObservation>& known, int j
     at_.resize(n, Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
     has_.resize(n, 0);
   }
-  alive_.assign(maps_.size(), 0);
-  std::vector<const ThreatObservation*> todo;
+  std::vector<std::uint8_t> alive(maps_.size(), 0);
+  std::vector<std::pair<int, Eigen::Vector2d>> todo;  // (id, vantage point)
   const Eigen::Vector2d lo = sdf_.origin();
   const Eigen::Vector2d hi = lo + sdf_.cell() * Eigen::Vector2d(sdf_.nx(), sdf_.ny());
   for (const ThreatObservation& k : known) {
-    // A vantage point outside the grid has no map (it sees nothing of it).
+    // An estimate outside the grid is seen from the nearest point inside it.
     const Eigen::Vector2d p = k.p_m.cwiseMax(lo).cwiseMin(hi - Eigen::Vector2d::Constant(1e-9));
-    if (!has_[k.id] || (at_[k.id] - p).norm() > sdf_.cell()) todo.push_back(&k);
-    alive_[k.id] = k.alive;
+    if (!has_[k.id] || (at_[k.id] - p).norm() > sdf_.cell()) todo.emplace_back(k.id, p);
+    alive[k.id] = k.alive;
   }
   ParallelFor(static_cast<long>(todo.size()), std::max(1, jobs), [&](long q, int) {
-    const ThreatObservation& k = *todo[q];
-    const Eigen::Vector2d p = k.p_m.cwiseMax(lo).cwiseMin(hi - Eigen::Vector2d::Constant(1e-9));
-    ComputeVisibility(sdf_, p, &maps_[k.id]);
-    at_[k.id] = p;
+    const auto& [id, p] = todo[q];
+    ComputeVisibility(sdf_, p, &maps_[id]);
+    at_[id] = p;
   });
-  for (const ThreatObservation* k : todo) has_[k->id] = 1;
-  // (2.15) over the live known threats that have a map.
+  for (const auto& item : todo) has_[item.first] = 1;
+  // (2.15) over the live known threats that have a map; unchanged when no
+  // map and no alive flag changed.
+  if (todo.empty() && alive == alive_) return;
+  alive_ = std::move(alive);
   std::fill(common_.begin(), common_.end(), 0);
   for (size_t j = 0; j < maps_.size(); ++j) {
     if (!alive_[j] || !has_[j]) continue;
@@ -62,15 +65,23 @@ void ThreatVisibility::Update(const std::vector<ThreatObservation>& known, int j
   }
 }
 
+bool ThreatVisibility::HiddenAround(int i, int j, int k) const {
+  const int nx = sdf_.nx(), ny = sdf_.ny();
+  for (int b = std::max(0, j - k); b <= std::min(ny - 1, j + k); ++b)
+    for (int a = std::max(0, i - k); a <= std::min(nx - 1, i + k); ++a)
+      if (common_[static_cast<size_t>(b) * nx + a]) return false;
+  return true;
+}
+
+int ThreatVisibility::MarginCells(double margin_m) const {
+  return static_cast<int>(std::ceil(margin_m / sdf_.cell() - 1e-9));
+}
+
 bool ThreatVisibility::Hidden(const Eigen::Vector2d& p_m, double margin_m) const {
   const double h = sdf_.cell();
-  const int k = static_cast<int>(std::ceil(margin_m / h - 1e-9));
   const int i = std::clamp(static_cast<int>(std::floor((p_m.x() - sdf_.origin().x()) / h)), 0, sdf_.nx() - 1);
   const int j = std::clamp(static_cast<int>(std::floor((p_m.y() - sdf_.origin().y()) / h)), 0, sdf_.ny() - 1);
-  for (int b = std::max(0, j - k); b <= std::min(sdf_.ny() - 1, j + k); ++b)
-    for (int a = std::max(0, i - k); a <= std::min(sdf_.nx() - 1, i + k); ++a)
-      if (common_[static_cast<size_t>(b) * sdf_.nx() + a]) return false;
-  return true;
+  return HiddenAround(i, j, MarginCells(margin_m));
 }
 
 const VisibilityMap* ThreatVisibility::map(int id) const {
@@ -87,23 +98,16 @@ std::optional<Eigen::Vector2d> ThreatVisibility::NearestHidden(const Eigen::Vect
   std::optional<Eigen::Vector2d> best;
   double best_d2 = std::numeric_limits<double>::infinity();
   const double h = sdf_.cell();
-  const int nx = sdf_.nx(), ny = sdf_.ny();
-  const int k = static_cast<int>(std::ceil(margin_m / h - 1e-9));
+  const int k = MarginCells(margin_m);
   // Hidden, free, and with every cell within the margin hidden too, so that
   // a robot stopping near the cell is still out of sight.
-  auto deep = [&](int i, int j) {
-    for (int b = std::max(0, j - k); b <= std::min(ny - 1, j + k); ++b)
-      for (int a = std::max(0, i - k); a <= std::min(nx - 1, i + k); ++a)
-        if (common_[static_cast<size_t>(b) * nx + a]) return false;
-    return true;
-  };
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const size_t c = static_cast<size_t>(j) * nx + i;
+  for (int j = 0; j < sdf_.ny(); ++j)
+    for (int i = 0; i < sdf_.nx(); ++i) {
+      const size_t c = static_cast<size_t>(j) * sdf_.nx() + i;
       if (common_[c] || sdf_.values()[c] < clearance_m) continue;
       const Eigen::Vector2d q = sdf_.origin() + h * Eigen::Vector2d(i + 0.5, j + 0.5);
       const double d2 = (q - p_m).squaredNorm();
-      if (d2 < best_d2 && deep(i, j)) best_d2 = d2, best = q;
+      if (d2 < best_d2 && HiddenAround(i, j, k)) best_d2 = d2, best = q;
     }
   return best;
 }

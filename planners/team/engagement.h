@@ -57,6 +57,10 @@ class ThreatVisibility {
                                                double margin_m = 0) const;
 
  private:
+  // Whether every cell within k cells of (i, j) is hidden.
+  bool HiddenAround(int i, int j, int k) const;
+  int MarginCells(double margin_m) const;
+
   SdfGrid sdf_;
   std::vector<VisibilityMap> maps_;  // by known-threat id
   std::vector<Eigen::Vector2d> at_;  // the vantage each map was computed from
