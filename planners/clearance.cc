@@ -91,29 +91,60 @@ SdfGrid::SdfGrid(Eigen::Vector2d origin_m, double cell_m, int nx, int ny, std::v
   for (double d : v_)
     if (!std::isfinite(d)) throw PlannerError("SdfGrid: non-finite signed distance sample");
   floor_m_ = std::min(1e-3, 0.5 * safe_);
+  MarkFarCells();
 }
 
-double SdfGrid::Distance(double x, double y) const {
+void SdfGrid::Locate(double x, double y, int* i0, int* j0, double* fx, double* fy) const {
   // Continuous cell coordinates of the sample grid (centres at integers).
   double gx = (x - origin_.x()) / h_ - 0.5;
   double gy = (y - origin_.y()) / h_ - 0.5;
   gx = std::clamp(gx, 0.0, static_cast<double>(nx_ - 1));
   gy = std::clamp(gy, 0.0, static_cast<double>(ny_ - 1));
-  const int i0 = std::min(static_cast<int>(gx), std::max(nx_ - 2, 0));
-  const int j0 = std::min(static_cast<int>(gy), std::max(ny_ - 2, 0));
+  *i0 = std::min(static_cast<int>(gx), std::max(nx_ - 2, 0));
+  *j0 = std::min(static_cast<int>(gy), std::max(ny_ - 2, 0));
+  *fx = gx - *i0;
+  *fy = gy - *j0;
+}
+
+double SdfGrid::Interpolate(int i0, int j0, double fx, double fy) const {
   const int i1 = std::min(i0 + 1, nx_ - 1), j1 = std::min(j0 + 1, ny_ - 1);
-  const double fx = gx - i0, fy = gy - j0;
   const double* v = v_.data();
   const double a = v[static_cast<size_t>(j0) * nx_ + i0], b = v[static_cast<size_t>(j0) * nx_ + i1];
   const double c = v[static_cast<size_t>(j1) * nx_ + i0], d = v[static_cast<size_t>(j1) * nx_ + i1];
   return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
 }
 
+double SdfGrid::Distance(double x, double y) const {
+  int i0, j0;
+  double fx, fy;
+  Locate(x, y, &i0, &j0, &fx, &fy);
+  return Interpolate(i0, j0, fx, fy);
+}
+
+void SdfGrid::MarkFarCells() {
+  // Cell (i0, j0) interpolates its four corners; when all of them are at
+  // least the safe distance (with a margin far above rounding), so is every
+  // interpolated value, and InversePenalty skips the interpolation.
+  far_.assign(v_.size(), 0);
+  const double m = safe_ * (1.0 + 1e-9);
+  for (int j0 = 0; j0 < ny_; ++j0)
+    for (int i0 = 0; i0 < nx_; ++i0) {
+      const int i1 = std::min(i0 + 1, nx_ - 1), j1 = std::min(j0 + 1, ny_ - 1);
+      const double lo = std::min(std::min(v_[static_cast<size_t>(j0) * nx_ + i0], v_[static_cast<size_t>(j0) * nx_ + i1]),
+                                 std::min(v_[static_cast<size_t>(j1) * nx_ + i0], v_[static_cast<size_t>(j1) * nx_ + i1]));
+      far_[static_cast<size_t>(j0) * nx_ + i0] = lo >= m;
+    }
+}
+
 double SdfGrid::InversePenalty(const double* x, const double* y, int n) const {
   const double ir = 1.0 / safe_, f = floor_m_;
   double pen = 0.0;
   for (int k = 0; k < n; ++k) {
-    const double d = Distance(x[k], y[k]);
+    int i0, j0;
+    double fx, fy;
+    Locate(x[k], y[k], &i0, &j0, &fx, &fy);
+    if (far_[static_cast<size_t>(j0) * nx_ + i0]) continue;  // d >= safe for sure
+    const double d = Interpolate(i0, j0, fx, fy);
     if (d >= safe_) continue;
     pen += d > f ? 1.0 / d - ir : 1.0 / f - ir + (f - d) / (f * f);
   }

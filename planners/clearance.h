@@ -5,6 +5,7 @@
 /// centres with a safe radius R_obs) and a sampled 2-D signed-distance grid.
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <vector>
 
 namespace mrsim::planners {
@@ -81,12 +82,17 @@ class SdfGrid final : public ClearanceField {
   double safe_distance() const { return safe_; }
 
  private:
+  void Locate(double x, double y, int* i0, int* j0, double* fx, double* fy) const;
+  double Interpolate(int i0, int j0, double fx, double fy) const;
+  void MarkFarCells();
+
   Eigen::Vector2d origin_;
   double h_;
   int nx_, ny_;
   std::vector<double> v_;
   double safe_;
   double floor_m_ = 1e-3;
+  std::vector<std::uint8_t> far_;  ///< per cell (i0, j0): every interpolated value >= safe
 };
 
 template <class F>

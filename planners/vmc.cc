@@ -237,7 +237,71 @@ Eigen::Vector2d TeammatePath::At(double t_s) const {
   return {x(k - 1) + a * (x(k) - x(k - 1)), y(k - 1) + a * (y(k) - y(k - 1))};
 }
 
+double TeammatePath::SpeedBound() const {
+  const Eigen::Index M = dense_x.size();
+  if (M == 1) return 0.0;
+  double best = 0.0;
+  if (M > 1 && dense_dt_s > 0) {
+    for (Eigen::Index i = 1; i < M; ++i) {
+      const double dx = dense_x(i) - dense_x(i - 1), dy = dense_y(i) - dense_y(i - 1);
+      best = std::max(best, dx * dx + dy * dy);
+    }
+    return std::sqrt(best) / dense_dt_s;
+  }
+  for (Eigen::Index k = 1; k < t.size(); ++k) {
+    const double dx = x(k) - x(k - 1), dy = y(k) - y(k - 1);
+    const double len = std::hypot(dx, dy), dt = t(k) - t(k - 1);
+    if (len == 0.0) continue;
+    if (!(dt > 0.0)) return std::numeric_limits<double>::infinity();
+    best = std::max(best, len / dt);
+  }
+  return best;
+}
+
+TeammatePath::Bounds TeammatePath::ComputedBounds() const {
+  const bool dense = dense_x.size() > 0;
+  const Eigen::VectorXd& bx = dense ? dense_x : x;
+  const Eigen::VectorXd& by = dense ? dense_y : y;
+  Bounds b;
+  if (bx.size() == 0) {
+    b.lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    b.hi = -b.lo;
+  } else {
+    b.lo = {bx.minCoeff(), by.minCoeff()};
+    b.hi = {bx.maxCoeff(), by.maxCoeff()};
+  }
+  b.speed_mps = SpeedBound();
+  return b;
+}
+
+void TeammatePath::ComputeBounds() {
+  bounds.reset();
+  bounds = ComputedBounds();
+}
+
+PathSpan SpanOf(const VmcPath& p) {
+  PathSpan s;
+  const bool dense = p.dense_x.size() > 1;
+  const Eigen::VectorXd& px = dense ? p.dense_x : p.x;
+  const Eigen::VectorXd& py = dense ? p.dense_y : p.y;
+  if (px.size() > 0) {
+    s.lo = {px.minCoeff(), py.minCoeff()};
+    s.hi = {px.maxCoeff(), py.maxCoeff()};
+  }
+  double s2 = 0.0;
+  for (Eigen::Index k = 1; k < p.dense_x.size(); ++k) {
+    const double dx = p.dense_x(k) - p.dense_x(k - 1), dy = p.dense_y(k) - p.dense_y(k - 1);
+    s2 = std::max(s2, dx * dx + dy * dy);
+  }
+  s.max_dense_step_m = std::sqrt(s2);
+  return s;
+}
+
 double SeparationRisk(const VmcPath& p, const TeammatePath& m, double separation_m) {
+  return SeparationRisk(p, SpanOf(p), m, separation_m);
+}
+
+double SeparationRisk(const VmcPath& p, const PathSpan& span, const TeammatePath& m, double separation_m) {
   const double inv_sep = 1.0 / separation_m;
   // Beyond the separation a sample adds exactly 0; the squared test (with a
   // margin far above rounding) skips hypot there without changing the sum.
@@ -258,25 +322,40 @@ double SeparationRisk(const VmcPath& p, const TeammatePath& m, double separation
   const Eigen::Index n = p.t.size();
   // Exact shortcut: every term is 0 when the path's bounding box and the
   // teammate's lie more than the separation apart along x or y.
-  {
-    const bool dense = p.dense_x.size() > 1;
-    const Eigen::VectorXd& px = dense ? p.dense_x : p.x;
-    const Eigen::VectorXd& py = dense ? p.dense_y : p.y;
-    const bool mdense = m.dense_x.size() > 0;
-    const Eigen::VectorXd& mx = mdense ? m.dense_x : m.x;
-    const Eigen::VectorXd& my = mdense ? m.dense_y : m.y;
-    if (px.size() > 0 && mx.size() > 0) {
-      const double gap = separation_m * (1.0 + 1e-9);
-      if (px.minCoeff() - mx.maxCoeff() > gap || mx.minCoeff() - px.maxCoeff() > gap ||
-          py.minCoeff() - my.maxCoeff() > gap || my.minCoeff() - py.maxCoeff() > gap)
-        return 0.0;
-    }
+  const TeammatePath::Bounds mb = m.bounds ? *m.bounds : m.ComputedBounds();
+  if (span.lo.x() <= span.hi.x() && mb.lo.x() <= mb.hi.x()) {
+    const double gap = separation_m * (1.0 + 1e-9);
+    if (span.lo.x() - mb.hi.x() > gap || mb.lo.x() - span.hi.x() > gap || span.lo.y() - mb.hi.y() > gap ||
+        mb.lo.y() - span.hi.y() > gap)
+      return 0.0;
   }
   if (p.dense_x.size() > 1) {
     const Eigen::Index M = p.dense_x.size();
     const double t0 = p.t(0), T = p.t(n - 1) - p.t(0);
-    for (Eigen::Index k = 0; k < M; ++k)
-      sum += term(t0 + T * static_cast<double>(k) / static_cast<double>(M - 1), p.dense_x(k), p.dense_y(k));
+    // Exact skipping: from a sample at distance d > the separation, the next
+    // j samples are at least d - j (s_p + V_m dt) away, s_p the largest step
+    // between consecutive samples of this path, V_m a bound of the teammate's
+    // speed along At() and dt the time between samples. Samples that provably
+    // stay beyond the separation add exactly 0, so they are not evaluated; the
+    // sum is the same, bit for bit, as evaluating every sample.
+    const double v_mate = still ? 0.0 : mb.speed_mps;
+    const double step = (span.max_dense_step_m + v_mate * std::abs(T) / static_cast<double>(M - 1)) * (1.0 + 1e-6) + 1e-12;
+    const double reach = separation_m * (1.0 + 1e-6) + 1e-12;
+    for (Eigen::Index k = 0; k < M;) {
+      const double t = t0 + T * static_cast<double>(k) / static_cast<double>(M - 1);
+      const Eigen::Vector2d q = still ? q_still : m.At(t);
+      const double dx = p.dense_x(k) - q.x(), dy = p.dense_y(k) - q.y();
+      const double d2 = dx * dx + dy * dy;
+      if (d2 <= far2) {
+        sum += std::max(0.0, 1.0 / std::max(1e-3, std::hypot(dx, dy)) - inv_sep);
+        ++k;
+        continue;
+      }
+      const double room = std::sqrt(d2) - reach;  // > 0 up to rounding
+      const double j = std::isfinite(step) && room > 0.0 ? std::floor(room / step) : 0.0;
+      if (j >= static_cast<double>(M - k)) break;
+      k += 1 + static_cast<Eigen::Index>(j);
+    }
   } else {
     for (Eigen::Index k = 0; k < n; ++k) sum += term(p.t(k), p.x(k), p.y(k));
   }
@@ -371,10 +450,11 @@ CostTerms EvaluateCost(const VmcPath& p, const CostSpec& spec, const Eigen::Vect
   }
   if (c.C0 != 0.0) {
     double risk = 0.0;
+    const bool separation = c.risk_model == CostWeights::RiskModel::kSeparation;
+    const PathSpan span = separation && !spec.teammates.empty() ? SpanOf(p) : PathSpan{};
     for (const TeammatePath& m : spec.teammates) {
-      risk += c.risk_model == CostWeights::RiskModel::kSeparation
-                  ? SeparationRisk(p, m, c.separation_m)
-                  : CollisionRisk(p, m, c.risk_length_m, c.risk_time_s, c.risk_ignore_radius_m);
+      risk += separation ? SeparationRisk(p, span, m, c.separation_m)
+                         : CollisionRisk(p, m, c.risk_length_m, c.risk_time_s, c.risk_ignore_radius_m);
     }
     r.risk = c.C0 * risk;
   }

@@ -151,6 +151,20 @@ struct TeammatePath {
   Eigen::VectorXd dense_x, dense_y;
   /// Position at time t [s] (clamped to the path's time span).
   Eigen::Vector2d At(double t_s) const;
+  /// An upper bound of the speed of At(t) [m/s]: |At(a) - At(b)| <= bound |a - b|
+  /// (infinite when two nodes at different places share a time).
+  double SpeedBound() const;
+
+  /// What SeparationRisk needs to know of the whole path, computed once by
+  /// ComputeBounds() (call it again after changing the samples); absent, it
+  /// is computed on every call.
+  struct Bounds {
+    Eigen::Vector2d lo, hi;  ///< Box around every position At() can return.
+    double speed_mps = 0;    ///< SpeedBound()
+  };
+  std::optional<Bounds> bounds;
+  void ComputeBounds();
+  Bounds ComputedBounds() const;
 };
 
 /// What the cost asks of a path.
@@ -193,6 +207,15 @@ double CollisionRisk(const VmcPath& path, const TeammatePath& mate, double risk_
 /// samples (its nodes when it has none) of max(0, 1/d - 1/separation_m), d the
 /// distance to the teammate at the same time (floored at 1 mm).
 double SeparationRisk(const VmcPath& path, const TeammatePath& mate, double separation_m);
+/// What the separation risk needs of the path itself: the box around the
+/// samples it sums over and the longest step between dense samples.
+struct PathSpan {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1.0), hi = Eigen::Vector2d::Constant(-1.0);  ///< empty: lo > hi
+  double max_dense_step_m = 0;
+};
+PathSpan SpanOf(const VmcPath& path);
+/// Same, with the path's span computed once for several teammates.
+double SeparationRisk(const VmcPath& path, const PathSpan& span, const TeammatePath& mate, double separation_m);
 
 /// Terminal heading error terms: sum over k = max(0, N-n) .. N-1 of
 /// |wrap(gamma_d - atan2(y(N) - y(k), x(N) - x(k)))| [rad].

@@ -419,6 +419,7 @@ TeammatePath ReconstructPath(const PathInfo& info) {
     m.dense_x(i) = d.x;
     m.dense_y(i) = d.y;
   }
+  m.ComputeBounds();
   return m;
 }
 

@@ -58,17 +58,51 @@ bool Engagement::LineOfSight(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
   return geometry_->LineOfSight(a, b, options_.los_ignore);
 }
 
-bool Engagement::InRangeAndSight(Side side, const EngagementUnit& me, const EngagementUnit& enemy) const {
-  const double r = AttackRange(side, me.type);
-  if ((enemy.p_W - me.p_W).squaredNorm() > r * r) return false;
-  return LineOfSight(me.p_W, enemy.p_W);
+void SightCache::Fit(size_t robots, size_t threats) {
+  if (robots_ == static_cast<int>(robots) && threats_ == static_cast<int>(threats) &&
+      from_robot_.size() == robots * threats && from_threat_.size() == robots * threats)
+    return;
+  robots_ = static_cast<int>(robots);
+  threats_ = static_cast<int>(threats);
+  from_robot_.assign(robots * threats, Entry{});
+  from_threat_.assign(robots * threats, Entry{});
+}
+
+bool Engagement::Sight(Side side, int from, const EngagementUnit& a, int to, const EngagementUnit& b,
+                       SightCache* memo) const {
+  SightCache::Entry& e = side == Side::kRobot ? memo->from_robot_[static_cast<size_t>(from) * memo->threats_ + to]
+                                              : memo->from_threat_[static_cast<size_t>(from) * memo->robots_ + to];
+  if (e.answer < 0 || e.a != a.p_W || e.b != b.p_W) {
+    e.a = a.p_W;
+    e.b = b.p_W;
+    e.answer = LineOfSight(a.p_W, b.p_W) ? 1 : 0;
+  }
+  return e.answer == 1;
+}
+
+bool Engagement::InRangeAndSight(Side side, int me, const std::vector<EngagementUnit>& mine,
+                                 const std::vector<EngagementUnit>& enemies, int enemy, SightCache* memo) const {
+  const EngagementUnit& u = mine[me];
+  const EngagementUnit& e = enemies[enemy];
+  const double r = AttackRange(side, u.type);
+  if ((e.p_W - u.p_W).squaredNorm() > r * r) return false;
+  return Sight(side, me, u, enemy, e, memo);
 }
 
 void Engagement::UpdateStatus(double t_s, std::vector<EngagementUnit>& robots,
                               std::vector<EngagementUnit>& threats) const {
+  SightCache memo;
+  memo.Fit(robots.size(), threats.size());
+  UpdateStatus(t_s, robots, threats, &memo);
+}
+
+void Engagement::UpdateStatus(double t_s, std::vector<EngagementUnit>& robots, std::vector<EngagementUnit>& threats,
+                              SightCache* memo) const {
   const double vis2 = options_.vision_range_m * options_.vision_range_m;
   auto update = [&](Side side, std::vector<EngagementUnit>& mine, const std::vector<EngagementUnit>& enemies) {
-    for (EngagementUnit& u : mine) {
+    const Side other = side == Side::kRobot ? Side::kThreat : Side::kRobot;
+    for (int i = 0; i < static_cast<int>(mine.size()); ++i) {
+      EngagementUnit& u = mine[i];
       if (!u.status.S) {
         u.status.W = u.status.A = u.status.V = false;
         continue;
@@ -76,12 +110,13 @@ void Engagement::UpdateStatus(double t_s, std::vector<EngagementUnit>& robots,
       u.status.W = !(t_s - u.status.t_attack_s > Cooldown(side, u.type));  // (2.9)
       u.status.A = false;
       u.status.V = false;
-      for (const EngagementUnit& e : enemies) {
+      for (int j = 0; j < static_cast<int>(enemies.size()); ++j) {
+        const EngagementUnit& e = enemies[j];
         if (!e.status.S) continue;
-        if (!u.status.A && InRangeAndSight(side, u, e)) u.status.A = true;
+        if (!u.status.A && InRangeAndSight(side, i, mine, enemies, j, memo)) u.status.A = true;
         if (!u.status.V) {
           const double d2 = (e.p_W - u.p_W).squaredNorm();
-          if ((std::isinf(options_.vision_range_m) || d2 <= vis2) && LineOfSight(e.p_W, u.p_W)) u.status.V = true;
+          if ((std::isinf(options_.vision_range_m) || d2 <= vis2) && Sight(other, j, e, i, u, memo)) u.status.V = true;
         }
         if (u.status.A && u.status.V) break;
       }
@@ -91,11 +126,14 @@ void Engagement::UpdateStatus(double t_s, std::vector<EngagementUnit>& robots,
   update(Side::kThreat, threats, robots);
 }
 
-int Engagement::ChooseTarget(Side side, const EngagementUnit& me, const std::vector<EngagementUnit>& enemies,
-                             int preferred, bool only_preferred) const {
+int Engagement::ChooseTarget(Side side, int i, const std::vector<EngagementUnit>& mine,
+                             const std::vector<EngagementUnit>& enemies, int preferred, bool only_preferred,
+                             SightCache* memo) const {
+  const EngagementUnit& me = mine[i];
   auto eligible = [&](int j) {
     const EngagementUnit& e = enemies[j];
-    return e.status.S && e.status.V && KillProbability(side, me.type, e.type) > 0.0 && InRangeAndSight(side, me, e);
+    return e.status.S && e.status.V && KillProbability(side, me.type, e.type) > 0.0 &&
+           InRangeAndSight(side, i, mine, enemies, j, memo);
   };
   if (preferred >= 0 && preferred < static_cast<int>(enemies.size()) && eligible(preferred)) return preferred;
   if (only_preferred) return -1;
@@ -116,8 +154,11 @@ int Engagement::ChooseTarget(Side side, const EngagementUnit& me, const std::vec
 
 int Engagement::Step(double t_s, std::vector<EngagementUnit>& robots, std::vector<EngagementUnit>& threats,
                      planners::Rng& rng, std::vector<EngagementEvent>* log, const std::vector<int>& robot_targets,
-                     const std::vector<int>& threat_targets) const {
-  UpdateStatus(t_s, robots, threats);
+                     const std::vector<int>& threat_targets, SightCache* sight) const {
+  SightCache local;
+  SightCache& memo = sight ? *sight : local;
+  memo.Fit(robots.size(), threats.size());
+  UpdateStatus(t_s, robots, threats, &memo);
   struct Shot {
     Side side;
     int attacker, target;
@@ -130,8 +171,8 @@ int Engagement::Step(double t_s, std::vector<EngagementUnit>& robots, std::vecto
       EngagementUnit& u = mine[i];
       if (!u.status.S || u.status.W || !u.status.A) continue;  // (2.7)/(2.8): S = 1, W = 0, A = 1
       const int pref = i < static_cast<int>(preferred.size()) ? preferred[i] : -1;
-      const int j =
-          ChooseTarget(side, u, enemies, pref, side == Side::kRobot && options_.robots_fire_only_at_preferred);
+      const int j = ChooseTarget(side, i, mine, enemies, pref,
+                                 side == Side::kRobot && options_.robots_fire_only_at_preferred, &memo);
       if (j < 0) continue;
       shots.push_back({side, i, j, KillProbability(side, u.type, enemies[j].type)});
     }

@@ -71,6 +71,27 @@ struct EngagementOptions {
   std::vector<std::string> los_ignore;
 };
 
+/// Line-of-sight answers by ordered pair of units (robot to threat, threat
+/// to robot) with the two points they were asked for. The geometry is
+/// static, so an answer holds while both points stay exactly where they
+/// were: within a step every pair is asked once, and a pair whose units have
+/// not moved since the last step is not asked again. Keep one per World
+/// (a cache is not shared between threads).
+class SightCache {
+ public:
+  void Clear() { from_robot_.clear(), from_threat_.clear(); }
+
+ private:
+  friend class Engagement;
+  struct Entry {
+    Eigen::Vector3d a, b;
+    signed char answer = -1;  ///< -1 never asked
+  };
+  void Fit(size_t robots, size_t threats);
+  int robots_ = 0, threats_ = 0;
+  std::vector<Entry> from_robot_, from_threat_;
+};
+
 /// The engagement rules of a scenario. Borrows `geometry` (which must
 /// outlive it; a Geometry is single-threaded, so one model per thread).
 class Engagement {
@@ -96,16 +117,24 @@ class Engagement {
   /// i's preferred target (threat index, -1 none; may be empty), likewise
   /// `threat_targets`. Appends the attacks to `log` (may be null). Returns
   /// the number of units destroyed.
+  /// `sight` (may be null) carries line-of-sight answers from step to step.
   int Step(double t_s, std::vector<EngagementUnit>& robots, std::vector<EngagementUnit>& threats, planners::Rng& rng,
            std::vector<EngagementEvent>* log, const std::vector<int>& robot_targets = {},
-           const std::vector<int>& threat_targets = {}) const;
+           const std::vector<int>& threat_targets = {}, SightCache* sight = nullptr) const;
 
   const EngagementDef& def() const { return def_; }
 
  private:
-  int ChooseTarget(Side side, const EngagementUnit& me, const std::vector<EngagementUnit>& enemies, int preferred,
-                   bool only_preferred) const;
-  bool InRangeAndSight(Side side, const EngagementUnit& me, const EngagementUnit& enemy) const;
+  void UpdateStatus(double t_s, std::vector<EngagementUnit>& robots, std::vector<EngagementUnit>& threats,
+                    SightCache* memo) const;
+  int ChooseTarget(Side side, int me, const std::vector<EngagementUnit>& mine,
+                   const std::vector<EngagementUnit>& enemies, int preferred, bool only_preferred,
+                   SightCache* memo) const;
+  bool InRangeAndSight(Side side, int me, const std::vector<EngagementUnit>& mine,
+                       const std::vector<EngagementUnit>& enemies, int enemy, SightCache* memo) const;
+  /// LineOfSight(from.p_W, to.p_W) for unit `from` of `side` and unit `to` of the other side.
+  bool Sight(Side side, int from, const EngagementUnit& from_unit, int to, const EngagementUnit& to_unit,
+             SightCache* memo) const;
 
   EngagementDef def_;
   const Geometry* geometry_;

@@ -60,8 +60,15 @@ struct KinematicPhysics::Impl {
     return j * nx + i;
   }
 
+  // Up to this many robots the robot–robot check loops over all of them
+  // (the same answer: robots outside the neighbouring cells are farther than
+  // any two radii) instead of rebuilding the grid every step.
+  static constexpr int kGridFrom = 24;
+  bool use_grid() const { return static_cast<int>(robots.size()) >= kGridFrom; }
+
   void BuildGrid() {
     const int n = static_cast<int>(robots.size());
+    if (n < kGridFrom) return;
     std::fill(cell_start.begin(), cell_start.end(), 0);
     for (int k = 0; k < n; ++k) {
       robot_cell[k] = CellOf(robots[k].pose.x, robots[k].pose.y);
@@ -76,6 +83,11 @@ struct KinematicPhysics::Impl {
 
   bool HitsRobot(int k, const planners::Pose2& p) const {
     const Robot& r = robots[k];
+    if (!use_grid()) {
+      for (int o = 0; o < static_cast<int>(robots.size()); ++o)
+        if (o != k && Blocks(r, p, robots[o])) return true;
+      return false;
+    }
     const int c = CellOf(p.x, p.y);
     const int ci = c % nx, cj = c / nx;
     for (int j = std::max(0, cj - 1); j <= std::min(ny - 1, cj + 1); ++j)
@@ -83,19 +95,22 @@ struct KinematicPhysics::Impl {
         const int cc = j * nx + i;
         for (int s = cell_start[cc]; s < cell_start[cc + 1]; ++s) {
           const int o = cell_items[s];
-          if (o == k) continue;
-          const Robot& q = robots[o];
-          const double dx = p.x - q.pose.x, dy = p.y - q.pose.y;
-          const double rr = r.shape.radius_m + q.shape.radius_m;
-          const double d2 = dx * dx + dy * dy;
-          if (d2 >= rr * rr) continue;
-          // Moving apart from an overlap is allowed.
-          const double ox = r.pose.x - q.pose.x, oy = r.pose.y - q.pose.y;
-          if (d2 > ox * ox + oy * oy) continue;
-          if (Geometry::RobotsCollide(BasePose(p), r.shape, BasePose(q.pose), q.shape)) return true;
+          if (o != k && Blocks(r, p, robots[o])) return true;
         }
       }
     return false;
+  }
+
+  // Robot r moving to p collides with robot q.
+  static bool Blocks(const Robot& r, const planners::Pose2& p, const Robot& q) {
+    const double dx = p.x - q.pose.x, dy = p.y - q.pose.y;
+    const double rr = r.shape.radius_m + q.shape.radius_m;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= rr * rr) return false;
+    // Moving apart from an overlap is allowed.
+    const double ox = r.pose.x - q.pose.x, oy = r.pose.y - q.pose.y;
+    if (d2 > ox * ox + oy * oy) return false;
+    return Geometry::RobotsCollide(BasePose(p), r.shape, BasePose(q.pose), q.shape);
   }
 
   bool HitsObstacle(Robot& r, const planners::Pose2& p) {

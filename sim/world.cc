@@ -21,6 +21,7 @@ void World::Reset(std::uint64_t seed) {
 }
 
 void World::Build() {
+  sight_.Clear();
   const WorldDef& def = model_->def();
   generation_ = internal::NextGeneration();
   steps_ = 0;
@@ -119,7 +120,8 @@ void World::Engage() {
     for (size_t i = 0; i < robot_units_.size(); ++i) {
       robot_units_[i].p_W.head<2>() = physics_->ugv_xy(physics_->ugv(static_cast<int>(i)));
     }
-  const int destroyed = rules_->Step(time_s(), robot_units_, threat_units_, *kills_, &events_, robot_targets_);
+  const int destroyed =
+      rules_->Step(time_s(), robot_units_, threat_units_, *kills_, &events_, robot_targets_, {}, &sight_);
   if (destroyed == 0) return;
   for (size_t i = 0; i < robot_units_.size(); ++i)
     if (!robot_units_[i].status.S && physics_) physics_->SetCommand(physics_->ugv(static_cast<int>(i)), 0, 0);

@@ -207,6 +207,7 @@ class World {
   std::vector<EngagementEvent> events_;
   std::optional<planners::Rng> kill_rng_;
   const Engagement* rules_ = nullptr;  // engagement_ or options_.engagement_rules
+  SightCache sight_;                    // rules_'s line-of-sight answers, step to step
   planners::Rng* kills_ = nullptr;     // kill_rng_ or options_.engagement_rng
 };
 

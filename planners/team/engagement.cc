@@ -337,6 +337,7 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
       m.t = Eigen::Vector2d(t, t + 1e6);
       m.x = Eigen::Vector2d::Constant(obs.ugvs[i].pose.x);
       m.y = Eigen::Vector2d::Constant(obs.ugvs[i].pose.y);
+      m.ComputeBounds();
       still.push_back(std::move(m));
     }
     for (VmcpsoProblem& p : problems) p.cost.teammates = still;

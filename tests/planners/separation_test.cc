@@ -118,6 +118,75 @@ TEST(SeparationRisk, MatchesTheHingeAtTheDistanceOfEachInstant) {
   EXPECT_EQ(SeparationRisk(p, crossing, 0.10), 0.0);
 }
 
+// Every sample evaluated, as (4.29)'s separation variant reads: the
+// reference SeparationRisk's skipping of provably far samples must match.
+double BruteForceSeparation(const VmcPath& p, const TeammatePath& m, double sep) {
+  const Eigen::Index M = p.dense_x.size();
+  const double t0 = p.t(0), T = p.t(p.t.size() - 1) - p.t(0);
+  double sum = 0.0;
+  for (Eigen::Index k = 0; k < M; ++k) {
+    const Eigen::Vector2d q = m.At(t0 + T * static_cast<double>(k) / static_cast<double>(M - 1));
+    const double d = std::max(1e-3, std::hypot(p.dense_x(k) - q.x(), p.dense_y(k) - q.y()));
+    sum += std::max(0.0, 1.0 / d - 1.0 / sep);
+  }
+  return sum;
+}
+
+TEST(SeparationRisk, SkippingFarSamplesGivesTheSumOfEverySampleBitForBit) {
+  const Lgl lgl = MakeLgl(8);
+  Rng rng(20261217);
+  auto U = [&](double a, double b) { return a + (b - a) * rng.Uniform(); };
+  int with_risk = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    // A wavy path in a 1 m square and a teammate that wanders through it,
+    // given as nodes or as dense samples, moving or standing still.
+    VmcGeometry g;
+    g.start = {U(-0.5, 0.5), U(-0.5, 0.5)};
+    g.goal = {U(-0.5, 0.5), U(-0.5, 0.5)};
+    g.reference = DefaultReferencePoint(g.start, g.goal);
+    Eigen::VectorXd lambda(lgl.N + 1);
+    for (int k = 0; k <= lgl.N; ++k) lambda(k) = (k == 0 || k == lgl.N) ? 1.0 : U(0.7, 1.3);
+    VmcPath p;
+    EvaluateVmcPath(lgl, g, lambda, U(2.0, 20.0), &p);
+    const Eigen::VectorXd ld = DenseInterpolation(lgl) * lambda;
+    EvaluateDensePositions(g, ld.data(), &p);
+    TeammatePath m;
+    const int nodes = 2 + static_cast<int>(U(0.0, 6.0));
+    m.t.resize(nodes);
+    m.x.resize(nodes);
+    m.y.resize(nodes);
+    double t = U(-5.0, 10.0);
+    const bool still = trial % 5 == 0;
+    for (int k = 0; k < nodes; ++k) {
+      m.t(k) = t;
+      t += U(0.1, 5.0);
+      m.x(k) = still ? 0.1 : U(-0.6, 0.6);
+      m.y(k) = still ? -0.05 : U(-0.6, 0.6);
+    }
+    if (trial % 2 == 1) {  // dense samples every 0.05 s of the node polyline
+      const int n = static_cast<int>(std::ceil((m.t(nodes - 1) - m.t(0)) / 0.05)) + 1;
+      m.dense_t0_s = m.t(0);
+      m.dense_dt_s = (m.t(nodes - 1) - m.t(0)) / (n - 1);
+      m.dense_x.resize(n);
+      m.dense_y.resize(n);
+      for (int i = 0; i < n; ++i) {
+        const double ti = m.t(0) + m.dense_dt_s * i;
+        Eigen::Index k = 1;
+        while (k < nodes - 1 && m.t(k) < ti) ++k;
+        const double a = std::clamp((ti - m.t(k - 1)) / (m.t(k) - m.t(k - 1)), 0.0, 1.0);
+        m.dense_x(i) = m.x(k - 1) + a * (m.x(k) - m.x(k - 1));
+        m.dense_y(i) = m.y(k - 1) + a * (m.y(k) - m.y(k - 1));
+      }
+    }
+    if (trial % 3 == 0) m.ComputeBounds();
+    const double sep = U(0.02, 0.3);
+    const double expected = BruteForceSeparation(p, m, sep);
+    with_risk += expected > 0.0;
+    EXPECT_EQ(SeparationRisk(p, m, sep), expected) << "trial " << trial;
+  }
+  EXPECT_GT(with_risk, 100);  // the cases exercise both near and far teammates
+}
+
 TEST(DenseObstacles, CatchAPathThatCutsAnObstacleBetweenItsNodes) {
   const Lgl lgl = MakeLgl(4);  // nodes at x = -1, -0.65, 0, 0.65, 1
   VmcGeometry g;
