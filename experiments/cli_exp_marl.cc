@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
@@ -34,19 +35,32 @@ namespace marl = planners::marl;
 
 const char* kUsage =
     "usage: mrsim exp marl --out DIR [--episodes N] [--heldout M] [--physics kinematic|bullet]\n"
-    "                      [--jobs N] [--seed S] [--mission-time T]\n"
+    "                      [--jobs N] [--seed S] [--mission-time T] [--batch B]\n"
+    "                      [--checkpoint-every K] [--weights-every E] [--resume]\n"
     "Learns the behaviour coordination of thesis Sect. 5.5 (Algorithm 11: cooperative GQ by\n"
     "diffusion over same-type robots) on N generated engagement scenarios (default 5000; episode n\n"
     "is `mrsim world generate --mission engagement --seed S+n-1`), then runs the learned greedy\n"
     "policy, rule, fixed:1 .. fixed:5 and random on M held-out scenarios (default 50; seeds\n"
-    "S+1000000+m). Writes DIR/weights.json (for `mrsim run --policy`), DIR/learning.csv (one row\n"
-    "per episode), DIR/heldout.json and heldout.md, and DIR/learning.png. --mission-time: overrides\n"
-    "the scenarios' T_m [s].\n"
-    "--jobs: threads for the held-out runs (training is sequential; results do not depend on it).\n"
+    "S+1000000+m). Writes DIR/weights.json (for `mrsim run --policy`), learning.csv (one row per\n"
+    "episode), weights.csv (phi_6..phi_10 of every robot every E-th SMDP step, default E = 10),\n"
+    "heldout.json and heldout.md, options_heldout0.csv (each robot's option per SMDP step on\n"
+    "held-out scenario 0 under the learned policy), checkpoint.json, and the plots\n"
+    "fig5_1_learning.png, fig5_2_weights.png, fig5_10_options.png.\n"
+    "--mission-time: overrides the scenarios' T_m [s].\n"
+    "--batch B: episodes run in batches of B, in parallel, each from the weights of the batch\n"
+    "start; their updates are then applied in episode order. B = 1 (default) is strictly\n"
+    "sequential. Results depend on B, never on --jobs (threads for the batches and the held-out\n"
+    "runs).\n"
+    "--checkpoint-every K: DIR/checkpoint.json after every K episodes (default 25) and at the end\n"
+    "of training. --resume: continue from it (same settings, --episodes at least the episodes\n"
+    "done; --heldout, --jobs, --checkpoint-every may differ); the outputs are the same as those of\n"
+    "an uninterrupted run.\n"
     "Default physics: kinematic.\n";
 
 constexpr std::uint64_t kHeldoutOffset = 1000000;
 constexpr std::uint64_t kExploreStream = 4000;
+/// weights.csv: phi_6 .. phi_10 of thesis Fig. 5.2 (1-based), entries 5..9 (docs/learning.md).
+constexpr int kFirstPlottedWeight = 5, kPlottedWeights = 5;
 
 struct Options {
   std::string out;
@@ -56,6 +70,10 @@ struct Options {
   std::uint64_t seed = 1;
   sim::PhysicsBackend physics = sim::PhysicsBackend::kKinematic;
   std::optional<double> mission_time_s;
+  int batch = 1;
+  int checkpoint_every = 25;
+  int weights_every = 10;
+  bool resume = false;
 };
 
 Options ParseArgs(const Args& args) {
@@ -77,12 +95,21 @@ Options ParseArgs(const Args& args) {
       o.physics = ParsePhysicsFlag("--physics", cur.Value());
     } else if (a == "--mission-time") {
       o.mission_time_s = cur.PositiveNumber(1e5);
+    } else if (a == "--batch") {
+      o.batch = cur.PositiveInt();
+    } else if (a == "--checkpoint-every") {
+      o.checkpoint_every = cur.PositiveInt();
+    } else if (a == "--weights-every") {
+      o.weights_every = cur.PositiveInt();
+    } else if (a == "--resume") {
+      o.resume = true;
     } else {
       throw InputError("exp marl: unknown argument " + a + "\n" + kUsage);
     }
   }
   if (o.out.empty()) throw InputError(std::string("exp marl needs --out DIR\n") + kUsage);
   if (o.heldout > 100000) throw InputError("--heldout: at most 100000");
+  if (o.batch > 1000) throw InputError("--batch: at most 1000");
   return o;
 }
 
@@ -96,77 +123,230 @@ struct Outcome {
   std::array<double, planners::team::kOptionCount> option_seconds{};  ///< Summed over the robots.
 };
 
+/// What the training results depend on: a resumed run must be given the same.
+json TrainingSettings(const Options& o, const marl::GqParams& gq, const marl::Exploration& explore) {
+  return {{"seed", o.seed},
+          {"physics", o.physics == sim::PhysicsBackend::kBullet ? "bullet" : "kinematic"},
+          {"mission_time_s", o.mission_time_s ? json(*o.mission_time_s) : json(nullptr)},
+          {"batch", o.batch},
+          {"weights_every", o.weights_every},
+          {"method", marl::MethodName(gq.method)},
+          {"gamma", gq.gamma},
+          {"alpha0", gq.alpha0},
+          {"kappa", gq.kappa},
+          {"eta", gq.eta},
+          {"epsilon0", explore.epsilon0},
+          {"epsilon_decay", explore.decay},
+          {"epsilon_min", explore.epsilon_min},
+          {"cooperation", "diffusion over same-type robots (5.51)"}};
+}
+
+/// Records the option every robot runs at every SMDP step (thesis Fig.
+/// 5.10) around another policy: one row per EndStep, 0 for a destroyed robot.
+class OptionTrace final : public planners::team::BehaviourPolicy {
+ public:
+  OptionTrace(planners::team::BehaviourPolicy* inner, int robots) : inner_(inner), option_(robots, 0), dead_(robots) {}
+  planners::team::Option Choose(int robot, const planners::team::RobotFeatures& f) override {
+    const planners::team::Option o = inner_->Choose(robot, f);
+    option_.at(robot) = static_cast<int>(o);
+    return o;
+  }
+  void Step(int robot, const planners::team::RobotFeatures& f, const planners::team::SmdpStep& s) override {
+    if (s.destroyed) dead_.at(robot) = true;
+    inner_->Step(robot, f, s);
+  }
+  void EndStep(double t_s) override {
+    inner_->EndStep(t_s);
+    char b[48];
+    std::snprintf(b, sizeof b, "%d,%.3f", steps_++, t_s);
+    csv_ << b;
+    for (size_t i = 0; i < option_.size(); ++i) csv_ << ',' << (dead_[i] ? 0 : option_[i]);
+    csv_ << '\n';
+  }
+  std::string name() const override { return inner_->name(); }
+  std::string Csv() const {
+    std::string head = "step,t_s";
+    for (size_t i = 0; i < option_.size(); ++i) head += ",robot" + std::to_string(i + 1);
+    return head + "\n" + csv_.str();
+  }
+
+ private:
+  planners::team::BehaviourPolicy* inner_;
+  std::vector<int> option_;
+  std::vector<bool> dead_;
+  int steps_ = 0;
+  std::ostringstream csv_;
+};
+
+/// One training episode on a copy of the learner at the batch start.
+struct TrainingEpisode {
+  std::unique_ptr<marl::TeamLearner> learner;
+  EngagementResult result;
+  marl::LearningStats stats;
+};
+
+TrainingEpisode RunTrainingEpisode(const Options& o, int n, const marl::TeamLearner& start) {
+  const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(n - 1);
+  const std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "training episode " + std::to_string(n));
+  std::vector<int> t;
+  for (const sim::UgvModel& u : model->ugvs()) t.push_back(u.def.type);
+  if (t != start.types())
+    throw sim::SimError("training scenario (seed " + std::to_string(seed) + "): robot types differ from episode 1's");
+  TrainingEpisode x;
+  x.learner = std::make_unique<marl::TeamLearner>(start);
+  EngagementSettings es;
+  es.seed = seed;
+  es.physics = o.physics;
+  es.behaviour = x.learner.get();
+  es.mission_time_s = o.mission_time_s;
+  EngagementEpisode ep(model, es);
+  x.learner->BeginEpisode(n, {ep.arena_diagonal_m(), ep.mission_time_s()},
+                          planners::Rng::Derive(o.seed, {kExploreStream, static_cast<std::uint64_t>(n)}).NextU64());
+  x.result = ep.Run();
+  x.stats = x.learner->EndEpisode();
+  return x;
+}
+
+std::string WeightsCsvHeader(int robots) {
+  std::string h = "step,episode,t_s";
+  for (int i = 1; i <= robots; ++i)
+    for (int k = kFirstPlottedWeight + 1; k <= kFirstPlottedWeight + kPlottedWeights; ++k)
+      h += ",r" + std::to_string(i) + "_phi" + std::to_string(k);
+  return h + "\n";
+}
+
+/// The settings that differ, "key: checkpoint X, this command Y; ...".
+std::string SettingsDiff(const json& checkpoint, const json& command) {
+  std::string d;
+  json keys = json::object();
+  for (const auto& [k, v] : checkpoint.items()) keys[k] = true;
+  for (const auto& [k, v] : command.items()) keys[k] = true;
+  for (const auto& [k, v] : keys.items()) {
+    const json a = checkpoint.value(k, json("(none)")), b = command.value(k, json("(none)"));
+    if (a != b) d += (d.empty() ? "" : "; ") + k + ": checkpoint " + a.dump() + ", this command " + b.dump();
+  }
+  return d;
+}
+
 }  // namespace
 
 int RunExpMarl(const Args& args) {
   const Options o = ParseArgs(args);
   std::filesystem::create_directories(o.out);
   const auto t0 = std::chrono::steady_clock::now();
-  marl::GqParams gq;
-  marl::Exploration explore;
+  const marl::GqParams gq;
+  const marl::Exploration explore;
+  const json settings = TrainingSettings(o, gq, explore);
+  const std::string checkpoint_path = o.out + "/checkpoint.json";
+  const std::string weights_part = o.out + "/weights.csv.part", weights_csv = o.out + "/weights.csv";
   std::unique_ptr<marl::TeamLearner> learner;
-  std::vector<int> types;
-  std::vector<std::string> names;
-  std::ostringstream csv;
-  csv << "episode,scenario_seed,epsilon,survival_rate,destruction_rate,sum,transitions,mean_abs_delta,reward_sum\n";
-  // Training: sequential, episode n's updates before episode n + 1 starts.
-  for (int n = 1; n <= o.episodes; ++n) {
-    const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(n - 1);
-    const std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "training episode " + std::to_string(n));
-    std::vector<int> t;
-    for (const sim::UgvModel& u : model->ugvs()) t.push_back(u.def.type);
-    if (!learner) {
-      types = t;
-      for (const sim::UgvModel& u : model->ugvs()) names.push_back(u.def.name);
-      learner = std::make_unique<marl::TeamLearner>(types, gq, explore);
-    } else if (t != types) {
-      throw sim::SimError("training scenario (seed " + std::to_string(seed) + "): robot types differ from episode 1's");
+  std::vector<std::string> names, rows;
+  long done = 0, smdp_steps = 0;
+  if (o.resume) {
+    if (!std::filesystem::exists(checkpoint_path))
+      throw InputError(checkpoint_path + ": no checkpoint to resume from (run without --resume first)");
+    const MarlCheckpoint c = ReadMarlCheckpoint(checkpoint_path);
+    const std::string diff = SettingsDiff(c.settings, settings);
+    if (!diff.empty()) throw InputError(checkpoint_path + ": written with other settings (" + diff + ")");
+    if (c.episodes_done > o.episodes)
+      throw InputError(checkpoint_path + ": " + std::to_string(c.episodes_done) + " episodes done, more than --episodes " +
+                       std::to_string(o.episodes));
+    std::vector<int> types;
+    for (const MarlCheckpoint::Robot& r : c.robots) types.push_back(r.type), names.push_back(r.name);
+    learner = std::make_unique<marl::TeamLearner>(types, gq, explore);
+    for (size_t i = 0; i < c.robots.size(); ++i) {
+      learner->learners().agent(static_cast<int>(i)).set_weights(c.robots[i].weights);
+      learner->learners().agent(static_cast<int>(i)).set_corrector(c.robots[i].corrector);
     }
-    EngagementSettings es;
-    es.seed = seed;
-    es.physics = o.physics;
-    es.behaviour = learner.get();
-    es.mission_time_s = o.mission_time_s;
-    EngagementEpisode ep(model, es);
-    learner->BeginEpisode(n, {ep.arena_diagonal_m(), ep.mission_time_s()},
-                          planners::Rng::Derive(o.seed, {kExploreStream, static_cast<std::uint64_t>(n)}).NextU64());
-    const EngagementResult r = ep.Run();
-    const marl::LearningStats st = learner->EndEpisode();
-    char line[320];
-    std::snprintf(line, sizeof line, "%d,%llu,%.6f,%.6f,%.6f,%.6f,%ld,%.9g,%.9g\n", n,
-                  static_cast<unsigned long long>(seed), learner->epsilon(), r.survival_rate, r.destruction_rate,
-                  r.survival_rate + r.destruction_rate, st.transitions, st.mean_abs_delta(), st.reward_sum);
-    csv << line;
-    if (n % 10 == 0 || n == o.episodes)
-      std::fprintf(stderr, "exp marl: episode %d / %d (survival %.2f, destruction %.2f, mean |delta| %.3g)\n", n,
-                   o.episodes, r.survival_rate, r.destruction_rate, st.mean_abs_delta());
+    done = c.episodes_done;
+    smdp_steps = c.smdp_steps;
+    rows = c.learning_rows;
+    // weights.csv so far: the partial file (or the finished one, if training
+    // had ended), cut back to the checkpoint's length.
+    if (!std::filesystem::exists(weights_part) && std::filesystem::exists(weights_csv))
+      std::filesystem::rename(weights_csv, weights_part);
+    if (!std::filesystem::exists(weights_part) || std::filesystem::file_size(weights_part) < c.weights_csv_bytes)
+      throw InputError(checkpoint_path + ": " + weights_part + " is missing or shorter than the checkpoint's " +
+                       std::to_string(c.weights_csv_bytes) + " bytes");
+    std::filesystem::resize_file(weights_part, c.weights_csv_bytes);
+  } else {
+    const std::shared_ptr<const sim::Model> first = CompileEngagementScenario(o.seed, "training episode 1");
+    std::vector<int> types;
+    for (const sim::UgvModel& u : first->ugvs()) types.push_back(u.def.type), names.push_back(u.def.name);
+    learner = std::make_unique<marl::TeamLearner>(types, gq, explore);
+    WriteFileAtomic(weights_part, WeightsCsvHeader(static_cast<int>(types.size())));
   }
-  WriteFileAtomic(o.out + "/learning.csv", csv.str());
+  const int robots = static_cast<int>(names.size());
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> wcsv(std::fopen(weights_part.c_str(), "ab"), &std::fclose);
+  if (!wcsv) throw sim::SimError(weights_part + ": cannot open for writing");
+  auto save_checkpoint = [&] {
+    if (std::fflush(wcsv.get()) != 0) throw sim::SimError(weights_part + ": write failed");
+    MarlCheckpoint c;
+    c.settings = settings;
+    c.episodes_done = done;
+    c.smdp_steps = smdp_steps;
+    for (int i = 0; i < robots; ++i)
+      c.robots.push_back({names[i], learner->types()[i], learner->learners().agent(i).weights(),
+                          learner->learners().agent(i).corrector()});
+    c.learning_rows = rows;
+    c.weights_csv_bytes = static_cast<std::uint64_t>(std::ftell(wcsv.get()));
+    WriteFileAtomic(checkpoint_path, MarlCheckpointText(c));
+  };
+  // Training: batches of B episodes (B = 1: strictly sequential), each from
+  // the weights at the batch start; updates applied in episode order.
+  while (done < o.episodes) {
+    const long first = done + 1, last = std::min<long>(o.episodes, (done / o.batch + 1) * o.batch);
+    std::vector<TrainingEpisode> batch(static_cast<size_t>(last - first + 1));
+    planners::ParallelFor(static_cast<long>(batch.size()), o.jobs, [&](long b, int) {
+      batch[b] = RunTrainingEpisode(o, static_cast<int>(first + b), *learner);
+    });
+    for (size_t b = 0; b < batch.size(); ++b) {
+      const int n = static_cast<int>(first + static_cast<long>(b));
+      const EngagementResult& r = batch[b].result;
+      const marl::LearningStats& st = batch[b].stats;
+      learner->Replay(batch[b].learner->rounds(), n, [&](const marl::LearningRound& round) {
+        if (++smdp_steps % o.weights_every != 0) return;
+        std::fprintf(wcsv.get(), "%ld,%d,%.3f", smdp_steps, n, round.t_s);
+        for (int i = 0; i < robots; ++i)
+          for (int k = 0; k < kPlottedWeights; ++k)
+            std::fprintf(wcsv.get(), ",%.6g", learner->learners().agent(i).weights()[kFirstPlottedWeight + k]);
+        std::fputc('\n', wcsv.get());
+      });
+      char line[320];
+      std::snprintf(line, sizeof line, "%d,%llu,%.6f,%.6f,%.6f,%.6f,%ld,%.9g,%.9g,%d", n,
+                    static_cast<unsigned long long>(o.seed + static_cast<std::uint64_t>(n - 1)),
+                    batch[b].learner->epsilon(), r.survival_rate, r.destruction_rate,
+                    r.survival_rate + r.destruction_rate, st.transitions, st.mean_abs_delta(), st.reward_sum, o.batch);
+      rows.push_back(line);
+      if (n % 10 == 0 || n == o.episodes)
+        std::fprintf(stderr, "exp marl: episode %d / %d (survival %.2f, destruction %.2f, mean |delta| %.3g)\n", n,
+                     o.episodes, r.survival_rate, r.destruction_rate, st.mean_abs_delta());
+    }
+    const long before = done;
+    done = last;
+    if (done / o.checkpoint_every > before / o.checkpoint_every || done == o.episodes) save_checkpoint();
+  }
+  wcsv.reset();
+  std::filesystem::rename(weights_part, weights_csv);
+  std::string csv =
+      "episode,scenario_seed,epsilon,survival_rate,destruction_rate,sum,transitions,mean_abs_delta,reward_sum,batch\n";
+  for (const std::string& r : rows) csv += r + "\n";
+  WriteFileAtomic(o.out + "/learning.csv", csv);
   const std::vector<Eigen::VectorXd> weights = learner->Weights();
-  std::vector<MarlRobotWeights> robots;
-  for (size_t i = 0; i < weights.size(); ++i) robots.push_back({names[i], types[i], weights[i]});
-  json training = {{"episodes", o.episodes},
-                   {"seed", o.seed},
-                   {"physics", o.physics == sim::PhysicsBackend::kBullet ? "bullet" : "kinematic"},
-                   {"mission_time_s", o.mission_time_s ? json(*o.mission_time_s) : json(nullptr)},
-                   {"method", marl::MethodName(gq.method)},
-                   {"gamma", gq.gamma},
-                   {"alpha0", gq.alpha0},
-                   {"kappa", gq.kappa},
-                   {"eta", gq.eta},
-                   {"epsilon0", explore.epsilon0},
-                   {"epsilon_decay", explore.decay},
-                   {"epsilon_min", explore.epsilon_min},
-                   {"cooperation", "diffusion over same-type robots (5.51)"}};
+  std::vector<MarlRobotWeights> robot_weights;
+  for (int i = 0; i < robots; ++i) robot_weights.push_back({names[i], learner->types()[i], weights[i]});
+  json training = settings;
+  training["episodes"] = o.episodes;
   json extra = {{"training", training},
                 {"scaling", "distances / the arena diagonal, elapsed time / T_m of the world run"}};
-  WriteFileAtomic(o.out + "/weights.json", MarlWeightsJson(robots, extra).dump(1) + "\n");
+  WriteFileAtomic(o.out + "/weights.json", MarlWeightsJson(robot_weights, extra).dump(1) + "\n");
   const double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // Held-out: every (scenario, policy) pair is independent.
   const std::vector<std::string> policies{"learned", "rule", "fixed:1", "fixed:2", "fixed:3", "fixed:4", "fixed:5", "random"};
   const int np = static_cast<int>(policies.size());
   std::vector<std::vector<Outcome>> out(np, std::vector<Outcome>(o.heldout));
+  std::string options_csv;
   planners::ParallelFor(static_cast<long>(o.heldout) * np, o.jobs, [&](long k, int) {
     const int m = static_cast<int>(k / np), p = static_cast<int>(k % np);
     const std::uint64_t seed = o.seed + kHeldoutOffset + static_cast<std::uint64_t>(m);
@@ -177,6 +357,7 @@ int RunExpMarl(const Args& args) {
     es.mission_time_s = o.mission_time_s;
     es.policy = p == 0 ? "rule" : policies[p];
     std::unique_ptr<marl::LearnedPolicy> learned;
+    std::unique_ptr<OptionTrace> trace;
     if (p == 0) {
       if (model->ugvs().size() != weights.size())
         throw sim::SimError("held-out scenario (seed " + std::to_string(seed) + "): robot count differs from training");
@@ -186,6 +367,7 @@ int RunExpMarl(const Args& args) {
           weights, marl::FeatureScaling{(def.arena_max_m - def.arena_min_m).norm(),
                                         o.mission_time_s.value_or(*def.mission.duration_s)});
       es.behaviour = learned.get();
+      if (m == 0) es.behaviour = (trace = std::make_unique<OptionTrace>(learned.get(), robots)).get();
     }
     EngagementEpisode ep(model, es);
     const EngagementResult r = ep.Run();
@@ -194,11 +376,23 @@ int RunExpMarl(const Args& args) {
     x.destruction = r.destruction_rate;
     for (const EngagementRobotResult& robot : r.robots)
       for (int q = 0; q < planners::team::kOptionCount; ++q) x.option_seconds[q] += robot.option_seconds[q];
+    if (trace) options_csv = trace->Csv();
   });
+  WriteFileAtomic(o.out + "/options_heldout0.csv", options_csv);
   json h;
   h["scenarios"] = o.heldout;
   h["scenario_seeds"] = {o.seed + kHeldoutOffset, o.seed + kHeldoutOffset + o.heldout - 1};
   h["training_episodes"] = o.episodes;
+  h["training_batch"] = o.batch;
+  // Diffusion (Fig. 5.2): how far apart same-type robots' weights ended.
+  h["same_type_relative_distance"] = json::array();
+  for (int a = 0; a < robots; ++a)
+    for (int b = a + 1; b < robots; ++b) {
+      if (learner->types()[a] != learner->types()[b]) continue;
+      const double na = weights[a].norm(), d = (weights[a] - weights[b]).norm();
+      h["same_type_relative_distance"].push_back(
+          {{"robots", {a + 1, b + 1}}, {"type", learner->types()[a]}, {"value", na > 0 ? d / na : (d > 0 ? 1.0 : 0.0)}});
+    }
   std::ostringstream table;
   table << "| policy | survival | destruction | sum |\n|---|---|---|---|\n";
   auto cell = [](const json& s) {
@@ -239,7 +433,12 @@ int RunExpMarl(const Args& args) {
   WriteFileAtomic(o.out + "/heldout.json", h.dump(2) + "\n");
   WriteFileAtomic(o.out + "/heldout.md", table.str());
   std::cout << table.str();
-  RunPlotScript("marl_learning.py", {o.out + "/learning.csv", o.out + "/learning.png"});
+  for (const json& d : h["same_type_relative_distance"])
+    std::printf("robots %d and %d (type %d): relative weight distance %.3g\n", d["robots"][0].get<int>(),
+                d["robots"][1].get<int>(), d["type"].get<int>(), d["value"].get<double>());
+  RunPlotScript("marl_learning.py", {o.out + "/fig5_1_learning.png", o.out + "/learning.csv"});
+  RunPlotScript("marl_weights.py", {weights_csv, o.out + "/fig5_2_weights.png"});
+  RunPlotScript("marl_options.py", {o.out + "/options_heldout0.csv", o.out + "/fig5_10_options.png"});
   std::printf("exp marl: %d training episodes in %.1f s, %d held-out scenarios x %d policies in %.1f s total\n",
               o.episodes, train_s, o.heldout, np,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

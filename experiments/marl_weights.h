@@ -6,6 +6,7 @@
 /// that `mrsim run --policy FILE.json` can check it is read the way it was
 /// written.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -32,5 +33,32 @@ std::vector<MarlRobotWeights> ReadMarlWeights(const std::string& path);
 
 /// Whether a --policy value names a weights file (ends in ".json").
 bool IsWeightsFile(const std::string& policy);
+
+/// The training state of `mrsim exp marl` after some episodes
+/// (checkpoint.json, docs/learning.md): enough to continue bit for bit.
+/// Nothing random needs saving: every episode's draws come from streams
+/// derived from the seed and the episode number, and epsilon_n, alpha_n,
+/// beta_n are functions of n.
+struct MarlCheckpoint {
+  nlohmann::json settings;  ///< What the results depend on; a resumed run must match it.
+  long episodes_done = 0;
+  long smdp_steps = 0;  ///< SMDP steps learned from so far (weights.csv's step counter).
+  struct Robot {
+    std::string name;
+    int type = 1;
+    Eigen::VectorXd weights, corrector;  ///< varphi_i and chi_i, kStateOptionSize each.
+  };
+  std::vector<Robot> robots;
+  std::vector<std::string> learning_rows;  ///< learning.csv's rows so far, without the header.
+  std::uint64_t weights_csv_bytes = 0;     ///< Length of the weights.csv written so far.
+};
+
+/// The checkpoint document: "format": "mrsim-marl-checkpoint", "version": 1,
+/// every double as a C99 hex float string (exact), and "checksum", an
+/// FNV-1a hash of the rest, so that a damaged file is refused.
+std::string MarlCheckpointText(const MarlCheckpoint& c);
+/// Reads and checks a checkpoint (format, version, checksum, sizes, finite
+/// numbers). Throws InputError naming the file and the field.
+MarlCheckpoint ReadMarlCheckpoint(const std::string& path);
 
 }  // namespace mrsim::experiments

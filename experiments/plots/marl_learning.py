@@ -1,16 +1,14 @@
 #!/usr/bin/env python3
 """Learning curves of `mrsim exp marl` (thesis Fig. 5.1): survival rate,
 destruction rate and their sum per training episode, with a moving average.
+With several learning.csv files (e.g. --batch 1 and --batch 2 runs) their
+moving averages are drawn side by side, labelled by the batch size.
 
-usage: marl_learning.py LEARNING.csv OUT.png
+usage: marl_learning.py OUT.png LEARNING.csv [MORE_LEARNING.csv ...]
 """
-import csv
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from marl_common import plt, read_rows, save
 
 
 def moving_average(xs, w):
@@ -24,25 +22,25 @@ def moving_average(xs, w):
 
 
 def main():
-    if len(sys.argv) != 3:
+    if len(sys.argv) < 3:
         sys.exit(__doc__)
-    rows = list(csv.DictReader(open(sys.argv[1])))
-    if not rows:
-        sys.exit("marl_learning.py: no episodes in " + sys.argv[1])
-    ep = [int(r["episode"]) for r in rows]
-    w = max(1, len(rows) // 20)
+    runs = []
+    for path in sys.argv[2:]:
+        runs.append((path, read_rows("marl_learning.py", path, "episodes")))
     fig, axes = plt.subplots(1, 3, figsize=(13, 4), sharex=True)
-    for ax, (key, label) in zip(axes, [("survival_rate", "survival rate"), ("destruction_rate", "destruction rate"),
-                                       ("sum", "sum")]):
-        ys = [float(r[key]) for r in rows]
-        ax.plot(ep, ys, ".", ms=2, alpha=0.4, label="episode")
-        ax.plot(ep, moving_average(ys, w), "-", lw=2, label=f"moving average ({w})")
-        ax.set_title(label)
-        ax.set_xlabel("episode")
+    for ax, (key, label) in zip(axes, [("survival_rate", "(a) survival rate"),
+                                       ("destruction_rate", "(b) destruction rate"), ("sum", "(c) sum")]):
+        for path, r in runs:
+            ep = [int(x["episode"]) for x in r]
+            ys = [float(x[key]) for x in r]
+            w = max(1, len(r) // 20)
+            name = "batch " + r[0].get("batch", "1") if len(runs) > 1 else "moving average"
+            if len(runs) == 1:
+                ax.plot(ep, ys, ".", ms=2, alpha=0.4, label="episode")
+            ax.plot(ep, moving_average(ys, w), "-", lw=2, label=f"{name} ({w} episodes)")
+        ax.set(title=label, xlabel="episode")
         ax.grid(alpha=0.3)
-    axes[0].legend()
-    fig.tight_layout()
-    fig.savefig(sys.argv[2], dpi=110)
+    save(fig, axes[0], sys.argv[1])
 
 
 if __name__ == "__main__":

@@ -29,6 +29,14 @@ void TeamLearner::BeginEpisode(long n, const FeatureScaling& scaling, std::uint6
   alive_.assign(N, true);
   dying_.assign(N, false);
   stats_ = LearningStats();
+  last_t_s_ = 0;
+  rounds_.clear();
+}
+
+bool LearningRound::any() const {
+  for (const std::optional<Experience>& e : experiences)
+    if (e) return true;
+  return false;
 }
 
 team::Option TeamLearner::Choose(int robot, const team::RobotFeatures& f) {
@@ -71,13 +79,33 @@ void TeamLearner::Step(int robot, const team::RobotFeatures& f, const team::Smdp
   }
 }
 
-void TeamLearner::EndStep(double) { Round(); }
+void TeamLearner::EndStep(double t_s) { Round(t_s); }
 
-void TeamLearner::Round() {
-  bool any = false;
+void TeamLearner::Apply(const LearningRound& round, long n) {
+  if (!round.any()) return;
+  // A robot destroyed in this step still reports its last transition; from
+  // the next round on nobody listens to it (Sect. 5.5).
+  if (cooperative_) {
+    const Eigen::MatrixXd w = SameTypeWeights(types_, round.alive);
+    gq_.SetMatrices(w, w);
+  }
+  gq_.Update(round.experiences, n);
+}
+
+void TeamLearner::Replay(const std::vector<LearningRound>& rounds, long n,
+                         const std::function<void(const LearningRound&)>& after) {
+  for (const LearningRound& r : rounds) {
+    if (r.experiences.size() != types_.size() || r.alive.size() != types_.size())
+      throw PlannerError("team learner: a round of another team size");
+    Apply(r, n);
+    if (after) after(r);
+  }
+}
+
+void TeamLearner::Round(double t_s) {
+  last_t_s_ = t_s;
   for (size_t i = 0; i < pending_.size(); ++i) {
     if (!pending_[i]) continue;
-    any = true;
     // |delta| at the robot's own weights, before the round (learning.csv).
     const Experience& e = *pending_[i];
     const GqLearner& g = gq_.agent(static_cast<int>(i));
@@ -86,15 +114,8 @@ void TeamLearner::Round() {
     stats_.sum_abs_delta += std::abs(delta);
     ++stats_.transitions;
   }
-  if (any) {
-    // A robot destroyed in this step still reports its last transition; from
-    // the next round on nobody listens to it (Sect. 5.5).
-    if (cooperative_) {
-      const Eigen::MatrixXd w = SameTypeWeights(types_, alive_);
-      gq_.SetMatrices(w, w);
-    }
-    gq_.Update(pending_, n_);
-  }
+  rounds_.push_back({t_s, pending_, alive_});
+  Apply(rounds_.back(), n_);
   for (size_t i = 0; i < pending_.size(); ++i) {
     pending_[i].reset();
     if (dying_[i]) alive_[i] = false;
@@ -102,9 +123,13 @@ void TeamLearner::Round() {
 }
 
 LearningStats TeamLearner::EndEpisode() {
+  bool any = false;
   for (size_t i = 0; i < records_.size(); ++i)
-    if (records_[i].started() && records_[i].steps() > 0) pending_[i] = records_[i].Transition(last_basis_[i], true);
-  Round();
+    if (records_[i].started() && records_[i].steps() > 0) {
+      pending_[i] = records_[i].Transition(last_basis_[i], true);
+      any = true;
+    }
+  if (any) Round(last_t_s_);  // else no round: rounds() holds the SMDP steps only
   records_.assign(records_.size(), OptionRecord());
   return stats_;
 }

@@ -9,6 +9,7 @@
 /// Decisions: docs/learning.md.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,6 +32,17 @@ struct LearningStats {
   double mean_abs_delta() const { return transitions > 0 ? sum_abs_delta / static_cast<double>(transitions) : 0.0; }
 };
 
+/// One learning round of an episode (one SMDP step, or the episode's end):
+/// each robot's transition of the step (nullopt: none) and which robots the
+/// round's (5.51) matrices connect (alive at the step's start). A round
+/// without any transition changes no weights.
+struct LearningRound {
+  double t_s = 0;
+  std::vector<std::optional<Experience>> experiences;
+  std::vector<bool> alive;
+  bool any() const;
+};
+
 class TeamLearner final : public team::BehaviourPolicy {
  public:
   /// One learner per robot, robot i of type types[i]; cooperative: (5.51)
@@ -50,13 +62,25 @@ class TeamLearner final : public team::BehaviourPolicy {
   void EndStep(double t_s) override;
   std::string name() const override { return "learning"; }
 
+  /// The rounds of the current episode so far, in order (cleared by
+  /// BeginEpisode).
+  const std::vector<LearningRound>& rounds() const { return rounds_; }
+  /// Applies `rounds` (e.g. those of an episode run by a copy of this
+  /// learner) with step index n >= 1, each exactly as the online round
+  /// would, and calls after(round) after each. Replaying an episode's rounds
+  /// on a learner equal to the one that ran it gives its weights bit for bit.
+  void Replay(const std::vector<LearningRound>& rounds, long n,
+              const std::function<void(const LearningRound&)>& after = {});
+
+  const std::vector<int>& types() const { return types_; }
   const DiffusionGq& learners() const { return gq_; }
   DiffusionGq& learners() { return gq_; }
   std::vector<Eigen::VectorXd> Weights() const;
   double epsilon() const { return epsilon_; }
 
  private:
-  void Round();
+  void Round(double t_s);
+  void Apply(const LearningRound& round, long n);
   std::vector<int> types_;
   bool cooperative_;
   Exploration exploration_;
@@ -70,6 +94,8 @@ class TeamLearner final : public team::BehaviourPolicy {
   std::vector<std::optional<Experience>> pending_;
   std::vector<bool> alive_, dying_;
   LearningStats stats_;
+  double last_t_s_ = 0;
+  std::vector<LearningRound> rounds_;
 };
 
 }  // namespace mrsim::planners::marl
