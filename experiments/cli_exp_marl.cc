@@ -242,6 +242,7 @@ int RunExpMarl(const Args& args) {
   std::unique_ptr<marl::TeamLearner> learner;
   std::vector<std::string> names, rows;
   long done = 0, smdp_steps = 0;
+  double last_t_s = 0;
   if (o.resume) {
     if (!std::filesystem::exists(checkpoint_path))
       throw InputError(checkpoint_path + ": no checkpoint to resume from (run without --resume first)");
@@ -260,6 +261,7 @@ int RunExpMarl(const Args& args) {
     }
     done = c.episodes_done;
     smdp_steps = c.smdp_steps;
+    last_t_s = c.last_t_s;
     rows = c.learning_rows;
     // weights.csv so far: the partial file (or the finished one, if training
     // had ended), cut back to the checkpoint's length.
@@ -285,12 +287,20 @@ int RunExpMarl(const Args& args) {
     c.settings = settings;
     c.episodes_done = done;
     c.smdp_steps = smdp_steps;
+    c.last_t_s = last_t_s;
     for (int i = 0; i < robots; ++i)
       c.robots.push_back({names[i], learner->types()[i], learner->learners().agent(i).weights(),
                           learner->learners().agent(i).corrector()});
     c.learning_rows = rows;
     c.weights_csv_bytes = static_cast<std::uint64_t>(std::ftell(wcsv.get()));
     WriteFileAtomic(checkpoint_path, MarlCheckpointText(c));
+  };
+  auto weights_row = [&](long episode) {
+    std::fprintf(wcsv.get(), "%ld,%ld,%.3f", smdp_steps, episode, last_t_s);
+    for (int i = 0; i < robots; ++i)
+      for (int k = 0; k < kPlottedWeights; ++k)
+        std::fprintf(wcsv.get(), ",%.6g", learner->learners().agent(i).weights()[kFirstPlottedWeight + k]);
+    std::fputc('\n', wcsv.get());
   };
   // Training: batches of B episodes (B = 1: strictly sequential), each from
   // the weights at the batch start; updates applied in episode order.
@@ -305,12 +315,8 @@ int RunExpMarl(const Args& args) {
       const EngagementResult& r = batch[b].result;
       const marl::LearningStats& st = batch[b].stats;
       learner->Replay(batch[b].learner->rounds(), n, [&](const marl::LearningRound& round) {
-        if (++smdp_steps % o.weights_every != 0) return;
-        std::fprintf(wcsv.get(), "%ld,%d,%.3f", smdp_steps, n, round.t_s);
-        for (int i = 0; i < robots; ++i)
-          for (int k = 0; k < kPlottedWeights; ++k)
-            std::fprintf(wcsv.get(), ",%.6g", learner->learners().agent(i).weights()[kFirstPlottedWeight + k]);
-        std::fputc('\n', wcsv.get());
+        last_t_s = round.t_s;
+        if (++smdp_steps % o.weights_every == 0) weights_row(n);
       });
       char line[320];
       std::snprintf(line, sizeof line, "%d,%llu,%.6f,%.6f,%.6f,%.6f,%ld,%.9g,%.9g,%d", n,
@@ -326,6 +332,9 @@ int RunExpMarl(const Args& args) {
     done = last;
     if (done / o.checkpoint_every > before / o.checkpoint_every || done == o.episodes) save_checkpoint();
   }
+  // weights.csv ends with the final weights (after the last checkpoint, so
+  // that a resumed run writes this row again).
+  if (smdp_steps % o.weights_every != 0) weights_row(done);
   wcsv.reset();
   std::filesystem::rename(weights_part, weights_csv);
   std::string csv =
@@ -436,9 +445,7 @@ int RunExpMarl(const Args& args) {
   for (const json& d : h["same_type_relative_distance"])
     std::printf("robots %d and %d (type %d): relative weight distance %.3g\n", d["robots"][0].get<int>(),
                 d["robots"][1].get<int>(), d["type"].get<int>(), d["value"].get<double>());
-  RunPlotScript("marl_learning.py", {o.out + "/fig5_1_learning.png", o.out + "/learning.csv"});
-  RunPlotScript("marl_weights.py", {weights_csv, o.out + "/fig5_2_weights.png"});
-  RunPlotScript("marl_options.py", {o.out + "/options_heldout0.csv", o.out + "/fig5_10_options.png"});
+  RunPlotScript("marl_figures.py", {o.out});
   std::printf("exp marl: %d training episodes in %.1f s, %d held-out scenarios x %d policies in %.1f s total\n",
               o.episodes, train_s, o.heldout, np,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -154,6 +154,7 @@ std::string MarlCheckpointText(const MarlCheckpoint& c) {
   j["settings"] = c.settings;
   j["episodes_done"] = c.episodes_done;
   j["smdp_steps"] = c.smdp_steps;
+  j["last_t_s"] = HexVector(Eigen::VectorXd::Constant(1, c.last_t_s))[0];
   j["robots"] = json::array();
   for (const MarlCheckpoint::Robot& r : c.robots)
     j["robots"].push_back(
@@ -178,6 +179,7 @@ MarlCheckpoint ReadMarlCheckpoint(const std::string& path) {
   if (!c.settings.is_object()) throw InputError(path + ": \"settings\" must be an object");
   c.episodes_done = NonNegativeInt(j, "episodes_done", path);
   c.smdp_steps = NonNegativeInt(j, "smdp_steps", path);
+  c.last_t_s = ParseExact(Field(j, "last_t_s", path), path + ": last_t_s");
   c.weights_csv_bytes = static_cast<std::uint64_t>(NonNegativeInt(j, "weights_csv_bytes", path));
   const json& robots = Field(j, "robots", path);
   if (!robots.is_array() || robots.empty()) throw InputError(path + ": \"robots\" must be a non-empty array");

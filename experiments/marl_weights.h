@@ -43,6 +43,7 @@ struct MarlCheckpoint {
   nlohmann::json settings;  ///< What the results depend on; a resumed run must match it.
   long episodes_done = 0;
   long smdp_steps = 0;  ///< SMDP steps learned from so far (weights.csv's step counter).
+  double last_t_s = 0;  ///< Mission time of the last of them.
   struct Robot {
     std::string name;
     int type = 1;

@@ -21,11 +21,9 @@ def moving_average(xs, w):
     return out
 
 
-def main():
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
+def plot(out, paths):
     runs = []
-    for path in sys.argv[2:]:
+    for path in paths:
         runs.append((path, read_rows("marl_learning.py", path, "episodes")))
     fig, axes = plt.subplots(1, 3, figsize=(13, 4), sharex=True)
     for ax, (key, label) in zip(axes, [("survival_rate", "(a) survival rate"),
@@ -40,7 +38,13 @@ def main():
             ax.plot(ep, moving_average(ys, w), "-", lw=2, label=f"{name} ({w} episodes)")
         ax.set(title=label, xlabel="episode")
         ax.grid(alpha=0.3)
-    save(fig, axes[0], sys.argv[1])
+    save(fig, axes[0], out)
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    plot(sys.argv[1], sys.argv[2:])
 
 
 if __name__ == "__main__":

@@ -12,10 +12,8 @@ from marl_common import plt, read_rows, save
 NAMES = ["destroyed", "engagement", "concealment", "move to target", "move to goal", "standby"]
 
 
-def main():
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    r = read_rows("marl_options.py", sys.argv[1], "SMDP steps")
+def plot(path, out):
+    r = read_rows("marl_options.py", path, "SMDP steps")
     robots = [c for c in r[0] if c.startswith("robot")]
     steps = [int(x["step"]) for x in r]
     fig, axes = plt.subplots(len(robots), 1, figsize=(8, 1.3 * len(robots) + 0.6), sharex=True, squeeze=False)
@@ -27,7 +25,13 @@ def main():
         ax.set_ylabel(c.replace("robot", "robot "), fontsize=8)
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("SMDP step k")
-    save(fig, None, sys.argv[2])
+    save(fig, None, out)
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    plot(sys.argv[1], sys.argv[2])
 
 
 if __name__ == "__main__":

@@ -12,10 +12,8 @@ import sys
 from marl_common import plt, read_rows, save
 
 
-def main():
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    r = read_rows("marl_weights.py", sys.argv[1], "SMDP steps")
+def plot(path, out):
+    r = read_rows("marl_weights.py", path, "SMDP steps")
     cols = [c for c in r[0] if re.fullmatch(r"r\d+_phi\d+", c)]
     robots = sorted({int(c[1:c.index("_")]) for c in cols})
     weights = sorted({int(c[c.index("phi") + 3:]) for c in cols})
@@ -28,7 +26,13 @@ def main():
             ax.plot(steps, ys, styles[j % len(styles)], color=f"C{j // 2}", lw=1, label=f"robot {i}")
         ax.set(title=f"$\\varphi_{{{k}}}$", xlabel="SMDP step k")
         ax.grid(alpha=0.3)
-    save(fig, axes[0], sys.argv[2])
+    save(fig, axes[0], out)
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    plot(sys.argv[1], sys.argv[2])
 
 
 if __name__ == "__main__":

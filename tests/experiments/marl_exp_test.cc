@@ -2,8 +2,13 @@
 // docs/learning.md): the team's SMDP step reports, `mrsim exp marl` and
 // `mrsim run --policy weights.json`.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -31,6 +36,13 @@ std::string Slurp(const fs::path& p) {
   ss << f.rdbuf();
   return ss.str();
 }
+
+// Every file `exp marl` writes.
+const char* const kOutputs[] = {"weights.json", "learning.csv", "weights.csv", "heldout.json", "heldout.md",
+                                "options_heldout0.csv", "checkpoint.json", "fig5_1_learning.png",
+                                "fig5_2_weights.png", "fig5_10_options.png"};
+// The files that must not depend on --jobs or on an interruption.
+const char* const kResults[] = {"weights.json", "learning.csv", "weights.csv", "heldout.json", "options_heldout0.csv"};
 
 // Wraps the rule policy and counts what the team reports.
 class Recorder final : public planners::team::BehaviourPolicy {
@@ -97,19 +109,21 @@ TEST(MarlExp, TeamReportsEveryLiveRobotEverySmdpStep) {
 TEST(MarlExp, SmallRunWritesItsFilesIndependentOfJobsAndItsWeightsRun) {
   const fs::path base = fs::path(::testing::TempDir()) / ("marl_exp_" + std::to_string(getpid()));
   fs::remove_all(base);
-  const std::string common = " --episodes 3 --heldout 2 --mission-time 6 --physics kinematic --seed 5";
+  // Batches of 2 episodes: run in parallel with --jobs 2, one after the other with --jobs 1.
+  const std::string common =
+      " --episodes 3 --heldout 1 --mission-time 4 --physics kinematic --seed 5 --batch 2 --weights-every 1";
   const test::CliRun a = Mrsim("exp marl --out " + (base / "j1").string() + common + " --jobs 1");
   ASSERT_EQ(a.code, 0) << a.err;
   const test::CliRun b = Mrsim("exp marl --out " + (base / "j2").string() + common + " --jobs 2");
   ASSERT_EQ(b.code, 0) << b.err;
-  for (const char* f : {"weights.json", "heldout.json", "learning.csv"}) {
-    ASSERT_TRUE(fs::exists(base / "j1" / f)) << f;
-    EXPECT_EQ(Slurp(base / "j1" / f), Slurp(base / "j2" / f)) << f;
-  }
+  for (const char* f : kOutputs) EXPECT_TRUE(fs::exists(base / "j1" / f)) << f;
+  for (const char* f : kResults) EXPECT_EQ(Slurp(base / "j1" / f), Slurp(base / "j2" / f)) << f;
+  EXPECT_FALSE(fs::exists(base / "j1" / "weights.csv.part"));
   // learning.csv: one row per episode; heldout.json: every policy and the paired difference.
   const auto rows = test::ReadCsv(base / "j1" / "learning.csv");
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[2].at("episode"), "3");
+  EXPECT_EQ(rows[2].at("batch"), "2");
   EXPECT_GT(std::stol(rows[0].at("transitions")), 0);
   const nlohmann::json h = nlohmann::json::parse(Slurp(base / "j1" / "heldout.json"));
   for (const char* p : {"learned", "rule", "fixed:1", "fixed:5", "random"}) {
@@ -126,6 +140,29 @@ TEST(MarlExp, SmallRunWritesItsFilesIndependentOfJobsAndItsWeightsRun) {
   ASSERT_EQ(w.size(), 6u);
   EXPECT_GT(w[0].weights.lpNorm<Eigen::Infinity>(), 0);
   EXPECT_EQ(w[0].weights, w[1].weights);  // same type, (5.51)
+  ASSERT_EQ(h["same_type_relative_distance"].size(), 3u);
+  EXPECT_EQ(h["same_type_relative_distance"][0]["robots"], nlohmann::json({1, 2}));
+  EXPECT_EQ(h["same_type_relative_distance"][0]["value"].get<double>(), 0.0);
+  // weights.csv: one row per SMDP step (--weights-every 1), the last one
+  // with weights 6..10 (1-based) of every robot's final weights.
+  const auto steps = test::ReadCsv(base / "j1" / "weights.csv");
+  ASSERT_GT(steps.size(), 3u);
+  for (size_t k = 0; k < steps.size(); ++k) ASSERT_EQ(steps[k].at("step"), std::to_string(k + 1));
+  for (int i = 0; i < 6; ++i)
+    for (int j = 6; j <= 10; ++j) {
+      const double x = w[i].weights[j - 1];
+      EXPECT_NEAR(std::stod(steps.back().at("r" + std::to_string(i + 1) + "_phi" + std::to_string(j))), x,
+                  1e-5 * std::abs(x) + 1e-300)
+          << i << " " << j;
+    }
+  // options_heldout0.csv: six robots, options 0 (destroyed) .. 5.
+  const auto options = test::ReadCsv(base / "j1" / "options_heldout0.csv");
+  ASSERT_GT(options.size(), 5u);
+  for (const auto& row : options)
+    for (int i = 1; i <= 6; ++i) {
+      const int o = std::stoi(row.at("robot" + std::to_string(i)));
+      EXPECT_TRUE(o >= 0 && o <= 5) << o;
+    }
 
   const test::CliRun run = Mrsim("run " + kWorld + " --physics kinematic --policy " + (base / "j1" / "weights.json").string() +
                                  " --out " + (base / "run").string());
@@ -163,6 +200,84 @@ TEST(MarlExp, SmallRunWritesItsFilesIndependentOfJobsAndItsWeightsRun) {
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("missing.json"), std::string::npos);
   fs::remove_all(base);
+}
+
+// A run killed with SIGKILL during training and resumed from its checkpoint
+// writes the same files as an uninterrupted run; a resume with other
+// settings, a damaged or a missing checkpoint is refused (exit 2, naming it).
+TEST(MarlExp, KilledRunResumesToTheSameFiles) {
+  const fs::path base = fs::path(::testing::TempDir()) / ("marl_resume_" + std::to_string(getpid()));
+  fs::remove_all(base);
+  const std::string common =
+      " --episodes 8 --heldout 1 --mission-time 4 --physics kinematic --seed 3 --weights-every 1 --checkpoint-every 2";
+  const test::CliRun whole = Mrsim("exp marl --out " + (base / "whole").string() + common + " --jobs 1");
+  ASSERT_EQ(whole.code, 0) << whole.err;
+
+  const fs::path cut = base / "cut";
+  const std::string bin = std::string(MRSIM_BINARY_DIR) + "/mrsim";
+  const std::string args = "exp marl --out " + cut.string() + common + " --jobs 1";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) _exit(127);
+    execl("/bin/sh", "sh", "-c", ("exec " + bin + " " + args).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it as soon as its first checkpoint (episode 2 of 8) is there.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(cut / "checkpoint.json") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  kill(pid, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
+  EXPECT_FALSE(fs::exists(cut / "weights.json"));
+  const nlohmann::json ck = nlohmann::json::parse(Slurp(cut / "checkpoint.json"));
+  EXPECT_GE(ck["episodes_done"].get<int>(), 2);
+  EXPECT_LT(ck["episodes_done"].get<int>(), 8);
+
+  // Refusals first (they leave the checkpoint alone).
+  const std::string ck_path = (cut / "checkpoint.json").string();
+  const test::CliRun other = Mrsim("exp marl --out " + cut.string() + common + " --batch 2 --resume");
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find(ck_path), std::string::npos) << other.err;
+  EXPECT_NE(other.err.find("batch"), std::string::npos) << other.err;
+  const test::CliRun none = Mrsim("exp marl --out " + (base / "empty").string() + common + " --resume");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find((base / "empty" / "checkpoint.json").string()), std::string::npos) << none.err;
+  const std::string good = Slurp(cut / "checkpoint.json");
+  std::string flipped = good;
+  const size_t at = flipped.find("0x1.");
+  ASSERT_NE(at, std::string::npos);
+  flipped[at + 4] = flipped[at + 4] == '8' ? '9' : '8';  // one weight changed
+  for (const std::string& damaged : {flipped, good.substr(0, good.size() / 2)}) {
+    fs::create_directories(base / "damaged");
+    std::ofstream(base / "damaged" / "checkpoint.json") << damaged;
+    const test::CliRun r = Mrsim("exp marl --out " + (base / "damaged").string() + common + " --resume");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find((base / "damaged" / "checkpoint.json").string()), std::string::npos) << r.err;
+  }
+
+  const test::CliRun resumed = Mrsim(args + " --jobs 2 --resume");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  for (const char* f : kOutputs) EXPECT_TRUE(fs::exists(cut / f)) << f;
+  for (const char* f : kResults) EXPECT_EQ(Slurp(base / "whole" / f), Slurp(cut / f)) << f;
+  EXPECT_EQ(test::ReadCsv(cut / "learning.csv").size(), 8u);
+  fs::remove_all(base);
+}
+
+// Bullet physics: a one-episode run completes and writes every file.
+TEST(MarlExp, BulletSmokeRun) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("marl_bullet_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const test::CliRun r =
+      Mrsim("exp marl --out " + dir.string() + " --episodes 1 --heldout 1 --mission-time 3 --physics bullet --jobs 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : kOutputs) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  const nlohmann::json w = nlohmann::json::parse(Slurp(dir / "weights.json"));
+  EXPECT_EQ(w["training"]["physics"], "bullet");
+  EXPECT_EQ(test::ReadCsv(dir / "learning.csv").size(), 1u);
+  fs::remove_all(dir);
 }
 
 }  // namespace

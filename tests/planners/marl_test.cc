@@ -21,6 +21,7 @@
 #include "planners/marl/features.h"
 #include "planners/marl/gq.h"
 #include "planners/marl/learned_policy.h"
+#include "planners/marl/team_learner.h"
 #include "planners/rng.h"
 
 namespace mrsim::planners::marl {
@@ -717,6 +718,94 @@ TEST(MarlPolicy, LearnsNearAndFarOnTheFullBasis) {
   }
   std::printf("full basis: %d of %d clear-cut decisions right\n", right, clear);
   EXPECT_GE(right, 0.9 * clear);
+}
+
+// ------------------------------------------------ team learner (Algorithm 11)
+
+// Two robots of one type, both choose at step 0 (greedy, zero weights: option
+// 0). Robot 1 is destroyed in step 1 (R = r4 + r5 = -10 - 5 exp(0), no threat,
+// no task, target = goal); robot 0's option runs on until the final report at
+// step 3 (R = -5 per step). Robot 1's interrupted option must still teach both
+// robots (a terminal transition, K = 1, in the round of step 1); from then on
+// nobody listens to robot 1 and its weights stay. Expected weights by hand:
+// round 1 (alpha_1 = 1, beta_1 = eta = 0.1, phi = [x, 0, ...]): each robot
+// adapts with c = 1/2 of delta = -15 and both combine to -7.5 phi, chi to
+// -0.75 phi; round 3: robot 0 alone, terminal, delta = -5 + 7.5 |x|^2,
+// varphi_0 = -7.5 phi + delta phi.
+TEST(MarlTeamLearner, DestroyedNeighbourAndEpisodeEndAreTerminalTransitions) {
+  const GqParams params;  // TDC, alpha_n = 1/n, eta = 0.1
+  TeamLearner learner({2, 2}, params, Exploration{0.0, 1.0, 0.0});
+  const TeamLearner start = learner;
+  const FeatureScaling scaling{3.0, 60.0};
+  learner.BeginEpisode(1, scaling, 9);
+  team::RobotFeatures f;
+  f.robot_type = 2;
+  team::SmdpStep s;
+  s.decision = true;
+  for (int i = 0; i < 2; ++i) {
+    learner.Step(i, f, s);
+    EXPECT_EQ(learner.Choose(i, f), team::Option::kEngagement);
+  }
+  learner.EndStep(0);
+  // Step 1: robot 1 destroyed.
+  team::SmdpStep go = s, dies = s;
+  go.t_s = dies.t_s = 0.5;
+  go.decision = false;
+  dies.destroyed = true;
+  team::RobotFeatures dead = f;
+  dead.alive = false;
+  learner.Step(0, f, go);
+  learner.Step(1, dead, dies);
+  learner.EndStep(0.5);
+  // Step 2: robot 1 no longer reports.
+  go.t_s = 1.0;
+  learner.Step(0, f, go);
+  learner.EndStep(1.0);
+  // Step 3: the final report.
+  go.t_s = 1.5;
+  go.final = go.decision = true;
+  learner.Step(0, f, go);
+  learner.EndStep(1.5);
+  const LearningStats st = learner.EndEpisode();
+  EXPECT_EQ(st.transitions, 2);
+
+  const std::vector<LearningRound>& rounds = learner.rounds();
+  ASSERT_EQ(rounds.size(), 4u);
+  ASSERT_TRUE(rounds[1].experiences[1].has_value());
+  EXPECT_FALSE(rounds[1].experiences[0].has_value());
+  EXPECT_TRUE(rounds[1].experiences[1]->terminal);
+  EXPECT_EQ(rounds[1].experiences[1]->steps, 1);
+  EXPECT_DOUBLE_EQ(rounds[1].experiences[1]->mean_reward, -15.0);
+  EXPECT_EQ(rounds[1].alive, (std::vector<bool>{true, true}));  // robot 1 still reports in its last step
+  EXPECT_FALSE(rounds[2].any());
+  EXPECT_EQ(rounds[3].alive, (std::vector<bool>{true, false}));
+  ASSERT_TRUE(rounds[3].experiences[0].has_value());
+  EXPECT_TRUE(rounds[3].experiences[0]->terminal);
+  EXPECT_EQ(rounds[3].experiences[0]->steps, 3);
+  EXPECT_DOUBLE_EQ(rounds[3].experiences[0]->mean_reward, -5.0);
+
+  const VectorXd x = RobotStateBasis(f, scaling);
+  VectorXd phi = VectorXd::Zero(kStateOptionSize);
+  phi.head(kStateBasisSize) = x;
+  const double delta = -5.0 + 7.5 * x.squaredNorm();
+  const std::vector<VectorXd> w = learner.Weights();
+  EXPECT_LT((w[1] - (-7.5 * phi)).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LT((w[0] - (-7.5 + delta) * phi).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LT((learner.learners().agent(1).corrector() - (-0.75 * phi)).lpNorm<Eigen::Infinity>(), 1e-12);
+
+  // Replaying the episode's rounds on a copy of the starting learner gives
+  // the same weights and correctors bit for bit (exp marl's --batch).
+  TeamLearner replayed = start;
+  int calls = 0;
+  replayed.Replay(rounds, 1, [&](const LearningRound&) { ++calls; });
+  EXPECT_EQ(calls, 4);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(replayed.learners().agent(i).weights(), learner.learners().agent(i).weights()) << i;
+    EXPECT_EQ(replayed.learners().agent(i).corrector(), learner.learners().agent(i).corrector()) << i;
+  }
+  // A round of another team size is refused.
+  TeamLearner three({1, 1, 1}, params, Exploration{});
+  EXPECT_THROW(three.Replay(rounds, 1), PlannerError);
 }
 
 }  // namespace
