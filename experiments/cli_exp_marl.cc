@@ -183,11 +183,14 @@ struct TrainingEpisode {
   std::unique_ptr<marl::TeamLearner> learner;
   EngagementResult result;
   marl::LearningStats stats;
+  double compile_s = 0, setup_s = 0;  ///< Wall time of the scenario compile and of the episode's construction.
 };
 
 TrainingEpisode RunTrainingEpisode(const Options& o, int n, const marl::TeamLearner& start) {
   const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(n - 1);
+  const auto t0 = std::chrono::steady_clock::now();
   const std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "training episode " + std::to_string(n));
+  const auto t1 = std::chrono::steady_clock::now();
   std::vector<int> t;
   for (const sim::UgvModel& u : model->ugvs()) t.push_back(u.def.type);
   if (t != start.types())
@@ -200,6 +203,8 @@ TrainingEpisode RunTrainingEpisode(const Options& o, int n, const marl::TeamLear
   es.behaviour = x.learner.get();
   es.mission_time_s = o.mission_time_s;
   EngagementEpisode ep(model, es);
+  x.compile_s = std::chrono::duration<double>(t1 - t0).count();
+  x.setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   x.learner->BeginEpisode(n, {ep.arena_diagonal_m(), ep.mission_time_s()},
                           planners::Rng::Derive(o.seed, {kExploreStream, static_cast<std::uint64_t>(n)}).NextU64());
   x.result = ep.Run();
@@ -324,9 +329,11 @@ int RunExpMarl(const Args& args) {
                     batch[b].learner->epsilon(), r.survival_rate, r.destruction_rate,
                     r.survival_rate + r.destruction_rate, st.transitions, st.mean_abs_delta(), st.reward_sum, o.batch);
       rows.push_back(line);
-      if (n % 10 == 0 || n == o.episodes)
-        std::fprintf(stderr, "exp marl: episode %d / %d (survival %.2f, destruction %.2f, mean |delta| %.3g)\n", n,
-                     o.episodes, r.survival_rate, r.destruction_rate, st.mean_abs_delta());
+      std::fprintf(stderr,
+                   "exp marl: episode %d / %d (survival %.2f, destruction %.2f, mean |delta| %.3g; wall: %.2f s "
+                   "compile, %.2f s setup, %.2f s run, of which %.2f s the team's planning)\n",
+                   n, o.episodes, r.survival_rate, r.destruction_rate, st.mean_abs_delta(), batch[b].compile_s,
+                   batch[b].setup_s, r.wall_time_s, r.planning_wall_s);
     }
     const long before = done;
     done = last;
