@@ -60,7 +60,8 @@ function(mrsim_target_options target)
   elseif(MRSIM_X86_64_V3)
     target_compile_options(${target} PRIVATE -march=x86-64-v3)
   endif()
-  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+  # Headers by full path from the repo root; installed under include/mrsim (cmake/install.cmake).
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/mrsim>)
 endfunction()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -68,9 +69,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(planners)
+add_subdirectory(planners_ompl)
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(experiments)
+include(cmake/install.cmake)
 
 if(MRSIM_BUILD_TESTS)
   enable_testing()

@@ -23,8 +23,10 @@ add_library(mrsim_experiments STATIC
   cli_exp_engagement.cc
   cli_exp_marl.cc
   marl_weights.cc
+  planner_support.cc
+  cli_exp_planner_arena.cc
 )
-target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
+target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_planners_ompl mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
 mrsim_target_options(mrsim_experiments)
 target_compile_definitions(mrsim_experiments PRIVATE
   MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -45,6 +45,8 @@ int RunExpMovingTarget(const Args& args);
 int RunExpEngagementBaselines(const Args& args);
 /// `mrsim exp marl` (cli_exp_marl.cc).
 int RunExpMarl(const Args& args);
+/// `mrsim exp planner-arena` (cli_exp_planner_arena.cc).
+int RunExpPlannerArena(const Args& args);
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

@@ -24,7 +24,9 @@ const char* kExpUsage =
     "  engagement-baselines --out DIR [--scenarios 200] [--jobs N] [--physics kinematic|bullet]\n"
     "                 rule, fixed and random behaviour policies on generated engagement scenarios\n"
     "  marl --out DIR [--episodes 5000] [--heldout 50] [--jobs N] [--physics kinematic|bullet]\n"
-    "                 learns the behaviour coordination (Algorithm 11), compares it on held-out scenarios\n";
+    "                 learns the behaviour coordination (Algorithm 11), compares it on held-out scenarios\n"
+    "  planner-arena --out DIR [--worlds 20] [--seeds 5] [--planners a,b,...] [--physics bullet|kinematic]\n"
+    "                 every registered planner on generated problems, planned and executed (docs/planners.md)\n";
 
 }  // namespace
 
@@ -43,6 +45,7 @@ int RunExpCommand(const Args& args) {
   if (name == "moving-target") return RunExpMovingTarget(rest);
   if (name == "engagement-baselines") return RunExpEngagementBaselines(rest);
   if (name == "marl") return RunExpMarl(rest);
+  if (name == "planner-arena") return RunExpPlannerArena(rest);
   throw InputError("exp: unknown experiment \"" + name + "\"\n" + kExpUsage);
 }
 

@@ -7,6 +7,7 @@
 #include "experiments/cli_args.h"
 #include "experiments/engagement_mission.h"
 #include "experiments/missions.h"
+#include "experiments/planner_support.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
 #include "sim/model.h"
@@ -25,9 +26,11 @@ RunArgs ParseArgs(const Args& args) {
       "usage: mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
       "                 [--snapshots T1,T2,...] [--no-refine-pairs] [--jobs N]\n"
       "                 [--policy rule|fixed:N|random|WEIGHTS.json] [--scoring-matrix FILE.json]\n"
+      "                 [--planner vmcpso|straight-line|ompl-rrtstar|ompl-bitstar]\n"
       "Rendezvous worlds: plans the mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
       "controller and writes DIR/summary.json and DIR/trajectory.csv (README). --jobs: planning threads\n"
-      "(default: the cores; the results do not depend on it).\n"
+      "(default: the cores; the results do not depend on it). --planner: each robot plans alone with that\n"
+      "planner instead (docs/planners.md); the same tracking and summary.\n"
       "Engagement worlds (threats, a goal and a duration, no rendezvous): the integrated mission of\n"
       "thesis Ch. 5 (README \"Engagement mission\"); --policy picks the behaviour policy (default rule;\n"
       "a weights.json of `mrsim exp marl`: the learned greedy policy (5.52)),\n"
@@ -54,6 +57,8 @@ RunArgs ParseArgs(const Args& args) {
       o.snapshots = cur.Times();
     } else if (a == "--policy") {
       ra.policy = cur.Value();
+    } else if (a == "--planner") {
+      o.planner = cur.Value();
     } else if (a == "--scoring-matrix") {
       ra.scoring_file = cur.Value();
     } else {
@@ -69,9 +74,12 @@ RunArgs ParseArgs(const Args& args) {
 int RunRunCommand(const Args& args) {
   const RunArgs ra = ParseArgs(args);
   const StationaryRendezvousRun& run = ra.run;
+  if (!run.planner.empty()) MakePlanner(DefaultPlannerRegistry(), run.planner, "--planner");  // exit 2 before any work
   const std::shared_ptr<const sim::Model> model = sim::Model::Load(run.world);
   if (model->ugvs().empty()) throw InputError(run.world + ": the world has no UGVs");
+  const bool stationary_only = !run.planner.empty();
   if (IsEngagementWorld(model->def())) {
+    if (stationary_only) throw InputError(run.world + ": --planner is for stationary rendezvous worlds");
     EngagementRun er;
     er.world = run.world;
     er.out = run.out;
@@ -89,6 +97,7 @@ int RunRunCommand(const Args& args) {
   bool moving = false;
   for (const sim::RendezvousDef& r : model->def().mission.rendezvous) moving = moving || r.velocity_mps.norm() > 0;
   if (!moving) return RunStationaryRendezvous(model, run);
+  if (stationary_only) throw InputError(run.world + ": --planner is for stationary rendezvous worlds (this target moves)");
   // A moving target: the GPP/LPP loop of Sect. 4.3.2 (as `mrsim exp
   // moving-target`), with this command's options.
   MovingTargetRun mt;

@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "planners/trajectory_planner.h"
 #include "sim/model.h"
 #include "sim/physics.h"
 
@@ -26,9 +27,16 @@ struct StationaryRendezvousRun {
   std::vector<double> snapshots;
   bool refine_pairs = true;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  /// A planner of `registry` by name (docs/planners.md) instead of
+  /// Dec-VMCPSO: each robot plans alone from its initial pose to its
+  /// stand-off point, and drives that path without re-planning. Empty: Dec-VMCPSO.
+  std::string planner;
+  const planners::PlannerRegistry* registry = nullptr;  ///< borrowed; null: DefaultPlannerRegistry()
 };
-/// Plans with Dec-VMCPSO, tracks, measures; writes summary.json,
-/// trajectory.csv and the video and snapshots asked for. Returns 0.
+/// Plans with Dec-VMCPSO (or `planner`), tracks, measures; writes summary.json,
+/// trajectory.csv and the video and snapshots asked for. Returns 0. A
+/// `planner` that fails for a robot (no path, or a path CheckTrajectory
+/// rejects) is an mrsim::Error of kind kRuntime naming the robot and why.
 int RunStationaryRendezvous(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run);
 
 /// The moving-target rendezvous (Sect. 4.3.2): `mrsim exp moving-target`,

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <numbers>
@@ -14,8 +15,10 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/missions.h"
+#include "experiments/planner_support.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
+#include "planners/team/path_tracking.h"
 #include "planners/team/rendezvous.h"
 #include "render/image.h"
 #include "render/recorder.h"
@@ -92,12 +95,68 @@ planners::team::RendezvousOptions TeamOptions(const StationaryRendezvousRun& run
   return ro;
 }
 
+// What the outputs read of a team's plans: Dec-VMCPSO's (DecVmcpsoPlans) or
+// a TrajectoryPlanner's time-stamped paths (TrackedPlans).
+class TeamPlans {
+ public:
+  virtual ~TeamPlans() = default;
+  virtual bool planned() const = 0;
+  /// The reference robot i tracks at time t.
+  virtual planners::DesiredState Desired(int i, double t) const = 0;
+  /// Robot i's planned path, 101 points from its start to its end.
+  virtual std::vector<Eigen::Vector3d> Polyline(int i) const = 0;
+  /// Where robot i's path ends.
+  virtual Eigen::Vector2d Goal(int i) const = 0;
+};
+
+class DecVmcpsoPlans final : public TeamPlans {
+ public:
+  explicit DecVmcpsoPlans(const planners::team::RendezvousTeam& team) : team_(team) {}
+  bool planned() const override { return !team_.plans().empty(); }
+  planners::DesiredState Desired(int i, double t) const override { return team_.Desired(i, t); }
+  std::vector<Eigen::Vector3d> Polyline(int i) const override {
+    const planners::PathReference ref(team_.plans()[i].info);
+    std::vector<Eigen::Vector3d> out;
+    for (int k = 0; k <= 100; ++k) {
+      const planners::DesiredState d = ref.At(ref.t0() + (ref.tf() - ref.t0()) * k / 100);
+      out.emplace_back(d.x, d.y, 0.002);
+    }
+    return out;
+  }
+  Eigen::Vector2d Goal(int i) const override { return team_.goal(i); }
+
+ private:
+  const planners::team::RendezvousTeam& team_;
+};
+
+class TrackedPlans final : public TeamPlans {
+ public:
+  TrackedPlans(const planners::team::PathTrackingTeam& team, std::vector<Eigen::Vector2d> goals)
+      : team_(team), goals_(std::move(goals)) {}
+  bool planned() const override { return true; }
+  planners::DesiredState Desired(int i, double t) const override { return team_.Desired(i, t); }
+  std::vector<Eigen::Vector3d> Polyline(int i) const override {
+    const planners::TimedPath& p = team_.robot(i).path;
+    std::vector<Eigen::Vector3d> out;
+    for (int k = 0; k <= 100; ++k) {
+      const planners::DesiredState d = p.At(p.t0() + (p.tf() - p.t0()) * k / 100);
+      out.emplace_back(d.x, d.y, 0.002);
+    }
+    return out;
+  }
+  Eigen::Vector2d Goal(int i) const override { return goals_[i]; }
+
+ private:
+  const planners::team::PathTrackingTeam& team_;
+  std::vector<Eigen::Vector2d> goals_;
+};
+
 // Trajectory rows, arrivals, trails, video frames and snapshots; done when
 // every robot has arrived and every snapshot is taken.
 class RendezvousOutputs final : public sim::EpisodeObserver {
  public:
   RendezvousOutputs(const sim::Model& model, const StationaryRendezvousRun& run, const Mission& mission,
-                    const planners::team::RendezvousTeam& team, double arrival_radius_m)
+                    const TeamPlans& team, double arrival_radius_m)
       : run_(run), mission_(mission), team_(team), pending_(run.snapshots) {
     const int n = static_cast<int>(mission.names.size());
     arrivals_.assign(n, ArrivalDetector(arrival_radius_m));
@@ -119,8 +178,8 @@ class RendezvousOutputs final : public sim::EpisodeObserver {
     for (size_t i = 0; i < f.ugvs.size(); ++i) {
       const planners::Pose2& p = f.ugvs[i].pose;
       trails_[i].emplace_back(p.x, p.y, 0.002);
-      const planners::DesiredState d = team_.plans().empty() ? planners::DesiredState{p.x, p.y, p.theta, 0, 0}
-                                                             : team_.Desired(static_cast<int>(i), t);
+      const planners::DesiredState d = !team_.planned() ? planners::DesiredState{p.x, p.y, p.theta, 0, 0}
+                                                        : team_.Desired(static_cast<int>(i), t);
       char row[256];
       std::snprintf(row, sizeof row, "%.3f,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", t,
                     mission_.names[i].c_str(), p.x, p.y, p.theta, f.ugvs[i].v_mps, f.ugvs[i].w_radps, d.x, d.y, d.theta);
@@ -153,13 +212,9 @@ class RendezvousOutputs final : public sim::EpisodeObserver {
     render::SceneState s = render::SceneFromWorld(world);
     for (size_t i = 0; i < trails_.size(); ++i) {
       const render::Rgba c = render::RobotColor(static_cast<int>(i));
-      if (!team_.plans().empty()) {
-        const planners::PathReference ref(team_.plans()[i].info);
+      if (team_.planned()) {
         render::Polyline plan;
-        for (int k = 0; k <= 100; ++k) {
-          const planners::DesiredState d = ref.At(ref.t0() + (ref.tf() - ref.t0()) * k / 100);
-          plan.points_m.emplace_back(d.x, d.y, 0.002);
-        }
+        plan.points_m = team_.Polyline(static_cast<int>(i));
         plan.color = {c.r, c.g, c.b, 0.7f};
         plan.dashed = true;
         s.polylines.push_back(plan);
@@ -169,7 +224,7 @@ class RendezvousOutputs final : public sim::EpisodeObserver {
       trail.color = c;
       s.polylines.push_back(trail);
       render::Marker m;
-      m.p_m = Eigen::Vector3d(team_.goal(static_cast<int>(i)).x(), team_.goal(static_cast<int>(i)).y(), 0.003);
+      m.p_m = Eigen::Vector3d(team_.Goal(static_cast<int>(i)).x(), team_.Goal(static_cast<int>(i)).y(), 0.003);
       m.shape = render::MarkerShape::kTriangle;
       m.color = c;
       m.filled = false;
@@ -182,7 +237,7 @@ class RendezvousOutputs final : public sim::EpisodeObserver {
 
   const StationaryRendezvousRun& run_;
   const Mission& mission_;
-  const planners::team::RendezvousTeam& team_;
+  const TeamPlans& team_;
   std::vector<double> pending_;
   std::vector<ArrivalDetector> arrivals_;
   std::vector<std::vector<Eigen::Vector3d>> trails_;
@@ -192,10 +247,10 @@ class RendezvousOutputs final : public sim::EpisodeObserver {
 };
 
 // One robot's summary entry: planned and executed arrival, errors, safety.
+// planned: the arrival rule on the planned path; plan_t_err: the planner's own t_d - t_f.
 json RobotSummary(const std::string& name, const planners::team::RendezvousRobot& robot,
-                  const planners::PlanResult& plan, const ArrivalDetector& executed, const sim::RobotMetrics& metrics,
-                  double arrival_radius_m) {
-  const ArrivalDetector planned = PlannedArrival(planners::PathReference(plan.info), robot.target, arrival_radius_m);
+                  const ArrivalDetector& planned, std::optional<double> plan_t_err, const ArrivalDetector& executed,
+                  const sim::RobotMetrics& metrics) {
   const std::optional<double>& td = robot.arrival_time_s;
   const std::optional<double>& gd = robot.arrival_heading_rad;
   auto time_or_null = [](const ArrivalDetector& a) { return a.arrived() ? json(a.time_s()) : json(nullptr); };
@@ -209,7 +264,7 @@ json RobotSummary(const std::string& name, const planners::team::RendezvousRobot
   r["planned_arrival_time_s"] = time_or_null(planned);
   r["t_err_planned_s"] = t_err(planned);
   r["t_err_executed_s"] = t_err(executed);
-  r["t_err_plan_terminal_s"] = plan.t_err_s ? json(*plan.t_err_s) : json(nullptr);
+  r["t_err_plan_terminal_s"] = plan_t_err ? json(*plan_t_err) : json(nullptr);
   r["heading_err_planned_deg"] = heading_err(planned);
   r["heading_err_executed_deg"] = heading_err(executed);
   r["min_clearance_m"] = metrics.min_clearance_m;
@@ -219,30 +274,30 @@ json RobotSummary(const std::string& name, const planners::team::RendezvousRobot
   return r;
 }
 
-}  // namespace
-
-int RunStationaryRendezvous(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  const Mission mission = ReadMission(*model, run.world);
-  const planners::team::RendezvousOptions ro = TeamOptions(run);
-  // Obstacles for the planners: the model's signed-distance grid (sim/model.h).
-  planners::team::RendezvousTeam team(mission.robots, &model->planner_sdf(), ro, run.seed);
-  TimedPolicy timed(team);
-
+// Drives `policy` (whose plans `plans` shows) in the run's world, writes
+// trajectory.csv and summary.json: the common fields here, the team's from
+// team_fields after the episode, each robot's entry from
+// robot_summary(i, executed arrival, metrics).
+int DriveAndSummarize(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run,
+                      const Mission& mission, const planners::team::RendezvousOptions& ro,
+                      planners::team::TeamPolicy& policy, const TeamPlans& plans,
+                      std::chrono::steady_clock::time_point wall0, const std::function<void(json*)>& team_fields,
+                      const std::function<json(int, const ArrivalDetector&, const sim::RobotMetrics&)>& robot_summary) {
   sim::WorldOptions wo;
   wo.physics = run.physics;
   sim::World world(model, wo, run.seed);
   std::filesystem::create_directories(run.out);
-  RendezvousOutputs outputs(*model, run, mission, team, ro.arrival_radius_m);
+  RendezvousOutputs outputs(*model, run, mission, plans, ro.arrival_radius_m);
   sim::EpisodeOptions eo;
   eo.control_dt_s = 0.05;
   eo.duration_s = mission.duration_s;
   sim::EpisodeObserver* observers[] = {&outputs};
-  const sim::EpisodeResult er = sim::RunEpisode(world, timed, eo, observers);
+  const sim::EpisodeResult er = sim::RunEpisode(world, policy, eo, observers);
   outputs.Close();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
   json summary;
+  team_fields(&summary);
   summary["world"] = run.world;
   summary["seed"] = run.seed;
   summary["physics"] = sim::PhysicsBackendName(run.physics);
@@ -251,22 +306,100 @@ int RunStationaryRendezvous(const std::shared_ptr<const sim::Model>& model, cons
   summary["sim_time_s"] = er.end_time_s;
   summary["wall_time_s"] = wall;
   summary["real_time_factor"] = er.end_time_s / wall;
-  summary["replans"] = team.replans();
-  summary["refine_pairs"] = run.refine_pairs;
-  summary["planning_order"] = json::array();
-  for (int i : team.planning_order()) summary["planning_order"].push_back(mission.names[i]);
   summary["robots"] = json::array();
-  for (size_t i = 0; i < mission.names.size(); ++i) {
-    const planners::PlanResult& p = team.first_plans()[i];
-    json r = RobotSummary(mission.names[i], mission.robots[i], p, outputs.arrivals()[i], er.robots[i], ro.arrival_radius_m);
-    r["plan_time_ms"] = timed.first_call_ms();
-    r["plan_feasible"] = p.feasible();
-    summary["robots"].push_back(r);
-  }
+  for (size_t i = 0; i < mission.names.size(); ++i)
+    summary["robots"].push_back(robot_summary(static_cast<int>(i), outputs.arrivals()[i], er.robots[i]));
   WriteFileAtomic(run.out + "/trajectory.csv", outputs.csv());
   WriteFileAtomic(run.out + "/summary.json", summary.dump(2) + "\n");
   std::cout << summary.dump(2) << "\n";
   return 0;
+}
+
+// `mrsim run WORLD --planner NAME`: every robot plans alone with the named
+// TrajectoryPlanner from its initial pose to its stand-off point (t_d and
+// gamma_d of its <mrsim:arrival>), then the same tracking, arrival rule and
+// measurements as the Dec-VMCPSO team.
+int RunPlannedRendezvous(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const Mission mission = ReadMission(*model, run.world);
+  const planners::team::RendezvousOptions ro = TeamOptions(run);
+  const planners::PlannerRegistry fallback = run.registry ? planners::PlannerRegistry() : DefaultPlannerRegistry();
+  const planners::PlannerRegistry& registry = run.registry ? *run.registry : fallback;
+  std::unique_ptr<planners::TrajectoryPlanner> planner = MakePlanner(registry, run.planner, "--planner");
+  std::vector<planners::team::TrackedRobot> tracked;
+  std::vector<Eigen::Vector2d> goals;
+  double plan_ms = 0;
+  for (size_t i = 0; i < mission.robots.size(); ++i) {
+    const planners::team::RendezvousRobot& r = mission.robots[i];
+    const sim::UgvModel& ugv = model->ugvs()[i];
+    const planners::Pose2 start{ugv.def.pose.xyz_m.x(), ugv.def.pose.xyz_m.y(), ugv.def.pose.rpy_rad.z()};
+    Eigen::Vector2d goal = r.target;  // the stand-off point, as the Dec-VMCPSO team aims at
+    if (r.arrival_heading_rad)
+      goal -= ro.standoff_m * Eigen::Vector2d(std::cos(*r.arrival_heading_rad), std::sin(*r.arrival_heading_rad));
+    const std::uint64_t seed = planners::Rng::Derive(run.seed, {static_cast<std::uint64_t>(i)}).NextU64();
+    const planners::TrajectoryRequest request =
+        MakeTrajectoryRequest(*model, ugv, start, goal, r.arrival_time_s, r.arrival_heading_rad, seed);
+    TimedPlan tp = PlanTimed(*planner, request);
+    plan_ms += tp.plan_time_ms;
+    if (!tp.plan.ok) {
+      throw Error("planner \"" + run.planner + "\" failed for robot " + mission.names[i] + ": " + tp.plan.failure,
+                  Error::Kind::kRuntime);
+    }
+    tracked.push_back({std::move(tp.plan.path), r.target, {r.v_max_mps, r.w_max_radps}});
+    goals.push_back(goal);
+  }
+  planners::team::PathTrackingTeam team(tracked, ro.arrival_radius_m, ro.gains);
+  const TrackedPlans plans(team, goals);
+  auto team_fields = [&](json* summary) {
+    (*summary)["planner"] = run.planner;
+    (*summary)["replans"] = 0;
+    (*summary)["refine_pairs"] = false;
+    (*summary)["planning_order"] = mission.names;
+  };
+  return DriveAndSummarize(
+      model, run, mission, ro, team, plans, wall0, team_fields,
+      [&](int i, const ArrivalDetector& executed, const sim::RobotMetrics& metrics) {
+        const planners::TimedPath& path = team.robot(i).path;
+        const planners::team::RendezvousRobot& r = mission.robots[i];
+        std::optional<double> t_err;
+        if (r.arrival_time_s) t_err.emplace(r.arrival_time_s.value() - path.tf());
+        json j = RobotSummary(mission.names[i], r, PlannedArrival(path, r.target, ro.arrival_radius_m), t_err, executed,
+                              metrics);
+        j["plan_time_ms"] = plan_ms;
+        j["plan_feasible"] = true;  // CheckTrajectory passed
+        return j;
+      });
+}
+
+}  // namespace
+
+int RunStationaryRendezvous(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run) {
+  if (!run.planner.empty()) return RunPlannedRendezvous(model, run);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const Mission mission = ReadMission(*model, run.world);
+  const planners::team::RendezvousOptions ro = TeamOptions(run);
+  // Obstacles for the planners: the model's signed-distance grid (sim/model.h).
+  planners::team::RendezvousTeam team(mission.robots, &model->planner_sdf(), ro, run.seed);
+  TimedPolicy timed(team);
+  const DecVmcpsoPlans plans(team);
+  auto team_fields = [&](json* summary) {
+    (*summary)["replans"] = team.replans();
+    (*summary)["refine_pairs"] = run.refine_pairs;
+    (*summary)["planning_order"] = json::array();
+    for (int i : team.planning_order()) (*summary)["planning_order"].push_back(mission.names[i]);
+  };
+  return DriveAndSummarize(
+      model, run, mission, ro, timed, plans, wall0, team_fields,
+      [&](int i, const ArrivalDetector& executed, const sim::RobotMetrics& metrics) {
+        const planners::PlanResult& p = team.first_plans()[i];
+        const planners::team::RendezvousRobot& r = mission.robots[i];
+        json j = RobotSummary(mission.names[i], r,
+                              PlannedArrival(planners::PathReference(p.info), r.target, ro.arrival_radius_m), p.t_err_s,
+                              executed, metrics);
+        j["plan_time_ms"] = timed.first_call_ms();
+        j["plan_feasible"] = p.feasible();
+        return j;
+      });
 }
 
 }  // namespace mrsim::experiments

@@ -61,17 +61,31 @@ ArrivalDetector PlannedArrival(const planners::PathReference& ref, const Eigen::
   return PlannedArrival(ref, [&](double) { return target; }, radius, dt);
 }
 
-ArrivalDetector PlannedArrival(const planners::PathReference& ref,
-                               const std::function<Eigen::Vector2d(double)>& target_at, double radius, double dt) {
+namespace {
+// The arrival rule on any reference `at` sampled every dt from t0 to tf (+ one step).
+template <class Reference>
+ArrivalDetector PlannedArrivalOn(const Reference& at, double t0, double tf,
+                                 const std::function<Eigen::Vector2d(double)>& target_at, double radius, double dt) {
   ArrivalDetector a(radius);
-  const long steps = static_cast<long>(std::ceil((ref.tf() - ref.t0()) / dt)) + 1;
+  const long steps = static_cast<long>(std::ceil((tf - t0) / dt)) + 1;
   for (long k = 0; k <= steps && !a.arrived(); ++k) {
-    const double t = ref.t0() + k * dt;
-    const planners::DesiredState s = ref.At(t);
+    const double t = t0 + k * dt;
+    const planners::DesiredState s = at.At(t);
     const Eigen::Vector2d p = target_at(t);
     a.Update(t, std::hypot(s.x - p.x(), s.y - p.y()), s.theta);
   }
   return a;
+}
+}  // namespace
+
+ArrivalDetector PlannedArrival(const planners::PathReference& ref,
+                               const std::function<Eigen::Vector2d(double)>& target_at, double radius, double dt) {
+  return PlannedArrivalOn(ref, ref.t0(), ref.tf(), target_at, radius, dt);
+}
+
+ArrivalDetector PlannedArrival(const planners::TimedPath& path, const Eigen::Vector2d& target, double radius,
+                               double dt) {
+  return PlannedArrivalOn(path, path.t0(), path.tf(), [&](double) { return target; }, radius, dt);
 }
 
 namespace {

@@ -14,6 +14,7 @@
 
 #include "experiments/cli.h"
 #include "planners/tracking.h"
+#include "planners/trajectory_planner.h"
 #include "planners/team/policy.h"
 #include "sim/model.h"
 #include "sim/physics.h"
@@ -75,6 +76,9 @@ ArrivalDetector PlannedArrival(const planners::PathReference& ref, const Eigen::
 /// Same, for a target that moves: target_at(t) is its position at time t.
 ArrivalDetector PlannedArrival(const planners::PathReference& ref,
                                const std::function<Eigen::Vector2d(double)>& target_at, double radius_m,
+                               double dt_s = 1e-3);
+/// Same, on a time-stamped path of a TrajectoryPlanner (stationary target).
+ArrivalDetector PlannedArrival(const planners::TimedPath& path, const Eigen::Vector2d& target, double radius_m,
                                double dt_s = 1e-3);
 
 /// Sample mean, standard deviation (n - 1) and the normal-approximation

@@ -5,6 +5,7 @@ add_library(mrsim_planners STATIC
   clearance.cc
   vmc.cc
   vmcpso.cc
+  trajectory_planner.cc
   dec_vmcpso.cc
   tracking.cc
   cbba.cc
@@ -18,6 +19,7 @@ add_library(mrsim_planners STATIC
   team/epo_team.cc
   team/moving_target.cc
   team/rendezvous.cc
+  team/path_tracking.cc
   limit_cycle.cc
   threat_map.cc
   marl/features.cc

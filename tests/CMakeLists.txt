@@ -115,3 +115,19 @@ mrsim_add_test(marl_test planners/marl_test.cc planners/marl_rewards_test.cc)
 # marl`, `mrsim run --policy weights.json`.
 mrsim_add_test(marl_exp_test experiments/marl_exp_test.cc)
 add_dependencies(marl_exp_test mrsim)  # marl_exp_test runs the CLI
+# Trajectory planners behind one interface (docs/planners.md): the interface,
+# the built-ins, OMPL's planners, `mrsim run --planner`, `mrsim exp planner-arena`.
+mrsim_add_test(trajectory_planner_test
+  planners/trajectory_planner_test.cc
+  planners_ompl/ompl_planners_test.cc
+  experiments/planner_arena_test.cc
+)
+add_dependencies(trajectory_planner_test mrsim)  # planner_arena_test runs the CLI
+# The installed package: cmake --install into a temporary prefix, then the
+# outside project examples/custom_planner configured, built and run against it.
+add_test(NAME InstalledPackage.CustomPlannerExample
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/install_test -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -DCOMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -P ${PROJECT_SOURCE_DIR}/tests/install/custom_planner_example.cmake)
+set_tests_properties(InstalledPackage.CustomPlannerExample PROPERTIES TIMEOUT 900)

@@ -1,0 +1,160 @@
+#pragma once
+/// @file
+/// The single-robot trajectory planner interface (docs/planners.md): a
+/// request (start pose, goal, optional terminal time t_d and heading gamma_d,
+/// the robot's limits and the obstacle field) in, a time-stamped path out;
+/// a registry of planners by name; the check every returned path passes
+/// before a robot drives it; the time scaling shared by planners that
+/// produce a geometric path. VMCPSO (thesis Algorithm 5) and a straight-line
+/// baseline are the built-in planners; outside libraries (planners_ompl/,
+/// examples/custom_planner/) add their own to a registry.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "planners/clearance.h"
+#include "planners/tracking.h"
+#include "planners/vmcpso.h"
+
+namespace mrsim::planners {
+
+/// A unicycle's limits: |v| <= v_max, |w| <= w_max.
+struct PlannerLimits {
+  double v_max_mps = 0.13;
+  double w_max_radps = 2.356194490192345;  ///< 135 deg/s
+};
+
+/// One planning problem. Times are absolute (mission clock).
+struct TrajectoryRequest {
+  Pose2 start;              ///< measured pose at t0_s
+  double t0_s = 0.0;
+  Eigen::Vector2d goal{0, 0};
+  std::optional<double> arrival_time_s;       ///< t_d; absent: as early as possible
+  std::optional<double> arrival_heading_rad;  ///< gamma_d; absent: any heading
+  PlannerLimits limits;
+  /// Borrowed; null: no obstacles. Margin(x, y) >= 0 respects the safe distance.
+  const ClearanceField* obstacles = nullptr;
+  /// Workspace rectangle (sampling planners draw states in it).
+  Eigen::Vector2d bounds_min{-1, -1}, bounds_max{1, 1};
+  /// A path point whose Margin is below -body_tolerance_m puts the robot's
+  /// body into an obstacle (the field's safe distance minus the body radius):
+  /// CheckTrajectory rejects such a path.
+  double body_tolerance_m = 0.025;
+  std::uint64_t seed = 1;  ///< for stochastic planners
+};
+
+/// One sample of a time-stamped path.
+struct TimedState {
+  double t_s = 0, x_m = 0, y_m = 0, theta_rad = 0;
+  double v_mps = 0, w_radps = 0;  ///< feed-forward speed and turn rate from this sample on
+};
+
+/// A time-stamped path, samples in increasing time. At(t) interpolates
+/// linearly (the heading along the shorter arc); before the first sample it
+/// is the start at rest, after the last the end at rest.
+class TimedPath {
+ public:
+  TimedPath() = default;
+  explicit TimedPath(std::vector<TimedState> states) : states_(std::move(states)) {}
+  const std::vector<TimedState>& states() const { return states_; }
+  bool empty() const { return states_.empty(); }
+  double t0() const { return states_.front().t_s; }
+  double tf() const { return states_.back().t_s; }
+  DesiredState At(double t_s) const;
+  double Length() const;  ///< sum of the straight segments between samples [m]
+
+ private:
+  std::vector<TimedState> states_;
+};
+
+/// What a planner returns. A planner that finds nothing returns ok = false
+/// and says why; it throws only on a malformed request.
+struct TrajectoryPlan {
+  bool ok = false;
+  std::string failure;  ///< why not, when !ok
+  TimedPath path;
+};
+
+class TrajectoryPlanner {
+ public:
+  virtual ~TrajectoryPlanner() = default;
+  virtual TrajectoryPlan Plan(const TrajectoryRequest& request) = 0;
+};
+
+/// Planners by name. Factories make a fresh planner per use.
+class PlannerRegistry {
+ public:
+  using Factory = std::function<std::unique_ptr<TrajectoryPlanner>()>;
+  /// Throws PlannerError on an empty or duplicate name or an empty factory.
+  void Add(const std::string& name, const std::string& description, Factory factory);
+  bool Has(const std::string& name) const { return entries_.count(name) > 0; }
+  /// Throws PlannerError naming the registered planners when `name` is unknown.
+  std::unique_ptr<TrajectoryPlanner> Make(const std::string& name) const;
+  std::vector<std::string> Names() const;  ///< sorted
+  const std::string& Description(const std::string& name) const;
+
+ private:
+  struct Entry {
+    std::string description;
+    Factory factory;
+  };
+  std::map<std::string, Entry> entries_;
+};
+
+/// Adds "vmcpso" (VmcpsoTrajectoryPlanner with the rendezvous mission's
+/// settings) and "straight-line" (StraightLinePlanner).
+void RegisterBuiltinPlanners(PlannerRegistry* registry);
+
+/// Empty when `path` is drivable for `request`, else one sentence saying what
+/// is wrong and where: fewer than 2 samples, a non-finite value, times not
+/// increasing, a first sample not at the start or before t0, a last sample
+/// not at the goal, or a point (checked every 5 mm along the path) with the
+/// robot's body inside an obstacle (request.body_tolerance_m).
+std::string CheckTrajectory(const TrajectoryRequest& request, const TimedPath& path);
+
+/// planner.Plan(request), then CheckTrajectory; an exception other than a
+/// PlannerError (a plug-in's own failure) and a failed check become
+/// ok = false with the reason. A PlannerError (bad request) propagates.
+TrajectoryPlan PlanAndCheck(TrajectoryPlanner& planner, const TrajectoryRequest& request);
+
+/// Time scaling of a geometric path (poses in order, headings included):
+/// segment k lasts max(|ds_k| / v, |dtheta_k| / w_max), so turning on the
+/// spot is allowed; v = v_max when arrival_time_s is absent or not reachable
+/// (then the path arrives as early as it can), else the speed in (0, v_max]
+/// at which the path ends at arrival_time_s (bisection, 1e-9 relative).
+/// Throws PlannerError on fewer than 2 poses, non-finite values or limits <= 0.
+TimedPath TimeScalePath(const std::vector<Pose2>& poses, const PlannerLimits& limits, double t0_s,
+                        std::optional<double> arrival_time_s);
+
+/// VMCPSO (Algorithm 5) behind the interface: one swarm run per restart,
+/// the start heading as (the mrsim extension's) I_S term; the exact path
+/// reference sampled every sample_dt_s.
+class VmcpsoTrajectoryPlanner final : public TrajectoryPlanner {
+ public:
+  VmcpsoTrajectoryPlanner(VmcpsoOptions options, CostWeights weights, double sample_dt_s = 0.01);
+  TrajectoryPlan Plan(const TrajectoryRequest& request) override;
+  /// The VMCPSO result of the last Plan (for reports).
+  const PlanResult& last() const { return last_; }
+
+ private:
+  VmcpsoOptions options_;
+  CostWeights weights_;
+  double sample_dt_s_;
+  PlanResult last_;
+};
+
+/// Baseline: turn on the spot to face the goal, drive the straight line,
+/// time-scaled to arrive at t_d when that is feasible. Ignores obstacles
+/// and gamma_d (CheckTrajectory rejects its path when the line is blocked).
+class StraightLinePlanner final : public TrajectoryPlanner {
+ public:
+  TrajectoryPlan Plan(const TrajectoryRequest& request) override;
+};
+
+}  // namespace mrsim::planners

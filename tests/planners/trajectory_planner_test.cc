@@ -1,0 +1,179 @@
+#include "planners/trajectory_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "planners/error.h"
+#include "planners/team/path_tracking.h"
+
+namespace mrsim::planners {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TrajectoryRequest Request(Eigen::Vector2d goal) {
+  TrajectoryRequest r;
+  r.start = {0, 0, 0};
+  r.goal = goal;
+  r.limits = {0.1, 1.0};
+  r.bounds_min = {-2, -2};
+  r.bounds_max = {2, 2};
+  return r;
+}
+
+TEST(TimeScalePath, MinimumTimeAtVmaxAndTurnsOnTheSpotAtWmax) {
+  // A quarter turn on the spot (pi/2 at 1 rad/s), then 1 m at 0.1 m/s.
+  const TimedPath p = TimeScalePath({{0, 0, 0}, {0, 0, kPi / 2}, {0, 1, kPi / 2}}, {0.1, 1.0}, 2.0, std::nullopt);
+  ASSERT_EQ(p.states().size(), 3u);
+  EXPECT_DOUBLE_EQ(p.t0(), 2.0);
+  EXPECT_NEAR(p.states()[1].t_s, 2.0 + kPi / 2, 1e-12);
+  EXPECT_NEAR(p.tf(), 2.0 + kPi / 2 + 10.0, 1e-12);
+  EXPECT_NEAR(p.states()[0].w_radps, 1.0, 1e-12);
+  EXPECT_NEAR(p.states()[1].v_mps, 0.1, 1e-12);
+}
+
+TEST(TimeScalePath, ArrivesAtTheDesiredTimeWhenItIsLater) {
+  // 1 m, t_d = 20 s: the speed that takes 20 s is 0.05 m/s.
+  const TimedPath p = TimeScalePath({{0, 0, 0}, {0.5, 0, 0}, {1, 0, 0}}, {0.1, 1.0}, 0.0, 20.0);
+  EXPECT_NEAR(p.tf(), 20.0, 1e-6);
+  EXPECT_NEAR(p.states()[0].v_mps, 0.05, 1e-8);
+  // t_d earlier than the minimum time: the minimum time (10 s).
+  EXPECT_NEAR(TimeScalePath({{0, 0, 0}, {1, 0, 0}}, {0.1, 1.0}, 0.0, 5.0).tf(), 10.0, 1e-12);
+  EXPECT_THROW(TimeScalePath({{0, 0, 0}}, {0.1, 1.0}, 0.0, std::nullopt), PlannerError);
+}
+
+TEST(TimedPath, InterpolatesAndRestsOutsideItsSpan) {
+  const TimedPath p({{0, 0, 0, 0, 0.1, 0}, {10, 1, 0, 0, 0, 0}});
+  const DesiredState mid = p.At(2.5);
+  EXPECT_DOUBLE_EQ(mid.x, 0.25);
+  EXPECT_DOUBLE_EQ(mid.v, 0.1);
+  EXPECT_DOUBLE_EQ(p.At(-1).v, 0.0);
+  EXPECT_DOUBLE_EQ(p.At(20).x, 1.0);
+  EXPECT_DOUBLE_EQ(p.At(20).v, 0.0);
+  EXPECT_DOUBLE_EQ(p.Length(), 1.0);
+}
+
+TEST(CheckTrajectory, RejectsNonFiniteValuesTimeReversalsAndPathsThroughObstacles) {
+  SafeRadiusObstacles obstacles;
+  obstacles.Add({0.5, 0.0}, 0.1);  // safe radius 0.1 m around (0.5, 0)
+  TrajectoryRequest r = Request({1, 0});
+  r.obstacles = &obstacles;
+  r.body_tolerance_m = 0.025;
+  const TimedPath through({{0, 0, 0, 0, 0.1, 0}, {10, 1, 0, 0, 0, 0}});
+  const std::string why = CheckTrajectory(r, through);
+  // The first 5 mm probe more than 2.5 cm inside the safe radius: d < 0.075 m, so x > 0.425 m: x = 0.430 m at t = 4.3 s.
+  EXPECT_EQ(why, "the path passes through an obstacle at (0.430, 0.000) m, t = 4.300 s");
+  r.obstacles = nullptr;
+  EXPECT_EQ(CheckTrajectory(r, through), "");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(CheckTrajectory(r, TimedPath({{0, 0, 0, 0, 0, 0}, {1, nan, 0, 0, 0, 0}})).find("sample 1 has a non-finite"),
+            std::string::npos);
+  EXPECT_NE(CheckTrajectory(r, TimedPath({{0, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0}})).find("does not increase"),
+            std::string::npos);
+  EXPECT_NE(CheckTrajectory(r, TimedPath({{0, 0, 0, 0, 0, 0}, {1, 0.9, 0, 0, 0, 0}})).find("from the goal"),
+            std::string::npos);
+  EXPECT_NE(CheckTrajectory(r, TimedPath({{0, 0.5, 0, 0, 0, 0}, {1, 1, 0, 0, 0, 0}})).find("from the robot"),
+            std::string::npos);
+  EXPECT_NE(CheckTrajectory(r, TimedPath({{0, 0, 0, 0, 0, 0}})).find("1 samples"), std::string::npos);
+}
+
+class FixedPlanner final : public TrajectoryPlanner {
+ public:
+  explicit FixedPlanner(TimedPath p, bool throws = false) : p_(std::move(p)), throws_(throws) {}
+  TrajectoryPlan Plan(const TrajectoryRequest&) override {
+    if (throws_) throw std::runtime_error("out of memory in the plug-in");
+    return {true, "", p_};
+  }
+
+ private:
+  TimedPath p_;
+  bool throws_;
+};
+
+TEST(PlanAndCheck, TurnsBadPathsAndPlugInExceptionsIntoReportedFailures) {
+  const TrajectoryRequest r = Request({1, 0});
+  const double inf = std::numeric_limits<double>::infinity();
+  FixedPlanner bad(TimedPath({{0, 0, 0, 0, 0, 0}, {1, 1, 0, inf, 0, 0}}));
+  const TrajectoryPlan p = PlanAndCheck(bad, r);
+  EXPECT_FALSE(p.ok);
+  EXPECT_NE(p.failure.find("invalid path: sample 1 has a non-finite value"), std::string::npos) << p.failure;
+  FixedPlanner throws(TimedPath{}, true);
+  const TrajectoryPlan q = PlanAndCheck(throws, r);
+  EXPECT_FALSE(q.ok);
+  EXPECT_EQ(q.failure, "the planner failed: out of memory in the plug-in");
+  // A malformed request is the caller's error.
+  TrajectoryRequest bad_request = r;
+  bad_request.limits.v_max_mps = 0;
+  EXPECT_THROW(PlanAndCheck(bad, bad_request), PlannerError);
+}
+
+TEST(PlannerRegistry, MakesRegisteredPlannersAndNamesTheKnownOnesOtherwise) {
+  PlannerRegistry reg;
+  RegisterBuiltinPlanners(&reg);
+  EXPECT_EQ(reg.Names(), (std::vector<std::string>{"straight-line", "vmcpso"}));
+  EXPECT_NE(reg.Make("vmcpso"), nullptr);
+  try {
+    reg.Make("rrt");
+    FAIL();
+  } catch (const PlannerError& e) {
+    EXPECT_EQ(std::string(e.what()), "unknown planner \"rrt\"; registered planners: straight-line, vmcpso");
+  }
+  EXPECT_THROW(reg.Add("vmcpso", "again", [] { return std::make_unique<StraightLinePlanner>(); }), PlannerError);
+  EXPECT_THROW(reg.Add("x", "no factory", nullptr), PlannerError);
+}
+
+TEST(StraightLinePlanner, TurnsThenDrivesAndArrivesAtTd) {
+  TrajectoryRequest r = Request({0, 1});  // goal straight to the left: a quarter turn first
+  r.arrival_time_s = 30.0;
+  StraightLinePlanner planner;
+  const TrajectoryPlan p = PlanAndCheck(planner, r);
+  ASSERT_TRUE(p.ok) << p.failure;
+  EXPECT_NEAR(p.path.tf(), 30.0, 1e-6);
+  EXPECT_NEAR(p.path.states()[1].theta_rad, kPi / 2, 1e-12);
+  // Turn (pi/2 / 1 rad/s) then 1 m in the remaining time.
+  EXPECT_NEAR(p.path.states()[1].v_mps, 1.0 / (30.0 - kPi / 2), 1e-8);
+}
+
+TEST(VmcpsoTrajectoryPlanner, PlansAroundAnObstacleToTheGoal) {
+  SafeRadiusObstacles obstacles;
+  obstacles.Add({0.5, 0.02}, 0.12);
+  TrajectoryRequest r = Request({1, 0});
+  r.obstacles = &obstacles;
+  r.arrival_time_s = 15.0;
+  VmcpsoOptions o;
+  o.particles = 60;
+  o.iterations = 60;
+  VmcpsoTrajectoryPlanner planner(o, CostWeights{});
+  const TrajectoryPlan p = PlanAndCheck(planner, r);
+  ASSERT_TRUE(p.ok) << p.failure;
+  EXPECT_NEAR(p.path.states().back().x_m, 1.0, 1e-6);
+  double min_d = 1e9;
+  for (const TimedState& s : p.path.states()) min_d = std::min(min_d, std::hypot(s.x_m - 0.5, s.y_m - 0.02));
+  EXPECT_GT(min_d, 0.12 - 0.025);  // the body stays out of the obstacle
+}
+
+TEST(PathTrackingTeam, DrivesAPathAndStopsOnArrival) {
+  const TimedPath path = TimeScalePath({{0, 0, 0}, {1, 0, 0}}, {0.1, 1.0}, 0.0, std::nullopt);
+  team::PathTrackingTeam team({{path, {1, 0}, {0.1, 1.0}}}, 0.02);
+  team::Observation obs;
+  obs.ugvs.resize(1);
+  Pose2 pose{0, 0, 0};
+  for (int k = 0; k < 300 && !team.arrived(0); ++k) {
+    obs.t_s = 0.05 * k;
+    obs.ugvs[0].pose = pose;
+    const team::Commands u = team.Act(obs);
+    pose = IntegrateUnicycle(pose, u.ugvs[0].v_mps, u.ugvs[0].w_radps, 0.05);
+  }
+  ASSERT_TRUE(team.arrived(0));
+  EXPECT_NEAR(obs.t_s, 9.8, 0.2);  // 0.98 m at 0.1 m/s
+  obs.ugvs[0].pose = pose;
+  EXPECT_DOUBLE_EQ(team.Act(obs).ugvs[0].v_mps, 0.0);
+  EXPECT_THROW(team::PathTrackingTeam({}, 0.02), PlannerError);
+}
+
+}  // namespace
+}  // namespace mrsim::planners
