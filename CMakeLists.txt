@@ -63,6 +63,25 @@ function(mrsim_target_options target)
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()
 
+# The Python bindings (python/, docs/python.md): on by default when pybind11
+# and Debian's python3 with numpy are found; off in the sanitizer and fuzzing
+# builds (a sanitized module would need the sanitizer runtime preloaded into
+# python3).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "python3 the bindings are built for and tested with")
+endif()
+set(_mrsim_python_default OFF)
+if(NOT MRSIM_SANITIZE AND NOT MRSIM_FUZZ)
+  find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module NumPy)
+  if(Python_FOUND)
+    find_package(pybind11 2.10 CONFIG QUIET)
+    if(pybind11_FOUND)
+      set(_mrsim_python_default ON)
+    endif()
+  endif()
+endif()
+option(MRSIM_PYTHON "Build the pybind11 module into build/python/mrsim" ${_mrsim_python_default})
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
@@ -71,6 +90,13 @@ add_subdirectory(planners)
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(experiments)
+
+if(MRSIM_BUILD_TESTS)
+  enable_testing()
+endif()
+if(MRSIM_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(MRSIM_BUILD_TESTS)
   enable_testing()

@@ -105,4 +105,29 @@ CbbaInstance ParseCbbaInstance(const std::string& text, const std::string& sourc
 }
 
 
+nlohmann::json SolveCbbaInstance(const CbbaInstance& in) {
+  planners::Rng rng(in.seed);
+  const planners::CbbaResult r = planners::RunCbba(in.agents, in.tasks, in.settings, *in.network, rng);
+  auto ids = [&](const std::vector<int>& idx) {
+    nlohmann::json a = nlohmann::json::array();
+    for (int j : idx) a.push_back(in.tasks[j].id);
+    return a;
+  };
+  nlohmann::json out;
+  out["agents"] = nlohmann::json::array();
+  for (size_t i = 0; i < in.agents.size(); ++i) {
+    out["agents"].push_back(
+        {{"id", in.agents[i].id}, {"bundle", ids(r.bundles[i])}, {"path", ids(r.paths[i])}, {"score", r.scores[i]}});
+  }
+  out["winners"] = nlohmann::json::array();
+  for (int w : r.winners) out["winners"].push_back(w < 0 ? nlohmann::json(nullptr) : nlohmann::json(in.agents[w].id));
+  out["winning_bids"] = r.winning_bids;
+  out["rounds"] = r.rounds;
+  out["messages_sent"] = r.messages_sent;
+  out["converged"] = r.converged;
+  out["agreed"] = r.agreed;
+  out["total_score"] = r.total_score;
+  return out;
+}
+
 }  // namespace mrsim::experiments

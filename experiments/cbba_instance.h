@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "planners/cbba.h"
 
 namespace mrsim::experiments {
@@ -34,5 +36,10 @@ struct CbbaInstance {
 /// every field (type, finite, range, CbbaLimits); at least one agent.
 /// Throws InputError.
 CbbaInstance ParseCbbaInstance(const std::string& text, const std::string& source);
+
+/// Runs the auction of `in` (Rng(in.seed)) and returns what `mrsim cbba`
+/// prints: agents with bundle, path (task ids) and score, winners,
+/// winning_bids, rounds, messages_sent, converged, agreed, total_score.
+nlohmann::json SolveCbbaInstance(const CbbaInstance& in);
 
 }  // namespace mrsim::experiments

@@ -1,5 +1,3 @@
-#include <chrono>
-#include <cmath>
 #include <stdexcept>
 #include <charconv>
 #include <iostream>
@@ -42,21 +40,8 @@ int RunPlanCommand(const Args& args) {
     }
   }
   if (file.empty()) throw InputError(std::string("missing PROBLEM.json\n") + kUsage);
-  PlanProblem pp = LoadPlanProblem(file);
-  planners::Rng rng(seed);
-  const auto t0 = std::chrono::steady_clock::now();
-  const planners::PlanResult r = planners::PlanVmcpso(pp.problem, pp.options, rng);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  // A non-finite cost or node is a failed plan, never a result (exit 1).
-  bool finite = std::isfinite(r.cost) && r.path.x.allFinite() && r.path.y.allFinite() && r.path.t.allFinite();
-  if (!finite) throw std::runtime_error(file + ": planning failed: the cost or a node is not finite (check amplitude and weights)");
-  nlohmann::json j = PlanResultToJson(r, ms);
-  // The planner checks the nodes; a segment between two nodes may still cut
-  // into a safe radius: then the path is not feasible either.
-  const double seg = SegmentMargin(r.path, *pp.obstacles);
-  j["violations"]["min_segment_margin_m"] = std::isfinite(seg) ? nlohmann::json(seg) : nlohmann::json(nullptr);
-  j["feasible"] = r.feasible() && !(seg < 0);
-  j["seed"] = seed;
+  const PlanProblem pp = LoadPlanProblem(file);
+  const nlohmann::json j = SolvePlanProblem(pp, seed, file);
   std::cout << j.dump(2) << "\n";
   return 0;
 }

@@ -463,6 +463,11 @@ json SummaryJson(const EngagementRun& run, const EngagementEpisode& ep, const En
   j["attacks"] = r.events.size();
   j["decisions"] = r.decisions.size();
   j["planning_steps"] = r.planning_steps;
+  // The World's state hash at the end (16 hex digits): the episode's
+  // fingerprint, which the Python bindings' tests compare (docs/python.md).
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(ep.world().state_hash()));
+  j["state_hash"] = hash;
   j["scoring_matrix"] = json::array();
   for (int a = 0; a < 3; ++a) j["scoring_matrix"].push_back({ep.scoring()(a, 0), ep.scoring()(a, 1), ep.scoring()(a, 2)});
   for (const EngagementRobotResult& rr : r.robots) {

@@ -3,6 +3,7 @@
 #include "experiments/json_input.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <fstream>
@@ -200,6 +201,24 @@ nlohmann::json PlanResultToJson(const planners::PlanResult& r, double plan_time_
                      {"min_margin_m", r.violations.min_margin_m},
                      {"violating_nodes", r.violations.violating_nodes}};
   j["cost_history"] = r.cost_history;
+  return j;
+}
+
+nlohmann::json SolvePlanProblem(const PlanProblem& pp, std::uint64_t seed, const std::string& source) {
+  planners::Rng rng(seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  const planners::PlanResult r = planners::PlanVmcpso(pp.problem, pp.options, rng);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  // A non-finite cost or node is a failed plan, never a result (exit 1).
+  bool finite = std::isfinite(r.cost) && r.path.x.allFinite() && r.path.y.allFinite() && r.path.t.allFinite();
+  if (!finite) throw std::runtime_error(source + ": planning failed: the cost or a node is not finite (check amplitude and weights)");
+  nlohmann::json j = PlanResultToJson(r, ms);
+  // The planner checks the nodes; a segment between two nodes may still cut
+  // into a safe radius: then the path is not feasible either.
+  const double seg = SegmentMargin(r.path, *pp.obstacles);
+  j["violations"]["min_segment_margin_m"] = std::isfinite(seg) ? nlohmann::json(seg) : nlohmann::json(nullptr);
+  j["feasible"] = r.feasible() && !(seg < 0);
+  j["seed"] = seed;
   return j;
 }
 

@@ -4,6 +4,7 @@
 /// result, between files and the planning library.
 
 #include <nlohmann/json.hpp>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -63,5 +64,11 @@ double SegmentMargin(const planners::VmcPath& path, const planners::SafeRadiusOb
 
 /// The result JSON of `mrsim plan`.
 nlohmann::json PlanResultToJson(const planners::PlanResult& r, double plan_time_ms);
+
+/// Plans `pp` with VMCPSO from Rng(seed) and returns what `mrsim plan`
+/// prints: PlanResultToJson with the segment check in `violations` and
+/// `feasible`, and `seed`. Throws std::runtime_error naming `source` when the
+/// cost or a node comes out non-finite (a failed plan, exit 1).
+nlohmann::json SolvePlanProblem(const PlanProblem& pp, std::uint64_t seed, const std::string& source);
 
 }  // namespace mrsim::experiments
