@@ -1,5 +1,6 @@
 #include "python/engagement_stepper.h"
 
+#include <chrono>
 #include <string>
 
 #include "planners/marl/rewards.h"
@@ -92,7 +93,7 @@ EngagementStepper::EngagementStepper(std::shared_ptr<const sim::Model> model, ex
     worker_turn_ = false;
     cv_.notify_all();
   });
-  cv_.wait(lock, [this] { return !worker_turn_; });
+  WaitForTurn(lock, false);
   lock.unlock();
   Rethrow();
 }
@@ -105,7 +106,7 @@ Option EngagementStepper::WaitForAnswer(int robot) {
   answer_.reset();
   worker_turn_ = false;
   cv_.notify_all();
-  cv_.wait(lock, [this] { return worker_turn_; });
+  WaitForTurn(lock, true);
   if (abort_) throw Aborted{};
   return *answer_;
 }
@@ -113,7 +114,16 @@ Option EngagementStepper::WaitForAnswer(int robot) {
 void EngagementStepper::RunWorker(std::unique_lock<std::mutex>& lock) {
   worker_turn_ = true;
   cv_.notify_all();
-  cv_.wait(lock, [this] { return !worker_turn_; });
+  WaitForTurn(lock, false);
+}
+
+void EngagementStepper::WaitForTurn(std::unique_lock<std::mutex>& lock, bool worker) {
+  lock.unlock();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(50);
+  while (worker_turn_.load(std::memory_order_acquire) != worker && std::chrono::steady_clock::now() < until) {
+  }
+  lock.lock();
+  cv_.wait(lock, [&] { return worker_turn_.load() == worker; });
 }
 
 void EngagementStepper::Answer(Option option) {

@@ -11,6 +11,7 @@
 /// Each SMDP step's reward (5.40)–(5.44) of every robot is summed until the
 /// caller takes it (TakeRewards), as the learner of planners/marl records it.
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -71,6 +72,10 @@ class EngagementStepper {
   planners::team::Option WaitForAnswer(int robot);
   // Caller side: lets the worker run until it asks again or finishes.
   void RunWorker(std::unique_lock<std::mutex>& lock);
+  // Waits (lock held on entry and exit) until worker_turn_ == worker: spins
+  // for a few tens of microseconds first, since the other side usually
+  // answers within that, then sleeps on cv_.
+  void WaitForTurn(std::unique_lock<std::mutex>& lock, bool worker);
   void Rethrow();
 
   std::unique_ptr<Bridge> bridge_;
@@ -83,7 +88,9 @@ class EngagementStepper {
 
   std::mutex mutex_;
   std::condition_variable cv_;
-  bool worker_turn_ = false;  // true while the worker runs, false while the caller does
+  // True while the worker runs, false while the caller does; written under
+  // mutex_, read while spinning without it (WaitForTurn).
+  std::atomic<bool> worker_turn_{false};
   bool abort_ = false;
   bool closed_ = false;
   int pending_ = -1;

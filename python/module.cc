@@ -5,8 +5,10 @@
 // Python package mrsim (python/mrsim) wraps it; its envs are pure Python.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -126,6 +128,107 @@ std::uint64_t RunCommands(sim::World& w, py::array_t<double, py::array::c_style 
   }
   return w.state_hash();
 }
+
+// The per-step work of the Python RendezvousEnv (python/mrsim/envs/rendezvous.py),
+// in one call: check and clip the actions, stop arrived robots, hold the
+// commands for `substeps` physics steps, then the observation, the reward and
+// the arrival flags. The rules are documented with the env (docs/python.md).
+class RendezvousCore {
+ public:
+  RendezvousCore(PyWorld& world, std::vector<int> index, const Eigen::MatrixX2d& standoff, const Eigen::Vector2d& target,
+                 const Eigen::MatrixX2d& limits, double arrival_radius_m, double time_limit_s, int substeps, bool single)
+      : world_(world.owned), index_(std::move(index)), standoff_(standoff), target_(target), limits_(limits),
+        radius_(arrival_radius_m), time_limit_(time_limit_s), substeps_(substeps), single_(single) {
+    const int k = static_cast<int>(index_.size());
+    if (!world_) throw experiments::InputError("RendezvousCore: needs a World of its own");
+    if (k < 1 || standoff_.rows() != k || limits_.rows() != k || substeps_ < 1 || !(time_limit_ > 0))
+      throw experiments::InputError("RendezvousCore: inconsistent robots, stand-off points or limits");
+    for (int i : index_)
+      if (i < 0 || i >= world_->ugv_count()) throw experiments::InputError("RendezvousCore: bad robot index");
+    commands_.assign(world_->ugv_count(), Eigen::Vector2d::Zero());
+    distance_.assign(k, 0.0);
+    arrived_.assign(k, 0);
+  }
+  // After the World's reset: zero commands, distances and arrivals of the start.
+  py::array_t<double> Reset() {
+    std::fill(commands_.begin(), commands_.end(), Eigen::Vector2d::Zero());
+    std::fill(arrived_.begin(), arrived_.end(), 0);
+    double unused = 0;
+    return Measure(&unused);
+  }
+  // (observation, reward, every robot arrived, time [s], arrived flags, distances [m]).
+  py::tuple Step(py::array_t<double, py::array::c_style | py::array::forcecast> action) {
+    const py::ssize_t k = static_cast<py::ssize_t>(index_.size());
+    const bool shape_ok = single_ ? (action.ndim() == 1 && action.shape(0) == 2)
+                                  : (action.ndim() == 2 && action.shape(0) == k && action.shape(1) == 2);
+    if (!shape_ok)
+      throw experiments::InputError(std::string("action: expected shape ") + (single_ ? "(2,)" : "(" + std::to_string(k) + ", 2)") +
+                                    " (v [m/s], w [rad/s] per robot)");
+    const double* a = action.data();
+    for (py::ssize_t i = 0; i < 2 * k; ++i)
+      if (!std::isfinite(a[i])) throw experiments::InputError("action: every v and w must be finite");
+    double reward = 0;
+    {
+      py::gil_scoped_release release;
+      for (py::ssize_t i = 0; i < k; ++i) {
+        Eigen::Vector2d c(std::clamp(a[2 * i], -limits_(i, 0), limits_(i, 0)), std::clamp(a[2 * i + 1], -limits_(i, 1), limits_(i, 1)));
+        if (arrived_[i]) c.setZero();  // arrived robots stop
+        commands_[index_[i]] = c;
+      }
+      for (int i = 0; i < world_->ugv_count(); ++i) world_->SetCommand(world_->ugv(i), commands_[i](0), commands_[i](1));
+      for (int s = 0; s < substeps_; ++s) world_->Step();
+    }
+    py::array_t<double> obs = Measure(&reward);
+    bool all = true;
+    for (std::uint8_t x : arrived_) all = all && x;
+    return py::make_tuple(obs, reward, all, world_->time_s(), arrived(), distance());
+  }
+  py::array_t<bool> arrived() const {
+    py::array_t<bool> out(static_cast<py::ssize_t>(arrived_.size()));
+    std::copy(arrived_.begin(), arrived_.end(), out.mutable_data());
+    return out;
+  }
+  py::array_t<double> distance() const {
+    py::array_t<double> out(static_cast<py::ssize_t>(distance_.size()));
+    std::copy(distance_.begin(), distance_.end(), out.mutable_data());
+    return out;
+  }
+
+ private:
+  // The observation; adds the progress and the new arrivals to *reward.
+  py::array_t<double> Measure(double* reward) {
+    const int k = static_cast<int>(index_.size());
+    py::array_t<double> obs = single_ ? py::array_t<double>(9) : py::array_t<double>({k, 9});
+    double* o = obs.mutable_data();
+    const double tt = std::min(1.0, world_->time_s() / time_limit_);
+    for (int i = 0; i < k; ++i) {
+      const sim::UgvState s = world_->state(world_->ugv(index_[i]));
+      const Eigen::Vector2d p(s.pose.x, s.pose.y), d = standoff_.row(i).transpose() - p;
+      const double row[9] = {p.x(), p.y(), std::cos(s.pose.theta), std::sin(s.pose.theta), s.v_mps, s.w_radps, d.x(), d.y(), tt};
+      std::copy(row, row + 9, o + 9 * i);
+      const double dist = d.norm();
+      *reward += distance_[i] - dist;
+      distance_[i] = dist;
+      if (!arrived_[i] && (target_ - p).norm() <= radius_) {
+        arrived_[i] = 1;
+        *reward += 1.0;
+      }
+    }
+    return obs;
+  }
+
+  std::shared_ptr<sim::World> world_;
+  std::vector<int> index_;
+  Eigen::MatrixX2d standoff_;
+  Eigen::Vector2d target_;
+  Eigen::MatrixX2d limits_;
+  double radius_, time_limit_;
+  int substeps_;
+  bool single_;
+  std::vector<Eigen::Vector2d> commands_;
+  std::vector<double> distance_;
+  std::vector<std::uint8_t> arrived_;
+};
 
 py::dict ModelInfo(const sim::Model& m) {
   const sim::WorldDef& d = m.def();
@@ -452,6 +555,16 @@ PYBIND11_MODULE(_mrsim, m) {
       .def_property_readonly("step_count", [](const PyWorld& w) { return w.get().step_count(); })
       .def_property_readonly("model", [](const PyWorld& w) { return std::const_pointer_cast<sim::Model>(w.get().model_ptr()); })
       .def_property_readonly("read_only", [](const PyWorld& w) { return !w.owned; });
+
+  py::class_<RendezvousCore>(m, "RendezvousCore", "The per-step work of RendezvousEnv in C++.")
+      .def(py::init<PyWorld&, std::vector<int>, const Eigen::MatrixX2d&, const Eigen::Vector2d&, const Eigen::MatrixX2d&,
+                    double, double, int, bool>(),
+           py::arg("world"), py::arg("index"), py::arg("standoff"), py::arg("target"), py::arg("limits"),
+           py::arg("arrival_radius_m"), py::arg("time_limit_s"), py::arg("substeps"), py::arg("single"))
+      .def("reset", &RendezvousCore::Reset)
+      .def("step", &RendezvousCore::Step, py::arg("action"))
+      .def("arrived", &RendezvousCore::arrived)
+      .def("distance", &RendezvousCore::distance);
 
   m.def("plan_json", &PlanJson, py::arg("text"), py::arg("source"), py::arg("seed"));
   m.def("cbba_json", &CbbaJson, py::arg("text"), py::arg("source"));

@@ -26,5 +26,5 @@ for step in range(args.steps):
 distance = np.hypot(obs[:, 6], obs[:, 7])
 print(f"t = {info['t_s']:.2f} s, return {total:+.3f}, distances to the stand-off points "
       + ", ".join(f"{r} {d:.3f} m" for r, d in zip(env.robots, distance))
-      + f", state hash {info['state_hash']:016x}")
+      + f", state hash {env.state_hash:016x}")
 env.close()

@@ -10,7 +10,8 @@ from Python against the same loop in C++, and offscreen frames into numpy.
   (mrsim.run_engagement); the same decisions, the same hash (checked).
 - Frames: Renderer.render(world, 320, 240) into an (240, 320, 3) uint8 array.
 
-Prints medians over --repeats repetitions. Not a test: timings decide nothing.
+Prints medians over --repeats repetitions, each running the Python and
+the C++ loop in turn. Not a test: timings decide nothing.
 
     PYTHONPATH=build/python python3 python/bench/bench_envs.py [--repeats 5]
 """
@@ -34,6 +35,23 @@ parser.add_argument("--physics", choices=("bullet", "kinematic"), default="bulle
 args = parser.parse_args()
 
 
+def paired(python_loop, cpp_loop):
+    """Runs the two loops in turn --repeats times (the machine is shared:
+    pairing keeps both under the same load); returns the median times and
+    the median of the per-repetition cost (Python - C++) / C++."""
+    py, cpp, cost = [], [], []
+    for _ in range(args.repeats):
+        t0 = time.perf_counter()
+        python_loop()
+        t1 = time.perf_counter()
+        cpp_loop()
+        t2 = time.perf_counter()
+        py.append(t1 - t0)
+        cpp.append(t2 - t1)
+        cost.append((t1 - t0) / (t2 - t1) - 1)
+    return statistics.median(py), statistics.median(cpp), statistics.median(cost)
+
+
 def median_time(fn):
     times = []
     for _ in range(args.repeats):
@@ -52,17 +70,17 @@ def rendezvous(world, robots, target=None):
     def python_loop():
         env.reset(seed=1)
         for a in actions:
-            info = env.step(a)[4]
-        hashes["py"] = info["state_hash"]
+            env.step(a)
+        hashes["py"] = env.state_hash
 
     def cpp_loop():
         w = mrsim.World(env.model, seed=1, physics=args.physics, uavs=False, c2=False)
         hashes["cpp"] = w.run_commands(actions, env.substeps)
 
-    py, cpp = median_time(python_loop), median_time(cpp_loop)
+    py, cpp, cost = paired(python_loop, cpp_loop)
     assert hashes["py"] == hashes["cpp"], "the Python and C++ loops disagree"
     print(f"RendezvousEnv {robots} robots ({args.physics}): Python {args.steps / py:8.1f} steps/s, "
-          f"C++ {args.steps / cpp:8.1f} steps/s, binding cost {100 * (py - cpp) / cpp:+.1f} %")
+          f"C++ {args.steps / cpp:8.1f} steps/s, binding cost {100 * cost:+.1f} %")
     env.close()
 
 
@@ -90,12 +108,12 @@ def engagement(physics):
     def cpp_loop():
         out["cpp"] = mrsim.run_engagement(env.model, seed=1, physics=physics, policy="rule")["state_hash"]
 
-    py, cpp = median_time(python_loop), median_time(cpp_loop)
+    py, cpp, cost = paired(python_loop, cpp_loop)
     assert out["py"] == out["cpp"], "the Python and C++ episodes disagree"
     sim_s = env.stepper.result()["end_time_s"]
     print(f"EngagementEnv 6 robots ({physics}): {out['steps']} steps in {sim_s:.1f} s simulated; "
           f"Python {py:.3f} s/episode ({out['steps'] / py:.1f} steps/s), C++ Run() {cpp:.3f} s/episode, "
-          f"binding cost {100 * (py - cpp) / cpp:+.1f} %")
+          f"binding cost {100 * cost:+.1f} %")
     env.close()
 
 

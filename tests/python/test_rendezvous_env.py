@@ -115,11 +115,15 @@ def test_same_seed_same_episode_and_the_cpp_loop_agrees():
 
     def episode(seed):
         env.reset(seed=seed)
-        hashes = [env.step(a)[4]["state_hash"] for a in actions]
+        hashes = []
+        for a in actions:
+            env.step(a)
+            hashes.append(env.state_hash)
         return hashes
 
     first, second = episode(5), episode(5)
     assert first == second
+    assert len(set(first)) == len(first)  # the hash sees every step
     # The same commands in the C++ loop of World.run_commands: the same state hash.
     world = mrsim.World(env.model, seed=5, physics="bullet", uavs=False, c2=False)
     assert world.run_commands(np.clip(actions, env.action_space.low, env.action_space.high), env.substeps) == first[-1]

@@ -32,7 +32,7 @@ class RendezvousEnv(SeededEnv, GymEnv):
     non-finite value raises ``mrsim.InputError``. Reward: the decrease of the
     summed distance to the stand-off points [m] plus 1 for each robot that
     arrives. Terminated: every controlled robot has arrived; truncated: the
-    time limit.
+    time limit. Info: t_s, arrived, distance_m; ``env.state_hash`` is the World's hash.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -112,7 +112,7 @@ class RendezvousEnv(SeededEnv, GymEnv):
         self._limits = limits
         self.world = None
         self._renderer = None
-        self._commands = np.zeros((len(names), 2))
+        self._core = None
 
     # -- Gymnasium API -------------------------------------------------
     def reset(self, *, seed=None, options=None):
@@ -122,66 +122,37 @@ class RendezvousEnv(SeededEnv, GymEnv):
         episode_seed = self._episode_seed(seed)
         if self.world is None:
             self.world = _mrsim.World(self.model, seed=episode_seed, physics=self.physics, uavs=False, c2=False)
+            # The step's work (clip, hold, step, observe, reward) is one C++ call.
+            self._core = _mrsim.RendezvousCore(self.world, self._index.tolist(), self.standoff, self.target,
+                                               self._limits, ARRIVAL_RADIUS_M, self.time_limit_s, self.substeps,
+                                               self._single)
         else:
             self.world.reset(episode_seed)
         self.episode_seed = episode_seed
         self._steps = 0
-        self._commands[:] = 0
-        states = self.world.ugv_states()[self._index]
-        self._distance = self._distances(states)
-        self._arrived = self._distance_to_target(states) <= ARRIVAL_RADIUS_M
-        return self._observation(states), self._info(states)
+        info = {"t_s": self.world.time_s, "arrived": self._core.arrived(), "distance_m": self._core.distance()}
+        return self._core.reset(), info
 
     def step(self, action):
         self._check_open("step")
         if self.world is None:
             raise RuntimeError("RendezvousEnv.step: call reset() first")
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != self.action_space.shape:
-            raise _mrsim.InputError(f"action: expected shape {self.action_space.shape} (v [m/s], w [rad/s] per robot), "
-                                    f"got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise _mrsim.InputError("action: every v and w must be finite")
-        a = np.clip(a.reshape(-1, 2), -self._limits, self._limits)
-        a[self._arrived] = 0.0  # arrived robots stop
-        self._commands[self._index] = a
-        self.world.set_commands(self._commands)
-        self.world.step(self.substeps)
+        obs, reward, terminated, t_s, arrived, distance = self._core.step(action)
         self._steps += 1
-        states = self.world.ugv_states()[self._index]
-        distance = self._distances(states)
-        arrived = self._arrived | (self._distance_to_target(states) <= ARRIVAL_RADIUS_M)
-        reward = float(np.sum(self._distance - distance) + np.sum(arrived & ~self._arrived))
-        self._distance, self._arrived = distance, arrived
-        terminated = bool(np.all(arrived))
-        truncated = bool(not terminated and self._steps >= self.max_steps)
-        return self._observation(states), reward, terminated, truncated, self._info(states)
+        truncated = not terminated and self._steps >= self.max_steps
+        return obs, reward, terminated, truncated, {"t_s": t_s, "arrived": arrived, "distance_m": distance}
 
     def render(self):
         return self._frame(self.world)
 
     def close(self):
         self.world = None
+        self._core = None
         self._renderer = None
         self._closed = True
 
-    # -- helpers ---------------------------------------------------------
-    def _distances(self, states):
-        return np.hypot(self.standoff[:, 0] - states[:, 0], self.standoff[:, 1] - states[:, 1])
-
-    def _distance_to_target(self, states):
-        return np.hypot(self.target[0] - states[:, 0], self.target[1] - states[:, 1])
-
-    def _observation(self, states):
-        obs = np.empty((len(self.robots), 9))
-        obs[:, 0:2] = states[:, 0:2]
-        obs[:, 2] = np.cos(states[:, 2])
-        obs[:, 3] = np.sin(states[:, 2])
-        obs[:, 4:6] = states[:, 3:5]
-        obs[:, 6:8] = self.standoff - states[:, 0:2]
-        obs[:, 8] = min(1.0, self.world.time_s / self.time_limit_s)
-        return obs[0] if self._single else obs
-
-    def _info(self, states):
-        return {"t_s": self.world.time_s, "state_hash": self.world.state_hash, "arrived": self._arrived.copy(),
-                "distance_m": self._distance.copy(), "robots": list(self.robots)}
+    @property
+    def state_hash(self):
+        """The World's state hash now (sim/world.h)."""
+        self._check_open("state_hash")
+        return self.world.state_hash
