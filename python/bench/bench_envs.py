@@ -117,14 +117,14 @@ def engagement(physics):
     env.close()
 
 
-def frames():
-    model = mrsim.load_world(os.path.join(REPO, "worlds", "engagement.world"))
+def frames(name):
+    model = mrsim.load_world(os.path.join(REPO, "worlds", name))
     world = mrsim.World(model, physics="kinematic")
     for view in ("top", "perspective"):
         r = mrsim.Renderer(model, view)
         r.render(world, 320, 240)  # warm-up
         t = median_time(lambda: [r.render(world, 320, 240) for _ in range(args.frames)])
-        print(f"Frames 320x240 ({view}, engagement.world) into numpy: {args.frames / t:7.1f} frames/s")
+        print(f"Frames 320x240 ({view}, {name}) into numpy: {args.frames / t:7.1f} frames/s")
 
 
 print(f"medians of {args.repeats} repetitions")
@@ -133,4 +133,5 @@ eng = mrsim.load_world(os.path.join(REPO, "worlds", "engagement.world"))
 rendezvous(eng, 6, target=eng.info["mission"]["goal"])
 engagement("kinematic")
 engagement("bullet")
-frames()
+for name in ("rendezvous.world", "urban_mesh.world", "engagement.world"):
+    frames(name)
