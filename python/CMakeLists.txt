@@ -19,6 +19,11 @@ pybind11_add_module(_mrsim MODULE NO_EXTRAS module.cc engagement_stepper.cc)
 target_link_libraries(_mrsim PRIVATE mrsim_experiments)
 mrsim_target_options(_mrsim)
 set_target_properties(_mrsim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${MRSIM_PYTHON_DIR}/mrsim)
+# The coverage build (make coverage) instruments the libraries; the module
+# must then link the gcov runtime itself.
+if(CMAKE_CXX_FLAGS MATCHES "--coverage")
+  target_link_options(_mrsim PRIVATE --coverage)
+endif()
 
 # The package's Python files, copied next to the module on every build.
 file(GLOB_RECURSE _mrsim_py RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mrsim/*.py)
