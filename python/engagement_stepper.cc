@@ -129,6 +129,11 @@ void EngagementStepper::WaitForTurn(std::unique_lock<std::mutex>& lock, bool wor
 void EngagementStepper::Answer(Option option) {
   if (closed_) throw sim::SimError("engagement stepper: the episode was closed");
   if (pending_ < 0) throw sim::SimError("engagement stepper: no decision is pending (the episode is over)");
+  if (answering_.exchange(true)) throw sim::SimError("engagement stepper: answered from two threads at once");
+  struct Done {
+    std::atomic<bool>& flag;
+    ~Done() { flag = false; }
+  } done{answering_};
   {
     std::unique_lock lock(mutex_);
     answer_ = option;

@@ -41,8 +41,8 @@ class EngagementStepper {
   /// The robot whose option is asked for, or -1 once the episode is over.
   int pending() const { return pending_; }
   /// Answers the pending decision and runs to the next one or to the end.
-  /// Throws SimError when nothing is pending; rethrows an error of the
-  /// episode.
+  /// Throws SimError when nothing is pending or another thread is answering;
+  /// rethrows an error of the episode. One caller thread at a time.
   void Answer(planners::team::Option option);
   /// Ends the episode where it stands (the worker unwinds and exits);
   /// afterwards only done(), closed() and the accessors below may be used.
@@ -92,6 +92,7 @@ class EngagementStepper {
   // mutex_, read while spinning without it (WaitForTurn).
   std::atomic<bool> worker_turn_{false};
   bool abort_ = false;
+  std::atomic<bool> answering_{false};  // an Answer is running (one caller thread at a time)
   bool closed_ = false;
   int pending_ = -1;
   std::optional<planners::team::Option> answer_;
