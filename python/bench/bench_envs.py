@@ -108,6 +108,7 @@ def engagement(physics):
     def cpp_loop():
         out["cpp"] = mrsim.run_engagement(env.model, seed=1, physics=physics, policy="rule")["state_hash"]
 
+    cpp_loop()  # warm-up: the Model samples the planners' obstacle field on first use
     py, cpp, cost = paired(python_loop, cpp_loop)
     assert out["py"] == out["cpp"], "the Python and C++ episodes disagree"
     sim_s = env.stepper.result()["end_time_s"]
