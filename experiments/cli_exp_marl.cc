@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <mutex>
 #include <sstream>
@@ -50,7 +51,7 @@ const char* kUsage =
     "--batch B: episodes run in batches of B, in parallel, each from the weights of the batch\n"
     "start; their updates are then applied in episode order. B = 1 (default) is strictly\n"
     "sequential. Results depend on B, never on --jobs (threads for the batches and the held-out\n"
-    "runs).\n"
+    "runs; with more threads than B, one prepares the next batch's scenarios meanwhile).\n"
     "--checkpoint-every K: DIR/checkpoint.json after every K episodes (default 25) and at the end\n"
     "of training. --resume: continue from it (same settings, --episodes at least the episodes\n"
     "done; --heldout, --jobs, --checkpoint-every may differ); the outputs are the same as those of\n"
@@ -186,10 +187,21 @@ struct TrainingEpisode {
   double compile_s = 0, setup_s = 0;  ///< Wall time of the scenario compile and of the episode's construction.
 };
 
-TrainingEpisode RunTrainingEpisode(const Options& o, int n, const marl::TeamLearner& start) {
+/// Training episode n's scenario, compiled, with its planner obstacle field
+/// sampled (the costly part of a new scenario).
+std::shared_ptr<const sim::Model> TrainingScenario(const Options& o, long n) {
+  const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(n - 1);
+  std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "training episode " + std::to_string(n));
+  model->planner_sdf();
+  return model;
+}
+
+/// `model`: episode n's scenario if already prepared, else null.
+TrainingEpisode RunTrainingEpisode(const Options& o, int n, const marl::TeamLearner& start,
+                                   std::shared_ptr<const sim::Model> model) {
   const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(n - 1);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "training episode " + std::to_string(n));
+  if (!model) model = TrainingScenario(o, n);
   const auto t1 = std::chrono::steady_clock::now();
   std::vector<int> t;
   for (const sim::UgvModel& u : model->ugvs()) t.push_back(u.def.type);
@@ -309,11 +321,30 @@ int RunExpMarl(const Args& args) {
   };
   // Training: batches of B episodes (B = 1: strictly sequential), each from
   // the weights at the batch start; updates applied in episode order.
+  // With a thread to spare (--jobs above --batch), the next batch's
+  // scenarios are compiled while this batch runs; nothing else changes.
+  const bool prefetch = o.jobs > o.batch;
+  auto batch_range = [&](long d) {
+    return std::make_pair(d + 1, std::min<long>(o.episodes, (d / o.batch + 1) * o.batch));
+  };
+  auto prepare = [&](long d) {
+    const auto [a, b] = batch_range(d);
+    return std::async(std::launch::async, [&o, a, b] {
+      std::vector<std::shared_ptr<const sim::Model>> models;
+      for (long n = a; n <= b; ++n) models.push_back(TrainingScenario(o, n));
+      return models;
+    });
+  };
+  std::future<std::vector<std::shared_ptr<const sim::Model>>> next;
+  if (prefetch && done < o.episodes) next = prepare(done);
   while (done < o.episodes) {
-    const long first = done + 1, last = std::min<long>(o.episodes, (done / o.batch + 1) * o.batch);
+    const auto [first, last] = batch_range(done);
     std::vector<TrainingEpisode> batch(static_cast<size_t>(last - first + 1));
+    std::vector<std::shared_ptr<const sim::Model>> models(batch.size());
+    if (next.valid()) models = next.get();
+    if (prefetch && last < o.episodes) next = prepare(last);
     planners::ParallelFor(static_cast<long>(batch.size()), o.jobs, [&](long b, int) {
-      batch[b] = RunTrainingEpisode(o, static_cast<int>(first + b), *learner);
+      batch[b] = RunTrainingEpisode(o, static_cast<int>(first + b), *learner, models[b]);
     });
     for (size_t b = 0; b < batch.size(); ++b) {
       const int n = static_cast<int>(first + static_cast<long>(b));
