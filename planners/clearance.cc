@@ -134,12 +134,30 @@ void SdfGrid::MarkFarCells() {
                                  std::min(v_[static_cast<size_t>(j1) * nx_ + i0], v_[static_cast<size_t>(j1) * nx_ + i1]));
       far_[static_cast<size_t>(j0) * nx_ + i0] = lo >= m;
     }
+  // far_nb_: the cell and its eight neighbours are far. A cell index found
+  // with a multiplication instead of Locate's division is off by at most one,
+  // so a far_nb_ hit there proves the exact cell far without dividing.
+  far_nb_.assign(v_.size(), 0);
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) {
+      bool all = true;
+      for (int b = std::max(0, j - 1); b <= std::min(ny_ - 1, j + 1) && all; ++b)
+        for (int a = std::max(0, i - 1); a <= std::min(nx_ - 1, i + 1) && all; ++a)
+          all = far_[static_cast<size_t>(b) * nx_ + a] != 0;
+      far_nb_[static_cast<size_t>(j) * nx_ + i] = all;
+    }
+  inv_h_ = 1.0 / h_;
 }
 
 double SdfGrid::InversePenalty(const double* x, const double* y, int n) const {
   const double ir = 1.0 / safe_, f = floor_m_;
   double pen = 0.0;
+  const int imax = std::max(nx_ - 2, 0), jmax = std::max(ny_ - 2, 0);
   for (int k = 0; k < n; ++k) {
+    const double ax = std::clamp((x[k] - origin_.x()) * inv_h_ - 0.5, 0.0, static_cast<double>(nx_ - 1));
+    const double ay = std::clamp((y[k] - origin_.y()) * inv_h_ - 0.5, 0.0, static_cast<double>(ny_ - 1));
+    if (far_nb_[static_cast<size_t>(std::min(static_cast<int>(ay), jmax)) * nx_ + std::min(static_cast<int>(ax), imax)])
+      continue;
     int i0, j0;
     double fx, fy;
     Locate(x[k], y[k], &i0, &j0, &fx, &fy);

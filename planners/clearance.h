@@ -92,7 +92,9 @@ class SdfGrid final : public ClearanceField {
   std::vector<double> v_;
   double safe_;
   double floor_m_ = 1e-3;
-  std::vector<std::uint8_t> far_;  ///< per cell (i0, j0): every interpolated value >= safe
+  std::vector<std::uint8_t> far_;     ///< per cell (i0, j0): every interpolated value >= safe
+  std::vector<std::uint8_t> far_nb_;  ///< far_ of the cell and of its eight neighbours
+  double inv_h_ = 1.0;
 };
 
 template <class F>

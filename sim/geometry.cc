@@ -370,6 +370,22 @@ bool LosCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* dat
     }
     return false;
   }
+  if (ob->def.shape == ShapeKind::kBox) {
+    // In the box's frame the answer is plain for most segments: one that
+    // misses the box grown by the radius in every direction cannot come
+    // within the radius of it, and one through the box (shrunk by 1 nm
+    // against round-off) is blocked. Only a segment grazing an edge or a
+    // corner within the radius is left to FCL's capsule test.
+    const Eigen::Matrix3d Rt = ob->def.X_WS.linear().transpose();
+    const Eigen::Vector3d p = Rt * (q->a - ob->def.X_WS.translation()), e = Rt * q->d;
+    const Eigen::Vector3d h = 0.5 * ob->def.box_size_m;
+    const fcl::AABBd box(-h, h);
+    if (!SegmentHitsAabb(p, e, box, q->inflate)) return false;
+    if (SegmentHitsAabb(p, e, box, -1e-9)) {
+      q->blocked = true;
+      return true;
+    }
+  }
   fcl::CollisionResultd result;
   fcl::collide(query, other, q->request, result);
   if (result.isCollision()) {

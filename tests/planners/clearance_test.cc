@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "planners/error.h"
 #include "planners/rng.h"
@@ -84,6 +86,36 @@ TEST(SdfGrid, DiscDistanceAndPenalty) {
   // Deeper inside costs more.
   const double xi = 0.2, xj = 0.1;
   EXPECT_GT(g.InversePenalty(&xj, &y, 1), g.InversePenalty(&xi, &y, 1));
+}
+
+// The penalty's shortcuts (cells whose corners are all beyond the safe
+// distance, found with and without a division) leave the sum as the
+// per-point formula on Distance() gives it, bit for bit.
+TEST(SdfGrid, PenaltyEqualsThePerPointSumOfDistances) {
+  const auto field = [](double x, double y) {
+    return std::min(std::hypot(x - 0.2, y + 0.1) - 0.25, std::max(std::abs(x + 0.5) - 0.1, std::abs(y - 0.4) - 0.3));
+  };
+  const SdfGrid g = SdfGrid::Sample(field, {-1, -1}, {1, 1}, 0.01, 0.06);
+  Rng rng(7);
+  std::vector<double> x, y;
+  for (int t = 0; t < 20000; ++t) {
+    // Random points, a quarter of them on cell centres and edges, some off the grid.
+    double px = rng.Uniform(-1.2, 1.2), py = rng.Uniform(-1.2, 1.2);
+    if (t % 4 == 0) px = std::round(px / 0.005) * 0.005, py = std::round(py / 0.005) * 0.005;
+    x.push_back(px);
+    y.push_back(py);
+  }
+  const double ir = 1.0 / 0.06, f = 1e-3;
+  double expected = 0.0;
+  int near = 0;
+  for (size_t k = 0; k < x.size(); ++k) {
+    const double d = g.Distance(x[k], y[k]);
+    if (d >= 0.06) continue;
+    ++near;
+    expected += d > f ? 1.0 / d - ir : 1.0 / f - ir + (f - d) / (f * f);
+  }
+  EXPECT_GT(near, 1000);
+  EXPECT_EQ(g.InversePenalty(x.data(), y.data(), static_cast<int>(x.size())), expected);
 }
 
 TEST(SdfGrid, RejectsBadInput) {
