@@ -274,10 +274,7 @@ TeammatePath::Bounds TeammatePath::ComputedBounds() const {
   return b;
 }
 
-void TeammatePath::ComputeBounds() {
-  bounds.reset();
-  bounds = ComputedBounds();
-}
+void TeammatePath::ComputeBounds() { bounds = ComputedBounds(); }
 
 PathSpan SpanOf(const VmcPath& p) {
   PathSpan s;

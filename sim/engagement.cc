@@ -59,9 +59,7 @@ bool Engagement::LineOfSight(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
 }
 
 void SightCache::Fit(size_t robots, size_t threats) {
-  if (robots_ == static_cast<int>(robots) && threats_ == static_cast<int>(threats) &&
-      from_robot_.size() == robots * threats && from_threat_.size() == robots * threats)
-    return;
+  if (robots_ == static_cast<int>(robots) && threats_ == static_cast<int>(threats) && !from_robot_.empty()) return;
   robots_ = static_cast<int>(robots);
   threats_ = static_cast<int>(threats);
   from_robot_.assign(robots * threats, Entry{});
