@@ -213,7 +213,7 @@ int RunExpPlannerArena(const Args& args) {
   const std::string csv_path = opt.out + "/results.csv";
   std::ofstream csv(csv_path, std::ios::trunc);
   if (!csv) throw InputError(csv_path + ": cannot write");
-  csv << "planner,world,world_seed,seed,t_d_s,gamma_d_deg,success,plan_ok,failure,plan_time_ms,planned_length_m,"
+  csv << "planner,world,world_seed,seed,start_x_m,start_y_m,start_heading_deg,goal_x_m,goal_y_m,t_d_s,gamma_d_deg,success,plan_ok,failure,plan_time_ms,planned_length_m,"
          "planned_t_err_abs_s,executed_t_err_abs_s,planned_heading_err_deg,executed_heading_err_deg,arrived,"
          "collisions,min_clearance_m\n"
       << std::flush;
@@ -227,7 +227,9 @@ int RunExpPlannerArena(const Args& args) {
         const ArenaResult r = RunArenaProblem(problem, *planners[k], opt.physics);
         by_planner[opt.planners[k]].push_back(r);
         const bool a = r.executed_arrival;
-        csv << opt.planners[k] << ',' << w << ',' << world_seed << ',' << s << ',' << Num(true, problem.arrival_time_s)
+        csv << opt.planners[k] << ',' << w << ',' << world_seed << ',' << s << ',' << Num(true, problem.start.x) << ','
+            << Num(true, problem.start.y) << ',' << Num(true, problem.start.theta * kRad2Deg) << ','
+            << Num(true, problem.goal.x()) << ',' << Num(true, problem.goal.y()) << ',' << Num(true, problem.arrival_time_s)
             << ',' << Num(true, problem.arrival_heading_rad * kRad2Deg) << ',' << (r.success() ? 1 : 0) << ','
             << (r.plan_ok ? 1 : 0) << ',' << CsvField(r.failure) << ',' << Num(true, r.plan_time_ms) << ','
             << Num(r.plan_ok, r.planned_length_m) << ',' << Num(r.planned_arrival, r.planned_t_err_abs_s) << ','

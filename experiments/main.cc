@@ -5,6 +5,7 @@
 
 #include "experiments/cli.h"
 #include "experiments/plan_problem.h"
+#include "experiments/run_support.h"
 #include "planners/error.h"
 #include "sim/error.h"
 
@@ -33,7 +34,8 @@ const char* kHelp =
     "  world generate --seed N --size WxH --buildings K [--mesh-fraction F] -o FILE\n"
     "                                  generate an urban world\n"
     "  --help                          this text; COMMAND --help for a command's\n"
-    "  --version                       version\n";
+    "  --version                       version\n"
+    "  --paths                         the models and plot-script folders mrsim reads\n";
 
 }  // namespace
 
@@ -53,6 +55,10 @@ int main(int argc, char** argv) {
     }
     if (cmd == "--version") {
       std::cout << "mrsim " MRSIM_VERSION "\n";
+      return 0;
+    }
+    if (cmd == "--paths") {
+      std::cout << "models: " << ModelsDir() << "\nplots: " << PlotsDir() << "\n";
       return 0;
     }
     if (cmd == "plan") return RunPlanCommand(rest);

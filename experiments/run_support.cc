@@ -120,7 +120,7 @@ bool RunPlotScript(const std::string& script, const std::vector<std::string>& ar
     return false;
   }
   std::string cmd = python;
-  std::vector<std::string> words{std::string(MRSIM_PLOTS_DIR) + "/" + script};
+  std::vector<std::string> words{PlotsDir() + "/" + script};
   words.insert(words.end(), args.begin(), args.end());
   for (const std::string& w : words) {
     cmd.push_back(' ');
@@ -146,10 +146,24 @@ MeanCi MeanWithCi95(const std::vector<double>& x) {
   return s;
 }
 
-std::string ModelsDir() {
-  const char* env = std::getenv("MRSIM_MODELS_DIR");
-  return env && *env ? std::string(env) : std::string(MRSIM_MODELS_DIR);
+std::string DataDir(const char* env_var, const char* installed_name, const char* source_dir) {
+  const char* env = std::getenv(env_var);
+  if (env && *env) return env;
+  // An installed mrsim (cmake --install) finds its data beside its own
+  // executable, P/bin/mrsim -> P/share/mrsim/NAME, before the source tree
+  // it was built from, which may be gone.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "mrsim" / installed_name;
+    if (std::filesystem::is_directory(installed, ec)) return installed.string();
+  }
+  return source_dir;
 }
+
+std::string ModelsDir() { return DataDir("MRSIM_MODELS_DIR", "models", MRSIM_MODELS_DIR); }
+
+std::string PlotsDir() { return DataDir("MRSIM_PLOTS_DIR", "plots", MRSIM_PLOTS_DIR); }
 
 planners::team::UavPatrol MakeUavPatrol(const sim::Model& model, double dt_s) {
   std::vector<planners::team::UavPatrol::Route> routes;

@@ -88,14 +88,19 @@ struct MeanCi {
 };
 MeanCi MeanWithCi95(const std::vector<double>& x);
 
-/// The models folder: $MRSIM_MODELS_DIR, else the source tree's models/.
+/// The models folder: $MRSIM_MODELS_DIR, else share/mrsim/models beside an
+/// installed executable (P/bin/mrsim), else the source tree's models/.
 std::string ModelsDir();
+
+/// The plot scripts' folder, found as ModelsDir() is: $MRSIM_PLOTS_DIR,
+/// share/mrsim/plots of an installed mrsim, the source tree's experiments/plots.
+std::string PlotsDir();
 
 /// The UAVs' patrol of a world: each UAV's waypoints from its initial
 /// desired state (sim/uav.h InitialReference), advanced every dt_s.
 planners::team::UavPatrol MakeUavPatrol(const sim::Model& model, double dt_s);
 
-/// Runs `python3 experiments/plots/SCRIPT ARGS...` from the source tree.
+/// Runs `python3 PlotsDir()/SCRIPT ARGS...`.
 /// Returns false, after a note on stderr, when python3 or matplotlib is
 /// missing or the script fails; the command's CSV output stands either way.
 bool RunPlotScript(const std::string& script, const std::vector<std::string>& args);

@@ -198,21 +198,93 @@ VmcpsoTrajectoryPlanner::VmcpsoTrajectoryPlanner(VmcpsoOptions options, CostWeig
   if (!(sample_dt_s > 0)) throw PlannerError("vmcpso planner: sample_dt_s must be > 0");
 }
 
-TrajectoryPlan VmcpsoTrajectoryPlanner::Plan(const TrajectoryRequest& r) {
+namespace {
+
+// The via-point route of VmcpsoTrajectoryPlanner (docs/planners.md "VMCPSO
+// behind the interface"). A single VMC path cannot arrive with a heading much
+// more than 90 deg away from its prey line's direction: x_a(t) stays on the
+// ray from x_r through x_p(t), so the arrival tangent lambda'(N) (goal - x_r)
+// + x_p' always has x_p''s component along the normal of goal - x_r.
+constexpr double kViaHeadingTolRad = 10.0 * 3.14159265358979323846 / 180.0;  // single path good enough
+constexpr double kViaRadiiInTurningRadii[] = {5.0, 8.0};  // |goal - w| in units of v_max / w_max
+constexpr double kViaKeepOutFraction = 0.6;  // leg 1 keeps this fraction of |goal - w| from the goal
+constexpr double kViaProbeStepM = 0.01;      // the line w -> goal is probed every 1 cm
+// Via directions phi off gamma_d, in the order tried (0: the last leg is
+// straight); a route is planned for at most kViaMaxRoutes free via points, and
+// the search stops once a route is within 10 deg and kViaGoodTimeErrS.
+constexpr double kViaAnglesDeg[] = {0.0, 30.0, -30.0, 60.0, -60.0};
+constexpr int kViaMaxRoutes = 4;
+constexpr double kViaGoodTimeErrS = 0.25;
+constexpr double kViaBorderM = 0.05;  // via points keep this far inside the workspace
+constexpr double kViaInfeasiblePenalty = 1e6;
+
+// An obstacle field plus one disc (the thesis's safe-radius model): the
+// first leg of a via route must not pass through the goal it returns to.
+class KeepOutField final : public ClearanceField {
+ public:
+  KeepOutField(const ClearanceField* base, Eigen::Vector2d center, double radius)
+      : base_(base), c_(center), r_(radius) {}
+  double InversePenalty(const double* x, const double* y, int n) const override {
+    double pen = base_ ? base_->InversePenalty(x, y, n) : 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double d = std::max(std::hypot(x[k] - c_.x(), y[k] - c_.y()), 1e-3);
+      if (d < r_) pen += 1.0 / d - 1.0 / r_;
+    }
+    return pen;
+  }
+  double Margin(double x, double y) const override {
+    const double m = std::hypot(x - c_.x(), y - c_.y()) - r_;
+    return base_ ? std::min(base_->Margin(x, y), m) : m;
+  }
+
+ private:
+  const ClearanceField* base_;
+  Eigen::Vector2d c_;
+  double r_;
+};
+
+// (4.31)'s terminal weights applied to a finished path: I_T |t_d - t_f| +
+// I_A |gamma_d - theta_f| (theta_f: the last segment's direction), plus a
+// large penalty when the path fails CheckTrajectory.
+double RouteScore(const TrajectoryRequest& r, const TimedPath& path, const CostWeights& w) {
+  double score = CheckTrajectory(r, path).empty() ? 0.0 : kViaInfeasiblePenalty;
+  if (r.arrival_time_s) score += w.I_T * std::abs(*r.arrival_time_s - path.tf());
+  if (r.arrival_heading_rad) {
+    const std::vector<TimedState>& st = path.states();
+    double theta = st.back().theta_rad;
+    for (size_t k = st.size() - 1; k-- > 0;) {
+      const double dx = st.back().x_m - st[k].x_m, dy = st.back().y_m - st[k].y_m;
+      if (std::hypot(dx, dy) > 1e-3) {
+        theta = std::atan2(dy, dx);
+        break;
+      }
+    }
+    score += w.I_A * std::abs(WrapAngle(*r.arrival_heading_rad - theta));
+  }
+  return score;
+}
+
+}  // namespace
+
+TrajectoryPlan VmcpsoTrajectoryPlanner::PlanLeg(const Pose2& start, double t0_s, const Eigen::Vector2d& goal,
+                                                std::optional<double> arrival_time_s,
+                                                std::optional<double> arrival_heading_rad,
+                                                const PlannerLimits& limits, const ClearanceField* obstacles,
+                                                std::uint64_t seed) {
   VmcpsoProblem p;
-  p.start = {r.start.x, r.start.y};
-  p.goal = r.goal;
-  p.t0_s = r.t0_s;
-  p.cost.v_max_mps = r.limits.v_max_mps;
-  p.cost.w_max_radps = r.limits.w_max_radps;
-  p.cost.obstacles = r.obstacles;
+  p.start = {start.x, start.y};
+  p.goal = goal;
+  p.t0_s = t0_s;
+  p.cost.v_max_mps = limits.v_max_mps;
+  p.cost.w_max_radps = limits.w_max_radps;
+  p.cost.obstacles = obstacles;
   p.cost.weights = weights_;
   // A terminal time already (nearly) past becomes a minimum-time arrival (as the rendezvous team does).
-  if (r.arrival_time_s && *r.arrival_time_s > r.t0_s + 0.5) p.cost.arrival_time_s = r.arrival_time_s;
-  p.cost.arrival_heading_rad = r.arrival_heading_rad;
-  p.cost.start_heading_rad = r.start.theta;
+  if (arrival_time_s && *arrival_time_s > t0_s + 0.5) p.cost.arrival_time_s = arrival_time_s;
+  p.cost.arrival_heading_rad = arrival_heading_rad;
+  p.cost.start_heading_rad = start.theta;
   if ((p.goal - p.start).norm() < 1e-6) return {false, "start and goal coincide", {}};
-  Rng rng(r.seed);
+  Rng rng(seed);
   last_ = PlanVmcpso(p, options_, rng);
   if (!std::isfinite(last_.cost)) return {false, "VMCPSO returned a non-finite cost", {}};
   const PathReference ref(last_.info);
@@ -224,6 +296,90 @@ TrajectoryPlan VmcpsoTrajectoryPlanner::Plan(const TrajectoryRequest& r) {
     states.push_back({t, d.x, d.y, d.theta, d.v, d.w});
   }
   return {true, "", TimedPath(std::move(states))};
+}
+
+TrajectoryPlan VmcpsoTrajectoryPlanner::PlanVia(const TrajectoryRequest& r, const Eigen::Vector2d& via,
+                                                std::uint64_t seed) {
+  const double gamma = *r.arrival_heading_rad;
+  const Eigen::Vector2d start(r.start.x, r.start.y);
+  const double last_len = (r.goal - via).norm(), first_len = (via - start).norm();
+  const double bearing1 = std::atan2(via.y() - start.y(), via.x() - start.x());
+  const double bearing2 = std::atan2(r.goal.y() - via.y(), r.goal.x() - via.x());
+  const bool straight = std::abs(WrapAngle(gamma - bearing2)) < 1e-9;
+  // Leg 1's terminal time shares t_d - t0 (less the expected turn at w) in
+  // proportion to the two legs' lengths.
+  std::optional<double> t1;
+  if (r.arrival_time_s) {
+    const double budget = *r.arrival_time_s - r.t0_s - std::abs(WrapAngle(bearing2 - bearing1)) / r.limits.w_max_radps;
+    t1 = r.t0_s + std::max(0.0, budget) * first_len / (first_len + last_len);
+  }
+  const KeepOutField keep_out(r.obstacles, r.goal, kViaKeepOutFraction * last_len);
+  TrajectoryPlan leg1 = PlanLeg(r.start, r.t0_s, via, t1, std::nullopt, r.limits, &keep_out, seed);
+  if (!leg1.ok) return leg1;
+  std::vector<TimedState> states = leg1.path.states();
+  const TimedState end1 = states.back();
+  // Turn on the spot at w to face the goal; then either the straight line
+  // to the goal time-scaled to t_d (w on gamma_d's line), or a second VMCPSO
+  // path from w that arrives on gamma_d at t_d.
+  std::vector<Pose2> poses{{end1.x_m, end1.y_m, end1.theta_rad}, {end1.x_m, end1.y_m, bearing2}};
+  if (straight) poses.push_back({r.goal.x(), r.goal.y(), gamma});
+  const TimedPath turn = TimeScalePath(poses, r.limits, end1.t_s, straight ? r.arrival_time_s : std::nullopt);
+  states.back() = turn.states().front();
+  states.insert(states.end(), turn.states().begin() + 1, turn.states().end());
+  if (!straight) {
+    const TimedState& s2 = states.back();
+    TrajectoryPlan leg2 = PlanLeg({s2.x_m, s2.y_m, s2.theta_rad}, s2.t_s, r.goal, r.arrival_time_s, gamma, r.limits,
+                                  r.obstacles, Rng::Derive(seed, {1}).NextU64());
+    if (!leg2.ok) return leg2;
+    states.back().v_mps = leg2.path.states().front().v_mps;
+    states.back().w_radps = leg2.path.states().front().w_radps;
+    states.insert(states.end(), leg2.path.states().begin() + 1, leg2.path.states().end());
+  }
+  return {true, "", TimedPath(std::move(states))};
+}
+
+TrajectoryPlan VmcpsoTrajectoryPlanner::Plan(const TrajectoryRequest& r) {
+  TrajectoryPlan best = PlanLeg(r.start, r.t0_s, r.goal, r.arrival_time_s, r.arrival_heading_rad, r.limits,
+                                r.obstacles, r.seed);
+  if (!r.arrival_heading_rad || !best.ok || !last_.heading_err_rad || *last_.heading_err_rad <= kViaHeadingTolRad)
+    return best;
+  // The single path misses gamma_d: try routes through a via point w =
+  // goal - rho (cos(gamma_d + phi), sin(gamma_d + phi)) behind the goal.
+  const PlanResult single = last_;
+  double best_score = RouteScore(r, best.path, weights_);
+  const double good_enough = weights_.I_A * kViaHeadingTolRad + weights_.I_T * kViaGoodTimeErrS;
+  const double gamma = *r.arrival_heading_rad;
+  const double turning_radius = r.limits.v_max_mps / r.limits.w_max_radps;
+  const Eigen::Vector2d lo = r.bounds_min.array() + kViaBorderM, hi = r.bounds_max.array() - kViaBorderM;
+  int planned = 0;
+  std::uint64_t k = 0;
+  for (double phi_deg : kViaAnglesDeg) {
+    for (double f : kViaRadiiInTurningRadii) {
+      ++k;
+      if (planned >= kViaMaxRoutes || best_score <= good_enough) break;
+      const double phi = gamma + phi_deg * 3.14159265358979323846 / 180.0;
+      const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
+      const double rho = f * turning_radius;
+      const Eigen::Vector2d w = r.goal - rho * u;
+      if ((w.array() < lo.array()).any() || (w.array() > hi.array()).any()) continue;
+      bool free = true;
+      for (double s = 0; free && s <= rho; s += kViaProbeStepM) {
+        const Eigen::Vector2d q = w + s * u;
+        free = !r.obstacles || r.obstacles->Margin(q.x(), q.y()) >= 0.0;
+      }
+      if (!free) continue;
+      ++planned;
+      TrajectoryPlan via = PlanVia(r, w, Rng::Derive(r.seed, {k}).NextU64());
+      if (!via.ok) continue;
+      const double score = RouteScore(r, via.path, weights_);
+      if (score < best_score) {
+        best_score = score;
+        best = std::move(via);
+      }
+    }
+  }
+  last_ = single;
+  return best;
 }
 
 TrajectoryPlan StraightLinePlanner::Plan(const TrajectoryRequest& r) {

@@ -134,15 +134,29 @@ TimedPath TimeScalePath(const std::vector<Pose2>& poses, const PlannerLimits& li
 
 /// VMCPSO (Algorithm 5) behind the interface: one swarm run per restart,
 /// the start heading as (the mrsim extension's) I_S term; the exact path
-/// reference sampled every sample_dt_s.
+/// reference sampled every sample_dt_s. When gamma_d is given and the single
+/// VMC path misses it by more than 10 deg (a VMC path cannot turn back much
+/// beyond 90 deg from its prey line), routes through a via point w = goal -
+/// rho (cos gamma_d, sin gamma_d), rho = 5 and 8 turning radii (v_max /
+/// w_max), are planned too: VMCPSO start -> w keeping 0.6 rho from the goal,
+/// a turn on the spot at w, the straight line to the goal, time-scaled to
+/// t_d. The route of least I_T |t_err| + I_A |gamma_err| (4.31) that passes
+/// CheckTrajectory wins (docs/planners.md).
 class VmcpsoTrajectoryPlanner final : public TrajectoryPlanner {
  public:
   VmcpsoTrajectoryPlanner(VmcpsoOptions options, CostWeights weights, double sample_dt_s = 0.01);
   TrajectoryPlan Plan(const TrajectoryRequest& request) override;
-  /// The VMCPSO result of the last Plan (for reports).
+  /// The VMCPSO result of the last Plan's single path (for reports).
   const PlanResult& last() const { return last_; }
 
  private:
+  // One VMCPSO path start -> goal (obstacles may be null).
+  TrajectoryPlan PlanLeg(const Pose2& start, double t0_s, const Eigen::Vector2d& goal,
+                         std::optional<double> arrival_time_s, std::optional<double> arrival_heading_rad,
+                         const PlannerLimits& limits, const ClearanceField* obstacles, std::uint64_t seed);
+  // start -> via (VMCPSO, any heading, clear of the goal), a turn on the
+  // spot to gamma_d, a straight line to the goal.
+  TrajectoryPlan PlanVia(const TrajectoryRequest& r, const Eigen::Vector2d& via, std::uint64_t seed);
   VmcpsoOptions options_;
   CostWeights weights_;
   double sample_dt_s_;

@@ -45,6 +45,16 @@ foreach(i RANGE ${last})
   endif()
 endforeach()
 
+# The installed program reads the installed models and plot scripts, not
+# the source tree it was built from.
+run_checked(${prefix}/bin/mrsim --paths)
+foreach(kind models plots)
+  string(REGEX MATCH "${kind}: [^\n]+" line "${last_out}")
+  if(NOT "${line}" STREQUAL "${kind}: ${prefix}/share/mrsim/${kind}")
+    message(FATAL_ERROR "installed mrsim reads ${kind} from \"${line}\", expected ${prefix}/share/mrsim/${kind}")
+  endif()
+endforeach()
+
 # The version in the package is the program's.
 run_checked(${prefix}/bin/mrsim --version)
 string(STRIP "${last_out}" program_version)

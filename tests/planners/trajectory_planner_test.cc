@@ -156,6 +156,59 @@ TEST(VmcpsoTrajectoryPlanner, PlansAroundAnObstacleToTheGoal) {
   EXPECT_GT(min_d, 0.12 - 0.025);  // the body stays out of the obstacle
 }
 
+// VMCPSO with a small swarm (60 particles x 60 iterations), for speed.
+VmcpsoTrajectoryPlanner SmallVmcpso() {
+  VmcpsoOptions o;
+  o.particles = 60;
+  o.iterations = 60;
+  return VmcpsoTrajectoryPlanner(o, CostWeights{});
+}
+
+// The arrival heading's direction from the last ~2 cm of a path.
+double FinalHeading(const TimedPath& path) {
+  const std::vector<TimedState>& st = path.states();
+  for (size_t k = st.size() - 1; k-- > 0;) {
+    const double dx = st.back().x_m - st[k].x_m, dy = st.back().y_m - st[k].y_m;
+    if (std::hypot(dx, dy) > 0.02) return std::atan2(dy, dx);
+  }
+  return st.back().theta_rad;
+}
+
+TEST(VmcpsoTrajectoryPlanner, ArrivesFromBeyondTheGoalWhenGammaDPointsBack) {
+  // gamma_d = pi on the goal of a path heading +x: the robot has to pass the
+  // goal and come back, which one VMC path cannot (its bearing from x_r is the
+  // prey point's); the via route does.
+  // v_max 0.1 m/s, w_max 1 rad/s: passing the goal by 0.5 m (5 turning
+  // radii), turning round and coming back takes more than 25 s.
+  TrajectoryRequest r = Request({1, 0});
+  r.arrival_time_s = 35.0;
+  r.arrival_heading_rad = kPi;
+  VmcpsoTrajectoryPlanner planner = SmallVmcpso();
+  const TrajectoryPlan p = PlanAndCheck(planner, r);
+  ASSERT_TRUE(p.ok) << p.failure;
+  ASSERT_TRUE(planner.last().heading_err_rad.has_value());
+  EXPECT_GT(*planner.last().heading_err_rad, 10 * kPi / 180);  // the single path misses gamma_d
+  EXPECT_LT(std::abs(WrapAngle(FinalHeading(p.path) - kPi)), 2 * kPi / 180);
+  EXPECT_NEAR(p.path.tf(), 35.0, 0.5);
+  double max_x = -1e9;
+  for (const TimedState& s : p.path.states()) max_x = std::max(max_x, s.x_m);
+  EXPECT_GT(max_x, 1.2);  // it came from beyond the goal
+}
+
+TEST(VmcpsoTrajectoryPlanner, KeepsTheSinglePathWhenItMeetsGammaD) {
+  TrajectoryRequest r = Request({1, 0.2});
+  r.arrival_time_s = 15.0;
+  r.arrival_heading_rad = 0.3;
+  VmcpsoTrajectoryPlanner planner = SmallVmcpso();
+  const TrajectoryPlan p = PlanAndCheck(planner, r);
+  ASSERT_TRUE(p.ok) << p.failure;
+  ASSERT_TRUE(planner.last().heading_err_rad.has_value());
+  ASSERT_LT(*planner.last().heading_err_rad, 10 * kPi / 180);
+  // The path is the VMC reference itself: t_f and the end tangent as VMCPSO returned them.
+  EXPECT_DOUBLE_EQ(p.path.tf(), planner.last().info.tf_s);
+  EXPECT_NEAR(p.path.states().back().theta_rad, 0.3, *planner.last().heading_err_rad + 1e-9);
+}
+
 TEST(PathTrackingTeam, DrivesAPathAndStopsOnArrival) {
   const TimedPath path = TimeScalePath({{0, 0, 0}, {1, 0, 0}}, {0.1, 1.0}, 0.0, std::nullopt);
   team::PathTrackingTeam team({{path, {1, 0}, {0.1, 1.0}}}, 0.02);
