@@ -26,11 +26,14 @@ RunArgs ParseArgs(const Args& args) {
       "usage: mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
       "                 [--snapshots T1,T2,...] [--no-refine-pairs] [--jobs N]\n"
       "                 [--policy rule|fixed:N|random|WEIGHTS.json] [--scoring-matrix FILE.json]\n"
-      "                 [--planner vmcpso|straight-line|ompl-rrtstar|ompl-bitstar]\n"
+      "                 [--planner vmcpso|straight-line|ompl-rrtstar|ompl-bitstar] [--duration S]\n"
       "Rendezvous worlds: plans the mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
       "controller and writes DIR/summary.json and DIR/trajectory.csv (README). --jobs: planning threads\n"
       "(default: the cores; the results do not depend on it). --planner: each robot plans alone with that\n"
-      "planner instead (docs/planners.md); the same tracking and summary.\n"
+      "planner instead (docs/planners.md); the same tracking and summary. --duration: the mission time\n"
+      "(default: the latest t_d + 15 s, at least the world's <mrsim:duration>; max 3600 s).\n"
+      "Exit codes: 0 every robot arrived without a collision; 1 the mission failed (outputs written,\n"
+      "summary.json success false with each robot's failure) or a planner failed; 2 bad input.\n"
       "Engagement worlds (threats, a goal and a duration, no rendezvous): the integrated mission of\n"
       "thesis Ch. 5 (README \"Engagement mission\"); --policy picks the behaviour policy (default rule;\n"
       "a weights.json of `mrsim exp marl`: the learned greedy policy (5.52)),\n"
@@ -53,6 +56,8 @@ RunArgs ParseArgs(const Args& args) {
       o.refine_pairs = false;
     } else if (a == "--jobs") {
       o.jobs = cur.PositiveInt();
+    } else if (a == "--duration") {
+      o.duration_s = cur.PositiveNumber(3600.0);
     } else if (a == "--snapshots") {
       o.snapshots = cur.Times();
     } else if (a == "--policy") {
@@ -80,6 +85,7 @@ int RunRunCommand(const Args& args) {
   const bool stationary_only = !run.planner.empty();
   if (IsEngagementWorld(model->def())) {
     if (stationary_only) throw InputError(run.world + ": --planner is for stationary rendezvous worlds");
+    if (run.duration_s) throw InputError(run.world + ": --duration is for rendezvous worlds (an engagement has its own)");
     EngagementRun er;
     er.world = run.world;
     er.out = run.out;
@@ -107,6 +113,7 @@ int RunRunCommand(const Args& args) {
   mt.physics = run.physics;
   mt.video = run.video;
   mt.plots = false;
+  mt.duration_s = run.duration_s;
   if (!run.snapshots.empty()) mt.snapshots = run.snapshots;
   return RunMovingTargetMission(model, mt);
 }

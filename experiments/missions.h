@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -32,9 +33,12 @@ struct StationaryRendezvousRun {
   /// stand-off point, and drives that path without re-planning. Empty: Dec-VMCPSO.
   std::string planner;
   const planners::PlannerRegistry* registry = nullptr;  ///< borrowed; null: DefaultPlannerRegistry()
+  /// The mission time; absent: the latest t_d + 15 s, at least the world's <mrsim:duration>.
+  std::optional<double> duration_s;
 };
 /// Plans with Dec-VMCPSO (or `planner`), tracks, measures; writes summary.json,
-/// trajectory.csv and the video and snapshots asked for. Returns 0. A
+/// trajectory.csv and the video and snapshots asked for. Returns 0 when every
+/// robot arrived without a collision, else 1 (MarkRendezvousOutcome). A
 /// `planner` that fails for a robot (no path, or a path CheckTrajectory
 /// rejects) is an mrsim::Error of kind kRuntime naming the robot and why.
 int RunStationaryRendezvous(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run);
@@ -52,6 +56,8 @@ struct MovingTargetRun {
   /// Decision: re-plan every 0.5 s (the thesis gives Table 4.4's 0.05 s per
   /// step but not the period); Sect. 4.3.2's N = 9, M = 2, S = 50, 100 iterations.
   double planning_period_s = 0.5;
+  /// The mission time; absent: the world's <mrsim:duration>, else the latest t_d + 15 s.
+  std::optional<double> duration_s;
   /// Decision: stop 0.15 m short of the target on the arrival heading (as
   /// `mrsim run` does for the stationary rendezvous): the stand-off points of
   /// headings 45 deg apart are 0.115 m apart, more than the 0.07 m e-puck

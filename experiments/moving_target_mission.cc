@@ -299,7 +299,7 @@ int RunMovingTargetMission(const std::shared_ptr<const sim::Model>& model, const
   MovingTargetOutputs outputs(*model, run, team);
   sim::EpisodeOptions eo;
   eo.control_dt_s = 0.05;
-  eo.duration_s = model->def().mission.duration_s.value_or(t_d_max + 15.0);
+  eo.duration_s = run.duration_s.value_or(model->def().mission.duration_s.value_or(t_d_max + 15.0));
   sim::EpisodeObserver* observers[] = {&outputs};
   const sim::EpisodeResult er = sim::RunEpisode(world, timed, eo, observers);
   outputs.Close();
@@ -342,12 +342,13 @@ int RunMovingTargetMission(const std::shared_ptr<const sim::Model>& model, const
   summary["arrival_spread_s"] = all ? json(t_max - t_min) : json(nullptr);
   summary["max_heading_err_deg"] = all ? json(worst_heading) : json(nullptr);
   summary["collisions"] = collisions;
+  const bool success = MarkRendezvousOutcome(&summary, eo.duration_s);
   WriteFileAtomic(run.out + "/velocities.csv", outputs.velocities());
   WriteFileAtomic(run.out + "/trajectory.csv", outputs.trajectory());
   WriteFileAtomic(run.out + "/summary.json", summary.dump(2) + "\n");
   std::cout << summary.dump(2) << "\n";
   if (run.plots) RunPlotScript("moving_target.py", {run.out});
-  return 0;
+  return OutcomeExitCode(summary, success);
 }
 
 }  // namespace mrsim::experiments

@@ -40,7 +40,8 @@ struct Mission {
   double duration_s = 0;
 };
 
-Mission ReadMission(const sim::Model& model, const std::string& world) {
+Mission ReadMission(const sim::Model& model, const StationaryRendezvousRun& run) {
+  const std::string& world = run.world;
   const sim::WorldDef& def = model.def();
   Mission m;
   std::map<std::string, const sim::RendezvousDef*> targets;
@@ -62,6 +63,7 @@ Mission ReadMission(const sim::Model& model, const std::string& world) {
     m.duration_s = std::max(m.duration_s, arrival->time_s.value_or(0.0) + 15.0);
   }
   if (m.duration_s <= 0) m.duration_s = 60.0;
+  if (run.duration_s) m.duration_s = *run.duration_s;
   return m;
 }
 
@@ -306,13 +308,15 @@ int DriveAndSummarize(const std::shared_ptr<const sim::Model>& model, const Stat
   summary["sim_time_s"] = er.end_time_s;
   summary["wall_time_s"] = wall;
   summary["real_time_factor"] = er.end_time_s / wall;
+  summary["duration_s"] = mission.duration_s;
   summary["robots"] = json::array();
   for (size_t i = 0; i < mission.names.size(); ++i)
     summary["robots"].push_back(robot_summary(static_cast<int>(i), outputs.arrivals()[i], er.robots[i]));
+  const bool success = MarkRendezvousOutcome(&summary, mission.duration_s);
   WriteFileAtomic(run.out + "/trajectory.csv", outputs.csv());
   WriteFileAtomic(run.out + "/summary.json", summary.dump(2) + "\n");
   std::cout << summary.dump(2) << "\n";
-  return 0;
+  return OutcomeExitCode(summary, success);
 }
 
 // `mrsim run WORLD --planner NAME`: every robot plans alone with the named
@@ -321,7 +325,7 @@ int DriveAndSummarize(const std::shared_ptr<const sim::Model>& model, const Stat
 // measurements as the Dec-VMCPSO team.
 int RunPlannedRendezvous(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run) {
   const auto wall0 = std::chrono::steady_clock::now();
-  const Mission mission = ReadMission(*model, run.world);
+  const Mission mission = ReadMission(*model, run);
   const planners::team::RendezvousOptions ro = TeamOptions(run);
   const planners::PlannerRegistry fallback = run.registry ? planners::PlannerRegistry() : DefaultPlannerRegistry();
   const planners::PlannerRegistry& registry = run.registry ? *run.registry : fallback;
@@ -376,7 +380,7 @@ int RunPlannedRendezvous(const std::shared_ptr<const sim::Model>& model, const S
 int RunStationaryRendezvous(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run) {
   if (!run.planner.empty()) return RunPlannedRendezvous(model, run);
   const auto wall0 = std::chrono::steady_clock::now();
-  const Mission mission = ReadMission(*model, run.world);
+  const Mission mission = ReadMission(*model, run);
   const planners::team::RendezvousOptions ro = TeamOptions(run);
   // Obstacles for the planners: the model's signed-distance grid (sim/model.h).
   planners::team::RendezvousTeam team(mission.robots, &model->planner_sdf(), ro, run.seed);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -144,6 +145,44 @@ MeanCi MeanWithCi95(const std::vector<double>& x) {
   s.lo = s.mean - h;
   s.hi = s.mean + h;
   return s;
+}
+
+bool MarkRendezvousOutcome(nlohmann::json* summary, double duration_s) {
+  bool all = true;
+  for (nlohmann::json& r : (*summary)["robots"]) {
+    std::vector<std::string> why;
+    if (r.at("arrival_time_s").is_null()) {
+      char b[96];
+      std::snprintf(b, sizeof b, "did not arrive within the mission's %.1f s", duration_s);
+      why.emplace_back(b);
+    }
+    const int collisions = r.at("collisions").get<int>();
+    if (collisions > 0) {
+      std::string c = std::to_string(collisions);
+      c.append(collisions == 1 ? " collision" : " collisions");
+      why.push_back(std::move(c));
+    }
+    std::string failure;
+    for (const std::string& w : why) {
+      if (!failure.empty()) failure.append("; ");
+      failure.append(w);
+    }
+    r["success"] = why.empty();
+    r["failure"] = why.empty() ? nlohmann::json(nullptr) : nlohmann::json(failure);
+    all = all && why.empty();
+  }
+  (*summary)["success"] = all;
+  return all;
+}
+
+int OutcomeExitCode(const nlohmann::json& summary, bool success) {
+  if (success) return 0;
+  std::string line = "mission failed:";
+  for (const nlohmann::json& r : summary.at("robots"))
+    if (!r.at("success").get<bool>())
+      line.append(" ").append(r.at("name").get<std::string>()).append(" ").append(r.at("failure").get<std::string>()).append(".");
+  std::cerr << line << "\n";
+  return 1;
 }
 
 std::string DataDir(const char* env_var, const char* installed_name, const char* source_dir) {

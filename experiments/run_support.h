@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <functional>
 #include <string>
 #include <vector>
@@ -22,6 +23,17 @@
 #include "sim/world_file.h"
 
 namespace mrsim::experiments {
+
+/// The outcome of a rendezvous run (README "Exit codes"): robot i succeeds
+/// when it arrived (`arrival_time_s` not null) without a collision
+/// (`collisions` 0). Sets each entry of summary["robots"]'s `success` and
+/// `failure` (null, or the reasons in words), summary["success"] (every robot
+/// succeeded) and returns it; the caller exits 1 when it is false.
+bool MarkRendezvousOutcome(nlohmann::json* summary, double duration_s);
+
+/// 0 when `success`, else 1 after one line on stderr naming each robot that
+/// failed and why (the summary of MarkRendezvousOutcome).
+int OutcomeExitCode(const nlohmann::json& summary, bool success);
 
 /// The <mrsim:arrival> of robot `name` in the world's mission, or null.
 const sim::ArrivalDef* FindArrival(const sim::WorldDef& def, const std::string& name);

@@ -60,8 +60,17 @@ int Model::FindUgv(const std::string& name) const {
 const planners::SdfGrid& Model::planner_sdf() const {
   std::call_once(sdf_once_, [this] {
     const Geometry geometry(*this);
-    sdf_ = std::make_unique<planners::SdfGrid>(geometry.SampleSdf2d(
-        def_.arena_min_m, def_.arena_max_m, options_.sdf_cell_m, options_.sdf_z_m, options_.sdf_safe_distance_m));
+    // The arena's edges bound the free space like walls (docs/world_format
+    // decisions): the distance to the nearest edge, negative outside, enters
+    // the field as one more obstacle surface.
+    const Eigen::Vector2d lo = def_.arena_min_m, hi = def_.arena_max_m;
+    const double z = options_.sdf_z_m;
+    sdf_ = std::make_unique<planners::SdfGrid>(planners::SdfGrid::Sample(
+        [&](double x, double y) {
+          const double edge = std::min(std::min(x - lo.x(), hi.x() - x), std::min(y - lo.y(), hi.y() - y));
+          return std::min({geometry.SignedDistance(Eigen::Vector3d(x, y, z)), edge, 1e3});
+        },
+        lo, hi, options_.sdf_cell_m, options_.sdf_safe_distance_m));
   });
   return *sdf_;
 }

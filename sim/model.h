@@ -65,7 +65,8 @@ class Model {
   /// The mesh of obstacle i (null for primitive shapes).
   const TriangleMesh* obstacle_mesh(int i) const { return obstacle_meshes_[i].get(); }
   /// The planners' obstacle field over the arena (ModelOptions), sampled on
-  /// first use (thread-safe) and kept.
+  /// first use (thread-safe) and kept: the signed distance to the nearest
+  /// obstacle or arena edge, so the edges keep robots in like walls.
   const planners::SdfGrid& planner_sdf() const;
 
  private:

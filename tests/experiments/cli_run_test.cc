@@ -1,11 +1,14 @@
 #include "experiments/cli.h"
 
 #include "sim/assets.h"
+#include "sim/geometry.h"
+#include "sim/world_file.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <cmath>
@@ -28,6 +31,14 @@ int Mrsim(const std::string& args) {
 
 nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(std::ifstream(p)); }
 
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string v;
+  while (std::getline(ss, v, ',')) out.push_back(v);
+  return out;
+}
+
 TEST(CliRun, WritesSummaryAndTrajectoryAndRepeatsWithTheSameSeed) {
   const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_run_" + std::to_string(getpid()));
   const std::string world = MRSIM_SOURCE_DIR "/worlds/rendezvous.world";
@@ -44,6 +55,8 @@ TEST(CliRun, WritesSummaryAndTrajectoryAndRepeatsWithTheSameSeed) {
   }
   EXPECT_EQ(a["physics"], "kinematic");
   EXPECT_EQ(a["seed"], 3);
+  EXPECT_EQ(a["success"], true);  // exit 0: every robot arrived without a collision
+  for (const auto& r : a["robots"]) EXPECT_TRUE(r["failure"].is_null()) << r["failure"];
   EXPECT_EQ(a["refine_pairs"], true);
   ASSERT_EQ(Mrsim("run " + world + " --physics kinematic --seed 3 --no-refine-pairs --out " + (dir / "c").string()), 0);
   EXPECT_EQ(ReadJson(dir / "c" / "summary.json")["refine_pairs"], false);
@@ -120,7 +133,73 @@ TEST(CliRun, MovingTargetWorldRunsTheGlobalLocalPlanner) {
   fs::remove_all(dir);
 }
 
+// A mission that fails still writes its outputs, says why per robot, and exits 1.
+TEST(CliRun, AMissionCutShortExitsOneWithTheReasons) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_run_short_" + std::to_string(getpid()));
+  ASSERT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous.world --physics kinematic --seed 1 --duration 5 --out " +
+                  dir.string()),
+            1);
+  const nlohmann::json s = ReadJson(dir / "summary.json");
+  EXPECT_EQ(s["success"], false);
+  EXPECT_DOUBLE_EQ(s["duration_s"].get<double>(), 5.0);
+  EXPECT_LE(s["sim_time_s"].get<double>(), 5.0 + 1e-9);
+  ASSERT_EQ(s["robots"].size(), 3u);
+  for (const auto& r : s["robots"]) {
+    EXPECT_TRUE(r["arrival_time_s"].is_null());
+    EXPECT_EQ(r["success"], false);
+    EXPECT_NE(r["failure"].get<std::string>().find("did not arrive within the mission's 5.0 s"), std::string::npos)
+        << r["failure"];
+  }
+  EXPECT_TRUE(fs::exists(dir / "trajectory.csv"));
+  fs::remove_all(dir);
+}
+
+// Every shipped world that `mrsim run` runs keeps each robot's body (the
+// e-puck's 35 mm radius, sim::RobotShape) inside the arena at every row of
+// trajectory.csv (kinematic physics, seed 1).
+TEST(CliRun, EveryRobotOfEveryShippedWorldStaysInsideItsArena) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_run_arena_" + std::to_string(getpid()));
+  const double body = sim::RobotShape{}.radius_m;
+  int ran = 0;
+  for (const auto& e : fs::directory_iterator(MRSIM_SOURCE_DIR "/worlds")) {
+    if (e.path().extension() != ".world") continue;
+    const sim::WorldDef def = sim::LoadWorldFile(e.path().string());
+    if (def.ugvs.empty()) continue;  // nothing drives (`mrsim run` refuses it)
+    const fs::path out = dir / e.path().stem();
+    const int rc = Mrsim("run " + e.path().string() + " --physics kinematic --seed 1 --out " + out.string());
+    ASSERT_TRUE(rc == 0 || rc == 1) << e.path() << " exit " << rc;
+    ++ran;
+    std::ifstream csv(out / "trajectory.csv");
+    std::string line;
+    std::getline(csv, line);
+    const std::vector<std::string> header = SplitCsv(line);
+    const auto col = [&](const std::string& name) {
+      for (size_t k = 0; k < header.size(); ++k)
+        if (header[k] == name) return static_cast<int>(k);
+      ADD_FAILURE() << e.path() << ": no column " << name;
+      return 0;
+    };
+    const int cx = col("x"), cy = col("y");
+    int rows = 0;
+    double worst = 1e9;
+    while (std::getline(csv, line)) {
+      const std::vector<std::string> f = SplitCsv(line);
+      const double x = std::stod(f.at(cx)), y = std::stod(f.at(cy));
+      worst = std::min({worst, x - def.arena_min_m.x(), def.arena_max_m.x() - x, y - def.arena_min_m.y(),
+                        def.arena_max_m.y() - y});
+      ++rows;
+    }
+    EXPECT_GT(rows, 10) << e.path();
+    EXPECT_GE(worst, body) << e.path() << ": a robot's body leaves the arena (centre " << worst << " m from an edge)";
+  }
+  EXPECT_GE(ran, 4);
+  fs::remove_all(dir);
+}
+
 TEST(CliRun, BadArgumentsExitTwo) {
+  EXPECT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous.world --duration 0"), 2);
+  EXPECT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous.world --duration nan"), 2);
+  EXPECT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/engagement.world --duration 10"), 2);
   EXPECT_EQ(Mrsim("run"), 2);
   EXPECT_EQ(Mrsim("run /nonexistent.world"), 2);
   EXPECT_EQ(Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous.world --physics ode"), 2);
