@@ -121,6 +121,7 @@ json Stats(const std::vector<double>& x) {
 
 struct Outcome {
   double survival = 0, destruction = 0;
+  double mean_return = 0;  ///< The robots' mean sum of (5.40)–(5.44) rewards over the episode.
   std::array<double, planners::team::kOptionCount> option_seconds{};  ///< Summed over the robots.
 };
 
@@ -141,6 +142,36 @@ json TrainingSettings(const Options& o, const marl::GqParams& gq, const marl::Ex
           {"epsilon_min", explore.epsilon_min},
           {"cooperation", "diffusion over same-type robots (5.51)"}};
 }
+
+// Measures the return a policy earns under the learner's reward (5.40)–
+// (5.44): each robot's rewards summed from its first option on (as
+// TeamLearner counts them), whatever the policy.
+class ReturnMeter final : public planners::team::BehaviourPolicy {
+ public:
+  ReturnMeter(planners::team::BehaviourPolicy* inner, int robots, marl::FeatureScaling scaling)
+      : inner_(inner), scaling_(scaling), started_(robots, false), return_(robots, 0.0) {}
+  planners::team::Option Choose(int robot, const planners::team::RobotFeatures& f) override {
+    started_.at(robot) = true;
+    return inner_->Choose(robot, f);
+  }
+  void Step(int robot, const planners::team::RobotFeatures& f, const planners::team::SmdpStep& s) override {
+    if (started_.at(robot)) return_[robot] += marl::StepReward(f, s, scaling_);
+    inner_->Step(robot, f, s);
+  }
+  void EndStep(double t_s) override { inner_->EndStep(t_s); }
+  std::string name() const override { return inner_->name(); }
+  double MeanReturn() const {
+    double sum = 0;
+    for (double r : return_) sum += r;
+    return return_.empty() ? 0.0 : sum / static_cast<double>(return_.size());
+  }
+
+ private:
+  planners::team::BehaviourPolicy* inner_;
+  marl::FeatureScaling scaling_;
+  std::vector<bool> started_;
+  std::vector<double> return_;
+};
 
 /// Records the option every robot runs at every SMDP step (thesis Fig.
 /// 5.10) around another policy: one row per EndStep, 0 for a destroyed robot.
@@ -405,14 +436,19 @@ int RunExpMarl(const Args& args) {
     es.policy = p == 0 ? "rule" : policies[p];
     std::unique_ptr<marl::LearnedPolicy> learned;
     std::unique_ptr<OptionTrace> trace;
+    // The scaling of this scenario, as in training (EngagementEpisode's).
+    const sim::WorldDef& def = model->def();
+    const marl::FeatureScaling scaling{(def.arena_max_m - def.arena_min_m).norm(),
+                                       o.mission_time_s.value_or(*def.mission.duration_s)};
+    std::unique_ptr<ReturnMeter> meter;
+    es.wrap_behaviour = [&](planners::team::BehaviourPolicy* inner) {
+      meter = std::make_unique<ReturnMeter>(inner, static_cast<int>(model->ugvs().size()), scaling);
+      return meter.get();
+    };
     if (p == 0) {
       if (model->ugvs().size() != weights.size())
         throw sim::SimError("held-out scenario (seed " + std::to_string(seed) + "): robot count differs from training");
-      // The scaling of this scenario, as in training (EngagementEpisode's).
-      const sim::WorldDef& def = model->def();
-      learned = std::make_unique<marl::LearnedPolicy>(
-          weights, marl::FeatureScaling{(def.arena_max_m - def.arena_min_m).norm(),
-                                        o.mission_time_s.value_or(*def.mission.duration_s)});
+      learned = std::make_unique<marl::LearnedPolicy>(weights, scaling);
       es.behaviour = learned.get();
       if (m == 0) es.behaviour = (trace = std::make_unique<OptionTrace>(learned.get(), robots)).get();
     }
@@ -421,6 +457,7 @@ int RunExpMarl(const Args& args) {
     Outcome& x = out[p][m];
     x.survival = r.survival_rate;
     x.destruction = r.destruction_rate;
+    x.mean_return = meter->MeanReturn();
     for (const EngagementRobotResult& robot : r.robots)
       for (int q = 0; q < planners::team::kOptionCount; ++q) x.option_seconds[q] += robot.option_seconds[q];
     if (trace) options_csv = trace->Csv();
@@ -441,7 +478,7 @@ int RunExpMarl(const Args& args) {
           {{"robots", {a + 1, b + 1}}, {"type", learner->types()[a]}, {"value", na > 0 ? d / na : (d > 0 ? 1.0 : 0.0)}});
     }
   std::ostringstream table;
-  table << "| policy | survival | destruction | sum |\n|---|---|---|---|\n";
+  table << "| policy | survival | destruction | sum | return (5.40)-(5.44) |\n|---|---|---|---|---|\n";
   auto cell = [](const json& s) {
     char b[96];
     std::snprintf(b, sizeof b, "%.3f [%.3f, %.3f]", s["mean"].get<double>(), s["ci95"][0].get<double>(),
@@ -449,13 +486,15 @@ int RunExpMarl(const Args& args) {
     return std::string(b);
   };
   for (int p = 0; p < np; ++p) {
-    std::vector<double> s, d, sum;
+    std::vector<double> s, d, sum, ret;
     for (const Outcome& x : out[p]) {
       s.push_back(x.survival);
       d.push_back(x.destruction);
       sum.push_back(x.survival + x.destruction);
+      ret.push_back(x.mean_return);
     }
-    h["policies"][policies[p]] = {{"survival", Stats(s)}, {"destruction", Stats(d)}, {"sum", Stats(sum)}};
+    h["policies"][policies[p]] = {
+        {"survival", Stats(s)}, {"destruction", Stats(d)}, {"sum", Stats(sum)}, {"return", Stats(ret)}};
     // The share of the live robots' time in each option (Fig. 5.10's question).
     std::array<double, planners::team::kOptionCount> t{};
     double total = 0;
@@ -465,7 +504,7 @@ int RunExpMarl(const Args& args) {
       h["policies"][policies[p]]["option_share"][planners::team::OptionName(static_cast<planners::team::Option>(q + 1))] =
           total > 0 ? t[q] / total : 0.0;
     table << "| " << policies[p] << " | " << cell(Stats(s)) << " | " << cell(Stats(d)) << " | " << cell(Stats(sum))
-          << " |\n";
+          << " | " << cell(Stats(ret)) << " |\n";
   }
   // Paired by scenario: learned - rule.
   std::vector<double> ds, dd, dsum;
@@ -475,8 +514,24 @@ int RunExpMarl(const Args& args) {
     dsum.push_back(ds.back() + dd.back());
   }
   h["learned_minus_rule"] = {{"survival", Stats(ds)}, {"destruction", Stats(dd)}, {"sum", Stats(dsum)}};
+  std::vector<double> dret;
+  for (int m = 0; m < o.heldout; ++m) dret.push_back(out[0][m].mean_return - out[1][m].mean_return);
+  h["learned_minus_rule"]["return"] = Stats(dret);
   table << "| learned - rule (paired) | " << cell(Stats(ds)) << " | " << cell(Stats(dd)) << " | " << cell(Stats(dsum))
-        << " |\n";
+        << " | " << cell(Stats(dret)) << " |\n";
+  // Paired by scenario against every other policy: survival + destruction and the return.
+  std::ostringstream paired;
+  paired << "\n| learned - policy (paired) | sum | return (5.40)-(5.44) |\n|---|---|---|\n";
+  for (int p = 1; p < np; ++p) {
+    std::vector<double> dsp, drp;
+    for (int m = 0; m < o.heldout; ++m) {
+      dsp.push_back(out[0][m].survival + out[0][m].destruction - out[p][m].survival - out[p][m].destruction);
+      drp.push_back(out[0][m].mean_return - out[p][m].mean_return);
+    }
+    h["learned_minus"][policies[p]] = {{"sum", Stats(dsp)}, {"return", Stats(drp)}};
+    paired << "| learned - " << policies[p] << " | " << cell(Stats(dsp)) << " | " << cell(Stats(drp)) << " |\n";
+  }
+  table << paired.str();
   WriteFileAtomic(o.out + "/heldout.json", h.dump(2) + "\n");
   WriteFileAtomic(o.out + "/heldout.md", table.str());
   std::cout << table.str();

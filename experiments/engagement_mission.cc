@@ -126,6 +126,7 @@ EngagementEpisode::EngagementEpisode(std::shared_ptr<const sim::Model> model, co
                        settings_.policy + "\"");
   }
   if (!chooser_) chooser_ = behaviour_.get();
+  if (settings_.wrap_behaviour) chooser_ = settings_.wrap_behaviour(chooser_);
   sim::WorldOptions wo;
   wo.physics = settings_.physics;
   wo.c2 = true;

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -43,6 +44,10 @@ struct EngagementSettings {
   /// When set (borrowed, must outlive the episode), chooses the options
   /// instead of `policy` (a learner, `mrsim exp marl`).
   planners::team::BehaviourPolicy* behaviour = nullptr;
+  /// When set, called once with the policy the episode resolved (`behaviour`
+  /// or the one `policy` names); the episode then uses the policy it returns
+  /// (borrowed), e.g. a wrapper that traces or measures the inner one.
+  std::function<planners::team::BehaviourPolicy*(planners::team::BehaviourPolicy*)> wrap_behaviour;
   /// Overrides the world's mission time T_m (> 0).
   std::optional<double> mission_time_s;
   std::optional<Eigen::Matrix3d> scoring;  ///< Overrides the world's (or the default) M.

@@ -39,19 +39,7 @@ bool LearningRound::any() const {
   return false;
 }
 
-team::Option TeamLearner::Choose(int robot, const team::RobotFeatures& f) {
-  const Eigen::VectorXd x = RobotStateBasis(f, scaling_);
-  const int o = gq_.agent(robot).EpsilonGreedy(x, epsilon_, rngs_.at(robot));
-  records_[robot].Start(x, o);
-  last_basis_[robot] = x;
-  return OptionOfIndex(o);
-}
-
-void TeamLearner::Step(int robot, const team::RobotFeatures& f, const team::SmdpStep& s) {
-  OptionRecord& rec = records_.at(robot);
-  const Eigen::VectorXd x = RobotStateBasis(f, scaling_);
-  last_basis_[robot] = x;
-  if (!rec.started()) return;  // the first step: no option has run yet
+double StepReward(const team::RobotFeatures& f, const team::SmdpStep& s, const FeatureScaling& scaling) {
   RewardInputs in;
   in.robot_type = f.robot_type;
   in.W = f.W;
@@ -66,9 +54,25 @@ void TeamLearner::Step(int robot, const team::RobotFeatures& f, const team::Smdp
   in.first_target_destroyed = s.first_target_destroyed;
   in.robot_destroyed = s.destroyed;
   in.t_s = s.t_s;
-  in.mission_time_s = scaling_.mission_time_s;
-  in.distance_scale_m = scaling_.arena_diagonal_m;
-  const double r = Reward(in).total();
+  in.mission_time_s = scaling.mission_time_s;
+  in.distance_scale_m = scaling.arena_diagonal_m;
+  return Reward(in).total();
+}
+
+team::Option TeamLearner::Choose(int robot, const team::RobotFeatures& f) {
+  const Eigen::VectorXd x = RobotStateBasis(f, scaling_);
+  const int o = gq_.agent(robot).EpsilonGreedy(x, epsilon_, rngs_.at(robot));
+  records_[robot].Start(x, o);
+  last_basis_[robot] = x;
+  return OptionOfIndex(o);
+}
+
+void TeamLearner::Step(int robot, const team::RobotFeatures& f, const team::SmdpStep& s) {
+  OptionRecord& rec = records_.at(robot);
+  const Eigen::VectorXd x = RobotStateBasis(f, scaling_);
+  last_basis_[robot] = x;
+  if (!rec.started()) return;  // the first step: no option has run yet
+  const double r = StepReward(f, s, scaling_);
   rec.AddReward(r);
   stats_.reward_sum += r;
   if (s.decision || s.destroyed || s.final) pending_[robot] = rec.Transition(x, s.destroyed || s.final);

@@ -24,6 +24,11 @@
 
 namespace mrsim::planners::marl {
 
+/// The reward (5.40)–(5.44) of one robot for the SMDP step that `s` reports,
+/// with the features f at its end (what TeamLearner learns from; also used to
+/// measure the return of other policies).
+double StepReward(const team::RobotFeatures& f, const team::SmdpStep& s, const FeatureScaling& scaling);
+
 /// What one episode's learning did.
 struct LearningStats {
   long transitions = 0;      ///< SMDP transitions learned from.
