@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The `mrsim cbba` instance format (JSON, documented in README.md): agents,
+/// The `mrsim cbba` instance format (JSON, documented in docs/cbba.md): agents,
 /// tasks, the scoring matrix and the network of one CBBA auction (Sect. 3.1).
 
 #include <cstdint>
@@ -14,7 +14,7 @@
 
 namespace mrsim::experiments {
 
-/// Documented maxima of a CBBA instance (README.md, "mrsim cbba"): larger
+/// Documented maxima of a CBBA instance (docs/cbba.md, "Limits"): larger
 /// instances are refused as bad input so that no file runs unbounded.
 struct CbbaLimits {
   int max_agents = 200;

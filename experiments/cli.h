@@ -13,7 +13,7 @@ using Args = std::vector<std::string>;
 /// `mrsim plan PROBLEM.json [--seed N]`: one VMCPSO plan as JSON on stdout.
 int RunPlanCommand(const Args& args);
 
-/// `mrsim world check|info|generate ...` (worlds/README.md).
+/// `mrsim world check|info|generate ...` (docs/worlds.md).
 int RunWorldCommand(const Args& args);
 
 /// `mrsim cbba INSTANCE.json`: one CBBA auction as JSON on stdout.
@@ -32,7 +32,7 @@ int RunExpCommand(const Args& args);
 /// `mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE]`: threat
 /// visibility maps as PNGs (Fig. 2.7) and DIR/agreement.json.
 int RunExpVisibilityCommand(const Args& args);
-/// `mrsim exp epo --out DIR ...` (README "`mrsim exp epo`").
+/// `mrsim exp epo --out DIR ...` (docs/epo.md).
 int RunExpEpoCommand(const Args& args);
 /// `mrsim exp surveillance WORLD [--out DIR] [--video FILE] [--seed N] [--duration S] [--grid RxC]`
 ///: UAV patrols, camera detections and the C2 threat map.

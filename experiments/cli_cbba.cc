@@ -13,7 +13,8 @@ int RunCbbaCommand(const Args& args) {
   static const char* kUsage =
       "usage: mrsim cbba INSTANCE.json\n"
       "Runs one decentralised CBBA auction and prints the assignment as JSON.\n"
-      "The instance format is documented in README.md (example: experiments/problems/cbba_example.json).\n";
+      "No options; the seed (of the message losses) is the instance's \"seed\".\n"
+      "The instance and output formats: docs/cbba.md (example: experiments/problems/cbba_example.json).\n";
   if (args.size() == 1 && (args[0] == "--help" || args[0] == "-h")) {
     std::cout << kUsage;
     return 0;

@@ -1,4 +1,4 @@
-// `mrsim exp NAME ...`: the thesis experiments (README). One subcommand per
+// `mrsim exp NAME ...`: the thesis experiments (docs/). One subcommand per
 // file (cli_exp_<name>.cc); this file only dispatches.
 #include <iostream>
 
@@ -10,23 +10,24 @@ namespace mrsim::experiments {
 namespace {
 
 const char* kExpUsage =
-    "usage: mrsim exp NAME [ARGS...]   (mrsim exp NAME --help for one experiment)\n"
-    "  visibility WORLD --out DIR [--cell M] [--threats FILE]\n"
-    "                 visibility maps per threat and common (Fig. 2.7), agreement with FCL\n"
-    "  epo --out DIR [--particles 10] [--episodes 100] [--iterations 50] [--jobs N] [--seed S] [--resume]\n"
-    "                 episodic parameter optimisation of the CBBA scoring matrix (Sect. 3.3)\n"
-    "  surveillance WORLD [--out DIR] [--video FILE.mp4] [--seed N] [--duration S] [--grid RxC]\n"
-    "                 two UAVs patrol, cameras detect threats, the C2 builds the threat map\n"
-    "  vmcpso-table --out DIR [--seeds K] [--physics bullet|kinematic]\n"
-    "                 Table 4.2's nine (t_d, gamma_d) cases on urban13, planned and executed\n"
-    "  moving-target --out DIR [--world FILE] [--video FILE] [--seed N] [--physics bullet|kinematic]\n"
-    "                 Sect. 4.3.2: GPP/LPP rendezvous with a moving target\n"
-    "  engagement-baselines --out DIR [--scenarios 200] [--jobs N] [--physics kinematic|bullet]\n"
-    "                 rule, fixed and random behaviour policies on generated engagement scenarios\n"
-    "  marl --out DIR [--episodes 5000] [--heldout 50] [--jobs N] [--physics kinematic|bullet]\n"
-    "                 learns the behaviour coordination (Algorithm 11), compares it on held-out scenarios\n"
-    "  planner-arena --out DIR [--worlds 20] [--seeds 5] [--planners a,b,...] [--physics bullet|kinematic]\n"
-    "                 every registered planner on generated problems, planned and executed (docs/planners.md)\n";
+    "usage: mrsim exp NAME [OPTIONS]   (mrsim exp NAME --help: its options and their defaults)\n"
+    "  visibility WORLD              visibility maps per threat and common (Fig. 2.7), agreement with\n"
+    "                                FCL ray casting (docs/visibility.md)\n"
+    "  epo --out DIR                 episodic parameter optimisation of the CBBA scoring matrix\n"
+    "                                (Sect. 3.3; docs/epo.md)\n"
+    "  surveillance WORLD            two UAVs patrol, cameras detect threats, the C2 builds the threat\n"
+    "                                map (Sect. 2.2-2.3; docs/surveillance.md)\n"
+    "  vmcpso-table --out DIR        Table 4.2's nine (t_d, gamma_d) cases on urban13, planned and\n"
+    "                                executed (docs/vmcpso_table.md)\n"
+    "  moving-target --out DIR       Sect. 4.3.2: GPP/LPP rendezvous with a moving target\n"
+    "                                (docs/moving_target.md)\n"
+    "  engagement-baselines --out DIR\n"
+    "                                rule, fixed and random behaviour policies on generated engagement\n"
+    "                                scenarios (docs/engagement_baselines.md)\n"
+    "  marl --out DIR                learns the behaviour coordination (Algorithm 11), compares it on\n"
+    "                                held-out scenarios (docs/learning.md)\n"
+    "  planner-arena --out DIR       every registered planner on generated problems, planned and\n"
+    "                                executed (docs/planners.md)\n";
 
 }  // namespace
 

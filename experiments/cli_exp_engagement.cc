@@ -2,7 +2,7 @@
 // (rule, each fixed option, random) on the same generated engagement
 // scenarios (thesis Sect. 5.5; common random numbers: scenario s has one
 // world and one seed for every policy). Writes results.csv, table.md and a
-// plot (README "Engagement mission").
+// plot (docs/engagement_baselines.md).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -24,12 +24,17 @@ namespace {
 const char* kUsage =
     "usage: mrsim exp engagement-baselines --out DIR [--scenarios N] [--jobs N] [--seed S]\n"
     "                                      [--physics kinematic|bullet] [--policies P1,P2,...]\n"
-    "Runs the rule policy, fixed:1 .. fixed:5 and random on N generated engagement scenarios\n"
-    "(default 200; scenario s is `mrsim world generate --mission engagement --seed S+s`, run with\n"
-    "seed S+s for every policy). Writes DIR/results.csv (one row per scenario and policy),\n"
-    "DIR/table.md (mean survival, destruction and their sum with 95 % intervals) and\n"
-    "DIR/baselines.png. --jobs: worker threads (results do not depend on it). Default physics:\n"
-    "kinematic.\n";
+    "Runs behaviour policies on N generated engagement scenarios: scenario s is\n"
+    "`mrsim world generate --mission engagement --seed S+s`, run with seed S+s for every policy.\n"
+    "Writes DIR/results.csv (one row per scenario and policy), DIR/table.md (mean survival,\n"
+    "destruction and their sum with 95 % intervals) and DIR/baselines.png\n"
+    "(docs/engagement_baselines.md).\n"
+    "  --out DIR          output folder (required)\n"
+    "  --scenarios N      generated scenarios, at most 100000 (default 200)\n"
+    "  --seed S           first seed (default 1)\n"
+    "  --physics P        kinematic (default) or bullet\n"
+    "  --policies LIST    comma-separated (default rule,fixed:1,fixed:2,fixed:3,fixed:4,fixed:5,random)\n"
+    "  --jobs N           worker threads (default: the cores; the results do not depend on it)\n";
 
 struct Options {
   std::string out;

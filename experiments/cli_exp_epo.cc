@@ -40,8 +40,16 @@ const char* kEpoUsage =
     "  on held-out episodes. Writes DIR/results.json, DIR/survivability.csv,\n"
     "  DIR/heldout.csv, DIR/epo_survivability.png (needs python3-matplotlib),\n"
     "  DIR/allocation_mstar.png and DIR/allocation_distance.png (Fig. 3.3), and\n"
-    "  DIR/checkpoint.json after every iteration (--resume continues from it).\n"
-    "  --jobs   worker threads (default: all cores); results do not depend on it\n";
+    "  DIR/checkpoint.json after every iteration (docs/epo.md).\n"
+    "  --out DIR        output folder (required)\n"
+    "  --particles P    swarm size (default 10)\n"
+    "  --episodes E     training episodes per particle evaluation (default 100)\n"
+    "  --iterations I   PSO iterations (default 50)\n"
+    "  --heldout H      held-out episodes of the comparison, at least 2 (default 1000)\n"
+    "  --seed S         random seed (default 1)\n"
+    "  --jobs N         worker threads (default: all cores); results do not depend on it\n"
+    "  --resume         continue from DIR/checkpoint.json (or start afresh without one)\n"
+    "  --no-images      skip the two allocation PNGs (the plot of the data is still drawn)\n";
 
 // Training episodes, held-out episodes and the random matrices of the held-out
 // comparison come from disjoint streams of the seed.

@@ -3,7 +3,7 @@
 // their option values by cooperative GQ (diffusion over same-type robots,
 // (5.51)) from the rewards (5.40)–(5.44), and the learned greedy policy
 // (5.52) is compared with the hand-written ones on held-out scenarios
-// (docs/learning.md, README "mrsim exp marl").
+// (docs/learning.md, "`mrsim exp marl`").
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -47,7 +47,9 @@ const char* kUsage =
     "heldout.json and heldout.md, options_heldout0.csv (each robot's option per SMDP step on\n"
     "held-out scenario 0 under the learned policy), checkpoint.json, and the plots\n"
     "fig5_1_learning.png, fig5_2_weights.png, fig5_10_options.png.\n"
-    "--mission-time: overrides the scenarios' T_m [s].\n"
+    "--seed S: first scenario seed and the seed of every random stream (default 1).\n"
+    "--physics: kinematic (default) or bullet.\n"
+    "--mission-time: overrides the scenarios' T_m [s] (default: the scenarios' own, 60 s).\n"
     "--batch B: episodes run in batches of B, in parallel, each from the weights of the batch\n"
     "start; their updates are then applied in episode order. B = 1 (default) is strictly\n"
     "sequential. Results depend on B, never on --jobs (threads for the batches and the held-out\n"
@@ -56,7 +58,7 @@ const char* kUsage =
     "of training. --resume: continue from it (same settings, --episodes at least the episodes\n"
     "done; --heldout, --jobs, --checkpoint-every may differ); the outputs are the same as those of\n"
     "an uninterrupted run.\n"
-    "Default physics: kinematic.\n";
+    "--jobs N: default the cores. More in docs/learning.md.\n";
 
 constexpr std::uint64_t kHeldoutOffset = 1000000;
 constexpr std::uint64_t kExploreStream = 4000;

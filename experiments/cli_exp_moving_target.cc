@@ -19,10 +19,18 @@ MovingTargetRun ParseMovingArgs(const Args& args) {
       "usage: mrsim exp moving-target --out DIR [--world FILE] [--video FILE.mp4] [--seed N]\n"
       "                               [--physics bullet|kinematic] [--planning-period S] [--no-plots]\n"
       "                               [--thesis-loop]\n"
-      "Sect. 4.3.2: three robots meet a moving target with GPP/LPP re-planned every 0.5 s and Kanayama\n"
-      "tracking; writes DIR/summary.json, DIR/velocities.csv, DIR/trajectory.csv, snapshots and plots\n"
-      "(README \"mrsim exp moving-target\"). --thesis-loop: Algorithms 7-8 exactly as printed, without\n"
-      "mrsim's agreed arrival time, plan commitment, teammate risk and terminal-tangent term.\n";
+      "Sect. 4.3.2: three robots meet a moving target with GPP/LPP re-planned every planning period\n"
+      "and Kanayama tracking; writes DIR/summary.json, DIR/velocities.csv, DIR/trajectory.csv,\n"
+      "snapshots and plots (docs/moving_target.md).\n"
+      "  --out DIR              output folder (required)\n"
+      "  --world FILE           the world (default worlds/rendezvous_moving.world)\n"
+      "  --video FILE.mp4       also film the run (default: no video)\n"
+      "  --seed N               random seed (default 1)\n"
+      "  --physics P            bullet (default) or kinematic\n"
+      "  --planning-period S    seconds between planning steps (default 0.5)\n"
+      "  --no-plots             no fig4_7_velocities.png and trajectories.png\n"
+      "  --thesis-loop          Algorithms 7-8 exactly as printed, without mrsim's agreed arrival\n"
+      "                         time, plan commitment, teammate risk and terminal-tangent term\n";
   MovingTargetRun o;
   o.world = MRSIM_SOURCE_DIR "/worlds/rendezvous_moving.world";
   ArgCursor w(args, kUsage);

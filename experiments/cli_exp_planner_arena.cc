@@ -65,10 +65,16 @@ ArenaOptions ParseArenaArgs(const Args& args) {
   static const char* kUsage =
       "usage: mrsim exp planner-arena --out DIR [--worlds K] [--seeds S] [--planners a,b,...]\n"
       "                               [--physics bullet|kinematic] [--first-world W] [--no-plots]\n"
-      "K generated worlds (seeds W.., default 10001, the held-out range) x S problems each; every planner\n"
-      "(default: all registered) plans each problem, the checked plan is driven through the Kanayama\n"
-      "controller. Writes DIR/results.csv (a row per planner and problem, as it goes), DIR/medians.md and\n"
-      "DIR/planner_arena.png (docs/planners.md).\n";
+      "K generated worlds x S problems each; every planner plans each problem, the checked plan is\n"
+      "driven through the Kanayama controller. Writes DIR/results.csv (a row per planner and problem, as\n"
+      "it goes), DIR/medians.md and DIR/planner_arena.png (docs/planners.md).\n"
+      "  --out DIR          output folder (required)\n"
+      "  --worlds K         generated worlds (default 20)\n"
+      "  --seeds S          problems per world (default 5)\n"
+      "  --first-world W    seed of the first world (default 10001, the held-out range)\n"
+      "  --planners LIST    comma-separated names (default: every registered planner)\n"
+      "  --physics P        bullet (default) or kinematic\n"
+      "  --no-plots         no planner_arena.png\n";
   ArenaOptions o;
   ArgCursor cur(args, kUsage);
   while (cur.Next()) {

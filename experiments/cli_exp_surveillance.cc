@@ -50,7 +50,11 @@ const char* kUsage =
     "The world's UAVs patrol their waypoints (limit-cycle navigation, Bullet quadrotors), their\n"
     "gimbal cameras detect threats by line of sight, and the C2 vehicle updates the threat map\n"
     "every second. Writes DIR/summary.json, DIR/threats.csv, DIR/detections.csv, DIR/uav_track.csv,\n"
-    "DIR/threat_map_tXXX.png, DIR/camera_<uav>_tXXX.png (README \"Surveillance\").\n"
+    "DIR/threat_map_tXXX.png and .csv, DIR/camera_<uav>_tXXX.png every 20 s, and the visibility maps\n"
+    "of the world's threats in DIR/visibility/ (docs/surveillance.md).\n"
+    "  --out DIR      output folder (default out/surveillance)\n"
+    "  --video FILE   also film the patrol (default: no video)\n"
+    "  --seed N       random seed of the cameras' noise, misses and false alarms (default 1)\n"
     "  --duration S   simulated time [s] (default 120)\n"
     "  --grid RxC     threat-map cells N_ROW x N_COL (default 40x40)\n";
 

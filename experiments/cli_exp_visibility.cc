@@ -18,7 +18,7 @@ namespace mrsim::experiments {
 namespace {
 
 const char* kUsage =
-    "usage: mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE]\n"
+    "usage: mrsim exp visibility WORLD [--out DIR] [--cell M] [--threats FILE]\n"
     "  Sweeps one visibility map per threat (Algorithm 1, (2.14)) and the common map\n"
     "  (2.15) on the world's arena, in the plane z = 0.025 m, and compares each with\n"
     "  exact ray casting (FCL line of sight from every cell centre to the threat).\n"
@@ -27,7 +27,8 @@ const char* kUsage =
     "  --out      output folder (default out/visibility)\n"
     "  --cell     grid cell size in metres (default 0.01)\n"
     "  --threats  JSON file {\"threats\": [{\"name\", \"type\", \"position\": [x, y], \"alive\"}]}\n"
-    "             (default: the world's threats)\n";
+    "             (default: the world's threats)\n"
+    "  (docs/visibility.md)\n";
 
 double Ms(std::chrono::steady_clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 

@@ -49,7 +49,15 @@ TableOptions ParseTableArgs(const Args& args) {
       "                              [--problem FILE.json] [--world FILE.world]\n"
       "Table 4.2's nine (t_d, gamma_d) cases planned with VMCPSO and executed with Kanayama tracking;\n"
       "writes DIR/results.csv, DIR/planning_times.csv, DIR/convergence.csv, DIR/particles.csv,\n"
-      "DIR/paths.csv, DIR/plans/*.json and PNG plots (README \"mrsim exp vmcpso-table\").\n";
+      "DIR/paths.csv, DIR/plans/*.json and PNG plots (docs/vmcpso_table.md).\n"
+      "  --out DIR            output folder (required)\n"
+      "  --seeds K            seeds 1..K of every case (default 1)\n"
+      "  --physics P          bullet (default) or kinematic\n"
+      "  --iterations N       PSO iterations (default: the problem's, Table 4.1: 150)\n"
+      "  --timing-repeats R   Table 4.3: the nine cases timed R times for S = 100, 200, 300 (default 5)\n"
+      "  --no-plots           CSV and JSON only\n"
+      "  --problem FILE       the problem (default experiments/problems/urban13_min_time.json)\n"
+      "  --world FILE         the world the plans are driven in (default worlds/urban13.world)\n";
   TableOptions o;
   ArgCursor w(args, kUsage);
   while (w.Next()) {
@@ -71,7 +79,7 @@ TableOptions ParseTableArgs(const Args& args) {
 // The planning problem of one Table 4.2 case: the urban13 problem file
 // (Table 4.1, R_obs = 0.16 m) with (4.31)'s t_d and gamma_d. Like
 // experiments/scripts/table42.py, the file's minimum-time reference point is
-// dropped for the heading-aware default (README "Planner decisions").
+// dropped for the heading-aware default (docs/decisions.md, "Reference point").
 PlanProblem CaseProblem(const TableOptions& o, double td, double gamma_deg, int particles) {
   PlanProblem p = LoadPlanProblem(o.problem);
   p.problem.reference_point.reset();

@@ -21,7 +21,8 @@ int RunPlanCommand(const Args& args) {
   static const char* kUsage =
       "usage: mrsim plan PROBLEM.json [--seed N]\n"
       "Plans one trajectory with VMCPSO and prints the result as JSON on stdout.\n"
-      "The problem format is documented in README.md (example: experiments/problems/).\n";
+      "  --seed N   random seed of the swarm (default 1)\n"
+      "The problem and result formats: docs/plan.md (examples: experiments/problems/).\n";
   std::string file;
   unsigned long long seed = 1;
   for (size_t i = 0; i < args.size(); ++i) {

@@ -21,8 +21,10 @@ const char* kRenderUsage =
     "  attack ranges, mission markers) offscreen with OSMesa and writes a PNG.\n"
     "  --view   top (orthographic map, default) or perspective (overview)\n"
     "  --size   image size in pixels (default 800x800 top, 1024x768 perspective)\n"
-    "  --time   show this time stamp [s] and move rendezvous targets to it\n"
-    "  --msaa   anti-aliasing samples, 0 to 8 (default 4)\n";
+    "  --time   show this time stamp [s] and move rendezvous targets to it (default: none, t = 0)\n"
+    "  --msaa   anti-aliasing samples, 0 to 8 (default 4)\n"
+    "  --no-labels   no robot name labels (default: labelled)\n"
+    "  -o, --output  the PNG to write (required)\n";
 
 int ParseDimension(const std::string& text, const std::string& whole) {
   const auto v = sim::ParseInteger(text);

@@ -26,21 +26,49 @@ namespace {
 namespace fs = std::filesystem;
 
 const char* kWorldUsage =
-    "usage: mrsim world check FILE...      validate world (or URDF) files; one\n"
-    "                                      FILE:LINE: element: message per problem\n"
-    "       mrsim world info FILE          JSON summary: bounds, counts\n"
-    "       mrsim world generate --seed N --size WxH --buildings K\n"
-    "                            [--mesh-fraction F] -o FILE\n"
-    "                                      generate an urban world (same seed, same file)\n"
+    "usage: mrsim world SUBCOMMAND ...   (mrsim world SUBCOMMAND --help: its options and defaults)\n"
+    "  check FILE...                       validate world (or URDF) files\n"
+    "  info FILE                           JSON summary of a world: bounds, counts\n"
+    "  generate --seed N ... -o FILE       generate an urban world or an engagement scenario\n"
+    "  render FILE -o IMAGE.png            draw a world offscreen\n"
+    "The world format: docs/worlds.md.\n";
+
+const char* kCheckUsage =
+    "usage: mrsim world check FILE...\n"
+    "Validates world (or URDF) files against the format of docs/worlds.md, and refuses missions\n"
+    "that cannot succeed. Every problem goes to stderr, one line each: FILE:LINE: <element>: message;\n"
+    "warnings too, which do not fail the check. Exit 0 when every file is valid, else 2.\n";
+
+const char* kInfoUsage =
+    "usage: mrsim world info FILE\n"
+    "Prints a JSON summary of a world on stdout: file, name, arena bounds, obstacle bounds, dt_s,\n"
+    "and the numbers of obstacles, UGVs, UAVs, robots, threats and rendezvous targets.\n";
+
+const char* kGenerateUsage =
+    "usage: mrsim world generate --seed N --size WxH --buildings K [--mesh-fraction F] -o FILE\n"
     "       mrsim world generate --mission engagement --seed N [--size WxH] [--ugvs K] [--threats K]\n"
     "                            [--obstacles K] [--duration S] -o FILE\n"
-    "                                      a random engagement scenario (thesis Sect. 5.5; README)\n"
-    "       mrsim world render FILE -o IMAGE.png [--view top|perspective] [--size WxH]\n"
-    "                                      draw a world offscreen (render --help)\n"
-    "The format is documented in worlds/README.md.\n";
+    "Writes a random world; the same seed writes the same bytes, and every one passes world check.\n"
+    "An urban world: a street grid, buildings on lots of the city blocks, one e-puck at the start\n"
+    "corner, start and goal on the outer street (docs/worlds.md, \"Generated worlds\").\n"
+    "  --seed N            random seed (required)\n"
+    "  --size WxH          arena in metres, each in [0.5, 10000] (required)\n"
+    "  --buildings K       number of buildings, 0 to 100000 (required)\n"
+    "  --mesh-fraction F   share of the buildings drawn as meshes, in [0, 1] (default 0)\n"
+    "  -o, --output FILE   the world file to write (required)\n"
+    "An engagement scenario of thesis Sect. 5.5 (docs/engagement.md, \"Engagement worlds\"):\n"
+    "  --mission engagement\n"
+    "  --seed N            random seed (required)\n"
+    "  --size WxH          arena in metres, 1 to 100 per side (default 3x3)\n"
+    "  --ugvs K            ground robots, 1 to 64, types 1, 1, 2, 2, 3, 3 in that proportion\n"
+    "                      (default 6)\n"
+    "  --threats K         threats, 0 to 500 (default 20)\n"
+    "  --obstacles K       obstacles, 0 to 500 (default 20)\n"
+    "  --duration S        mission time T_m [s] (default 60)\n"
+    "  -o, --output FILE   the world file to write (required)\n";
 
 int Check(const Args& files) {
-  if (files.empty()) throw InputError(std::string("world check: missing FILE\n") + kWorldUsage);
+  if (files.empty()) throw InputError(std::string("world check: missing FILE\n") + kCheckUsage);
   bool ok = true;
   for (const auto& f : files) {
     std::vector<sim::Diagnostic> warnings;
@@ -53,7 +81,7 @@ int Check(const Args& files) {
 }
 
 int Info(const Args& args) {
-  if (args.size() != 1) throw InputError(std::string("world info takes one FILE\n") + kWorldUsage);
+  if (args.size() != 1) throw InputError(std::string("world info takes one FILE\n") + kInfoUsage);
   const sim::WorldDef def = sim::LoadWorldFile(args[0]);
   Eigen::AlignedBox3d box;
   box.setEmpty();
@@ -144,11 +172,11 @@ int Generate(const Args& args) {
       if (!d || *d <= 0 || *d > 1e5) throw InputError("--duration: expected seconds in (0, 1e5], got \"" + v + "\"");
       eo.mission_time_s = *d;
     } else {
-      throw InputError("world generate: unknown argument " + a + "\n" + kWorldUsage);
+      throw InputError("world generate: unknown argument " + a + "\n" + kGenerateUsage);
     }
   }
   if (mission == "engagement") {
-    if (!seed || out.empty()) throw InputError(std::string("world generate --mission engagement needs --seed and -o\n") + kWorldUsage);
+    if (!seed || out.empty()) throw InputError(std::string("world generate --mission engagement needs --seed and -o\n") + kGenerateUsage);
     if (size) {
       if (size->first < 1 || size->second < 1 || size->first > 100 || size->second > 100)
         throw InputError("--size: an engagement arena is 1 to 100 m per side");
@@ -158,7 +186,7 @@ int Generate(const Args& args) {
     return WriteGenerated(experiments::GenerateEngagementScenario(*seed, eo), out);
   }
   if (!seed || !size || !buildings || out.empty())
-    throw InputError(std::string("world generate needs --seed, --size, --buildings and -o\n") + kWorldUsage);
+    throw InputError(std::string("world generate needs --seed, --size, --buildings and -o\n") + kGenerateUsage);
   // About 700 bytes of SDF per building: refuse before generating what
   // cannot fit in a world file.
   if (static_cast<double>(*buildings) * 700.0 > static_cast<double>(sim::kMaxWorldFileBytes))
@@ -192,6 +220,7 @@ int WriteGenerated(sim::WorldDef def, const std::string& out) {
   def.source_file = out;
   sim::ValidateWorld(def, &errors, nullptr);
   if (!errors.empty()) throw sim::FileError(std::move(errors));
+  if (!out_dir.empty()) fs::create_directories(out_dir);  // as every --out DIR
   sim::WriteFileAtomic(out, text);
   return 0;
 }
@@ -203,15 +232,19 @@ int RunWorldCommand(const Args& args) {
   const std::string sub = args[0];
   const Args rest(args.begin() + 1, args.end());
   if (sub == "render") return RunWorldRenderCommand(rest);
-  for (const auto& a : rest)
-    if (a == "--help" || a == "-h") {
-      std::cout << kWorldUsage;
-      return 0;
-    }
   if (sub == "--help" || sub == "-h") {
     std::cout << kWorldUsage;
     return 0;
   }
+  const char* usage = sub == "check"      ? kCheckUsage
+                      : sub == "info"     ? kInfoUsage
+                      : sub == "generate" ? kGenerateUsage
+                                          : kWorldUsage;
+  for (const auto& a : rest)
+    if (a == "--help" || a == "-h") {
+      std::cout << usage;
+      return 0;
+    }
   if (sub == "check") return Check(rest);
   if (sub == "info") return Info(rest);
   if (sub == "generate") return Generate(rest);

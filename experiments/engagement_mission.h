@@ -28,7 +28,7 @@
 namespace mrsim::experiments {
 
 /// The default scoring matrix M: the M* that `mrsim exp epo` found (seed 1,
-/// README "EPO experiment"), rows robot type, columns threat type.
+/// docs/epo.md), rows robot type, columns threat type.
 Eigen::Matrix3d DefaultEngagementScoring();
 
 /// True when a world describes an engagement mission: UGVs and threats, a

@@ -15,7 +15,7 @@
 namespace mrsim::experiments {
 
 /// Largest JSON input file [bytes] and deepest nesting of arrays and objects
-/// accepted (README.md: plan problems, CBBA instances, checkpoints).
+/// accepted (docs/: plan problems, CBBA instances, checkpoints).
 inline constexpr std::size_t kMaxJsonBytes = std::size_t{16} << 20;
 inline constexpr int kMaxJsonDepth = 32;
 

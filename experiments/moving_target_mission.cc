@@ -67,7 +67,7 @@ planners::team::MovingTargetTeamOptions TeamOptions(const sim::Model& model, con
   base.weights.separation_m = kSeparationM;
   base.weights.dense_obstacles = true;
   if (!run.thesis_loop) {
-    // mrsim's settings of the loop (README "mrsim exp moving-target"; the
+    // mrsim's settings of the loop (docs/moving_target.md; the
     // thesis's form is --thesis-loop). Measured (Bullet, seeds 1-5): with
     // the thesis's form the arrival spread was 0.69-3.04 s, a robot came in
     // 82 deg off its heading and two collided; with these settings (seeds

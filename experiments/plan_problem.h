@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// The `mrsim plan` problem format (JSON, documented in README.md) and its
+/// The `mrsim plan` problem format (JSON, documented in docs/plan.md) and its
 /// result, between files and the planning library.
 
 #include <nlohmann/json.hpp>
@@ -21,7 +21,7 @@ class InputError : public Error {
   explicit InputError(const std::string& what) : Error(what) {}
 };
 
-/// Documented maxima of a plan problem (README.md, "mrsim plan"): larger
+/// Documented maxima of a plan problem (docs/plan.md, "Limits"): larger
 /// values are refused as bad input, so that no problem file can plan for
 /// hours or exhaust memory.
 struct PlanLimits {

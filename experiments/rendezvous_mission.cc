@@ -67,8 +67,8 @@ Mission ReadMission(const sim::Model& model, const std::string& world) {
 
 planners::team::RendezvousOptions TeamOptions(const StationaryRendezvousRun& run) {
   planners::team::RendezvousOptions ro;
-  // (4.31) plus the teammate term of (4.30) as a separation penalty (README
-  // "Rendezvous runs"): robots planned earlier are moving obstacles that the
+  // (4.31) plus the teammate term of (4.30) as a separation penalty
+  // (docs/rendezvous.md): robots planned earlier are moving obstacles that the
   // later ones keep kSeparationM from at every instant, and the buildings'
   // margin holds between the nodes too. Robots stop 15 cm short of the
   // common target on their arrival heading, so the three stand-off points
@@ -80,7 +80,7 @@ planners::team::RendezvousOptions TeamOptions(const StationaryRendezvousRun& run
   ro.standoff_m = 0.15;
   // Best of four swarms per robot (one swarm of Table 4.1 misses the 19.5 s
   // arrival by seconds on some seeds), and the planning order of least total
-  // J: the later robot of a crossing pair gives way (README "Rendezvous runs").
+  // J: the later robot of a crossing pair gives way (docs/rendezvous.md).
   ro.vmcpso.restarts = 4;
   ro.search_planning_order = true;
   // The later robot of the crossing pair then trails the earlier one by about

@@ -90,7 +90,7 @@ class Sweep {
   int row_up_ = 0;
 };
 
-// The edge refinement (README "Visibility maps", decision "exact shadow
+// The edge refinement (docs/visibility.md, decision "exact shadow
 // edges"): cells at the sweep's visible/hidden transitions are re-decided by
 // marching the segment to the vantage point through the free space that the
 // samples certify. The samples are exact signed distances at the cell

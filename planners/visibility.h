@@ -19,7 +19,7 @@
 /// decision, VisibilityOptions::refine_edges) the cells along the sweep's
 /// shadow edges are then re-decided by marching their segment through the
 /// free discs the samples certify, which puts the edges within one cell of
-/// exact ray casting (README "Visibility maps" has the measured figures).
+/// exact ray casting (docs/visibility.md has the measured figures).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -64,7 +64,7 @@ struct VisibilityOptions {
   /// edge drifts over long distances; truncated, a nearly symmetric step is
   /// carried. Infinity: plain (2.14). Must be > 0.
   double band_cells = 1.0;
-  /// mrsim's edge refinement (README "Visibility maps"): after the sweep,
+  /// mrsim's edge refinement (docs/visibility.md): after the sweep,
   /// the cells on either side of each visible/hidden transition between two
   /// cells outside the obstacles are re-decided by marching the segment to
   /// the vantage point through the discs B(c, varrho_c) of the 4 x 4 samples

@@ -107,7 +107,7 @@ struct CostWeights {
   /// pairs. kSeparation (mrsim decision for physical robots): teammates are
   /// moving obstacles, C0 sum_m max(0, 1/d_m - 1/separation_m) with d_m the
   /// distance to the teammate at the same time t_m, over kDenseSamples
-  /// points of the path; see README "Planner decisions".
+  /// points of the path; see docs/decisions.md, "VMCPSO in practice".
   enum class RiskModel { kKernel, kSeparation };
   RiskModel risk_model = RiskModel::kKernel;
   double separation_m = 0.10;  ///< centre distance below which kSeparation penalises

@@ -19,7 +19,7 @@
 /// conditions are an observer that judges the state before the latest
 /// engagement (sim/epo_scenario.cc).
 ///
-/// Parameters and the reasons for their defaults: README "EPO experiment".
+/// Parameters and the reasons for their defaults: docs/epo.md, "The scenario".
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -10,7 +10,7 @@
 
 namespace mrsim::sim {
 
-/// Largest world file read by the loader [bytes] (worlds/README.md).
+/// Largest world file read by the loader [bytes] (docs/worlds.md).
 inline constexpr std::size_t kMaxWorldFileBytes = std::size_t{64} << 20;
 /// Largest URDF file [bytes].
 inline constexpr std::size_t kMaxUrdfFileBytes = std::size_t{16} << 20;

@@ -49,7 +49,7 @@ struct PhysicsOptions {
   /// Bullet's sequential-impulse iterations. 4 (Bullet's default is 10):
   /// steady-state e-puck (v, w) errors stay below 0.4 % (10: below 0.25 %),
   /// the start-up lag over 0.5 m grows from 2.4 to 6.4 mm; a step costs
-  /// ~40 % fewer instructions (README "Speed").
+  /// ~40 % fewer instructions (docs/speed.md).
   int solver_iterations = 4;
 };
 

@@ -734,7 +734,7 @@ class Parser {
     }
   }
 
-  // <mrsim:camera> of a UAV (sim/camera.h, worlds/README.md).
+  // <mrsim:camera> of a UAV (sim/camera.h, docs/worlds.md).
   void ParseCamera(const XMLElement* e, CameraDef* cam) {
     static constexpr Range kFov{0, 3.0, true, "number in (0, 3] (radians)"};
     static constexpr Range kSigma{0, kMaxSize, false, "number >= 0"};

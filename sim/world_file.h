@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// World files: an SDFormat 1.9 subset plus `mrsim:` elements, read into a
-/// WorldDef (format: worlds/README.md). Every number is parsed whole and
+/// WorldDef (format: docs/worlds.md). Every number is parsed whole and
 /// checked finite and in range; included URDFs and meshes are loaded and
 /// validated; nothing is returned unless the whole file is valid. Errors are
 /// `FILE:LINE: <element>: message`, one per problem.

@@ -131,3 +131,30 @@ add_test(NAME InstalledPackage.CustomPlannerExample
                  -DCOMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
                  -P ${PROJECT_SOURCE_DIR}/tests/install/custom_planner_example.cmake)
 set_tests_properties(InstalledPackage.CustomPlannerExample PROPERTIES TIMEOUT 900)
+# The documentation (docs/testing.md, "The documentation"): the example shell
+# blocks of README.md and docs/*.md run as shown (one test per page), their
+# links resolve, every command's options are in its --help.
+if(MRSIM_PYTHON3)
+  set(_mrsim_check_docs ${PROJECT_SOURCE_DIR}/tests/docs/check_docs.py)
+  set(_mrsim_doc_timeout 120)  # per example block [s]
+  if(MRSIM_SANITIZE OR MRSIM_FUZZ)
+    set(_mrsim_doc_timeout 900)
+  endif()
+  set(_mrsim_doc_python ${MRSIM_PYTHON3})
+  if(Python_EXECUTABLE)
+    set(_mrsim_doc_python ${Python_EXECUTABLE})  # the interpreter the module is built for
+  endif()
+  file(GLOB _mrsim_docs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
+  foreach(doc ${PROJECT_SOURCE_DIR}/README.md ${_mrsim_docs})
+    get_filename_component(name ${doc} NAME_WE)
+    add_test(NAME Docs.Examples.${name}
+             COMMAND ${MRSIM_PYTHON3} ${_mrsim_check_docs} examples --repo ${PROJECT_SOURCE_DIR}
+                     --build ${PROJECT_BINARY_DIR} --timeout ${_mrsim_doc_timeout} --python ${_mrsim_doc_python} ${doc})
+    set_tests_properties(Docs.Examples.${name} PROPERTIES TIMEOUT 1800)
+  endforeach()
+  add_test(NAME Docs.Links COMMAND ${MRSIM_PYTHON3} ${_mrsim_check_docs} links --repo ${PROJECT_SOURCE_DIR}
+                                   ${PROJECT_SOURCE_DIR}/README.md ${_mrsim_docs})
+  add_test(NAME Docs.Help COMMAND ${MRSIM_PYTHON3} ${_mrsim_check_docs} help --repo ${PROJECT_SOURCE_DIR}
+                                  --mrsim $<TARGET_FILE:mrsim>)
+  add_test(NAME Docs.CheckerSelfTest COMMAND ${MRSIM_PYTHON3} ${_mrsim_check_docs} selftest)
+endif()

@@ -34,7 +34,7 @@ struct RendezvousOptions {
   /// Robots with an arrival heading aim at the stand-off point
   /// target - standoff_m (cos gamma_d, sin gamma_d): they come in along
   /// gamma_d and stop short of the common point, which three 7 cm robots
-  /// cannot share (README "Rendezvous runs"). 0: the target itself.
+  /// cannot share (docs/rendezvous.md). 0: the target itself.
   double standoff_m = 0.0;
   /// A robot this close to the target has arrived and stops. Keep it a few
   /// millimetres above standoff_m so that the stand-off point counts.

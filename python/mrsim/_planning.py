@@ -1,5 +1,5 @@
 """The planners from Python: ``mrsim plan`` and ``mrsim cbba`` in their JSON
-formats (README), and the threat visibility maps as numpy arrays."""
+formats (docs/plan.md, docs/cbba.md), and the threat visibility maps as numpy arrays."""
 import json
 import os
 

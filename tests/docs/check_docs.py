@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
 """Checks that the documentation does what it says (docs/testing.md, "The documentation").
 
-  check_docs.py examples --repo SRC --build BIN [--timeout S] FILE.md...
+  check_docs.py examples --repo SRC --build BIN [--timeout S] [--python PY] FILE.md...
       Runs every shell block marked as an example, each in its own temporary
       directory, and fails naming FILE:LINE of each block that fails or runs
       longer than the time limit.
   check_docs.py links --repo SRC FILE.md...
       Every relative link and image resolves to a file or folder inside the
       repository (and every #anchor to a heading of the file it names); no link
-      leaves the repository, and the text names no document outside it.
+      leaves the repository, and the text names no document outside it. Every
+      docs/NAME.md the code and the build files name exists.
   check_docs.py help --repo SRC --mrsim BIN/mrsim
       Every command has its own --help (exit 0, "usage: mrsim COMMAND"), and
       every option a command's source file compares its arguments with appears
@@ -98,8 +99,9 @@ def link_repo(repo, build, into):
     os.symlink(os.path.abspath(build), os.path.join(into, "build"))
 
 
-def run_block(repo, build, rel, line, opts, body, timeout):
-    """Runs one block; returns None on success, else a message naming rel:line."""
+def run_block(repo, build, rel, line, opts, body, timeout, python=None):
+    """Runs one block; returns None on success, else a message naming rel:line.
+    `python`: the interpreter the blocks' `python3` is (the one the module was built for)."""
     where = f"{rel}:{line}"
     if "needs" in opts and opts["needs"] == "python":
         if not os.path.exists(os.path.join(build, "python", "mrsim", "__init__.py")):
@@ -109,9 +111,14 @@ def run_block(repo, build, rel, line, opts, body, timeout):
     work = tempfile.mkdtemp(prefix="mrsim-doc-example-")
     try:
         link_repo(repo, build, work)
+        env = dict(os.environ)
+        if python:
+            os.makedirs(os.path.join(work, ".bin"))
+            os.symlink(os.path.abspath(python), os.path.join(work, ".bin", "python3"))
+            env["PATH"] = os.path.join(work, ".bin") + os.pathsep + env.get("PATH", "")
         script = "\n".join(script_header(rel, line) + body) + "\n"
         t0 = time.monotonic()
-        proc = subprocess.Popen(["bash", "-c", script], cwd=work, stdout=subprocess.PIPE,
+        proc = subprocess.Popen(["bash", "-c", script], cwd=work, env=env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, start_new_session=True)
         try:
             output, _ = proc.communicate(timeout=limit)
@@ -140,7 +147,7 @@ def cmd_examples(args):
         rel = os.path.relpath(path, args.repo)
         for line, opts, body in example_blocks(path):
             count += 1
-            msg = run_block(args.repo, args.build, rel, line, opts, body, args.timeout)
+            msg = run_block(args.repo, args.build, rel, line, opts, body, args.timeout, args.python)
             if msg:
                 print(msg)
                 failures.append(msg.split("\n")[0])
@@ -238,8 +245,34 @@ def link_problems(repo, path):
                 yield f"{rel}:{n}: {why}"
 
 
+DOC_REF = re.compile(r"(?<![\w/.-])docs/[\w-]+\.(?:md|png)\b")
+SOURCE_DIRS = ("planners", "planners_ompl", "sim", "render", "experiments", "python", "tests", "tools",
+               "examples", "cmake")
+SOURCE_SUFFIXES = (".cc", ".h", ".py", ".txt", ".cmake", ".sh")
+
+
+def source_reference_problems(repo):
+    """Every docs/NAME.md (or .png) the code names exists: after a page moves, no comment or help
+    text points at its old place."""
+    files = [os.path.join(repo, f) for f in ("Makefile", "CMakeLists.txt")]
+    for d in SOURCE_DIRS:
+        for root, dirs, names in os.walk(os.path.join(repo, d)):
+            dirs[:] = [x for x in dirs if not x.startswith(".")]
+            files += [os.path.join(root, n) for n in names if n.endswith(SOURCE_SUFFIXES)]
+    me = os.path.realpath(__file__)
+    for f in sorted(files):
+        if not os.path.isfile(f) or os.path.realpath(f) == me:
+            continue
+        with open(f, encoding="utf-8", errors="replace") as fh:
+            for n, text in enumerate(fh, 1):
+                for ref in DOC_REF.findall(text):
+                    if not os.path.exists(os.path.join(repo, ref)):
+                        yield f"{os.path.relpath(f, repo)}:{n}: names {ref}, which does not exist"
+
+
 def cmd_links(args):
     problems = [p for path in args.files for p in link_problems(args.repo, path)]
+    problems += list(source_reference_problems(args.repo))
     for p in problems:
         print(p)
     print(f"check_docs links: {len(args.files)} files, {len(problems)} problems")
@@ -354,7 +387,12 @@ def cmd_selftest(_args):
                     "[bad](missing.md) [bad](page.md#no-such) [bad](https://example.org) [bad](../../outside)\n")
         blocks = example_blocks(doc)
         expect([b[0] for b in blocks] == [5, 14, 20, 24], f"example blocks found at {[b[0] for b in blocks]}")
-        results = [run_block(repo, build, "docs/page.md", *b, timeout=30) for b in blocks]
+        results, took = [], []
+        for b in blocks:
+            t0 = time.monotonic()
+            results.append(run_block(repo, build, "docs/page.md", *b, timeout=30))
+            took.append(time.monotonic() - t0)
+        expect(took[2] < 20, f"a block over its 1 s limit was not killed: it took {took[2]:.0f} s")
         expect(results[0] is None, f"a passing block failed: {results[0]}")
         expect(results[1] is not None and results[1].startswith("docs/page.md:14: example failed (exit 1)")
                and "check_docs: docs/page.md:16: failed: false" in results[1], f"a failing block gave {results[1]!r}")
@@ -369,6 +407,11 @@ def cmd_selftest(_args):
             f.write("see ../shared/notes, SPEC.md and issue 7\n")
         problems = list(link_problems(repo, doc))
         expect(sum(p.startswith("docs/page.md:30: ") for p in problems) == 3, f"forbidden names: {problems}")
+        os.makedirs(os.path.join(repo, "sim"))
+        with open(os.path.join(repo, "sim", "x.h"), "w") as f:
+            f.write("// the format: docs/page.md\n// the old page: docs/gone.md\n")
+        refs = list(source_reference_problems(repo))
+        expect(refs == ["sim/x.h:2: names docs/gone.md, which does not exist"], f"source references: {refs}")
 
     with tempfile.TemporaryDirectory(prefix="mrsim-check-help-") as d:
         src = os.path.join(d, "experiments")
@@ -415,6 +458,7 @@ def main():
     e.add_argument("--repo", required=True)
     e.add_argument("--build", required=True)
     e.add_argument("--timeout", type=float, default=120)
+    e.add_argument("--python", help="the python3 of the blocks (default: the one on PATH)")
     e.add_argument("files", nargs="+")
     l = sub.add_parser("links")
     l.add_argument("--repo", required=True)

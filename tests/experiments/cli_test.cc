@@ -5,6 +5,7 @@
 
 #include "tests/experiments/cli_runner.h"
 
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -48,6 +49,30 @@ TEST(CliPlan, BadInputExitsTwoNamingTheField) {
   EXPECT_EQ(Mrsim("plan x.json --seed -3").code, 2);
   EXPECT_EQ(Mrsim("frobnicate").code, 2);
   EXPECT_EQ(Mrsim("--help").code, 0);
+}
+
+TEST(CliWorld, GenerateCreatesTheOutputFolderLikeEveryOut) {
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / ("generate_" + std::to_string(getpid())) / "new" / "folder";
+  std::filesystem::remove_all(dir.parent_path().parent_path());
+  const std::string world = (dir / "town.world").string();
+  const CliRun r = Mrsim("world generate --seed 7 --size 2x2 --buildings 8 -o " + world);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const CliRun check = Mrsim("world check " + world);
+  EXPECT_EQ(check.code, 0) << check.err;
+  const CliRun info = Mrsim("world info " + world);
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["obstacles"].get<int>(), 8);
+  std::filesystem::remove_all(dir.parent_path().parent_path());
+}
+
+TEST(CliWorld, EverySubcommandHasItsOwnHelp) {
+  for (const std::string sub : {"check", "info", "generate", "render"}) {
+    const CliRun r = Mrsim("world " + sub + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_EQ(r.out.rfind("usage: mrsim world " + sub, 0), 0u) << r.out;
+  }
+  EXPECT_NE(Mrsim("world generate --help").out.find("(default 0)"), std::string::npos);  // --mesh-fraction
 }
 
 }  // namespace

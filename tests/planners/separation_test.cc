@@ -1,6 +1,6 @@
 // Dense path samples, the separation risk, the between-node obstacle check,
 // best-of-N swarms and Dec-VMCPSO sweeps (planners/vmc.h, vmcpso.h,
-// dec_vmcpso.h; README "Rendezvous runs").
+// dec_vmcpso.h; docs/rendezvous.md).
 #include <gtest/gtest.h>
 
 #include <cmath>

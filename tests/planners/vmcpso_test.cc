@@ -45,7 +45,7 @@ TEST(Vmcpso, MinimumTimeOnTheThesisArenaIsFeasibleAndShort) {
 // Table 4.2: t_d in {20, 25, 30} s x gamma_d in {0, 45, 90} deg, cost (4.31).
 // Two bounds per cell on the medians over seeds 1-5: the thesis's J (mrsim
 // must still beat its optimiser), and mrsim's own medians of J and planned
-// |t_err| as README "mrsim exp vmcpso-table" documents them (same seeds, same
+// |t_err| as docs/vmcpso_table.md documents them (same seeds, same
 // settings) with a margin of 50 % (+ 5 ms for |t_err|, whose documented
 // values are down to 0.3 ms) for round-off on other CPUs: a cost regression
 // of that size fails in every cell.

@@ -7,7 +7,7 @@
 // With the edge refinement (VisibilityOptions::refine_edges) both worlds
 // meet the criterion at both cell sizes: every map >= 99 %, every
 // disagreeing cell next to a visible/hidden transition of the exact map.
-// Plain Algorithm 1 does not on urban13 (README "Visibility maps").
+// Plain Algorithm 1 does not on urban13 (docs/visibility.md).
 #include "sim/visibility_reference.h"
 
 #include <gtest/gtest.h>

@@ -4,7 +4,7 @@ target, with the Gymnasium ``Env`` API (docs/python.md).
 One step is one control period (0.05 s, as ``mrsim run``): the commands are
 held for control_dt_s / dt_s physics steps of the World (Bullet or
 kinematic). Each controlled robot aims at its stand-off point, 0.15 m
-before the target on its arrival heading (README "Arrival"), and has
+before the target on its arrival heading (docs/rendezvous.md, "Arrival"), and has
 arrived once its centre is within 0.153 m of the target; arrived robots are
 stopped. Robots that are not controlled hold (0, 0).
 """
