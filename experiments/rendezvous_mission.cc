@@ -354,6 +354,7 @@ int RunPlannedRendezvous(const std::shared_ptr<const sim::Model>& model, const S
     (*summary)["planner"] = run.planner;
     (*summary)["replans"] = 0;
     (*summary)["refine_pairs"] = false;
+    (*summary)["planning_order_searched"] = false;
     (*summary)["planning_order"] = mission.names;
   };
   return DriveAndSummarize(
@@ -382,9 +383,15 @@ int RunStationaryRendezvous(const std::shared_ptr<const sim::Model>& model, cons
   planners::team::RendezvousTeam team(mission.robots, &model->planner_sdf(), ro, run.seed);
   TimedPolicy timed(team);
   const DecVmcpsoPlans plans(team);
+  const bool order_searched = mission.robots.size() <= planners::team::kMaxOrderSearchRobots;
+  if (!order_searched)
+    std::cerr << "mrsim run: note: " << mission.robots.size()
+              << " robots: the planning-order search covers teams of up to " << planners::team::kMaxOrderSearchRobots
+              << " robots; planning in the UGVs' name order\n";
   auto team_fields = [&](json* summary) {
     (*summary)["replans"] = team.replans();
     (*summary)["refine_pairs"] = run.refine_pairs;
+    (*summary)["planning_order_searched"] = order_searched;
     (*summary)["planning_order"] = json::array();
     for (int i : team.planning_order()) (*summary)["planning_order"].push_back(mission.names[i]);
   };

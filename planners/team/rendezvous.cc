@@ -71,7 +71,7 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
   }
   if (plans_.empty()) plans_.resize(robots_.size());
   std::vector<PlanResult> next = plans_;
-  if (options_.search_planning_order && replans_ < 0 && robots_.size() <= 4) {
+  if (options_.search_planning_order && replans_ < 0 && robots_.size() <= kMaxOrderSearchRobots) {
     std::vector<std::vector<int>> perms;
     std::vector<int> perm = order_;  // ascending: the first permutation
     do perms.push_back(perm);

@@ -7,6 +7,7 @@
 /// robot drifts beyond a tolerance. Sees plain poses, returns (v, w).
 
 #include <Eigen/Dense>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -26,6 +27,10 @@ struct RendezvousRobot {
   double w_max_radps = 2.356194490192345;
 };
 
+/// The largest team whose planning orders RendezvousOptions::search_planning_order
+/// tries (4! = 24 orders, each a Dec-VMCPSO round).
+inline constexpr std::size_t kMaxOrderSearchRobots = 4;
+
 struct RendezvousOptions {
   VmcpsoOptions vmcpso;       ///< Table 4.1 by default
   CostWeights weights;        ///< (4.31) weights; C0 = 0: (4.31) has no risk term
@@ -41,9 +46,9 @@ struct RendezvousOptions {
   double arrival_radius_m = 0.10;
   /// Dec-VMCPSO plans in a fixed order, and a later robot must give way to
   /// the earlier ones. With this set, the first planning round tries every
-  /// order (teams of up to 4 robots; larger teams keep index order) and keeps
-  /// the one with the least total J (ties: the lexicographically first);
-  /// re-plans keep that order.
+  /// order (teams of up to kMaxOrderSearchRobots robots; larger teams keep
+  /// index order) and keeps the one with the least total J (ties: the
+  /// lexicographically first); re-plans keep that order.
   bool search_planning_order = false;
   /// Threads for the order search (the orders are planned independently;
   /// the plans do not depend on the count).

@@ -121,7 +121,7 @@ TEST(ExpMovingTarget, SameSeedSameSummaryAndTheRendezvousHolds) {
   fs::remove_all(dir);
 }
 
-// The must-show in Bullet, on three seeds: all arrive, within 1 s of
+// docs/moving_target.md's claims in Bullet, on three seeds: all arrive, within 1 s of
 // each other, within 10 deg of gamma_d, without a collision.
 TEST(ExpMovingTarget, BulletRendezvousHoldsOnEverySeed) {
   const fs::path dir = TempDir("moving_bullet");

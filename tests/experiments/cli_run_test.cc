@@ -61,7 +61,7 @@ TEST(CliRun, WritesSummaryAndTrajectoryAndRepeatsWithTheSameSeed) {
   fs::remove_all(dir);
 }
 
-// The demo's claims (issue: make demo): in Bullet, seed 1, every robot
+// The demo's claims (docs/rendezvous.md, make demo): in Bullet, seed 1, every robot
 // arrives collision-free with |t_err| <= 0.1 s and heading error <= 3 deg
 // (with the pair refinement; without it ugv2 is 0.33 s late on this seed);
 // the closest approach recomputed from trajectory.csv agrees with the
@@ -72,6 +72,7 @@ TEST(CliRun, DemoRendezvousInBulletMeetsTheArrivalTolerances) {
   const nlohmann::json s = ReadJson(dir / "summary.json");
   EXPECT_EQ(s["physics"], "bullet");
   EXPECT_EQ(s["refine_pairs"], true);
+  EXPECT_EQ(s["planning_order_searched"], true);  // 3 robots: every order tried
   ASSERT_EQ(s["robots"].size(), 3u);
   double min_distance_summary = INFINITY;
   for (const auto& r : s["robots"]) {
@@ -105,6 +106,27 @@ TEST(CliRun, DemoRendezvousInBulletMeetsTheArrivalTolerances) {
   EXPECT_GT(min_distance_csv, 0.07);  // e-puck diameter
   EXPECT_NEAR(min_distance_csv, min_distance_summary, 0.01);  // the summary also sees physics steps between rows
   fs::remove_all(dir);
+}
+
+// Five robots: more than the planning-order search covers (4), so the team
+// plans in name order, and the run says so on stderr and in summary.json.
+TEST(CliRun, FiveRobotsArePlannedInNameOrderAndTheRunSaysSo) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_run_five_" + std::to_string(getpid()));
+  const fs::path err = dir.string() + ".err";
+  const std::string cmd = std::string(MRSIM_BINARY_DIR) + "/mrsim run " MRSIM_SOURCE_DIR
+                          "/tests/testdata/rendezvous_five.world --physics kinematic --out " + dir.string() +
+                          " > /dev/null 2> " + err.string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::stringstream note;
+  note << std::ifstream(err).rdbuf();
+  EXPECT_NE(note.str().find("5 robots: the planning-order search covers teams of up to 4 robots"), std::string::npos)
+      << note.str();
+  const nlohmann::json s = ReadJson(dir / "summary.json");
+  EXPECT_EQ(s["planning_order_searched"], false);
+  EXPECT_EQ(s["planning_order"], nlohmann::json({"ugv1", "ugv2", "ugv3", "ugv4", "ugv5"}));
+  ASSERT_EQ(s["robots"].size(), 5u);
+  fs::remove_all(dir);
+  fs::remove(err);
 }
 
 // A world whose target moves runs the GPP/LPP loop (Sect. 4.3.2).

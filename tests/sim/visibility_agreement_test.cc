@@ -5,7 +5,7 @@
 // size are recorded as test properties and printed.
 //
 // With the edge refinement (VisibilityOptions::refine_edges) both worlds
-// meet the criterion at both cell sizes: every map >= 99 %, every
+// meet the agreement criterion of docs/visibility.md at both cell sizes: every map >= 99 %, every
 // disagreeing cell next to a visible/hidden transition of the exact map.
 // Plain Algorithm 1 does not on urban13 (docs/visibility.md).
 #include "sim/visibility_reference.h"
@@ -83,7 +83,7 @@ void Check(const std::string& world, const std::string& threats_json, const std:
                 r.off_boundary, r.max_boundary_distance);
 }
 
-// The criterion: >= 99 % per map, no disagreeing cell more than one
+// The agreement criterion (docs/visibility.md): >= 99 % per map, no disagreeing cell more than one
 // cell from a shadow boundary.
 constexpr Bounds kCriterion{0.99, 0.0, 1};
 
