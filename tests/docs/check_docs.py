@@ -25,7 +25,9 @@ that holds a symbolic link to every top-level entry of the repository (so
 `build` -> the build directory, so the commands read exactly as typed from the
 repository root, and whatever they write (`out/...`) lands in the temporary
 directory. A block may add `needs=python` (skipped when the build has no Python
-module) or `timeout=S` (its own limit in seconds) after `example`.
+module) or `timeout=S` (its own limit in seconds) after `example`. With
+--python, the blocks' `python3` is that interpreter (the one the module is built
+for, which need not be the first python3 on PATH).
 """
 import argparse
 import os
