@@ -69,8 +69,8 @@ Mission ReadMission(const sim::Model& model, const StationaryRendezvousRun& run)
 
 planners::team::RendezvousOptions TeamOptions(const StationaryRendezvousRun& run) {
   planners::team::RendezvousOptions ro;
-  // (4.31) plus the teammate term of (4.30) as a separation penalty (README
-  // "Rendezvous runs"): robots planned earlier are moving obstacles that the
+  // (4.31) plus the teammate term of (4.30) as a separation penalty
+  // (docs/rendezvous.md): robots planned earlier are moving obstacles that the
   // later ones keep kSeparationM from at every instant, and the buildings'
   // margin holds between the nodes too. Robots stop 15 cm short of the
   // common target on their arrival heading, so the three stand-off points
@@ -82,7 +82,7 @@ planners::team::RendezvousOptions TeamOptions(const StationaryRendezvousRun& run
   ro.standoff_m = 0.15;
   // Best of four swarms per robot (one swarm of Table 4.1 misses the 19.5 s
   // arrival by seconds on some seeds), and the planning order of least total
-  // J: the later robot of a crossing pair gives way (README "Rendezvous runs").
+  // J: the later robot of a crossing pair gives way (docs/rendezvous.md).
   ro.vmcpso.restarts = 4;
   ro.search_planning_order = true;
   // The later robot of the crossing pair then trails the earlier one by about
@@ -358,6 +358,7 @@ int RunPlannedRendezvous(const std::shared_ptr<const sim::Model>& model, const S
     (*summary)["planner"] = run.planner;
     (*summary)["replans"] = 0;
     (*summary)["refine_pairs"] = false;
+    (*summary)["planning_order_searched"] = false;
     (*summary)["planning_order"] = mission.names;
   };
   return DriveAndSummarize(
@@ -386,9 +387,15 @@ int RunStationaryRendezvous(const std::shared_ptr<const sim::Model>& model, cons
   planners::team::RendezvousTeam team(mission.robots, &model->planner_sdf(), ro, run.seed);
   TimedPolicy timed(team);
   const DecVmcpsoPlans plans(team);
+  const bool order_searched = mission.robots.size() <= planners::team::kMaxOrderSearchRobots;
+  if (!order_searched)
+    std::cerr << "mrsim run: note: " << mission.robots.size()
+              << " robots: the planning-order search covers teams of up to " << planners::team::kMaxOrderSearchRobots
+              << " robots; planning in the UGVs' name order\n";
   auto team_fields = [&](json* summary) {
     (*summary)["replans"] = team.replans();
     (*summary)["refine_pairs"] = run.refine_pairs;
+    (*summary)["planning_order_searched"] = order_searched;
     (*summary)["planning_order"] = json::array();
     for (int i : team.planning_order()) (*summary)["planning_order"].push_back(mission.names[i]);
   };
