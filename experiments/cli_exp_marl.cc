@@ -37,7 +37,7 @@ namespace marl = planners::marl;
 const char* kUsage =
     "usage: mrsim exp marl --out DIR [--episodes N] [--heldout M] [--physics kinematic|bullet]\n"
     "                      [--jobs N] [--seed S] [--mission-time T] [--batch B]\n"
-    "                      [--checkpoint-every K] [--weights-every E] [--resume]\n"
+    "                      [--checkpoint-every K] [--weights-every E] [--resume] [--type-scale X]\n"
     "Learns the behaviour coordination of thesis Sect. 5.5 (Algorithm 11: cooperative GQ by\n"
     "diffusion over same-type robots) on N generated engagement scenarios (default 5000; episode n\n"
     "is `mrsim world generate --mission engagement --seed S+n-1`), then runs the learned greedy\n"
@@ -58,6 +58,8 @@ const char* kUsage =
     "of training. --resume: continue from it (same settings, --episodes at least the episodes\n"
     "done; --heldout, --jobs, --checkpoint-every may differ); the outputs are the same as those of\n"
     "an uninterrupted run.\n"
+    "--type-scale X: multiply the type features k_j1, k_j-, k_i by X in (0, 1] (default 1: as given,\n"
+    "0..3; 0.333333: in [0, 1] like the others); recorded in weights.json and used by `mrsim run`.\n"
     "--jobs N: default the cores. More in docs/learning.md.\n";
 
 constexpr std::uint64_t kHeldoutOffset = 1000000;
@@ -77,6 +79,7 @@ struct Options {
   int checkpoint_every = 25;
   int weights_every = 10;
   bool resume = false;
+  double type_scale = 1.0;
 };
 
 Options ParseArgs(const Args& args) {
@@ -90,6 +93,8 @@ Options ParseArgs(const Args& args) {
       o.episodes = cur.PositiveInt();
     } else if (a == "--heldout") {
       o.heldout = cur.PositiveInt();
+    } else if (a == "--type-scale") {
+      o.type_scale = cur.PositiveNumber(1.0);
     } else if (a == "--jobs") {
       o.jobs = cur.PositiveInt();
     } else if (a == "--seed") {
@@ -129,7 +134,7 @@ struct Outcome {
 
 /// What the training results depend on: a resumed run must be given the same.
 json TrainingSettings(const Options& o, const marl::GqParams& gq, const marl::Exploration& explore) {
-  return {{"seed", o.seed},
+  json s = {{"seed", o.seed},
           {"physics", o.physics == sim::PhysicsBackend::kBullet ? "bullet" : "kinematic"},
           {"mission_time_s", o.mission_time_s ? json(*o.mission_time_s) : json(nullptr)},
           {"batch", o.batch},
@@ -143,6 +148,9 @@ json TrainingSettings(const Options& o, const marl::GqParams& gq, const marl::Ex
           {"epsilon_decay", explore.decay},
           {"epsilon_min", explore.epsilon_min},
           {"cooperation", "diffusion over same-type robots (5.51)"}};
+  // Only when set, so that runs and checkpoints from before the option read the same.
+  if (o.type_scale != 1.0) s["type_scale"] = o.type_scale;
+  return s;
 }
 
 // Measures the return a policy earns under the learner's reward (5.40)–
@@ -250,7 +258,7 @@ TrainingEpisode RunTrainingEpisode(const Options& o, int n, const marl::TeamLear
   EngagementEpisode ep(model, es);
   x.compile_s = std::chrono::duration<double>(t1 - t0).count();
   x.setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  x.learner->BeginEpisode(n, {ep.arena_diagonal_m(), ep.mission_time_s()},
+  x.learner->BeginEpisode(n, {ep.arena_diagonal_m(), ep.mission_time_s(), o.type_scale},
                           planners::Rng::Derive(o.seed, {kExploreStream, static_cast<std::uint64_t>(n)}).NextU64());
   x.result = ep.Run();
   x.stats = x.learner->EndEpisode();
@@ -441,7 +449,7 @@ int RunExpMarl(const Args& args) {
     // The scaling of this scenario, as in training (EngagementEpisode's).
     const sim::WorldDef& def = model->def();
     const marl::FeatureScaling scaling{(def.arena_max_m - def.arena_min_m).norm(),
-                                       o.mission_time_s.value_or(*def.mission.duration_s)};
+                                       o.mission_time_s.value_or(*def.mission.duration_s), o.type_scale};
     std::unique_ptr<ReturnMeter> meter;
     es.wrap_behaviour = [&](planners::team::BehaviourPolicy* inner) {
       meter = std::make_unique<ReturnMeter>(inner, static_cast<int>(model->ugvs().size()), scaling);

@@ -117,6 +117,7 @@ EngagementEpisode::EngagementEpisode(std::shared_ptr<const sim::Model> model, co
     planners::marl::FeatureScaling scaling;
     scaling.arena_diagonal_m = arena_diagonal_m();
     scaling.mission_time_s = mission_time_s_;
+    scaling.type_scale = MarlWeightsTypeScale(settings_.policy);
     behaviour_ = std::make_unique<planners::marl::LearnedPolicy>(std::move(weights), scaling);
   } else {
     behaviour_ = planners::team::MakeBehaviourPolicy(

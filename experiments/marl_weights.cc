@@ -57,6 +57,16 @@ json MarlWeightsJson(const std::vector<MarlRobotWeights>& robots, const json& ex
   return j;
 }
 
+double MarlWeightsTypeScale(const std::string& path) {
+  const json j = ParseJsonText(ReadTextFile(path), path);
+  const json training = j.is_object() ? j.value("training", json::object()) : json::object();
+  if (!training.is_object() || !training.contains("type_scale")) return 1.0;
+  const json& v = training["type_scale"];
+  if (!v.is_number() || !(v.get<double>() > 0) || v.get<double>() > 1)
+    throw InputError(path + ": training.type_scale: expected a number in (0, 1]");
+  return v.get<double>();
+}
+
 std::vector<MarlRobotWeights> ReadMarlWeights(const std::string& path) {
   const json j = ParseJsonText(ReadTextFile(path), path);
   if (!j.is_object() || j.value("format", json()) != "mrsim-marl-weights")

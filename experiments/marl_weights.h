@@ -31,6 +31,11 @@ nlohmann::json MarlWeightsJson(const std::vector<MarlRobotWeights>& robots, cons
 /// kStateOptionSize finite weights. Throws InputError naming the file.
 std::vector<MarlRobotWeights> ReadMarlWeights(const std::string& path);
 
+/// The type-feature scale the weights were learned with ("training" /
+/// "type_scale" of `mrsim exp marl`; 1 when absent). Throws InputError
+/// naming the file when it is not a number in (0, 1].
+double MarlWeightsTypeScale(const std::string& path);
+
 /// Whether a --policy value names a weights file (ends in ".json").
 bool IsWeightsFile(const std::string& policy);
 

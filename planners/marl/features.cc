@@ -30,8 +30,8 @@ const char* FeatureName(int j) {
 
 StateVector ScaleFeatures(const team::RobotFeatures& f, const FeatureScaling& scaling) {
   if (!(scaling.arena_diagonal_m > 0) || !(scaling.mission_time_s > 0) || std::isinf(scaling.arena_diagonal_m) ||
-      std::isinf(scaling.mission_time_s))
-    throw PlannerError("marl features: arena diagonal and mission time must be positive and finite");
+      std::isinf(scaling.mission_time_s) || !(scaling.type_scale > 0) || std::isinf(scaling.type_scale))
+    throw PlannerError("marl features: arena diagonal, mission time and type scale must be positive and finite");
   if (f.first_target_type < 0 || f.first_target_type > 3 || f.closest_threat_type < 0 || f.closest_threat_type > 3 ||
       f.robot_type < 1 || f.robot_type > 3 || f.enemies_in_range < 0)
     throw PlannerError("marl features: types must be 0..3 (robot 1..3) and N_e >= 0");
@@ -39,9 +39,9 @@ StateVector ScaleFeatures(const team::RobotFeatures& f, const FeatureScaling& sc
   s[kW] = f.W ? 1 : 0;
   s[kElapsed] = Checked(f.elapsed_s, "elapsed time") / scaling.mission_time_s;
   s[kA] = f.A ? 1 : 0;
-  s[kFirstTargetType] = f.first_target_type;
-  s[kClosestThreatType] = f.closest_threat_type;
-  s[kRobotType] = f.robot_type;
+  s[kFirstTargetType] = scaling.type_scale * f.first_target_type;
+  s[kClosestThreatType] = scaling.type_scale * f.closest_threat_type;
+  s[kRobotType] = scaling.type_scale * f.robot_type;
   s[kGoalDistance] = Checked(f.goal_distance_m, "goal distance") / scaling.arena_diagonal_m;
   s[kFirstTargetDistance] = ScaledDistance(f.first_target_distance_m, scaling.arena_diagonal_m, "D_j1");
   s[kClosestThreatDistance] = ScaledDistance(f.closest_threat_distance_m, scaling.arena_diagonal_m, "D_j-");

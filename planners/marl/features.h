@@ -50,6 +50,10 @@ inline constexpr double kNoObjectDistance = 1.0;
 struct FeatureScaling {
   double arena_diagonal_m = 1;  ///< Distances are divided by this (> 0).
   double mission_time_s = 1;    ///< T_m; the elapsed time is divided by this (> 0).
+  /// The type features k_j1, k_j-, k_i are multiplied by this (> 0): 1 uses
+  /// them as given (0..3), 1/3 puts them in [0, 1] like the other features
+  /// (`mrsim exp marl --type-scale`, docs/learning.md).
+  double type_scale = 1;
 };
 
 using StateVector = Eigen::Matrix<double, kFeatureCount, 1>;

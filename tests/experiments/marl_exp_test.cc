@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "experiments/plan_problem.h"
 #include "experiments/engagement_mission.h"
 #include "experiments/marl_weights.h"
 #include "planners/marl/features.h"
@@ -131,6 +132,14 @@ TEST(MarlExp, SmallRunWritesItsFilesIndependentOfJobsAndItsWeightsRun) {
     EXPECT_EQ(h["policies"][p]["sum"]["ci95"].size(), 2u);
   }
   EXPECT_TRUE(h["learned_minus_rule"].contains("sum"));
+  EXPECT_TRUE(h["learned_minus_rule"].contains("return"));
+  for (const char* p : {"rule", "fixed:1", "fixed:2", "fixed:3", "fixed:4", "fixed:5", "random"}) {
+    EXPECT_TRUE(h["learned_minus"][p].contains("sum")) << p;
+    EXPECT_TRUE(h["learned_minus"][p].contains("return")) << p;
+    // Every policy pays at least the r5 term of (5.44) while t < T_m: its return is finite and nonzero.
+    const double ret = h["policies"][p]["return"]["mean"].get<double>();
+    EXPECT_TRUE(std::isfinite(ret) && ret != 0.0) << p;
+  }
   EXPECT_EQ(h["policies"]["fixed:2"]["option_share"]["concealment"].get<double>(), 1.0);
   double share = 0;
   for (const auto& [option, x] : h["policies"]["learned"]["option_share"].items()) share += x.get<double>();
@@ -138,6 +147,7 @@ TEST(MarlExp, SmallRunWritesItsFilesIndependentOfJobsAndItsWeightsRun) {
   // The weights read back: six robots, learned (not all zero).
   const std::vector<MarlRobotWeights> w = ReadMarlWeights((base / "j1" / "weights.json").string());
   ASSERT_EQ(w.size(), 6u);
+  EXPECT_EQ(MarlWeightsTypeScale((base / "j1" / "weights.json").string()), 1.0);  // not given
   EXPECT_GT(w[0].weights.lpNorm<Eigen::Infinity>(), 0);
   EXPECT_EQ(w[0].weights, w[1].weights);  // same type, (5.51)
   ASSERT_EQ(h["same_type_relative_distance"].size(), 3u);
@@ -205,6 +215,20 @@ TEST(MarlExp, SmallRunWritesItsFilesIndependentOfJobsAndItsWeightsRun) {
 // A run killed with SIGKILL during training and resumed from its checkpoint
 // writes the same files as an uninterrupted run; a resume with other
 // settings, a damaged or a missing checkpoint is refused (exit 2, naming it).
+TEST(MarlWeights, TypeScaleIsReadFromTheTrainingSettings) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("marl_type_scale_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  EXPECT_DOUBLE_EQ(MarlWeightsTypeScale(write("a.json", R"({"training": {"type_scale": 0.5}})")), 0.5);
+  EXPECT_DOUBLE_EQ(MarlWeightsTypeScale(write("b.json", R"({"training": {"seed": 1}})")), 1.0);
+  EXPECT_THROW(MarlWeightsTypeScale(write("c.json", R"({"training": {"type_scale": 2}})")), InputError);
+  EXPECT_THROW(MarlWeightsTypeScale(write("d.json", R"({"training": {"type_scale": "x"}})")), InputError);
+  fs::remove_all(dir);
+}
+
 TEST(MarlExp, KilledRunResumesToTheSameFiles) {
   const fs::path base = fs::path(::testing::TempDir()) / ("marl_resume_" + std::to_string(getpid()));
   fs::remove_all(base);

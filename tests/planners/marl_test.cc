@@ -55,12 +55,23 @@ TEST(MarlFeatures, ScalesAsDocumented) {
   EXPECT_EQ(kNoObjectDistance, 1.0);
   f.closest_threat_distance_m = std::numeric_limits<double>::infinity();
   EXPECT_EQ(ScaleFeatures(f, {3.0, 60.0})[kClosestThreatDistance], 1.0);
+  // --type-scale: the three type features only, multiplied.
+  const StateVector t = ScaleFeatures(f, {3.0, 60.0, 0.25});
+  const StateVector u = ScaleFeatures(f, {3.0, 60.0});
+  for (int j = 0; j < kFeatureCount; ++j) {
+    const bool type = j == kFirstTargetType || j == kClosestThreatType || j == kRobotType;
+    EXPECT_DOUBLE_EQ(t[j], type ? 0.25 * u[j] : u[j]) << FeatureName(j);
+  }
+  EXPECT_DOUBLE_EQ(t[kClosestThreatType], 0.75);
+  EXPECT_DOUBLE_EQ(t[kRobotType], 0.5);
 }
 
 TEST(MarlFeatures, RejectsBadInput) {
   team::RobotFeatures f;
   EXPECT_THROW(ScaleFeatures(f, {0.0, 60.0}), PlannerError);
   EXPECT_THROW(ScaleFeatures(f, {3.0, -1.0}), PlannerError);
+  EXPECT_THROW(ScaleFeatures(f, {3.0, 60.0, 0.0}), PlannerError);
+  EXPECT_THROW(ScaleFeatures(f, {3.0, 60.0, std::numeric_limits<double>::infinity()}), PlannerError);
   f.goal_distance_m = -1;
   EXPECT_THROW(ScaleFeatures(f, {3.0, 60.0}), PlannerError);
   f.goal_distance_m = std::nan("");
