@@ -54,7 +54,7 @@ MovingTargetRun ParseMovingArgs(const Args& args) {
 
 int RunExpMovingTarget(const Args& args) {
   MovingTargetRun run = ParseMovingArgs(args);
-  return RunMovingTargetMission(sim::Model::Load(run.world), run);
+  return RunMovingTargetMission(LoadWorldModel(run.world), run);
 }
 
 }  // namespace mrsim::experiments

@@ -351,7 +351,7 @@ void WriteSurveillanceSummary(const Options& opt, const sim::World& world, const
 int RunExpSurveillanceCommand(const Args& args) {
   const Options opt = ParseArgs(args);
   const auto wall0 = std::chrono::steady_clock::now();
-  const std::shared_ptr<const sim::Model> model = sim::Model::Load(opt.world);
+  const std::shared_ptr<const sim::Model> model = LoadWorldModel(opt.world);
   const sim::WorldDef& def = model->def();
   if (def.uavs.empty()) throw InputError(opt.world + ": the world has no UAVs (<include> with <mrsim:uav>)");
   if (def.threats.empty()) throw InputError(opt.world + ": the world has no <mrsim:threat>");

@@ -7,6 +7,7 @@
 
 #include "experiments/cli.h"
 #include "experiments/plan_problem.h"
+#include "experiments/run_support.h"
 #include "experiments/visibility_maps.h"
 #include "sim/parse.h"
 #include "sim/visibility_reference.h"
@@ -73,7 +74,7 @@ int RunExpVisibilityCommand(const Args& args) {
     }
   }
   if (world_file.empty()) throw InputError(std::string("exp visibility needs a WORLD file\n") + kUsage);
-  const std::shared_ptr<const sim::Model> model = sim::Model::Load(world_file);
+  const std::shared_ptr<const sim::Model> model = LoadWorldModel(world_file);
   const sim::WorldDef& world = model->def();
   const std::vector<VisibilityThreat> threats =
       threats_file.empty() ? WorldThreats(world) : LoadVisibilityThreats(threats_file);

@@ -196,7 +196,7 @@ int RunExpVmcpsoTable(const Args& args) {
   const TableOptions opt = ParseTableArgs(args);
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(opt.out) / "plans");
-  const std::shared_ptr<const sim::Model> model = sim::Model::Load(opt.world);
+  const std::shared_ptr<const sim::Model> model = LoadWorldModel(opt.world);
   const sim::WorldDef& world = model->def();
   if (world.ugvs.empty()) throw InputError(opt.world + ": the world has no UGVs (one e-puck expected)");
 

@@ -98,7 +98,7 @@ int RunRunCommand(const Args& args) {
   const RunArgs ra = ParseArgs(args);
   const StationaryRendezvousRun& run = ra.run;
   if (!run.planner.empty()) MakePlanner(DefaultPlannerRegistry(), run.planner, "--planner");  // exit 2 before any work
-  const std::shared_ptr<const sim::Model> model = sim::Model::Load(run.world);
+  const std::shared_ptr<const sim::Model> model = LoadWorldModel(run.world);
   if (model->ugvs().empty()) throw InputError(run.world + ": the world has no UGVs");
   const bool stationary_only = !run.planner.empty();
   if (IsEngagementWorld(model->def())) {

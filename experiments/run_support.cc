@@ -200,6 +200,12 @@ std::string DataDir(const char* env_var, const char* installed_name, const char*
   return source_dir;
 }
 
+std::shared_ptr<const sim::Model> LoadWorldModel(const std::string& path) {
+  std::shared_ptr<const sim::Model> model = sim::Model::Load(path);
+  for (const sim::Diagnostic& d : model->def().warnings) std::cerr << d.ToString() << "\n";
+  return model;
+}
+
 std::string ModelsDir() { return DataDir("MRSIM_MODELS_DIR", "models", MRSIM_MODELS_DIR); }
 
 std::string PlotsDir() { return DataDir("MRSIM_PLOTS_DIR", "plots", MRSIM_PLOTS_DIR); }

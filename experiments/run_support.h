@@ -100,6 +100,11 @@ struct MeanCi {
 };
 MeanCi MeanWithCi95(const std::vector<double>& x);
 
+/// sim::Model::Load, then the world's warnings (sim/world_validate.h: e.g. a
+/// t_d with little margin) on stderr, one line each, so that every command
+/// that runs a world says what `world check` would.
+std::shared_ptr<const sim::Model> LoadWorldModel(const std::string& path);
+
 /// The models folder: $MRSIM_MODELS_DIR, else share/mrsim/models beside an
 /// installed executable (P/bin/mrsim), else the source tree's models/.
 std::string ModelsDir();

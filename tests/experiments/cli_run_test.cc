@@ -3,6 +3,7 @@
 #include "sim/assets.h"
 #include "sim/geometry.h"
 #include "sim/world_file.h"
+#include "tests/experiments/cli_runner.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -215,6 +217,21 @@ TEST(CliRun, EveryRobotOfEveryShippedWorldStaysInsideItsArena) {
     EXPECT_GE(worst, body) << e.path() << ": a robot's body leaves the arena (centre " << worst << " m from an edge)";
   }
   EXPECT_GE(ran, 4);
+  fs::remove_all(dir);
+}
+
+// A world with a warning (a t_d with little margin) runs, and `mrsim run`
+// prints the warning as `world check` does.
+TEST(CliRun, PrintsTheWorldsWarnings) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_run_warn_" + std::to_string(getpid()));
+  const std::string world = MRSIM_SOURCE_DIR "/tests/testdata/rendezvous_tight_td.world";
+  const test::CliRun r = test::Mrsim("run " + world + " --physics kinematic --duration 1 --out " + dir.string());
+  EXPECT_EQ(r.code, 1);  // nobody arrives within 1 s
+  const std::string& text = r.err;
+  EXPECT_NE(text.find("rendezvous_tight_td.world:107: <mrsim:arrival>: warning: UGV \"ugv2\" to target \"target\": "
+                      "t_d = 18.6 s leaves little margin"),
+            std::string::npos)
+      << text;
   fs::remove_all(dir);
 }
 
