@@ -8,6 +8,7 @@ add_library(mrsim_experiments STATIC
   cli_run.cc
   cli_world.cc
   cli_render.cc
+  film.cc
   cli_exp.cc
   cli_exp_visibility.cc
   visibility_maps.cc

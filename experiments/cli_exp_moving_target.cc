@@ -8,6 +8,7 @@
 // the target on their arrival heading (three robots cannot share a point).
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
+#include "experiments/film.h"
 #include "experiments/missions.h"
 #include "experiments/run_support.h"
 
@@ -15,14 +16,15 @@ namespace mrsim::experiments {
 namespace {
 
 MovingTargetRun ParseMovingArgs(const Args& args) {
-  static const char* kUsage =
+  static const std::string kUsage = std::string(
       "usage: mrsim exp moving-target --out DIR [--world FILE] [--video FILE.mp4] [--seed N]\n"
       "                               [--physics bullet|kinematic] [--planning-period S] [--no-plots]\n"
-      "                               [--thesis-loop]\n"
+      "                               [--thesis-loop] [--view V] [--size WxH] [--fps F] [--speed S] [--hold S]\n"
       "Sect. 4.3.2: three robots meet a moving target with GPP/LPP re-planned every 0.5 s and Kanayama\n"
       "tracking; writes DIR/summary.json, DIR/velocities.csv, DIR/trajectory.csv, snapshots and plots\n"
       "(README \"mrsim exp moving-target\"). --thesis-loop: Algorithms 7-8 exactly as printed, without\n"
-      "mrsim's agreed arrival time, plan commitment, teammate risk and terminal-tangent term.\n";
+      "mrsim's agreed arrival time, plan commitment, teammate risk and terminal-tangent term.\n") +
+      kFilmUsage;
   MovingTargetRun o;
   o.world = MRSIM_SOURCE_DIR "/worlds/rendezvous_moving.world";
   ArgCursor w(args, kUsage);
@@ -36,6 +38,7 @@ MovingTargetRun ParseMovingArgs(const Args& args) {
     else if (a == "--no-plots") o.plots = false;
     else if (a == "--thesis-loop") o.thesis_loop = true;
     else if (a == "--planning-period") o.planning_period_s = w.PositiveNumber();
+    else if (ParseFilmFlag(w, &o.film)) continue;
     else w.Unknown();
   }
   if (o.out.empty()) throw InputError(std::string("missing --out DIR\n") + kUsage);
@@ -46,7 +49,9 @@ MovingTargetRun ParseMovingArgs(const Args& args) {
 
 int RunExpMovingTarget(const Args& args) {
   MovingTargetRun run = ParseMovingArgs(args);
-  return RunMovingTargetMission(sim::Model::Load(run.world), run);
+  const std::shared_ptr<const sim::Model> model = sim::Model::Load(run.world);
+  CheckFilmOutputs(run.video, run.out, run.film, *model);  // exit 2 before any planning
+  return RunMovingTargetMission(model, run);
 }
 
 }  // namespace mrsim::experiments

@@ -17,6 +17,7 @@
 
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
+#include "experiments/film.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
 #include "experiments/visibility_maps.h"
@@ -38,21 +39,24 @@ struct Options {
   std::string world;
   std::string out = "out/surveillance";
   std::string video;
+  FilmSettings film;
   std::uint64_t seed = 1;
   double duration_s = 120;
   int rows = 40, cols = 40;
   double map_png_every_s = 20;  // threat-map and camera-view stills
-  double frame_every_s = 0.5;   // video frames (sim time)
 };
 
-const char* kUsage =
+const std::string kUsage = std::string(
     "usage: mrsim exp surveillance WORLD [--out DIR] [--video FILE.mp4] [--seed N] [--duration S] [--grid RxC]\n"
+    "                                    [--view V] [--size WxH] [--fps F] [--speed S] [--hold S]\n"
     "The world's UAVs patrol their waypoints (limit-cycle navigation, Bullet quadrotors), their\n"
     "gimbal cameras detect threats by line of sight, and the C2 vehicle updates the threat map\n"
     "every second. Writes DIR/summary.json, DIR/threats.csv, DIR/detections.csv, DIR/uav_track.csv,\n"
     "DIR/threat_map_tXXX.png, DIR/camera_<uav>_tXXX.png (README \"Surveillance\").\n"
     "  --duration S   simulated time [s] (default 120)\n"
-    "  --grid RxC     threat-map cells N_ROW x N_COL (default 40x40)\n";
+    "  --grid RxC     threat-map cells N_ROW x N_COL (default 40x40)\n"
+    "The threat-map PNGs use --view and --size too.\n") +
+    kFilmUsage;
 
 Options ParseArgs(const Args& args) {
   Options o;
@@ -69,6 +73,7 @@ Options ParseArgs(const Args& args) {
       o.duration_s = cur.PositiveNumber(1e6);
     } else if (a == "--grid") {
       std::tie(o.rows, o.cols) = cur.Pair(1000);
+    } else if (ParseFilmFlag(cur, &o.film)) {
     } else {
       cur.Positional(&o.world, "surveillance", "world file");
     }
@@ -102,39 +107,45 @@ std::string Stamp(const char* prefix, double t, const char* suffix) {
 class SurveillanceOutputs final : public sim::EpisodeObserver {
  public:
   SurveillanceOutputs(const sim::Model& model, const Options& opt, const planners::team::UavPatrol& patrol, long steps)
-      : opt_(opt), patrol_(patrol), steps_(steps), still_(model, StillOptions()) {
+      : opt_(opt), patrol_(patrol), steps_(steps), still_(model, StillOptions()),
+        film_(model, opt.video, opt.film, StillOptions()) {
     const int nu = static_cast<int>(model.uavs().size());
     fe_.resize(nu);
     ts_.resize(model.def().threats.size());
     trails_.resize(nu);
     det_csv_ << "t,uav,truth,type,x,y\n";
     track_csv_ << "t,uav,x,y,z,x_d,y_d,z_d,psi_d,tilt,gimbal_roll,gimbal_tilt\n";
-    if (!opt.video.empty()) {
-      const auto parent = std::filesystem::path(opt.video).parent_path();
-      if (!parent.empty()) std::filesystem::create_directories(parent);
-      render::RecorderOptions rec;
-      rec.width = 720;
-      rec.height = 720;
-      rec.video.fps = 10;
-      rec.renderer = StillOptions();
-      recorder_ = std::make_unique<render::EpisodeRecorder>(model, opt.video, rec);
-    }
+  }
+  void ObserveStep(const sim::World& world) override {
+    if (film_.Due(world.time_s())) film_.Capture(world.time_s(), Scene(world));
   }
 
   void Observe(const sim::World& world, const sim::EpisodeFrame& f) override {
     const long k = world.step_count();
-    if (k == 0) return;
+    if (k == 0) {
+      ObserveStep(world);
+      return;
+    }
     const double dt = world.dt_s();
     const long track_every = std::max(1L, std::lround(0.1 / dt));
     for (int i = 0; i < world.uav_count(); ++i) Fly(world, i, f.t_s, k % track_every == 0);
     if (world.passed_this_step()) Pass(world);
-    if (recorder_ && k % std::max(1L, std::lround(opt_.frame_every_s / dt)) == 0) recorder_->AddFrame(Scene(world));
     if (k % std::max(1L, std::lround(opt_.map_png_every_s / dt)) == 0 || k == steps_) Stills(world);
   }
-  void Close() {
-    if (recorder_) recorder_->Close();
+  /// Holds the last frame with the detection outcome and finishes the video.
+  void Close(const sim::World& world) {
+    if (!film_.recording()) return;
+    render::SceneState s = Scene(world);
+    int detected = 0;
+    for (const ThreatStat& t : ts_) detected += t.first_detection_s >= 0;
+    char line[128];
+    std::snprintf(line, sizeof line, "%d of %zu threats detected", detected, ts_.size());
+    s.hud.banner.push_back(line);
+    std::snprintf(line, sizeof line, "%d of %d detections false", false_detections_, total_detections_);
+    s.hud.banner.push_back(line);
+    film_.Finish(s);
   }
-  int frames() const { return recorder_ ? recorder_->frame_count() : 0; }
+  int frames() const { return film_.frame_count(); }
 
   std::vector<FlightError> fe_;
   std::vector<ThreatStat> ts_;
@@ -194,6 +205,7 @@ class SurveillanceOutputs final : public sim::EpisodeObserver {
                       dd.p_m.x(), dd.p_m.y());
         det_csv_ << row;
         ++total_detections_;
+        uav_detections_.push_back(i);
         if (dd.truth < 0) {
           ++false_detections_;
         } else {
@@ -216,14 +228,28 @@ class SurveillanceOutputs final : public sim::EpisodeObserver {
       tr.color = {c.r, c.g, c.b, 0.6f};
       tr.width_px = 1.5f;
       s.polylines.push_back(tr);
+      int seen = 0;
+      for (int d : uav_detections_) seen += d == static_cast<int>(i);
+      s.hud.status.push_back({world.name(world.uav(static_cast<int>(i))) + "  " + std::to_string(seen) + " detections", c});
     }
+    using render::LegendSymbol;
+    using render::MarkerShape;
+    const render::Rgba grey{0.3f, 0.3f, 0.3f, 1};
+    s.hud.legend = {{"camera footprint", grey, LegendSymbol::kLine, MarkerShape::kDisc, true},
+                    {"UAV track", {0.55f, 0.55f, 0.55f, 1}, LegendSymbol::kLine, MarkerShape::kDisc, true},
+                    {"UAV route", grey, LegendSymbol::kDashedLine, MarkerShape::kDisc, true},
+                    {"threat of type 1", {0.95f, 0.55f, 0.1f, 1}, LegendSymbol::kMarker, MarkerShape::kTriangle, true},
+                    {"threat of type 2", {0.6f, 0.25f, 0.75f, 1}, LegendSymbol::kMarker, MarkerShape::kTriangle, true},
+                    {"threat of type 3", {0.55f, 0.08f, 0.12f, 1}, LegendSymbol::kMarker, MarkerShape::kTriangle, true},
+                    {"known threat (C2)", {0.05f, 0.05f, 0.05f, 1}, LegendSymbol::kMarker, MarkerShape::kCross, true},
+                    {"false alarm (C2)", {0.9f, 0.0f, 0.9f, 1}, LegendSymbol::kMarker, MarkerShape::kCross, true}};
     return s;
   }
   // The threat map (PNG and CSV) and each camera's own view.
   void Stills(const sim::World& world) {
     const double t = world.time_s();
     const std::string name = Stamp("threat_map", t, ".png");
-    render::WritePng(still_.Render(still_.TopView(), Scene(world), 800, 800), opt_.out + "/" + name);
+    film_.Snapshot(Scene(world), opt_.out + "/" + name);
     pngs_.push_back(name);
     std::ostringstream grid_csv;  // the map itself, row 0 at the arena's min y
     const planners::ThreatMap& map = world.c2()->threat_map();
@@ -232,7 +258,7 @@ class SurveillanceOutputs final : public sim::EpisodeObserver {
     WriteFileAtomic(opt_.out + "/" + Stamp("threat_map", t, ".csv"), grid_csv.str());
     render::SceneState seen;  // what a camera sees: the world and the other robots, no overlays
     seen.time_s = t;
-    for (int u = 0; u < world.uav_count(); ++u) seen.robots.push_back({world.name(world.uav(u)), world.state(world.uav(u)).X_WB, true});
+    for (int u = 0; u < world.uav_count(); ++u) seen.robots.push_back(render::ScenePose(world.name(world.uav(u)), world.state(world.uav(u))));
     for (int i = 0; i < world.uav_count(); ++i) {
       const sim::UavId id = world.uav(i);
       const sim::CameraSensor& cam = world.camera(id);
@@ -248,8 +274,9 @@ class SurveillanceOutputs final : public sim::EpisodeObserver {
   const planners::team::UavPatrol& patrol_;
   long steps_;
   render::Renderer still_;
-  std::unique_ptr<render::EpisodeRecorder> recorder_;
+  Film film_;
   std::vector<std::vector<Eigen::Vector3d>> trails_;
+  std::vector<int> uav_detections_;  // the UAV of every true or false detection so far
 };
 
 // summary.json, threats.csv, detections.csv and uav_track.csv; a brief summary on stdout.
@@ -330,7 +357,7 @@ void WriteSurveillanceSummary(const Options& opt, const sim::World& world, const
                            {"sum", c2.threat_map().p().sum()},
                            {"max", c2.threat_map().p().maxCoeff()}};
   summary["images"] = out.pngs_;
-  if (!opt.video.empty()) summary["video"] = {{"file", opt.video}, {"frames", out.frames()}};
+  if (!opt.video.empty()) summary["video"] = VideoSummary(opt.video, opt.film, out.frames());
   WriteFileAtomic(opt.out + "/threats.csv", th_csv.str());
   WriteFileAtomic(opt.out + "/detections.csv", out.det_csv_.str());
   WriteFileAtomic(opt.out + "/uav_track.csv", out.track_csv_.str());
@@ -351,6 +378,7 @@ int RunExpSurveillanceCommand(const Args& args) {
   const sim::WorldDef& def = model->def();
   if (def.uavs.empty()) throw InputError(opt.world + ": the world has no UAVs (<include> with <mrsim:uav>)");
   if (def.threats.empty()) throw InputError(opt.world + ": the world has no <mrsim:threat>");
+  CheckFilmOutputs(opt.video, opt.out, opt.film, *model);
 
   sim::WorldOptions wo;
   wo.ugvs = false;  // the patrol alone
@@ -366,7 +394,7 @@ int RunExpSurveillanceCommand(const Args& args) {
   eo.duration_s = static_cast<double>(steps) * world.dt_s();
   sim::EpisodeObserver* observers[] = {&out};
   sim::RunEpisode(world, patrol, eo, observers);
-  out.Close();
+  out.Close(world);
   patrol.Act(world.Observe());  // the route up to the end time (waypoints reached)
 
   // Visibility maps (thesis Fig. 2.7): one per threat and the common map

@@ -6,6 +6,7 @@
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
 #include "experiments/engagement_mission.h"
+#include "experiments/film.h"
 #include "experiments/missions.h"
 #include "experiments/planner_support.h"
 #include "experiments/plan_problem.h"
@@ -22,9 +23,11 @@ struct RunArgs {
 };
 
 RunArgs ParseArgs(const Args& args) {
-  static const char* kUsage =
+  static const std::string kUsage = std::string(
       "usage: mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
       "                 [--snapshots T1,T2,...] [--no-refine-pairs] [--jobs N]\n"
+      "                 [--view top|perspective|chase:ROBOT|split[:ROBOT]] [--size WxH] [--fps F]\n"
+      "                 [--speed S] [--hold S]\n"
       "                 [--policy rule|fixed:N|random|WEIGHTS.json] [--scoring-matrix FILE.json]\n"
       "                 [--planner vmcpso|straight-line|ompl-rrtstar|ompl-bitstar]\n"
       "Rendezvous worlds: plans the mission with Dec-VMCPSO, drives the UGVs through the tracking\n"
@@ -35,7 +38,9 @@ RunArgs ParseArgs(const Args& args) {
       "thesis Ch. 5 (README \"Engagement mission\"); --policy picks the behaviour policy (default rule;\n"
       "a weights.json of `mrsim exp marl`: the learned greedy policy (5.52)),\n"
       "--scoring-matrix the CBBA matrix M (JSON with M_star or scoring_matrix; default: the world's,\n"
-      "else the M* of exp epo). Writes summary.json, events.csv, options.csv, trajectory.csv.\n";
+      "else the M* of exp epo). Writes summary.json, events.csv, options.csv, trajectory.csv.\n"
+      "--video FILE.mp4: a video of the run; --snapshots: PNGs DIR/snapshot_tTTT.T.png at those times.\n") +
+      kFilmUsage;
   RunArgs ra;
   StationaryRendezvousRun& o = ra.run;
   ArgCursor cur(args, kUsage);
@@ -61,6 +66,7 @@ RunArgs ParseArgs(const Args& args) {
       o.planner = cur.Value();
     } else if (a == "--scoring-matrix") {
       ra.scoring_file = cur.Value();
+    } else if (ParseFilmFlag(cur, &o.film)) {
     } else {
       cur.Positional(&o.world, "run", "world file");
     }
@@ -77,6 +83,7 @@ int RunRunCommand(const Args& args) {
   if (!run.planner.empty()) MakePlanner(DefaultPlannerRegistry(), run.planner, "--planner");  // exit 2 before any work
   const std::shared_ptr<const sim::Model> model = sim::Model::Load(run.world);
   if (model->ugvs().empty()) throw InputError(run.world + ": the world has no UGVs");
+  CheckFilmOutputs(run.video, run.out, run.film, *model);  // exit 2 before any planning
   const bool stationary_only = !run.planner.empty();
   if (IsEngagementWorld(model->def())) {
     if (stationary_only) throw InputError(run.world + ": --planner is for stationary rendezvous worlds");
@@ -84,6 +91,7 @@ int RunRunCommand(const Args& args) {
     er.world = run.world;
     er.out = run.out;
     er.video = run.video;
+    er.film = run.film;
     er.snapshots = run.snapshots;
     er.settings.seed = run.seed;
     er.settings.physics = run.physics;
@@ -106,6 +114,7 @@ int RunRunCommand(const Args& args) {
   mt.seed = run.seed;
   mt.physics = run.physics;
   mt.video = run.video;
+  mt.film = run.film;
   mt.plots = false;
   if (!run.snapshots.empty()) mt.snapshots = run.snapshots;
   return RunMovingTargetMission(model, mt);

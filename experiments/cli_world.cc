@@ -35,7 +35,7 @@ const char* kWorldUsage =
     "       mrsim world generate --mission engagement --seed N [--size WxH] [--ugvs K] [--threats K]\n"
     "                            [--obstacles K] [--duration S] -o FILE\n"
     "                                      a random engagement scenario (thesis Sect. 5.5; README)\n"
-    "       mrsim world render FILE -o IMAGE.png [--view top|perspective] [--size WxH]\n"
+    "       mrsim world render FILE -o IMAGE.png [--view V] [--size WxH] (see mrsim world render --help)\n"
     "                                      draw a world offscreen (render --help)\n"
     "The format is documented in worlds/README.md.\n";
 

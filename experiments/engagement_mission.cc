@@ -19,9 +19,6 @@
 #include "experiments/missions.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
-#include "render/image.h"
-#include "render/recorder.h"
-#include "render/renderer.h"
 #include "render/world_scene.h"
 #include "planners/marl/learned_policy.h"
 
@@ -298,19 +295,12 @@ const char* OptionLetter(Option o) {
 class EngagementOutputs final : public sim::EpisodeObserver {
  public:
   EngagementOutputs(const sim::Model& model, const EngagementRun& run, const EngagementEpisode& episode)
-      : run_(run), episode_(episode), pending_(run.snapshots) {
+      : run_(run), episode_(episode), pending_(run.snapshots), film_(model, run.video, run.film, View()) {
     std::sort(pending_.begin(), pending_.end());
     csv_ << "t,robot,x,y,theta,v,w,option,alive\n";
-    if (!run.video.empty()) {
-      const auto parent = std::filesystem::path(run.video).parent_path();
-      if (!parent.empty()) std::filesystem::create_directories(parent);
-      render::RecorderOptions rec;
-      rec.width = rec.height = 720;
-      rec.video.fps = 20;
-      rec.renderer = View();
-      recorder_ = std::make_unique<render::EpisodeRecorder>(model, run.video, rec);
-    }
-    if (!pending_.empty() && !recorder_) still_ = std::make_unique<render::Renderer>(model, View());
+  }
+  void ObserveStep(const sim::World& world) override {
+    if (film_.Due(world.time_s())) film_.Capture(world.time_s(), Scene(world));
   }
   void Observe(const sim::World& world, const sim::EpisodeFrame& f) override {
     const planners::team::EngagementTeam& team = episode_.team();
@@ -326,24 +316,33 @@ class EngagementOutputs final : public sim::EpisodeObserver {
                       world.status(world.ugv(static_cast<int>(i))).S ? 1 : 0);
         csv_ << row;
       }
-    const long frame_every = std::max(1L, std::lround(0.25 / world.dt_s()));
-    if (recorder_ && k % frame_every == 0) recorder_->AddFrame(Scene(world));
+    if (k == 0) ObserveStep(world);
     while (!pending_.empty() && f.t_s + 1e-9 >= pending_.front()) Snapshot(world);
   }
   void Close(const sim::World& world) {
     // Snapshots after the end (an early end) show the final state.
     while (!pending_.empty()) Snapshot(world);
-    if (recorder_) recorder_->Close();
+    if (!film_.recording()) return;
+    render::SceneState s = Scene(world);
+    int alive = 0, destroyed = 0;
+    for (int i = 0; i < world.ugv_count(); ++i) alive += world.status(world.ugv(i)).S ? 1 : 0;
+    for (int j = 0; j < world.threat_count(); ++j) destroyed += world.status(world.threat(j)).S ? 0 : 1;
+    char line[128];
+    std::snprintf(line, sizeof line, "%d of %d robots survived", alive, world.ugv_count());
+    s.hud.banner.push_back(line);
+    std::snprintf(line, sizeof line, "%d of %d threats destroyed", destroyed, world.threat_count());
+    s.hud.banner.push_back(line);
+    film_.Finish(s);
   }
   std::string csv() const { return csv_.str(); }
+  int frames() const { return film_.frame_count(); }
 
  private:
   // The next pending snapshot, of the world as it is now.
   void Snapshot(const sim::World& world) {
-    render::Renderer& r = recorder_ ? recorder_->renderer() : *still_;
     char name[64];
     std::snprintf(name, sizeof name, "/snapshot_t%05.1f.png", pending_.front());
-    render::WritePng(r.Render(r.TopView(), Scene(world), 900, 900), run_.out + name);
+    film_.Snapshot(Scene(world), run_.out + name);
     pending_.erase(pending_.begin());
   }
   // Twenty threats' range circles would hide the maps: off.
@@ -404,7 +403,7 @@ class EngagementOutputs final : public sim::EpisodeObserver {
       path.points_m.emplace_back(st.pose.x, st.pose.y, 0.004);
       for (int id : team.cbba_path(i))
         if (id >= 0 && id < static_cast<int>(known.size())) path.points_m.emplace_back(known[id].x(), known[id].y(), 0.004);
-      const render::Rgba c = render::RobotTypeColor(world.def(world.ugv(i)).type);
+      const render::Rgba c = render::RobotColor(i);
       path.color = {c.r, c.g, c.b, 0.8f};
       path.dashed = true;
       path.width_px = 1.5f;
@@ -438,15 +437,45 @@ class EngagementOutputs final : public sim::EpisodeObserver {
       shot.width_px = e->killed ? 4.0f : 2.0f;
       s.polylines.push_back(shot);
     }
+    s.hud.legend = Legend(world.model());
+    for (int i = 0; i < world.ugv_count(); ++i) {
+      const std::string& name = world.name(world.ugv(i));
+      if (!world.status(world.ugv(i)).S) {
+        s.hud.status.push_back({name + "  destroyed", render::RobotColor(i)});
+        continue;
+      }
+      const Option o = team.option(i);
+      s.hud.status.push_back({name + "  " + OptionLetter(o) + " " + planners::team::OptionName(o), render::RobotColor(i)});
+    }
     return s;
+  }
+  // Options (the rings' colours), plans, threat states and shots.
+  static std::vector<render::LegendEntry> Legend(const sim::Model& model) {
+    using render::LegendSymbol;
+    using render::MarkerShape;
+    std::vector<render::LegendEntry> l;
+    for (int k = 1; k <= planners::team::kOptionCount; ++k) {
+      const Option o = static_cast<Option>(k);
+      l.push_back({std::string(OptionLetter(o)) + " " + planners::team::OptionName(o), OptionColor(o),
+                   LegendSymbol::kMarker, MarkerShape::kDisc, false});
+    }
+    const render::Rgba grey{0.3f, 0.3f, 0.3f, 1};
+    l.push_back({"CBBA path", grey, LegendSymbol::kDashedLine, MarkerShape::kDisc, true});
+    l.push_back({"planned path", grey, LegendSymbol::kLine, MarkerShape::kDisc, true});
+    l.push_back({"known threat", {0.05f, 0.05f, 0.05f, 1}, LegendSymbol::kMarker, MarkerShape::kCross, true});
+    l.push_back({"false alarm", {0.9f, 0.0f, 0.9f, 1}, LegendSymbol::kMarker, MarkerShape::kCross, true});
+    l.push_back({"threat destroyed", {0.25f, 0.25f, 0.25f, 1}, LegendSymbol::kMarker, MarkerShape::kDisc, true});
+    l.push_back({"robot shoots", {0.0f, 0.6f, 1.0f, 1}, LegendSymbol::kLine, MarkerShape::kDisc, true});
+    l.push_back({"threat shoots", {1, 0.1f, 0.1f, 1}, LegendSymbol::kLine, MarkerShape::kDisc, true});
+    for (const render::LegendEntry& e : TypeLegend(model)) l.push_back(e);
+    return l;
   }
 
   const EngagementRun& run_;
   const EngagementEpisode& episode_;
   std::vector<double> pending_;
   std::ostringstream csv_;
-  std::unique_ptr<render::EpisodeRecorder> recorder_;
-  std::unique_ptr<render::Renderer> still_;
+  Film film_;
 };
 
 json SummaryJson(const EngagementRun& run, const EngagementEpisode& ep, const EngagementResult& r) {
@@ -529,7 +558,9 @@ int RunEngagementMission(const std::shared_ptr<const sim::Model>& model, const E
   WriteFileAtomic(run.out + "/trajectory.csv", outputs.csv());
   WriteFileAtomic(run.out + "/events.csv", EventsCsv(episode.world(), r));
   WriteFileAtomic(run.out + "/options.csv", OptionsCsv(episode.world(), r));
-  WriteFileAtomic(run.out + "/summary.json", SummaryJson(run, episode, r).dump(2) + "\n");
+  json summary = SummaryJson(run, episode, r);
+  if (!run.video.empty()) summary["video"] = VideoSummary(run.video, run.film, outputs.frames());
+  WriteFileAtomic(run.out + "/summary.json", summary.dump(2) + "\n");
   std::printf("engagement %s (%s, policy %s, seed %llu): survival %.3f, destruction %.3f, %zu attacks, "
               "%.1f s simulated in %.1f s\n",
               run.world.c_str(), run.settings.physics == sim::PhysicsBackend::kBullet ? "bullet" : "kinematic",

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "experiments/film.h"
 #include "planners/team/behaviours.h"
 #include "planners/team/engagement.h"
 #include "planners/team/policy.h"
@@ -119,6 +120,7 @@ struct EngagementRun {
   std::string world;
   std::string out = "out/engagement";
   std::string video;
+  FilmSettings film;  ///< View, size, rate and speed of the video and snapshots.
   std::vector<double> snapshots;
   EngagementSettings settings;
 };

@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "experiments/film.h"
 #include "planners/trajectory_planner.h"
 #include "sim/model.h"
 #include "sim/physics.h"
@@ -23,6 +24,7 @@ struct StationaryRendezvousRun {
   std::uint64_t seed = 1;
   std::string out = "out/run";
   std::string video;
+  FilmSettings film;  ///< View, size, rate and speed of the video and snapshots.
   sim::PhysicsBackend physics = sim::PhysicsBackend::kBullet;
   std::vector<double> snapshots;
   bool refine_pairs = true;
@@ -45,6 +47,7 @@ struct MovingTargetRun {
   std::string out;
   std::string world;  ///< The world file (recorded in the summary).
   std::string video;
+  FilmSettings film;  ///< View, size, rate and speed of the video and snapshots.
   std::uint64_t seed = 1;
   sim::PhysicsBackend physics = sim::PhysicsBackend::kBullet;
   bool plots = true;

@@ -19,9 +19,6 @@
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
 #include "planners/team/moving_target.h"
-#include "render/image.h"
-#include "render/recorder.h"
-#include "render/renderer.h"
 #include "render/world_scene.h"
 #include "sim/episode.h"
 #include "sim/world.h"
@@ -109,24 +106,17 @@ render::Polyline PlanLine(const planners::PlanResult& plan, render::Rgba color, 
 // video frames and snapshots; done, with a last snapshot, when all arrived.
 class MovingTargetOutputs final : public sim::EpisodeObserver {
  public:
-  MovingTargetOutputs(const sim::Model& model, const MovingTargetRun& run, planners::team::MovingTargetTeam& team)
-      : run_(run), team_(team), pending_(run.snapshots) {
+  MovingTargetOutputs(const sim::Model& model, const MovingTargetRun& run, planners::team::MovingTargetTeam& team,
+                      const std::vector<planners::MovingTargetGoal>& goals)
+      : run_(run), team_(team), goals_(goals), pending_(run.snapshots), film_(model, run.video, run.film, View()) {
     for (const sim::UgvModel& u : model.ugvs()) names_.push_back(u.def.name);
     arrivals_.assign(names_.size(), ArrivalDetector(run.standoff_m + run.arrival_slack_m));
     trails_.resize(names_.size());
     vel_ << "t,robot,v,w,v_cmd,w_cmd\n";
     traj_ << "t,robot,x,y,theta,x_d,y_d,target_x,target_y\n";
-    if (!run.video.empty()) {
-      const std::filesystem::path folder = std::filesystem::path(run.video).parent_path();
-      if (!folder.empty()) std::filesystem::create_directories(folder);
-      render::RecorderOptions rec;
-      rec.video.fps = 20;
-      rec.renderer.mission = false;
-      recorder_ = std::make_unique<render::EpisodeRecorder>(model, run.video, rec);
-    }
-    render::RendererOptions ro;
-    ro.mission = false;  // the world's target marker sits at its t = 0 position; Scene draws the moving one
-    still_ = std::make_unique<render::Renderer>(model, ro);
+  }
+  void ObserveStep(const sim::World& world) override {
+    if (film_.Due(world.time_s())) film_.Capture(world.time_s(), Scene(world, world.time_s()));
   }
 
   void Observe(const sim::World& world, const sim::EpisodeFrame& f) override {
@@ -148,7 +138,7 @@ class MovingTargetOutputs final : public sim::EpisodeObserver {
       traj_ << row;
       if (arrivals_[i].Update(t, std::hypot(p.x - tp.x(), p.y - tp.y()), p.theta)) team_.MarkArrived(static_cast<int>(i));
     }
-    if (recorder_) recorder_->AddFrame(Scene(world, t));
+    if (world.step_count() == 0) ObserveStep(world);
     while (!pending_.empty() && t + 1e-9 >= pending_.front()) {
       Snapshot(world, t, pending_.front());
       pending_.erase(pending_.begin());
@@ -160,9 +150,28 @@ class MovingTargetOutputs final : public sim::EpisodeObserver {
     pending_.clear();
     return true;
   }
-  void Close() {
-    if (recorder_) recorder_->Close();
+  /// Holds the last frame with the outcome and finishes the video.
+  void Close(const sim::World& world) {
+    if (!film_.recording()) return;
+    render::SceneState s = Scene(world, world.time_s());
+    int arrived = 0;
+    double lo = 1e300, hi = -1e300;
+    for (const ArrivalDetector& a : arrivals_)
+      if (a.arrived()) {
+        ++arrived;
+        lo = std::min(lo, a.time_s());
+        hi = std::max(hi, a.time_s());
+      }
+    char line[128];
+    std::snprintf(line, sizeof line, "%d of %zu robots met the target", arrived, arrivals_.size());
+    s.hud.banner.push_back(line);
+    if (arrived > 1) {
+      std::snprintf(line, sizeof line, "arrivals within %.2f s", hi - lo);
+      s.hud.banner.push_back(line);
+    }
+    film_.Finish(s);
   }
+  int frames() const { return film_.frame_count(); }
   const std::vector<ArrivalDetector>& arrivals() const { return arrivals_; }
   const std::vector<std::string>& snapshot_files() const { return snapshot_files_; }
   const std::vector<std::string>& names() const { return names_; }
@@ -174,11 +183,19 @@ class MovingTargetOutputs final : public sim::EpisodeObserver {
     const sim::RendezvousDef& r = world.model().def().mission.rendezvous[0];
     return r.position_m + r.velocity_mps * t;
   }
+  // The world's target marker sits at its t = 0 position; Scene draws the moving one.
+  static render::RendererOptions View() {
+    render::RendererOptions o;
+    o.mission = false;
+    return o;
+  }
   render::SceneState Scene(const sim::World& world, double t) const {
     render::SceneState s = render::SceneFromWorld(world);
     s.time_s = t;
     for (size_t i = 0; i < names_.size(); ++i) {
       const render::Rgba c = render::RobotColor(static_cast<int>(i));
+      const ArrivalDetector& a = arrivals_[i];
+      s.hud.status.push_back({ArrivalStatus(names_[i], goals_[i].arrival_time_s, a.arrived(), a.arrived() ? a.time_s() : 0.0, t), c});
       const planners::GppLppPlan& plan = team_.plan(static_cast<int>(i));
       if (plan.planned) {  // global plan dashed, local plan solid (Fig. 4.8)
         s.polylines.push_back(PlanLine(plan.global, {c.r, c.g, c.b, 0.55f}, true));
@@ -202,18 +219,27 @@ class MovingTargetOutputs final : public sim::EpisodeObserver {
     m.size_px = 14;
     m.label = "target";
     s.markers.push_back(m);
+    using render::LegendSymbol;
+    using render::MarkerShape;
+    const render::Rgba grey{0.3f, 0.3f, 0.3f, 1};
+    s.hud.legend = {{"global plan (GPP)", grey, LegendSymbol::kDashedLine, MarkerShape::kDisc, true},
+                    {"local plan (LPP)", {0.15f, 0.15f, 0.15f, 1}, LegendSymbol::kLine, MarkerShape::kDisc, true},
+                    {"executed path", {0.55f, 0.55f, 0.55f, 1}, LegendSymbol::kLine, MarkerShape::kDisc, true},
+                    {"moving target", m.color, LegendSymbol::kMarker, MarkerShape::kDiamond, true},
+                    {"target's path", tt.color, LegendSymbol::kLine, MarkerShape::kDisc, true}};
+    for (const render::LegendEntry& e : TypeLegend(world.model())) s.hud.legend.push_back(e);
     return s;
   }
   void Snapshot(const sim::World& world, double t, double label_t) {
-    const render::Image img = still_->Render(still_->TopView(), Scene(world, t), 800, 800);
     char name[64];
     std::snprintf(name, sizeof name, "snapshot_t%04.1f.png", label_t);
-    render::WritePng(img, run_.out + "/" + name);
+    film_.Snapshot(Scene(world, t), run_.out + "/" + name);
     snapshot_files_.push_back(name);
   }
 
   const MovingTargetRun& run_;
   planners::team::MovingTargetTeam& team_;
+  const std::vector<planners::MovingTargetGoal>& goals_;
   std::vector<std::string> names_;
   std::vector<double> pending_;
   std::vector<std::string> snapshot_files_;
@@ -221,8 +247,7 @@ class MovingTargetOutputs final : public sim::EpisodeObserver {
   std::vector<std::vector<Eigen::Vector3d>> trails_;
   std::vector<Eigen::Vector3d> target_trail_;
   std::ostringstream vel_, traj_;
-  std::unique_ptr<render::EpisodeRecorder> recorder_;
-  std::unique_ptr<render::Renderer> still_;
+  Film film_;
 };
 
 json RobotSummary(int i, const std::vector<planners::MovingTargetGoal>& goals, const planners::team::MovingTargetTeam& team,
@@ -296,13 +321,13 @@ int RunMovingTargetMission(const std::shared_ptr<const sim::Model>& model, const
   wo.physics = run.physics;
   sim::World world(model, wo, run.seed);
   std::filesystem::create_directories(run.out);
-  MovingTargetOutputs outputs(*model, run, team);
+  MovingTargetOutputs outputs(*model, run, team, goals);
   sim::EpisodeOptions eo;
   eo.control_dt_s = 0.05;
   eo.duration_s = model->def().mission.duration_s.value_or(t_d_max + 15.0);
   sim::EpisodeObserver* observers[] = {&outputs};
   const sim::EpisodeResult er = sim::RunEpisode(world, timed, eo, observers);
-  outputs.Close();
+  outputs.Close(world);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
   const double arrival_radius = run.standoff_m + run.arrival_slack_m;
@@ -321,6 +346,7 @@ int RunMovingTargetMission(const std::shared_ptr<const sim::Model>& model, const
   summary["real_time_factor"] = er.end_time_s / wall;
   summary["plan_time_per_step_ms"] = steps ? plan_ms_total / steps : 0.0;
   summary["snapshots"] = outputs.snapshot_files();
+  if (!run.video.empty()) summary["video"] = VideoSummary(run.video, run.film, outputs.frames());
   summary["robots"] = json::array();
   double t_min = 1e300, t_max = -1e300, worst_heading = 0;
   bool all = true;

@@ -20,9 +20,7 @@
 #include "experiments/run_support.h"
 #include "planners/team/path_tracking.h"
 #include "planners/team/rendezvous.h"
-#include "render/image.h"
-#include "render/recorder.h"
-#include "render/renderer.h"
+#include "experiments/film.h"
 #include "render/world_scene.h"
 #include "sim/episode.h"
 #include "sim/world.h"
@@ -151,26 +149,34 @@ class TrackedPlans final : public TeamPlans {
   std::vector<Eigen::Vector2d> goals_;
 };
 
+// The legend of a rendezvous frame (the robots' own colours draw each entry).
+std::vector<render::LegendEntry> RendezvousLegend(const sim::Model& model) {
+  const render::Rgba grey{0.3f, 0.3f, 0.3f, 1};
+  std::vector<render::LegendEntry> l = {
+      {"planned path", grey, render::LegendSymbol::kDashedLine, render::MarkerShape::kDisc, true},
+      {"executed path", grey, render::LegendSymbol::kLine, render::MarkerShape::kDisc, true},
+      {"stand-off point", grey, render::LegendSymbol::kMarker, render::MarkerShape::kTriangle, false},
+      {"target", render::Rgba{0.1f, 0.75f, 0.8f, 1}, render::LegendSymbol::kMarker, render::MarkerShape::kTriangle, true}};
+  for (const render::LegendEntry& e : TypeLegend(model)) l.push_back(e);
+  return l;
+}
+
+std::string RobotStatus(const std::string& name, const std::optional<double>& t_d, const ArrivalDetector& a, double t) {
+  return ArrivalStatus(name, t_d, a.arrived(), a.arrived() ? a.time_s() : 0.0, t);
+}
+
 // Trajectory rows, arrivals, trails, video frames and snapshots; done when
 // every robot has arrived and every snapshot is taken.
 class RendezvousOutputs final : public sim::EpisodeObserver {
  public:
   RendezvousOutputs(const sim::Model& model, const StationaryRendezvousRun& run, const Mission& mission,
                     const TeamPlans& team, double arrival_radius_m)
-      : run_(run), mission_(mission), team_(team), pending_(run.snapshots) {
+      : run_(run), mission_(mission), team_(team), pending_(run.snapshots), film_(model, run.video, run.film) {
     const int n = static_cast<int>(mission.names.size());
     arrivals_.assign(n, ArrivalDetector(arrival_radius_m));
     trails_.resize(n);
     csv_ << "t,robot,x,y,theta,v,w,x_d,y_d,theta_d\n";
     std::sort(pending_.begin(), pending_.end());
-    if (!run.video.empty()) {
-      const auto parent = std::filesystem::path(run.video).parent_path();
-      if (!parent.empty()) std::filesystem::create_directories(parent);
-      render::RecorderOptions rec;
-      rec.video.fps = 20;
-      recorder_ = std::make_unique<render::EpisodeRecorder>(model, run.video, rec);
-    }
-    if (!pending_.empty()) still_ = std::make_unique<render::Renderer>(model);
   }
 
   void Observe(const sim::World& world, const sim::EpisodeFrame& f) override {
@@ -186,30 +192,56 @@ class RendezvousOutputs final : public sim::EpisodeObserver {
       csv_ << row;
       arrivals_[i].Update(t, (Eigen::Vector2d(p.x, p.y) - mission_.robots[i].target).norm(), p.theta);
     }
-    if (recorder_) recorder_->AddFrame(Scene(world));
-    while (still_ && !pending_.empty() && t + 1e-9 >= pending_.front()) {
-      const render::Image img = still_->Render(still_->TopView(), Scene(world), 800, 800);
+    ObserveStep(world);
+    while (!pending_.empty() && t + 1e-9 >= pending_.front()) {
       char name[64];
       std::snprintf(name, sizeof name, "/snapshot_t%05.1f.png", pending_.front());
-      render::WritePng(img, run_.out + name);
+      film_.Snapshot(Scene(world), run_.out + name);
       pending_.erase(pending_.begin());
     }
+  }
+  void ObserveStep(const sim::World& world) override {
+    if (film_.Due(world.time_s())) film_.Capture(world.time_s(), Scene(world));
   }
   bool Done(const sim::World&, const sim::EpisodeFrame&) override {
     for (const ArrivalDetector& a : arrivals_)
       if (!a.arrived()) return false;
     return pending_.empty();
   }
-  void Close() {
-    if (recorder_) recorder_->Close();
+  /// Holds the last frame with the outcome and finishes the video.
+  void Close(const sim::World& world) {
+    if (!film_.recording()) return;
+    render::SceneState s = Scene(world);
+    int arrived = 0;
+    double worst = 0;
+    bool timed = false;
+    for (size_t i = 0; i < arrivals_.size(); ++i) {
+      if (!arrivals_[i].arrived()) continue;
+      ++arrived;
+      if (const auto& td = mission_.robots[i].arrival_time_s) {
+        worst = std::max(worst, std::abs(*td - arrivals_[i].time_s()));
+        timed = true;
+      }
+    }
+    char line[128];
+    std::snprintf(line, sizeof line, "%d of %zu robots arrived", arrived, arrivals_.size());
+    s.hud.banner.push_back(line);
+    if (timed) {
+      std::snprintf(line, sizeof line, "largest |t_err| %.2f s", worst);
+      s.hud.banner.push_back(line);
+    }
+    film_.Finish(s);
   }
   const std::vector<ArrivalDetector>& arrivals() const { return arrivals_; }
   std::string csv() const { return csv_.str(); }
+  int frames() const { return film_.frame_count(); }
 
  private:
-  // The world, each robot's planned path (dashed), executed trail and stand-off point.
+  // The world, each robot's planned path (dashed), executed trail and
+  // stand-off point in its colour; the legend and each robot's status.
   render::SceneState Scene(const sim::World& world) const {
     render::SceneState s = render::SceneFromWorld(world);
+    const double t = world.time_s();
     for (size_t i = 0; i < trails_.size(); ++i) {
       const render::Rgba c = render::RobotColor(static_cast<int>(i));
       if (team_.planned()) {
@@ -222,6 +254,7 @@ class RendezvousOutputs final : public sim::EpisodeObserver {
       render::Polyline trail;
       trail.points_m = trails_[i];
       trail.color = c;
+      trail.width_px = 2.5f;
       s.polylines.push_back(trail);
       render::Marker m;
       m.p_m = Eigen::Vector3d(team_.Goal(static_cast<int>(i)).x(), team_.Goal(static_cast<int>(i)).y(), 0.003);
@@ -231,7 +264,9 @@ class RendezvousOutputs final : public sim::EpisodeObserver {
       m.size_px = 14;
       if (mission_.robots[i].arrival_heading_rad) m.heading_rad = *mission_.robots[i].arrival_heading_rad;
       s.markers.push_back(m);
+      s.hud.status.push_back({RobotStatus(mission_.names[i], mission_.robots[i].arrival_time_s, arrivals_[i], t), c});
     }
+    s.hud.legend = RendezvousLegend(world.model());
     return s;
   }
 
@@ -242,8 +277,7 @@ class RendezvousOutputs final : public sim::EpisodeObserver {
   std::vector<ArrivalDetector> arrivals_;
   std::vector<std::vector<Eigen::Vector3d>> trails_;
   std::ostringstream csv_;
-  std::unique_ptr<render::EpisodeRecorder> recorder_;
-  std::unique_ptr<render::Renderer> still_;
+  Film film_;
 };
 
 // One robot's summary entry: planned and executed arrival, errors, safety.
@@ -293,7 +327,7 @@ int DriveAndSummarize(const std::shared_ptr<const sim::Model>& model, const Stat
   eo.duration_s = mission.duration_s;
   sim::EpisodeObserver* observers[] = {&outputs};
   const sim::EpisodeResult er = sim::RunEpisode(world, policy, eo, observers);
-  outputs.Close();
+  outputs.Close(world);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
   json summary;
@@ -306,6 +340,8 @@ int DriveAndSummarize(const std::shared_ptr<const sim::Model>& model, const Stat
   summary["sim_time_s"] = er.end_time_s;
   summary["wall_time_s"] = wall;
   summary["real_time_factor"] = er.end_time_s / wall;
+  if (!run.video.empty())
+    summary["video"] = VideoSummary(run.video, run.film, outputs.frames());
   summary["robots"] = json::array();
   for (size_t i = 0; i < mission.names.size(); ++i)
     summary["robots"].push_back(robot_summary(static_cast<int>(i), outputs.arrivals()[i], er.robots[i]));

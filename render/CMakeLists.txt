@@ -17,6 +17,7 @@ add_library(mrsim_render STATIC
   world_scene.cc
   internal/canvas.cc
   internal/gl_functions.cc
+  internal/label_layout.cc
   internal/mesh_builder.cc
   internal/robot_visuals.cc
 )

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <unordered_map>
 
 #include "render/colormap.h"
@@ -14,6 +15,7 @@
 #include "render/font.h"
 #include "render/internal/canvas.h"
 #include "render/internal/gl_functions.h"
+#include "render/internal/label_layout.h"
 #include "render/internal/mesh_builder.h"
 #include "render/internal/robot_visuals.h"
 #include "sim/error.h"
@@ -129,12 +131,12 @@ void main() {
 )";
 
 constexpr const char* kOverlayVs = R"(#version 450 core
-layout(location = 0) in vec2 a_xy;
+layout(location = 0) in vec3 a_xyz;
 layout(location = 1) in vec4 a_color;
 uniform vec2 u_size;
 out vec4 v_color;
 void main() {
-  gl_Position = vec4(a_xy.x / u_size.x * 2.0 - 1.0, 1.0 - a_xy.y / u_size.y * 2.0, 0.0, 1.0);
+  gl_Position = vec4(a_xyz.x / u_size.x * 2.0 - 1.0, 1.0 - a_xyz.y / u_size.y * 2.0, a_xyz.z, 1.0);
   v_color = a_color;
 }
 )";
@@ -179,15 +181,25 @@ struct Buffer {
   GLsizei count = 0;
 };
 
-struct RobotModel {
+// A robot's rigid parts (render/internal/robot_visuals.h) on the GPU.
+struct RobotPartGpu {
   Buffer buffer;
-  Eigen::AlignedBox3d bounds;
+  int parent = -1;
+  std::string joint;
+  Eigen::Isometry3d X_PJ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
+};
+
+struct RobotModel {
+  std::vector<RobotPartGpu> parts;
+  Eigen::AlignedBox3d bounds;  // at zero joint positions, base frame
 };
 
 struct RobotInstance {
   std::string name;
   bool uav = false;
   int type = 1;
+  Rgba color;
   Eigen::Isometry3d X_WB0 = Eigen::Isometry3d::Identity();
   const RobotModel* model = nullptr;
   double radius_m = 0.035;
@@ -241,7 +253,8 @@ struct Renderer::Impl {
     ctx->MakeCurrent();
     DeleteFramebuffer();
     for (Buffer* b : {&statics, &ground_quad, &threat_cone, &unit_quad, &overlay_buf}) DeleteBuffer(*b);
-    for (auto& [path, m] : robot_models) DeleteBuffer(m.buffer);
+    for (auto& [path, m] : robot_models)
+      for (RobotPartGpu& part : m.parts) DeleteBuffer(part.buffer);
     if (grid_tex) gl.DeleteTextures(1, &grid_tex);
     for (GLuint p : {lit, ground, sheet, overlay})
       if (p) gl.DeleteProgram(p);
@@ -366,12 +379,24 @@ struct Renderer::Impl {
     auto model_for = [&](const std::string& urdf) -> const RobotModel* {
       auto it = robot_models.find(urdf);
       if (it != robot_models.end()) return &it->second;
-      MeshBuilder rb;
-      internal::AddRobotVisuals(model.assets().Urdf(urdf, "Renderer"), model.assets(), &rb);
+      const std::vector<internal::RobotPart> parts = internal::BuildRobotParts(model.assets().Urdf(urdf, "Renderer"), model.assets());
       RobotModel m;
-      m.bounds = rb.bounds();
-      if (!rb.vertices().empty()) m.buffer = UploadLit(rb.vertices());
-      return &robot_models.emplace(urdf, m).first->second;
+      m.bounds.setEmpty();
+      std::vector<Eigen::Isometry3d> X_BP(parts.size(), Eigen::Isometry3d::Identity());
+      for (size_t i = 0; i < parts.size(); ++i) {
+        if (i > 0) X_BP[i] = X_BP[parts[i].parent] * parts[i].X_PJ;
+        const Eigen::AlignedBox3d& b = parts[i].mesh.bounds();
+        if (!b.isEmpty())
+          for (int k = 0; k < 8; ++k) m.bounds.extend(X_BP[i] * b.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
+        RobotPartGpu g;
+        g.parent = parts[i].parent;
+        g.joint = parts[i].joint;
+        g.X_PJ = parts[i].X_PJ;
+        g.axis = parts[i].axis;
+        if (!parts[i].mesh.vertices().empty()) g.buffer = UploadLit(parts[i].mesh.vertices());
+        m.parts.push_back(g);
+      }
+      return &robot_models.emplace(urdf, std::move(m)).first->second;
     };
     auto add_robot = [&](const std::string& name, bool uav, int type, const sim::PoseDef& pose,
                          const std::string& urdf) {
@@ -379,6 +404,13 @@ struct Renderer::Impl {
       r.name = name;
       r.uav = uav;
       r.type = type;
+      if (uav) {
+        int k = 0;
+        for (const sim::UavDef& u : model.uavs()) k += u.name < name;
+        r.color = UavColor(k);
+      } else {
+        r.color = RobotColor(std::max(0, model.FindUgv(name)));
+      }
       r.X_WB0 = sim::ToIsometry(pose);
       if (!r.X_WB0.matrix().allFinite()) throw RenderError("Renderer: robot \"" + name + "\" has a non-finite pose");
       r.model = model_for(urdf);
@@ -432,7 +464,7 @@ struct Renderer::Impl {
     gl.BindVertexArray(overlay_buf.vao);
     gl.GenBuffers(1, &overlay_buf.vbo);
     gl.BindBuffer(GL_ARRAY_BUFFER, overlay_buf.vbo);
-    gl.VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(CanvasVertex), reinterpret_cast<void*>(offsetof(CanvasVertex, x)));
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(CanvasVertex), reinterpret_cast<void*>(offsetof(CanvasVertex, x)));
     gl.VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(CanvasVertex), reinterpret_cast<void*>(offsetof(CanvasVertex, r)));
     gl.EnableVertexAttribArray(0);
     gl.EnableVertexAttribArray(1);
@@ -578,12 +610,22 @@ struct Renderer::Impl {
     }
     for (size_t i = 0; i < robots.size(); ++i) {
       const RobotInstance& r = robots[i];
-      if (r.model->buffer.count == 0) continue;
-      SetModel(robot_pose[i]);
-      SetColor(lit_u.body_color, RobotTypeColor(r.type));
+      SetColor(lit_u.body_color, r.color);
       SetColor(lit_u.override_color, robot_alive[i] ? Rgba{0, 0, 0, 0} : Rgba{0.22f, 0.22f, 0.22f, 0.85f});
-      gl.BindVertexArray(r.model->buffer.vao);
-      gl.DrawArrays(GL_TRIANGLES, 0, r.model->buffer.count);
+      const std::vector<RobotPartGpu>& parts = r.model->parts;
+      part_pose.resize(parts.size());
+      for (size_t k = 0; k < parts.size(); ++k) {
+        if (k == 0) {
+          part_pose[k] = robot_pose[i];
+        } else {
+          part_pose[k] = part_pose[parts[k].parent] * parts[k].X_PJ;
+          part_pose[k].rotate(Eigen::AngleAxisd(robot_joints[i][k], parts[k].axis));
+        }
+        if (parts[k].buffer.count == 0) continue;
+        SetModel(part_pose[k]);
+        gl.BindVertexArray(parts[k].buffer.vao);
+        gl.DrawArrays(GL_TRIANGLES, 0, parts[k].buffer.count);
+      }
     }
     SetColor(lit_u.override_color, Rgba{0, 0, 0, 0});
   }
@@ -608,14 +650,19 @@ struct Renderer::Impl {
 
   // ---- per-frame state -----------------------------------------------------
 
-  std::vector<Eigen::Isometry3d> robot_pose;
+  std::vector<Eigen::Isometry3d> robot_pose, part_pose;
+  std::vector<std::vector<double>> robot_joints;  // per robot, per part: its joint position [rad]
   std::vector<char> robot_alive, threat_destroyed;
 
   void ResolveState(const SceneState& state) {
     robot_pose.resize(robots.size());
+    robot_joints.resize(robots.size());
     robot_alive.assign(robots.size(), 1);
     threat_destroyed.assign(threats.size(), 0);
-    for (size_t i = 0; i < robots.size(); ++i) robot_pose[i] = robots[i].X_WB0;
+    for (size_t i = 0; i < robots.size(); ++i) {
+      robot_pose[i] = robots[i].X_WB0;
+      robot_joints[i].assign(robots[i].model->parts.size(), 0.0);
+    }
     for (const RobotPose& p : state.robots) {
       const auto it = robot_index.find(p.name);
       if (it == robot_index.end())
@@ -624,6 +671,13 @@ struct Renderer::Impl {
         throw RenderError("Renderer: SceneState.robots: robot \"" + p.name + "\" has a non-finite pose");
       robot_pose[it->second] = p.X_WB;
       robot_alive[it->second] = p.alive;
+      const std::vector<RobotPartGpu>& parts = robots[it->second].model->parts;
+      for (const auto& [joint, q] : p.joints_rad) {
+        if (!std::isfinite(q))
+          throw RenderError("Renderer: SceneState.robots: robot \"" + p.name + "\" joint \"" + joint + "\" is not finite");
+        for (size_t k = 1; k < parts.size(); ++k)
+          if (parts[k].joint == joint) robot_joints[it->second][k] = q;
+      }
     }
     for (const std::string& name : state.destroyed) {
       if (auto it = threat_index.find(name); it != threat_index.end()) threat_destroyed[it->second] = 1;
@@ -651,6 +705,8 @@ struct Renderer::Impl {
   struct Projector {
     Eigen::Matrix4d vp;
     int w, h;
+    bool depth_test = false;  // perspective views: overlays carry their depth
+    Eigen::Vector3d eye = Eigen::Vector3d::Zero();
     // Clip-space point; visible in front when w > kNearW.
     Eigen::Vector4d Clip(const Eigen::Vector3d& p) const { return vp * p.homogeneous(); }
     Eigen::Vector2f Screen(const Eigen::Vector4d& c) const {
@@ -663,114 +719,163 @@ struct Renderer::Impl {
       *s = Screen(c);
       return s->allFinite();
     }
+    // Normalized-device depth of world point p, pulled 1.5 % of its distance
+    // towards the eye so that lines on the ground stay in front of it; -1
+    // (never hidden) without depth test.
+    float Depth(const Eigen::Vector3d& p) const {
+      if (!depth_test) return -1.0f;
+      const Eigen::Vector4d c = Clip(p + 0.015 * (eye - p));
+      if (!(c.w() > 1e-9)) return -1.0f;
+      return static_cast<float>(std::clamp(c.z() / c.w(), -1.0, 1.0));
+    }
   };
 
-  // Visible pieces of a 3-D polyline (clipped at the near side w = eps).
-  std::vector<std::vector<Eigen::Vector2f>> ProjectPolyline(const Projector& pr, const std::vector<Eigen::Vector3d>& pts,
-                                                            bool closed) const {
-    std::vector<std::vector<Eigen::Vector2f>> pieces(1);
+  struct Piece {
+    std::vector<Eigen::Vector2f> xy;
+    std::vector<float> z;
+  };
+
+  // Visible pieces of a 3-D polyline (clipped at the near side w = eps),
+  // with the depth of each point.
+  std::vector<Piece> ProjectPolyline(const Projector& pr, const std::vector<Eigen::Vector3d>& pts, bool closed) const {
+    std::vector<Piece> pieces(1);
     const size_t n = pts.size();
     const size_t segments = closed ? n : (n > 0 ? n - 1 : 0);
     constexpr double kEps = 1e-6;
+    auto push = [&](const Eigen::Vector3d& p) {
+      Piece& piece = pieces.back();
+      const Eigen::Vector2f s = pr.Screen(pr.Clip(p));
+      if (!piece.xy.empty() && (piece.xy.back() - s).norm() <= 1e-3f) return;
+      piece.xy.push_back(s);
+      piece.z.push_back(pr.Depth(p));
+    };
     for (size_t i = 0; i < segments; ++i) {
-      Eigen::Vector4d a = pr.Clip(pts[i]), b = pr.Clip(pts[(i + 1) % n]);
-      if (a.w() <= kEps && b.w() <= kEps) {
-        if (!pieces.back().empty()) pieces.emplace_back();
+      Eigen::Vector3d pa = pts[i], pb = pts[(i + 1) % n];
+      const double wa = pr.Clip(pa).w(), wb = pr.Clip(pb).w();
+      if (wa <= kEps && wb <= kEps) {
+        if (!pieces.back().xy.empty()) pieces.emplace_back();
         continue;
       }
-      bool cut_start = false;
-      if (a.w() <= kEps) {
-        a = a + (kEps * 2 - a.w()) / (b.w() - a.w()) * (b - a);
+      // Clip is linear in the world point: cut where w = 2 eps.
+      bool cut_start = false, cut_end = false;
+      if (wa <= kEps) {
+        pa = pa + (kEps * 2 - wa) / (wb - wa) * (pb - pa);
         cut_start = true;
-      }
-      bool cut_end = false;
-      if (b.w() <= kEps) {
-        b = a + (kEps * 2 - a.w()) / (b.w() - a.w()) * (b - a);
+      } else if (wb <= kEps) {
+        pb = pa + (kEps * 2 - wa) / (wb - wa) * (pb - pa);
         cut_end = true;
       }
-      if (cut_start && !pieces.back().empty()) pieces.emplace_back();
-      auto& piece = pieces.back();
-      const Eigen::Vector2f sa = pr.Screen(a);
-      if (piece.empty() || (piece.back() - sa).norm() > 1e-3f) piece.push_back(sa);
-      piece.push_back(pr.Screen(b));
+      if (cut_start && !pieces.back().xy.empty()) pieces.emplace_back();
+      push(pa);
+      push(pb);
       if (cut_end) pieces.emplace_back();
     }
     if (n == 1) {
       Eigen::Vector2f s;
-      if (pr.Project(pts[0], &s)) pieces.back().push_back(s);
+      if (pr.Project(pts[0], &s)) {
+        pieces.back().xy.push_back(s);
+        pieces.back().z.push_back(pr.Depth(pts[0]));
+      }
     }
     return pieces;
   }
 
-  int frame_w = 1, frame_h = 1;
-  std::vector<std::array<float, 4>> placed_labels;  // x0, y0, x1, y1 of this frame's labels
+  void DrawPieces(const std::vector<Piece>& pieces, float width, const Rgba& color, bool closed, bool dashed) {
+    for (const Piece& p : pieces) canvas.Polyline(p.xy, width, color, closed && pieces.size() == 1, dashed, &p.z);
+  }
 
-  // Text with its top-left corner at (x, y), moved inside the image.
-  void DrawLabel(float x, float y, const std::string& text, int scale, const Rgba& color, bool background) {
+  // ---- labels ------------------------------------------------------------------
+
+  int frame_w = 1, frame_h = 1;
+  float map_right = 1;     // right edge of the view (the side panel's left edge)
+  float panel_bottom = 0;  // bottom of the side panel's contents
+
+  using Box = internal::LabelBox;
+  using Disc2 = internal::KeepClear;
+  struct LabelRequest {
+    Eigen::Vector2f anchor;
+    float anchor_r;  // the anchor's own radius [px]: the label keeps clear of it
+    std::string text;
+    int scale;
+    Rgba color;
+    bool background;
+    std::optional<Eigen::Vector2f> asked;  // top-left corner asked for, tried first
+    float depth;
+  };
+  std::vector<Disc2> keep_clear;  // robots and markers of this frame
+  std::vector<Box> placed;        // labels placed in this frame
+  std::vector<Box> hud_boxes;     // floating HUD boxes of this frame
+  std::vector<LabelRequest> label_requests;
+
+  static float Overlap(const Box& a, const Box& b) { return internal::Overlap(a, b); }
+  static float Overlap(const Box& a, const Disc2& d) { return internal::Overlap(a, d); }
+
+  // Every label of the frame, in request order (robots first), by the greedy
+  // placement of render/internal/label_layout.h; a label placed away from its
+  // anchor gets a thin leader line.
+  void PlaceLabels() {
+    for (const LabelRequest& q : label_requests) {
+      const auto size = TextSize(q.text, q.scale);
+      const float pad = 2.0f * q.scale, bw = size[0] + 2 * pad, bh = size[1] + 2 * pad;
+      std::optional<Eigen::Vector2f> asked;
+      if (q.asked) asked = *q.asked - Eigen::Vector2f(pad, pad);
+      const Box best = internal::PlaceLabel(q.anchor, q.anchor_r, bw, bh, 2.0f * q.scale, asked, keep_clear, placed,
+                                            Box{0, 0, map_right, static_cast<float>(frame_h)});
+      placed.push_back(best);
+      canvas.SetDepth(-1.0f);
+      const Eigen::Vector2f near(std::clamp(q.anchor.x(), best.x0, best.x1), std::clamp(q.anchor.y(), best.y0, best.y1));
+      if ((near - q.anchor).norm() > q.anchor_r + 4.0f * q.scale) {
+        const Eigen::Vector2f from = q.anchor + (near - q.anchor).normalized() * q.anchor_r;
+        canvas.Line(from, near, std::max(1.0f, 0.6f * q.scale), Rgba{0.1f, 0.1f, 0.1f, 0.7f});
+      }
+      if (q.background) canvas.Rect(best.x0, best.y0, best.x1, best.y1, Rgba{1, 1, 1, 0.78f});
+      canvas.Text(best.x0 + pad, best.y0 + pad, q.text, q.scale, q.color);
+    }
+  }
+
+  // Text with its top-left corner at (x, y), moved inside the image (HUD).
+  void DrawText(float x, float y, const std::string& text, int scale, const Rgba& color, bool background) {
     const auto size = TextSize(text, scale);
     const float pad = 3.0f * scale;
     x = std::clamp(x, pad, std::max(pad, static_cast<float>(frame_w - size[0]) - pad));
     y = std::clamp(y, pad, std::max(pad, static_cast<float>(frame_h - size[1]) - pad));
-    // Move past labels already placed in this frame: a few steps down, then
-    // a few up; if all collide, keep the asked-for place.
-    auto collides = [&](float yy) {
-      for (const auto& r : placed_labels)
-        if (x < r[2] && x + size[0] > r[0] && yy < r[3] && yy + size[1] > r[1]) return &r;
-      return static_cast<const std::array<float, 4>*>(nullptr);
-    };
-    const float y_asked = y;
-    bool placed = false;
-    for (int dir : {1, -1}) {
-      y = y_asked;
-      for (int attempt = 0; attempt < 4 && !placed; ++attempt) {
-        const auto* r = collides(y);
-        if (!r) {
-          placed = y >= 0 && y + size[1] <= frame_h;
-          break;
-        }
-        y = dir > 0 ? (*r)[3] + pad / 2 : (*r)[1] - size[1] - pad / 2;
-      }
-      if (placed) break;
-    }
-    if (!placed) y = y_asked;
-    placed_labels.push_back({x - pad / 2, y - pad / 2, x + size[0] + pad / 2, y + size[1] + pad / 2});
+    canvas.SetDepth(-1.0f);
     if (background)
       canvas.Rect(x - 2 * scale, y - 2 * scale, x + size[0] + 2 * scale, y + size[1] + scale, Rgba{1, 1, 1, 0.7f});
     canvas.Text(x, y, text, scale, color);
   }
 
-  void DrawMarker(const Projector& pr, const Marker& m, int hud) {
-    Eigen::Vector2f s;
-    if (!pr.Project(m.p_m, &s)) return;
-    const float r = std::max(1.0f, m.size_px / 2);
-    const Rgba outline{0.05f, 0.05f, 0.05f, m.color.a};
-    if (!m.filled && m.shape != MarkerShape::kCross) {
+  // A screen-space marker shape at s (no label, no depth change).
+  void DrawShape(const Eigen::Vector2f& s, MarkerShape shape, float r, const Rgba& color, bool filled,
+                 const Rgba& outline) {
+    if (!filled && shape != MarkerShape::kCross) {
       const float lw = std::max(1.5f, r / 5);
       std::vector<Eigen::Vector2f> pts;
-      switch (m.shape) {
+      switch (shape) {
         case MarkerShape::kDisc:
           canvas.Ring(s, r, lw + 2, outline);
-          canvas.Ring(s, r, lw, m.color);
+          canvas.Ring(s, r, lw, color);
           break;
         case MarkerShape::kSquare: pts = {{-r, -r}, {r, -r}, {r, r}, {-r, r}}; break;
-        case MarkerShape::kDiamond: pts = {{0, -r}, {r, 0}, {0, r}, {-r, 0}}; break;
+        case MarkerShape::kDiamond: pts = {{0, -1.2f * r}, {1.2f * r, 0}, {0, 1.2f * r}, {-1.2f * r, 0}}; break;
         case MarkerShape::kTriangle: pts = {{0, -1.15f * r}, {r, 0.8f * r}, {-r, 0.8f * r}}; break;
         case MarkerShape::kCross: break;
       }
       for (auto& p : pts) p += s;
       if (!pts.empty()) {
         canvas.Polyline(pts, lw + 2, outline, true, false);
-        canvas.Polyline(pts, lw, m.color, true, false);
+        canvas.Polyline(pts, lw, color, true, false);
       }
-    } else
-    switch (m.shape) {
+      return;
+    }
+    switch (shape) {
       case MarkerShape::kDisc:
         canvas.Disc(s, r + 1, outline);
-        canvas.Disc(s, r, m.color);
+        canvas.Disc(s, r, color);
         break;
       case MarkerShape::kSquare:
         canvas.Rect(s.x() - r - 1, s.y() - r - 1, s.x() + r + 1, s.y() + r + 1, outline);
-        canvas.Rect(s.x() - r, s.y() - r, s.x() + r, s.y() + r, m.color);
+        canvas.Rect(s.x() - r, s.y() - r, s.x() + r, s.y() + r, color);
         break;
       case MarkerShape::kDiamond: {
         const float o = r + 1.5f;
@@ -779,13 +884,13 @@ struct Renderer::Impl {
                              outline);
         canvas.ConvexPolygon({s + Eigen::Vector2f(0, -r), s + Eigen::Vector2f(r, 0), s + Eigen::Vector2f(0, r),
                               s + Eigen::Vector2f(-r, 0)},
-                             m.color);
+                             color);
         break;
       }
       case MarkerShape::kCross: {
         const float w = std::max(2.0f, r / 3);
-        canvas.Line(s + Eigen::Vector2f(-r, -r), s + Eigen::Vector2f(r, r), w, m.color);
-        canvas.Line(s + Eigen::Vector2f(-r, r), s + Eigen::Vector2f(r, -r), w, m.color);
+        canvas.Line(s + Eigen::Vector2f(-r, -r), s + Eigen::Vector2f(r, r), w, color);
+        canvas.Line(s + Eigen::Vector2f(-r, r), s + Eigen::Vector2f(r, -r), w, color);
         break;
       }
       case MarkerShape::kTriangle: {
@@ -793,16 +898,26 @@ struct Renderer::Impl {
         canvas.Triangle(s + Eigen::Vector2f(0, -o * 1.15f), s + Eigen::Vector2f(o, o * 0.8f),
                         s + Eigen::Vector2f(-o, o * 0.8f), outline);
         canvas.Triangle(s + Eigen::Vector2f(0, -r * 1.15f), s + Eigen::Vector2f(r, r * 0.8f),
-                        s + Eigen::Vector2f(-r, r * 0.8f), m.color);
+                        s + Eigen::Vector2f(-r, r * 0.8f), color);
         break;
       }
     }
+  }
+
+  void DrawMarker(const Projector& pr, const Marker& m, int hud) {
+    Eigen::Vector2f s;
+    if (!pr.Project(m.p_m, &s)) return;
+    const float r = std::max(1.0f, m.size_px / 2);
+    keep_clear.push_back({s, r + 1});
+    canvas.SetDepth(pr.Depth(m.p_m));
+    DrawShape(s, m.shape, r, m.color, m.filled, Rgba{0.05f, 0.05f, 0.05f, m.color.a});
     if (m.heading_rad && std::isfinite(*m.heading_rad)) {
       Eigen::Vector2f dir;
       if (ScreenDirection(pr, m.p_m, *m.heading_rad, &dir))
         canvas.Arrow(s, dir, std::max(2.2f * r, 12.0f), std::max(1.5f, r / 4), Rgba{0.05f, 0.05f, 0.05f, m.color.a});
     }
-    if (!m.label.empty()) DrawLabel(s.x() + r + 3, s.y() + r + 2, m.label, hud, Rgba{0.05f, 0.05f, 0.05f, 1}, true);
+    if (!m.label.empty())
+      label_requests.push_back({s, r + 2, m.label, hud, Rgba{0.05f, 0.05f, 0.05f, 1}, true, std::nullopt, -1});
   }
 
   // Screen direction of the world heading at p (unit), false if degenerate.
@@ -817,20 +932,276 @@ struct Renderer::Impl {
     return true;
   }
 
+  // The outline of RobotTypeShape(type) on the ground around p, turned by yaw, of circumradius r.
+  static std::vector<Eigen::Vector3d> TypeOutline(int type, const Eigen::Vector3d& p, double yaw, double r) {
+    std::vector<Eigen::Vector3d> pts;
+    auto ring = [&](int n, double phase, double radius) {
+      for (int k = 0; k < n; ++k) {
+        const double a = yaw + phase + 2 * std::numbers::pi * k / n;
+        pts.push_back(p + Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a), 0.001));
+      }
+    };
+    switch (RobotTypeShape(type)) {
+      case MarkerShape::kDisc: ring(40, 0, r); break;
+      case MarkerShape::kSquare: ring(4, std::numbers::pi / 4, r * 1.25); break;
+      case MarkerShape::kDiamond: ring(4, 0, r * 1.3); break;
+      default: ring(3, 0, r * 1.4); break;
+    }
+    return pts;
+  }
+
+  // ---- HUD -------------------------------------------------------------------------
+
+  // The symbol of a legend entry in a sw x sh box at (x, y).
+  void DrawLegendSymbol(const LegendEntry& e, float x, float y, float sw, float sh, int hud) {
+    const float cy = y + sh / 2;
+    switch (e.symbol) {
+      case LegendSymbol::kLine: canvas.Line({x, cy}, {x + sw, cy}, 2.0f * hud, e.color); break;
+      case LegendSymbol::kDashedLine: canvas.Polyline({{x, cy}, {x + sw, cy}}, 1.5f * hud, e.color, false, true); break;
+      case LegendSymbol::kMarker:
+        DrawShape({x + sw / 2, cy}, e.shape, sh * 0.38f, e.color, e.filled, Rgba{0.05f, 0.05f, 0.05f, 1});
+        break;
+    }
+  }
+
+  // Height of a legend / status list of n lines at scale s.
+  static float ListHeight(size_t n, int s) { return static_cast<float>(n) * (kLineAdvance + 2) * s; }
+
+  // The legend at (x, y), at most `width` wide; returns its height.
+  float DrawLegend(const std::vector<LegendEntry>& legend, float x, float y, int hud) {
+    const float line = (kLineAdvance + 2.0f) * hud, sw = 16.0f * hud, sh = kGlyphHeight * hud;
+    for (size_t i = 0; i < legend.size(); ++i) {
+      const float yy = y + i * line;
+      DrawLegendSymbol(legend[i], x, yy, sw, sh, hud);
+      canvas.Text(x + sw + 5.0f * hud, yy, legend[i].text, hud, Rgba{0.05f, 0.05f, 0.05f, 1});
+    }
+    return ListHeight(legend.size(), hud);
+  }
+
+  float DrawStatus(const std::vector<StatusLine>& status, float x, float y, int hud) {
+    const float line = (kLineAdvance + 2.0f) * hud, sh = kGlyphHeight * hud;
+    for (size_t i = 0; i < status.size(); ++i) {
+      const float yy = y + i * line;
+      float tx = x;
+      if (status[i].color.a > 0) {
+        canvas.Rect(x - 1, yy - 1, x + sh + 1, yy + sh + 1, Rgba{0.05f, 0.05f, 0.05f, 1});
+        canvas.Rect(x, yy, x + sh, yy + sh, status[i].color);
+        tx += sh + 5.0f * hud;
+      }
+      canvas.Text(tx, yy, status[i].text, hud, Rgba{0.05f, 0.05f, 0.05f, 1});
+    }
+    return ListHeight(status.size(), hud);
+  }
+
+  static float LegendWidth(const std::vector<LegendEntry>& legend, int hud) {
+    int w = 0;
+    for (const auto& e : legend) w = std::max(w, TextSize(e.text, hud)[0]);
+    return static_cast<float>(w) + 21.0f * hud;
+  }
+  static float StatusWidth(const std::vector<StatusLine>& status, int hud) {
+    float w = 0;
+    for (const auto& l : status)
+      w = std::max(w, static_cast<float>(TextSize(l.text, hud)[0]) + (l.color.a > 0 ? 13.0f * hud : 0.0f));
+    return w;
+  }
+
+  // A colour bar, vertical (x0, y0)-(x1, y1) with the range at its right, or
+  // horizontal with the range under it; the title above.
+  void DrawColorBar(const ScalarGrid& g, size_t i, float x0, float y0, float x1, float y1, bool vertical, int hud) {
+    const Rgba ink{0.05f, 0.05f, 0.05f, 1};
+    const auto [lo, hi] = GridRange(g, i);
+    const std::string top = FormatNumber(hi), bottom = FormatNumber(lo);
+    constexpr int kSteps = 48;
+    if (vertical) {
+      for (int k = 0; k < kSteps; ++k) {
+        const float a = y0 + (y1 - y0) * k / kSteps, b = y0 + (y1 - y0) * (k + 1) / kSteps;
+        canvas.GradientRect(x0, a, x1, b, MapColor(g.colormap, 1.0 - static_cast<double>(k) / kSteps),
+                            MapColor(g.colormap, 1.0 - static_cast<double>(k + 1) / kSteps));
+      }
+      canvas.Text(x1 + 3.0f * hud, y0 - 3.0f * hud, top, hud, ink);
+      canvas.Text(x1 + 3.0f * hud, y1 - 5.0f * hud, bottom, hud, ink);
+    } else {
+      for (int k = 0; k < kSteps; ++k) {
+        const float a = x0 + (x1 - x0) * k / kSteps, b = x0 + (x1 - x0) * (k + 1) / kSteps;
+        const Rgba c = MapColor(g.colormap, (k + 0.5) / kSteps);
+        canvas.Rect(a, y0, b + 0.5f, y1, c);
+      }
+      canvas.Text(x0, y1 + 3.0f * hud, bottom, hud, ink);
+      canvas.Text(x1 - TextSize(top, hud)[0], y1 + 3.0f * hud, top, hud, ink);
+    }
+    if (!g.title.empty()) canvas.Text(x0, y0 - 11.0f * hud, g.title, hud, ink);
+  }
+
+  void DrawHud(const Camera& camera, const SceneState& state, int hud) {
+    const int w = frame_w, h = frame_h;
+    const Rgba ink{0.05f, 0.05f, 0.05f, 1};
+    const Hud& H = state.hud;
+    canvas.SetDepth(-1.0f);
+    char clock[48] = "";
+    if (H.clock && std::isfinite(state.time_s)) std::snprintf(clock, sizeof clock, "t = %.2f s", state.time_s);
+    const int big = hud + (w >= 900 ? 1 : 0);
+    size_t bars = 0;
+    for (const ScalarGrid& g : state.grids) bars += g.color_bar;
+
+    if (H.panel_left_px >= 0) {
+      // The side panel: clock, note, legend, status, colour bars, top down.
+      const float x0 = H.panel_left_px, pad = 10.0f * hud;
+      canvas.Rect(x0, 0, static_cast<float>(w), static_cast<float>(h), Rgba{0.97f, 0.97f, 0.96f, 1});
+      canvas.Rect(x0, 0, x0 + std::max(1.0f, 0.5f * hud), static_cast<float>(h), Rgba{0.55f, 0.55f, 0.55f, 1});
+      float y = pad;
+      const float x = x0 + pad;
+      if (clock[0]) {
+        canvas.Text(x, y, clock, big, ink);
+        y += (kLineAdvance + 2.0f) * big;
+      }
+      if (!H.note.empty()) {
+        canvas.Text(x, y, H.note, hud, Rgba{0.7f, 0.1f, 0.05f, 1});
+        y += (kLineAdvance + 2.0f) * hud;
+      }
+      if (!H.legend.empty()) {
+        y += 0.8f * pad;
+        y += DrawLegend(H.legend, x, y, hud);
+      }
+      if (!H.status.empty()) {
+        y += 0.8f * pad;
+        y += DrawStatus(H.status, x, y, hud);
+      }
+      for (size_t i = 0; i < state.grids.size(); ++i) {
+        if (!state.grids[i].color_bar) continue;
+        y += 0.8f * pad + 11.0f * hud;
+        const float bar_h = 10.0f * hud;
+        DrawColorBar(state.grids[i], i, x, y, static_cast<float>(w) - pad, y + bar_h, false, hud);
+        y += bar_h + 12.0f * hud;
+      }
+      panel_bottom = y;
+    } else {
+      // Floating: clock and note top left; status top right; legend bottom
+      // left; colour bars along the right edge under the status.
+      float ly = 6.0f * hud;
+      if (clock[0]) {
+        DrawText(6.0f * hud, ly, clock, big, ink, true);
+        hud_boxes.push_back({0, 0, 8.0f * hud + TextSize(clock, big)[0], ly + TextSize(clock, big)[1] + 2.0f * hud});
+        ly += (kLineAdvance + 3.0f) * big;
+      }
+      if (!H.note.empty()) {
+        DrawText(6.0f * hud, ly, H.note, hud, Rgba{0.7f, 0.1f, 0.05f, 1}, true);
+        hud_boxes.push_back({0, ly, 8.0f * hud + TextSize(H.note, hud)[0], ly + TextSize(H.note, hud)[1] + 2.0f * hud});
+      }
+      const float pad = 5.0f * hud;
+      float right_y = 6.0f * hud;
+      if (!H.status.empty()) {
+        const float sw = StatusWidth(H.status, hud), sh = ListHeight(H.status.size(), hud);
+        const float x = static_cast<float>(w) - 6.0f * hud - sw - pad;
+        canvas.Rect(x - pad, right_y, x + sw + pad, right_y + sh + 2 * pad, Rgba{1, 1, 1, 0.8f});
+        hud_boxes.push_back({x - pad, right_y, x + sw + pad, right_y + sh + 2 * pad});
+        DrawStatus(H.status, x, right_y + pad, hud);
+        right_y += sh + 2 * pad + 6.0f * hud;
+      }
+      if (!H.legend.empty()) {
+        const float lw = LegendWidth(H.legend, hud), lh = ListHeight(H.legend.size(), hud);
+        const float x = 6.0f * hud + pad, y = static_cast<float>(h) - 6.0f * hud - lh - 2 * pad;
+        canvas.Rect(x - pad, y, x + lw + pad, y + lh + 2 * pad, Rgba{1, 1, 1, 0.8f});
+        hud_boxes.push_back({x - pad, y, x + lw + pad, y + lh + 2 * pad});
+        DrawLegend(H.legend, x, y + pad, hud);
+      }
+      float right = static_cast<float>(w) - 8.0f * hud;
+      for (size_t i = 0; i < state.grids.size(); ++i) {
+        const ScalarGrid& g = state.grids[i];
+        if (!g.color_bar) continue;
+        const auto [lo, hi] = GridRange(g, i);
+        const int label_w = std::max(TextSize(FormatNumber(hi), hud)[0], TextSize(FormatNumber(lo), hud)[0]);
+        const float bar_w = 12.0f * hud;
+        const float y0 = std::max(0.2f * h, right_y + 18.0f * hud), y1 = std::max(y0 + 20.0f * hud, 0.75f * h);
+        const float x1 = right - label_w - 4.0f * hud, x0 = x1 - bar_w;
+        canvas.Rect(x0 - 4.0f * hud, y0 - 16.0f * hud, right + 2.0f * hud, y1 + 14.0f * hud, Rgba{1, 1, 1, 0.75f});
+        DrawColorBar(g, i, x0, y0, x1, y1, true, hud);
+        right = x0 - 10.0f * hud;
+      }
+    }
+
+    if (!H.banner.empty()) {
+      // The banner: in the side panel under the status, else centred over
+      // the view at the top or the bottom, wherever it covers fewer robots.
+      const int s = H.panel_left_px >= 0 ? big : big + 1;
+      int bw = 0;
+      for (const auto& l : H.banner) bw = std::max(bw, TextSize(l, s)[0]);
+      const float line = (kLineAdvance + 2.0f) * s, pad = 6.0f * s;
+      const float bh = line * H.banner.size() - 2.0f * s;
+      Box box;
+      if (H.panel_left_px >= 0) {
+        const float x0 = H.panel_left_px + 10.0f * hud;
+        box = {x0, panel_bottom + 12.0f * hud, x0 + bw + 2 * pad, panel_bottom + 12.0f * hud + bh + 2 * pad};
+      } else {
+        const float x0 = std::max(2.0f, w / 2.0f - bw / 2.0f - pad);
+        const float bx = x0 + bw + 2 * pad, by = bh + 2 * pad;
+        const Box candidates[] = {{x0, 0.06f * h, bx, 0.06f * h + by},
+                                  {x0, 0.94f * h - by, bx, 0.94f * h},
+                                  {x0, 0.5f * (h - by), bx, 0.5f * (h + by)}};
+        float best = 0;
+        for (size_t c = 0; c < 3; ++c) {
+          float score = 0;
+          for (const Disc2& d : keep_clear) score += 8 * Overlap(candidates[c], d);
+          for (const Box& b : hud_boxes) score += Overlap(candidates[c], b);
+          for (const Box& b : placed) score += 0.5f * Overlap(candidates[c], b);
+          if (c == 0 || score < best) {
+            best = score;
+            box = candidates[c];
+          }
+        }
+      }
+      canvas.Rect(box.x0 - 2, box.y0 - 2, box.x1 + 2, box.y1 + 2, Rgba{0.1f, 0.1f, 0.1f, 0.9f});
+      canvas.Rect(box.x0, box.y0, box.x1, box.y1, Rgba{1, 1, 0.92f, 0.95f});
+      for (size_t i = 0; i < H.banner.size(); ++i) canvas.Text(box.x0 + pad, box.y0 + pad + i * line, H.banner[i], s, ink);
+    }
+
+    if (opt.scale_bar && camera.projection == ProjectionKind::kOrthographic) {
+      const double mpp = MetresPerPixel(camera, w, h);
+      const double length_m = NiceStep(0.22 * map_right * mpp);
+      const float length_px = static_cast<float>(length_m / mpp);
+      const float x0 = map_right - 12.0f * hud - length_px, y = static_cast<float>(h) - 10.0f * hud;
+      char buf[32];
+      if (length_m < 1) std::snprintf(buf, sizeof buf, "%g cm", length_m * 100);
+      else std::snprintf(buf, sizeof buf, "%g m", length_m);
+      canvas.Rect(x0 - 4.0f * hud, y - 16.0f * hud, x0 + length_px + 4.0f * hud, y + 4.0f * hud, Rgba{1, 1, 1, 0.7f});
+      canvas.Rect(x0, y - 2.0f * hud, x0 + length_px, y, ink);
+      canvas.Rect(x0, y - 6.0f * hud, x0 + 1.5f * hud, y, ink);
+      canvas.Rect(x0 + length_px - 1.5f * hud, y - 6.0f * hud, x0 + length_px, y, ink);
+      canvas.Text(x0 + length_px / 2 - TextSize(buf, hud)[0] / 2.0f, y - 14.0f * hud, buf, hud, ink);
+    }
+  }
+
+  // ---- all overlays ------------------------------------------------------------------
+
   void DrawOverlays(const Camera& camera, const Projector& pr, const SceneState& state) {
     canvas.Clear();
     const int w = pr.w, h = pr.h;
     frame_w = w;
     frame_h = h;
-    placed_labels.clear();
+    map_right = state.hud.panel_left_px >= 0 ? std::min(state.hud.panel_left_px, static_cast<float>(w)) : w;
+    placed.clear();
+    keep_clear.clear();
+    hud_boxes.clear();
+    label_requests.clear();
     const int hud = std::max(1, static_cast<int>(std::lround(std::min(w, h) / 300.0)));
     const Rgba ink{0.05f, 0.05f, 0.05f, 1};
+
+    // Robots on screen first: labels keep clear of them.
+    robot_screen.assign(robots.size(), Disc2{Eigen::Vector2f::Zero(), -1});
+    for (size_t i = 0; i < robots.size(); ++i) {
+      const Eigen::Vector3d p = robot_pose[i].translation();
+      Eigen::Vector2f s;
+      if (!pr.Project(p, &s)) continue;
+      const float radius_px = static_cast<float>(robots[i].radius_m * PixelsPerMetre(camera, pr, p));
+      robot_screen[i] = {s, std::max(radius_px, 3.0f) * 1.3f + 3.0f * hud};
+      keep_clear.push_back(robot_screen[i]);
+      if (opt.robot_labels)
+        label_requests.push_back({s, robot_screen[i].r, robots[i].name, hud, ink, true, std::nullopt, -1});
+    }
 
     if (opt.arena_outline) {
       const Eigen::Vector2d lo = world.arena_min_m, hi = world.arena_max_m;
       const std::vector<Eigen::Vector3d> rect = {{lo.x(), lo.y(), 0}, {hi.x(), lo.y(), 0}, {hi.x(), hi.y(), 0}, {lo.x(), hi.y(), 0}};
-      for (const auto& piece : ProjectPolyline(pr, rect, true))
-        canvas.Polyline(piece, 1.5f * hud, Rgba{0.3f, 0.3f, 0.32f, 0.9f}, false, false);
+      DrawPieces(ProjectPolyline(pr, rect, true), 1.5f * hud, Rgba{0.3f, 0.3f, 0.32f, 0.9f}, true, false);
     }
     auto circle_points = [](const Eigen::Vector3d& c, double r) {
       std::vector<Eigen::Vector3d> pts(72);
@@ -844,19 +1215,26 @@ struct Renderer::Impl {
       if (!c.center_m.allFinite() || !(c.radius_m > 0) || !std::isfinite(c.radius_m)) return;
       const auto pts = circle_points(c.center_m, c.radius_m);
       if (c.fill) {
-        std::vector<Eigen::Vector2f> s;
-        Eigen::Vector2f q;
-        bool all = true;
-        for (const auto& p : pts) {
-          if (!pr.Project(p, &q)) {
-            all = false;
-            break;
+        // A fan from the centre, each vertex at its own depth.
+        Eigen::Vector2f sc;
+        if (pr.Project(c.center_m, &sc)) {
+          const float zc = pr.Depth(c.center_m);
+          std::vector<Eigen::Vector2f> s(pts.size());
+          std::vector<float> z(pts.size());
+          bool all = true;
+          for (size_t k = 0; k < pts.size() && all; ++k) {
+            all = pr.Project(pts[k], &s[k]);
+            z[k] = pr.Depth(pts[k]);
           }
-          s.push_back(q);
+          if (all)
+            for (size_t k = 0; k < pts.size(); ++k) {
+              const size_t k1 = (k + 1) % pts.size();
+              canvas.SetDepth(zc);
+              canvas.Triangle(sc, s[k], s[k1], *c.fill);
+            }
         }
-        if (all) canvas.ConvexPolygon(s, *c.fill);
       }
-      for (const auto& piece : ProjectPolyline(pr, pts, true)) canvas.Polyline(piece, c.width_px, c.color, false, false);
+      DrawPieces(ProjectPolyline(pr, pts, true), c.width_px, c.color, true, false);
     };
     if (opt.threat_ranges)
       for (size_t i = 0; i < threats.size(); ++i) {
@@ -877,16 +1255,16 @@ struct Renderer::Impl {
         if (u.waypoints_m.size() < 2) continue;
         std::vector<Eigen::Vector3d> pts;
         for (const auto& p : u.waypoints_m) pts.emplace_back(p.x(), p.y(), u.altitude_m);
-        for (const auto& piece : ProjectPolyline(pr, pts, u.loop))
-          canvas.Polyline(piece, 1.2f * hud, WithAlpha(RobotTypeColor(u.type), 0.7f), false, true);
+        const int k = robot_index.count(u.name) ? robot_index.at(u.name) : -1;
+        const Rgba c = k >= 0 ? robots[k].color : RobotTypeColor(u.type);
+        DrawPieces(ProjectPolyline(pr, pts, u.loop), 1.2f * hud, WithAlpha(c, 0.7f), u.loop, true);
       }
     for (size_t i = 0; i < state.polylines.size(); ++i) {
       const Polyline& l = state.polylines[i];
       for (const auto& p : l.points_m)
         if (!p.allFinite())
           throw RenderError("Renderer: SceneState.polylines[" + std::to_string(i) + "] has a non-finite point");
-      for (const auto& piece : ProjectPolyline(pr, l.points_m, l.closed))
-        canvas.Polyline(piece, l.width_px, l.color, false, l.dashed);
+      DrawPieces(ProjectPolyline(pr, l.points_m, l.closed), l.width_px, l.color, l.closed, l.dashed);
     }
 
     if (opt.mission) {
@@ -934,7 +1312,7 @@ struct Renderer::Impl {
       DrawMarker(pr, m, hud);
     }
 
-    // Robots: heading arrows, names; destroyed threats crossed out.
+    // Destroyed threats crossed out; robots: type outline, heading arrow, name.
     for (size_t i = 0; i < threats.size(); ++i) {
       if (!threat_destroyed[i]) continue;
       Marker k;
@@ -945,75 +1323,48 @@ struct Renderer::Impl {
       DrawMarker(pr, k, hud);
     }
     for (size_t i = 0; i < robots.size(); ++i) {
+      if (robot_screen[i].r < 0) continue;
       const Eigen::Vector3d p = robot_pose[i].translation();
-      Eigen::Vector2f s;
-      if (!pr.Project(p, &s)) continue;
+      const Eigen::Vector3d ground(p.x(), p.y(), robots[i].uav ? p.z() : 0.0);
+      const Eigen::Vector2f s = robot_screen[i].c;
+      const float ring = robot_screen[i].r - 2.0f * hud;
       const double yaw = std::atan2(robot_pose[i](1, 0), robot_pose[i](0, 0));
-      const double px_per_m = PixelsPerMetre(camera, pr, p);
-      const float radius_px = static_cast<float>(robots[i].radius_m * px_per_m);
+      canvas.SetDepth(pr.Depth(ground));
+      if (opt.robot_types) {
+        const Rgba c = robot_alive[i] ? robots[i].color : kDestroyed;
+        if (pr.depth_test) {
+          // 3-D views: the outline lies on the ground around the robot, turned with it.
+          const std::vector<Eigen::Vector3d> outline = TypeOutline(robots[i].type, ground, yaw, 1.45 * robots[i].radius_m);
+          DrawPieces(ProjectPolyline(pr, outline, true), 4.0f * hud, Rgba{0.05f, 0.05f, 0.05f, 0.9f}, true, false);
+          DrawPieces(ProjectPolyline(pr, outline, true), 2.0f * hud, WithAlpha(c, 0.95f), true, false);
+        } else {
+          DrawShape(s, RobotTypeShape(robots[i].type), ring, WithAlpha(c, 0.95f), false, Rgba{0.05f, 0.05f, 0.05f, 0.9f});
+        }
+      }
       if (opt.robot_headings) {
         Eigen::Vector2f dir;
         if (ScreenDirection(pr, p, yaw, &dir))
-          canvas.Arrow(s, dir, std::max(radius_px * 1.7f, 9.0f * hud), 1.5f * hud, Rgba{0.05f, 0.05f, 0.05f, 0.9f});
+          canvas.Arrow(s, dir, std::max(ring * 1.35f, 9.0f * hud), 1.5f * hud, Rgba{0.05f, 0.05f, 0.05f, 0.9f});
       }
-      if (opt.robot_labels)
-        DrawLabel(s.x() + std::max(radius_px, 4.0f) + 3 * hud, s.y() - std::max(radius_px, 4.0f) - 9 * hud,
-                  robots[i].name, hud, ink, true);
     }
     for (const Label& l : state.labels) {
       Eigen::Vector2f s;
       if (!l.p_m.allFinite()) throw RenderError("Renderer: SceneState.labels: non-finite position");
       if (!pr.Project(l.p_m, &s)) continue;
-      DrawLabel(s.x() + l.offset_px.x(), s.y() + l.offset_px.y(), l.text, std::max(1, l.scale), l.color, l.background);
+      label_requests.push_back({s, std::max(2.0f, std::min(std::abs(l.offset_px.x()), std::abs(l.offset_px.y())) - 2),
+                                l.text, std::max(1, l.scale), l.color, l.background, Eigen::Vector2f(s + l.offset_px), -1});
     }
-
-    // Colour bars, right edge, one per grid that asks for it.
-    float right = static_cast<float>(w) - 8.0f * hud;
-    for (size_t i = 0; i < state.grids.size(); ++i) {
-      const ScalarGrid& g = state.grids[i];
-      if (!g.color_bar) continue;
-      const auto [lo, hi] = GridRange(g, i);
-      const std::string top = FormatNumber(hi), bottom = FormatNumber(lo);
-      const int label_w = std::max(TextSize(top, hud)[0], TextSize(bottom, hud)[0]);
-      const float bar_w = 12.0f * hud;
-      const float y0 = 0.2f * h, y1 = 0.75f * h;
-      const float x1 = right - label_w - 4.0f * hud, x0 = x1 - bar_w;
-      canvas.Rect(x0 - 4.0f * hud, y0 - 16.0f * hud, right + 2.0f * hud, y1 + 14.0f * hud, Rgba{1, 1, 1, 0.75f});
-      constexpr int kSteps = 48;
-      for (int k = 0; k < kSteps; ++k) {
-        const float a = y0 + (y1 - y0) * k / kSteps, b = y0 + (y1 - y0) * (k + 1) / kSteps;
-        canvas.GradientRect(x0, a, x1, b, MapColor(g.colormap, 1.0 - static_cast<double>(k) / kSteps),
-                            MapColor(g.colormap, 1.0 - static_cast<double>(k + 1) / kSteps));
-      }
-      canvas.Text(x1 + 3.0f * hud, y0 - 3.0f * hud, top, hud, ink);
-      canvas.Text(x1 + 3.0f * hud, y1 - 5.0f * hud, bottom, hud, ink);
-      if (!g.title.empty()) canvas.Text(x0, y0 - 13.0f * hud, g.title, hud, ink);
-      right = x0 - 10.0f * hud;
-    }
-
-    // HUD: time stamp, scale bar.
-    if (std::isfinite(state.time_s)) {
-      char buf[48];
-      std::snprintf(buf, sizeof buf, "t = %.2f s", state.time_s);
-      DrawLabel(6.0f * hud, 6.0f * hud, buf, hud + (w >= 900 ? 1 : 0), ink, true);
-    }
-    if (opt.scale_bar && camera.projection == ProjectionKind::kOrthographic) {
-      const double mpp = MetresPerPixel(camera, w, h);
-      const double length_m = NiceStep(0.22 * w * mpp);
-      const float length_px = static_cast<float>(length_m / mpp);
-      const float x0 = static_cast<float>(w) - 12.0f * hud - length_px, y = static_cast<float>(h) - 10.0f * hud;
-      char buf[32];
-      if (length_m < 1) std::snprintf(buf, sizeof buf, "%g cm", length_m * 100);
-      else std::snprintf(buf, sizeof buf, "%g m", length_m);
-      canvas.Rect(x0 - 4.0f * hud, y - 16.0f * hud, x0 + length_px + 4.0f * hud, y + 4.0f * hud, Rgba{1, 1, 1, 0.7f});
-      canvas.Rect(x0, y - 2.0f * hud, x0 + length_px, y, ink);
-      canvas.Rect(x0, y - 6.0f * hud, x0 + 1.5f * hud, y, ink);
-      canvas.Rect(x0 + length_px - 1.5f * hud, y - 6.0f * hud, x0 + length_px, y, ink);
-      canvas.Text(x0 + length_px / 2 - TextSize(buf, hud)[0] / 2.0f, y - 14.0f * hud, buf, hud, ink);
-    }
+    // Labels after every shape (over them, placed among them), then the HUD.
+    PlaceLabels();
+    DrawHud(camera, state, hud);
 
     if (canvas.vertices().empty()) return;
-    gl.Disable(GL_DEPTH_TEST);
+    if (pr.depth_test) {
+      gl.Enable(GL_DEPTH_TEST);
+      gl.DepthFunc(GL_LEQUAL);
+    } else {
+      gl.Disable(GL_DEPTH_TEST);
+    }
     gl.DepthMask(GL_FALSE);
     gl.Enable(GL_BLEND);
     gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
@@ -1027,6 +1378,8 @@ struct Renderer::Impl {
     gl.Disable(GL_BLEND);
     gl.DepthMask(GL_TRUE);
   }
+
+  std::vector<Disc2> robot_screen;  // robots' screen discs this frame (r < 0: not on screen)
 
   static double PixelsPerMetre(const Camera& camera, const Projector& pr, const Eigen::Vector3d& p) {
     if (camera.projection == ProjectionKind::kOrthographic) return 1.0 / MetresPerPixel(camera, pr.w, pr.h);
@@ -1051,7 +1404,10 @@ struct Renderer::Impl {
     gl.DepthMask(GL_TRUE);
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     DrawScene(vpf, state);
-    DrawOverlays(camera, Projector{vp, w, h}, state);
+    Projector pr{vp, w, h};
+    pr.depth_test = camera.projection == ProjectionKind::kPerspective;
+    pr.eye = camera.X_WE.translation();
+    DrawOverlays(camera, pr, state);
     if (samples > 1) {
       gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms);
       gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
@@ -1125,7 +1481,47 @@ Camera Renderer::TopView(double margin) const {
   return TopDownCamera(rect, margin, std::max(1.0, b.max().z() + 1));
 }
 
+Camera Renderer::TopView(int width, int height, float* panel_left_px) const {
+  if (width < 1 || height < 1) throw RenderError("Renderer::TopView: image size must be positive");
+  if (panel_left_px) *panel_left_px = -1;
+  const Eigen::AlignedBox3d& b = impl_->bounds;
+  constexpr double kMargin = 0.03;
+  const Eigen::Vector2d size = b.sizes().head<2>() + Eigen::Vector2d::Constant(2 * kMargin * b.sizes().head<2>().maxCoeff());
+  const int hud = std::max(1, static_cast<int>(std::lround(std::min(width, height) / 300.0)));
+  const int map_w = std::min(width, static_cast<int>(std::ceil(size.x() / size.y() * height)));
+  // Room for the side panel: 24 characters of HUD text.
+  if (!panel_left_px || width - map_w < 24 * kGlyphAdvance * hud || width < 1.25 * map_w) return TopView(kMargin);
+  const double mpp = std::max(size.x() / map_w, size.y() / height);
+  const Eigen::Vector2d c = b.center().head<2>() + Eigen::Vector2d((width - map_w) / 2.0 * mpp, 0);
+  const Eigen::Vector2d half(width * mpp / 2, height * mpp / 2);
+  *panel_left_px = static_cast<float>(map_w);
+  return TopDownCamera(Eigen::AlignedBox2d(c - half, c + half), 0, std::max(1.0, b.max().z() + 1));
+}
+
 Camera Renderer::PerspectiveView(double aspect) const { return OverviewCamera(impl_->bounds, aspect); }
+
+int Renderer::FindRobot(const std::string& name) const {
+  const auto it = impl_->robot_index.find(name);
+  return it == impl_->robot_index.end() ? -1 : it->second;
+}
+
+std::string Renderer::RobotNames() const {
+  std::string out;
+  for (const auto& r : impl_->robots) out += (out.empty() ? "" : ", ") + r.name;
+  return out.empty() ? "none" : out;
+}
+
+double Renderer::robot_radius_m(int i) const {
+  if (i < 0 || i >= static_cast<int>(impl_->robots.size())) throw RenderError("Renderer::robot_radius_m: bad index");
+  return impl_->robots[i].radius_m;
+}
+
+Eigen::Isometry3d Renderer::RobotPoseIn(const SceneState& state, int i) const {
+  if (i < 0 || i >= static_cast<int>(impl_->robots.size())) throw RenderError("Renderer::RobotPoseIn: bad index");
+  for (const RobotPose& p : state.robots)
+    if (p.name == impl_->robots[i].name) return p.X_WB;
+  return impl_->robots[i].X_WB0;
+}
 
 const Eigen::AlignedBox3d& Renderer::scene_bounds() const { return impl_->bounds; }
 

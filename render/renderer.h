@@ -7,11 +7,19 @@
 /// it needs from the compiled sim::Model at construction and never changes
 /// sim state.
 ///
-/// Colours: UGVs and UAVs by type (RobotTypeColor); threats orange / purple /
-/// dark red for types 1 / 2 / 3; destroyed objects dark grey. Overlays
-/// (lines, markers, circles, labels, colour bars, the scale bar) are drawn
-/// over the 3-D scene without depth test; scalar grids lie on the ground and
-/// are hidden by buildings.
+/// Colours: each UGV in its own colour (RobotColor of its canonical index),
+/// each UAV in UavColor of its index, with an outline of its type's shape
+/// (RobotTypeShape) around it in the overlays; threats orange / purple /
+/// dark red for types 1 / 2 / 3; destroyed objects dark grey. Robots are
+/// drawn link by link at their joint positions (RobotPose::joints_rad).
+///
+/// Overlays (lines, markers, circles, labels, colour bars, the scale bar)
+/// are drawn after the 3-D scene: in orthographic views over everything (a
+/// map), in perspective views depth-tested against the scene (a building
+/// hides the path behind it), pulled a little towards the camera so that
+/// lines on the ground are not lost in it. Text, panels and the HUD are never
+/// hidden. Labels are placed by a greedy search among candidate offsets
+/// around their anchor, avoiding robots and labels placed before them.
 
 #include <Eigen/Geometry>
 #include <memory>
@@ -39,6 +47,7 @@ struct RendererOptions {
   bool scale_bar = true;       ///< A scale bar in orthographic views.
   bool robot_labels = true;    ///< Robot names next to robots.
   bool robot_headings = true;  ///< Heading arrows on robots.
+  bool robot_types = true;     ///< An outline of the robot type's shape around each robot.
   bool threat_ranges = true;   ///< Threat attack-range circles (EngagementDef).
   bool mission = true;         ///< Start, goal and rendezvous markers (MissionDef).
   bool uav_routes = true;      ///< Dashed UAV waypoint routes.
@@ -67,6 +76,11 @@ class Renderer {
 
   /// The orthographic top-down camera over the arena and all obstacles.
   Camera TopView(double margin = 0.03) const;
+  /// The top view of a width x height image: when the image is at least
+  /// 1.25 times as wide as the scene's aspect needs, the scene is fitted into
+  /// the left part and *panel_left_px (if not null) is set to where the side
+  /// panel begins (Hud::panel_left_px); otherwise -1 and the whole image.
+  Camera TopView(int width, int height, float* panel_left_px) const;
   /// A perspective overview of the whole scene from the south-west, fitted
   /// to an image of aspect ratio width / height.
   Camera PerspectiveView(double aspect = 4.0 / 3.0) const;
@@ -74,6 +88,15 @@ class Renderer {
   const Eigen::AlignedBox3d& scene_bounds() const;
   /// Triangles drawn for the static world (obstacles), for benchmarks.
   long long static_triangle_count() const;
+
+  /// Index of the robot (UGV or UAV) called `name`, or -1.
+  int FindRobot(const std::string& name) const;
+  /// The robots' names, comma-separated (for error messages).
+  std::string RobotNames() const;
+  /// Footprint radius of robot i [m] (half the larger horizontal size of its visuals).
+  double robot_radius_m(int i) const;
+  /// Robot i's pose in `state` (its WorldDef pose if the state does not list it).
+  Eigen::Isometry3d RobotPoseIn(const SceneState& state, int i) const;
 
  private:
   struct Impl;

@@ -23,11 +23,34 @@ struct Rgba {
 /// Fig. 3.3); grey for any other type.
 Rgba RobotTypeColor(int type);
 
+enum class MarkerShape { kDisc, kSquare, kDiamond, kCross, kTriangle };
+
+/// Number of colours of RobotColor before it repeats.
+inline constexpr int kRobotPaletteSize = 12;
+
+/// Robot i's own colour (UGVs in canonical order): twelve hues and
+/// lightnesses at least 29 CIELAB units apart (the first three red, green,
+/// blue as in the thesis's figures), repeating after twelve. The renderer
+/// paints each robot's body in it and shows the robot's type by the outline
+/// drawn around it (RobotTypeShape).
+Rgba RobotColor(int i);
+
+/// UAV i's colour: RobotColor(i + 5) (cyan, pink, brown, ...), so that
+/// UAVs differ from the first five UGVs.
+Rgba UavColor(int i);
+
+/// The outline drawn around a robot of `type` in overlays: a circle for
+/// type 1, a square for 2, a diamond for 3, a triangle for any other.
+MarkerShape RobotTypeShape(int type);
+
 /// Pose of a robot (UGV or UAV) named as in the WorldDef.
 struct RobotPose {
   std::string name;
   Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  ///< Base frame in the world.
   bool alive = true;  ///< Destroyed robots are drawn dark grey.
+  /// Joint positions by URDF joint name [rad] (wheel angles, gimbal roll and
+  /// tilt); joints not listed are drawn at zero.
+  std::vector<std::pair<std::string, double>> joints_rad;
 };
 
 /// A line through points, `width_px` wide, optionally dashed.
@@ -38,8 +61,6 @@ struct Polyline {
   bool dashed = false;
   bool closed = false;  ///< Joins the last point to the first.
 };
-
-enum class MarkerShape { kDisc, kSquare, kDiamond, kCross, kTriangle };
 
 /// A point marker of `size_px` diameter; with a heading, an arrow points
 /// along heading_rad (world frame, from +x towards +y).
@@ -98,6 +119,41 @@ struct ScalarGrid {
   std::string title;  ///< Colour-bar title, e.g. "threat".
 };
 
+/// What a legend entry draws before its text.
+enum class LegendSymbol { kLine, kDashedLine, kMarker };
+
+/// One legend entry: a symbol in `color` and a text.
+struct LegendEntry {
+  std::string text;
+  Rgba color{0.1f, 0.1f, 0.1f, 1};
+  LegendSymbol symbol = LegendSymbol::kLine;
+  MarkerShape shape = MarkerShape::kDisc;  ///< For kMarker.
+  bool filled = true;                      ///< For kMarker.
+};
+
+/// One line of the status list, after a swatch of `color` (none if alpha is 0).
+struct StatusLine {
+  std::string text;
+  Rgba color{0, 0, 0, 0};
+};
+
+/// Text and panels drawn over the view in pixel space.
+struct Hud {
+  /// A line under the time stamp, e.g. "speed 5x" when a video is not real time.
+  std::string note;
+  /// Lines drawn large in a box centred at the top of the view (the
+  /// outcome on a video's held final frame).
+  std::vector<std::string> banner;
+  std::vector<LegendEntry> legend;
+  std::vector<StatusLine> status;
+  /// >= 0: an opaque side panel from this x [px] to the right edge holds the
+  /// time stamp, note, legend, status and colour bars (Renderer::TopView(w,
+  /// h) leaves room for it); < 0: they float in translucent boxes over the
+  /// view (time top left, status top right, legend bottom left).
+  float panel_left_px = -1;
+  bool clock = true;  ///< Draw the time stamp (time_s) when it is finite.
+};
+
 /// Everything that varies per frame.
 struct SceneState {
   /// Time stamp shown in the top-left corner when finite [s].
@@ -111,6 +167,7 @@ struct SceneState {
   std::vector<Circle> circles;
   std::vector<Marker> markers;
   std::vector<Label> labels;
+  Hud hud;
 };
 
 }  // namespace mrsim::render

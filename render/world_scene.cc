@@ -6,8 +6,6 @@
 namespace mrsim::render {
 namespace {
 
-const Rgba kUavColors[] = {{0.1f, 0.55f, 0.15f, 1}, {0.1f, 0.25f, 0.85f, 1}, {0.8f, 0.4f, 0.05f, 1}};
-
 // (2.10)-(2.11)'s map on a log scale: never-observed cells (the prior) show
 // as a low level, observed cells far from every known threat (p ~ 0) as
 // black, known threats as bright peaks.
@@ -32,18 +30,24 @@ ScalarGrid ThreatMapGrid(const planners::ThreatMap& map) {
 
 }  // namespace
 
-Rgba RobotColor(int i) {
-  static const Rgba kColors[] = {{0.85f, 0.1f, 0.1f, 1}, {0.1f, 0.6f, 0.1f, 1}, {0.1f, 0.2f, 0.85f, 1}};
-  return kColors[i % 3];
-}
-
-Rgba UavColor(int i) { return kUavColors[i % 3]; }
-
 RobotPose ScenePose(const std::string& name, const sim::UgvState& state) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = state.p_WB;
   X.linear() = state.R_WB.toRotationMatrix();
-  return {name, X, true};
+  return {name, X, true, {}};
+}
+
+RobotPose ScenePose(const sim::UgvModel& model, const sim::UgvState& state) {
+  RobotPose p = ScenePose(model.def.name, state);
+  if (model.urdf && model.drive.left_joint >= 0 && model.drive.right_joint >= 0) {
+    p.joints_rad.emplace_back(model.urdf->joints[model.drive.left_joint].name, state.wheel_angles_rad[0]);
+    p.joints_rad.emplace_back(model.urdf->joints[model.drive.right_joint].name, state.wheel_angles_rad[1]);
+  }
+  return p;
+}
+
+RobotPose ScenePose(const std::string& name, const sim::UavState& state) {
+  return {name, state.X_WB, true, {{"gimbal_roll", state.gimbal_roll_rad}, {"gimbal_tilt", state.gimbal_tilt_rad}}};
 }
 
 SceneState SceneFromWorld(const sim::World& world, const WorldSceneOptions& options) {
@@ -53,19 +57,21 @@ SceneState SceneFromWorld(const sim::World& world, const WorldSceneOptions& opti
   if (options.ugvs)
     for (int i = 0; i < world.ugv_count(); ++i) {
       const sim::RobotId id = world.ugv(i);
-      RobotPose p = ScenePose(world.name(id), world.state(id));
+      const auto& models = world.model().ugvs();
+      const bool same = i < static_cast<int>(models.size()) && models[i].def.name == world.name(id);
+      RobotPose p = same ? ScenePose(models[i], world.state(id)) : ScenePose(world.name(id), world.state(id));
       p.alive = world.status(id).S;
       s.robots.push_back(p);
       if (!p.alive) s.destroyed.push_back(p.name);
     }
   for (int i = 0; i < world.uav_count(); ++i) {
     const sim::UavId id = world.uav(i);
-    if (options.uavs) s.robots.push_back({world.name(id), world.state(id).X_WB, true});
+    if (options.uavs) s.robots.push_back(ScenePose(world.name(id), world.state(id)));
     if (options.footprints) {
       Polyline fp;  // the footprint now (the C2 pass uses the one of its own time)
       for (const auto& p : world.camera(id).GroundFootprint(world.camera_pose(id))) fp.points_m.emplace_back(p.x(), p.y(), 0.004);
       fp.closed = true;
-      fp.color = kUavColors[i % 3];
+      fp.color = UavColor(i);
       fp.width_px = 2.5f;
       if (fp.points_m.size() >= 3) s.polylines.push_back(fp);
     }

@@ -12,14 +12,13 @@
 
 namespace mrsim::render {
 
-/// Robot i's colour in plots and renders (red, green, blue, repeating).
-Rgba RobotColor(int i);
-
-/// UAV i's colour (green, blue, orange, repeating).
-Rgba UavColor(int i);
-
-/// The renderer's pose of a UGV from its simulated state.
+/// The renderer's pose of a UGV from its simulated state, without joints.
 RobotPose ScenePose(const std::string& name, const sim::UgvState& state);
+/// As above with the wheel joints at the state's wheel angles.
+RobotPose ScenePose(const sim::UgvModel& model, const sim::UgvState& state);
+/// The renderer's pose of a UAV: base and gimbal joints (gimbal_roll,
+/// gimbal_tilt, the joint names sim/uav.h reads).
+RobotPose ScenePose(const std::string& name, const sim::UavState& state);
 
 struct WorldSceneOptions {
   bool ugvs = true;            ///< UGV poses (from the World's state).

@@ -36,6 +36,7 @@ struct Ugv {
   btHingeConstraint* hinge[2] = {nullptr, nullptr};
   double axis_sign[2] = {1, 1};
   Eigen::Isometry3d X_PB = Eigen::Isometry3d::Identity();  // base frame in the chassis body frame
+  Eigen::Matrix3d R_PW0[2] = {Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity()};  // wheels at the start
   std::unique_ptr<DiffDrive> drive;
   std::unique_ptr<WheelOdometry> odometry;
   double v_max = 0, w_max = 0, max_impulse = 0;
@@ -202,6 +203,7 @@ BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) 
       m.world->addConstraint(hinge.get(), true);
       m.constraints.push_back(std::move(hinge));
       u.axis_sign[k] = axis_B.y() > 0 ? 1.0 : -1.0;
+      u.R_PW0[k] = (u.X_PB * X_BW).linear();
     }
     // The chassis only yaws: ideal casters (the e-puck's body never tips on
     // flat ground). Without this the body rocks onto a caster at every speed
@@ -273,6 +275,14 @@ UgvState BulletPhysics::ugv_state(RobotId id) const {
   s.v_mps = heading.dot(v_B.head<2>());
   s.w_radps = omega.z();
   s.odometry = u.odometry->pose();
+  // Wheel frame y = joint axis: the joint position is the turn of the wheel's
+  // x axis about it, relative to the chassis, since the start.
+  const Eigen::Matrix3d R_WP = X_WP.linear();
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Matrix3d R_PW = R_WP.transpose() * FromBt(u.wheel[k]->getWorldTransform()).linear();
+    const Eigen::Vector3d e0 = u.R_PW0[k].col(0), e = R_PW.col(0), axis = u.R_PW0[k].col(1);
+    s.wheel_angles_rad[k] = std::atan2(axis.dot(e0.cross(e)), e0.dot(e));
+  }
   return s;
 }
 

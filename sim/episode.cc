@@ -97,6 +97,7 @@ EpisodeResult RunEpisode(World& world, planners::team::TeamPolicy& policy, const
     for (int k = 0; k < substeps && r.physics_steps < max_steps; ++k) {
       world.Step();
       ++r.physics_steps;
+      for (EpisodeObserver* o : all) o->ObserveStep(world);
     }
     if (options.measure) {
       Measure(world, &frame);

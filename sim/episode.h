@@ -47,6 +47,10 @@ class EpisodeObserver {
   virtual ~EpisodeObserver() = default;
   /// Called once before the first period, then after every period.
   virtual void Observe(const World& world, const EpisodeFrame& frame) = 0;
+  /// Called after every physics step, the period's last included, before
+  /// Observe (the World between control periods: video frames at their own
+  /// rate). Does nothing unless overridden.
+  virtual void ObserveStep(const World&) {}
   /// Asked before every period: true ends the episode.
   virtual bool Done(const World&, const EpisodeFrame&) { return false; }
 };

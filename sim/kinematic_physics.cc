@@ -20,6 +20,10 @@ struct Robot {
   planners::Pose2 pose;
   double v = 0, w = 0;
   bool blocked = false;
+  // Wheels, for drawing: radius, axle length, joint axis signs, positions.
+  double wheel_radius = 0.02, axle = 0.05;
+  double axis_sign[2] = {1, 1};
+  double wheel_angle[2] = {0, 0};
   // Clearance cache: no obstacle within free_m of the robot's cylinder when
   // it stood at anchor; moves that stay within free_m skip the FCL query.
   Eigen::Vector2d anchor = Eigen::Vector2d::Zero();
@@ -144,6 +148,10 @@ KinematicPhysics::KinematicPhysics(const Model& model, const PhysicsOptions& opt
     r.shape.height_m = m.drive.body_height_m;
     r.v_max = m.def.v_max_mps;
     r.w_max = m.def.w_max_radps;
+    r.wheel_radius = m.drive.wheel_radius_m;
+    r.axle = m.drive.axle_length_m;
+    r.axis_sign[0] = m.drive.left_axis_sign;
+    r.axis_sign[1] = m.drive.right_axis_sign;
     r.pose = {m.def.pose.xyz_m.x(), m.def.pose.xyz_m.y(), m.def.pose.rpy_rad.z()};
     rmax = std::max(rmax, r.shape.radius_m);
     box.extend(Eigen::Vector2d(r.pose.x, r.pose.y));
@@ -210,6 +218,11 @@ void KinematicPhysics::Step() {
       r.w = r.w_cmd;
       r.blocked = false;
     }
+    // Wheel speeds of the executed motion (a blocked robot turns in place).
+    const double side[2] = {-1, 1};
+    for (int i = 0; i < 2; ++i)
+      r.wheel_angle[i] = planners::WrapAngle(r.wheel_angle[i] + r.axis_sign[i] * (r.v + side[i] * r.w * r.axle / 2) /
+                                                                    r.wheel_radius * m.dt);
   }
   m.t += m.dt;
 }
@@ -224,6 +237,7 @@ UgvState KinematicPhysics::ugv_state(RobotId id) const {
   s.w_radps = r.w;
   s.odometry = r.pose;  // Ideal wheels: odometry is exact.
   s.blocked = r.blocked;
+  s.wheel_angles_rad = {r.wheel_angle[0], r.wheel_angle[1]};
   return s;
 }
 

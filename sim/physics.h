@@ -8,6 +8,7 @@
 /// file order) and hash their state for replay checks. UAVs are simulated
 /// by sim/uav.h (UavSim, its own Bullet world stepped with the same dt).
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -42,6 +43,12 @@ struct UgvState {
   double w_radps = 0;     ///< Yaw rate.
   planners::Pose2 odometry;  ///< Wheel odometry (from the start pose).
   bool blocked = false;   ///< Kinematic: the last step was stopped by a collision.
+  /// Wheel joint positions, left and right [rad], about each wheel joint's
+  /// URDF axis, wrapped to (-pi, pi] (drawing only: a joint axis along +y
+  /// of the base turns positive when driving forward). Bullet: the angle of
+  /// the wheel body relative to the chassis since the start; kinematic:
+  /// integrated from the wheel speeds of the executed (v, w); point: 0.
+  std::array<double, 2> wheel_angles_rad{};
 };
 
 struct PhysicsOptions {

@@ -99,7 +99,7 @@ UgvState PointPhysics::ugv_state(RobotId id) const {
   const Impl::Robot& r = impl_->at(id);
   const planners::Pose2 pose{r.p.x(), r.p.y(), r.theta};
   // Ideal: odometry is exact. (Built in one go: the World reads this every step.)
-  return UgvState{pose, Eigen::Vector3d(r.p.x(), r.p.y(), 0), r.R, r.v, 0.0, pose, false};
+  return UgvState{pose, Eigen::Vector3d(r.p.x(), r.p.y(), 0), r.R, r.v, 0.0, pose, false, {}};
 }
 
 int PointPhysics::moved_count() const { return impl_->moved; }

@@ -62,9 +62,15 @@ mrsim_add_test(render_test
   render/gl_context_test.cc
   render/image_test.cc
   render/renderer_test.cc
+  render/recorder_test.cc
+  render/scene_test.cc
+  render/label_layout_test.cc
   render/video_test.cc
 )
 add_dependencies(render_test mrsim)  # cli_render_test runs the CLI
+# Video and snapshot options of the filming commands (experiments/film.h).
+mrsim_add_test(film_test experiments/film_test.cc)
+add_dependencies(film_test mrsim)  # it runs the CLI and decodes the videos with ffprobe
 # Visibility maps: the sweep against closed forms and against FCL ray casting.
 mrsim_add_test(visibility_test
   planners/visibility_test.cc

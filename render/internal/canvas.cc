@@ -9,7 +9,7 @@ namespace mrsim::render::internal {
 
 void Canvas::Triangle(const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& c,
                       const Rgba& color) {
-  for (const Eigen::Vector2f* p : {&a, &b, &c}) v_.push_back({p->x(), p->y(), color.r, color.g, color.b, color.a});
+  for (const Eigen::Vector2f* p : {&a, &b, &c}) Put(*p, depth_, color);
 }
 
 void Canvas::Rect(float x0, float y0, float x1, float y1, const Rgba& color) {
@@ -17,7 +17,7 @@ void Canvas::Rect(float x0, float y0, float x1, float y1, const Rgba& color) {
 }
 
 void Canvas::GradientRect(float x0, float y0, float x1, float y1, const Rgba& top, const Rgba& bottom) {
-  auto put = [&](float x, float y, const Rgba& c) { v_.push_back({x, y, c.r, c.g, c.b, c.a}); };
+  auto put = [&](float x, float y, const Rgba& c) { Put(Eigen::Vector2f(x, y), depth_, c); };
   put(x0, y0, top);
   put(x1, y0, top);
   put(x1, y1, bottom);
@@ -27,24 +27,40 @@ void Canvas::GradientRect(float x0, float y0, float x1, float y1, const Rgba& to
 }
 
 void Canvas::Line(const Eigen::Vector2f& a, const Eigen::Vector2f& b, float width, const Rgba& color) {
+  Line(a, depth_, b, depth_, width, color);
+}
+
+void Canvas::Line(const Eigen::Vector2f& a, float za, const Eigen::Vector2f& b, float zb, float width,
+                  const Rgba& color) {
   Eigen::Vector2f d = b - a;
   const float len = d.norm();
   if (!(len > 1e-6f)) return;
   d /= len;
   const Eigen::Vector2f n(-d.y() * width / 2, d.x() * width / 2);
-  Triangle(a - n, b - n, b + n, color);
-  Triangle(a - n, b + n, a + n, color);
+  Put(a - n, za, color);
+  Put(b - n, zb, color);
+  Put(b + n, zb, color);
+  Put(a - n, za, color);
+  Put(b + n, zb, color);
+  Put(a + n, za, color);
 }
 
 void Canvas::Polyline(const std::vector<Eigen::Vector2f>& points, float width, const Rgba& color, bool closed,
-                      bool dashed) {
+                      bool dashed, const std::vector<float>* depths) {
   const size_t n = points.size();
   if (n < 2) return;
+  auto z = [&](size_t i) { return depths && depths->size() == n ? (*depths)[i] : depth_; };
   const size_t segments = closed ? n : n - 1;
   if (!dashed) {
-    for (size_t i = 0; i < segments; ++i) Line(points[i], points[(i + 1) % n], width, color);
-    if (width > 2.5f)
-      for (size_t i = closed ? 0 : 1; i < (closed ? n : n - 1); ++i) Disc(points[i], width / 2, color, 10);
+    for (size_t i = 0; i < segments; ++i) Line(points[i], z(i), points[(i + 1) % n], z((i + 1) % n), width, color);
+    if (width > 2.5f) {
+      const float saved = depth_;
+      for (size_t i = closed ? 0 : 1; i < (closed ? n : n - 1); ++i) {
+        depth_ = z(i);
+        Disc(points[i], width / 2, color, 10);
+      }
+      depth_ = saved;
+    }
     return;
   }
   const double dash = 3 * std::max(width, 1.5f), gap = 2 * std::max(width, 1.5f), period = dash + gap;
@@ -52,18 +68,20 @@ void Canvas::Polyline(const std::vector<Eigen::Vector2f>& points, float width, c
   double phase = 0;               // position in the current dash + gap period, [0, period)
   for (size_t i = 0; i < segments; ++i) {
     const Eigen::Vector2d a = points[i].cast<double>(), b = points[(i + 1) % n].cast<double>();
+    const float za = z(i), zb = z((i + 1) % n);
     const double len = (b - a).norm();
     if (!(len > kTiny)) continue;
     if (len > 1e5) {  // off-screen giant: not worth dashing
-      Line(points[i], points[(i + 1) % n], width, color);
+      Line(points[i], za, points[(i + 1) % n], zb, width, color);
       continue;
     }
     const Eigen::Vector2d d = (b - a) / len;
+    auto z_at = [&](double s) { return static_cast<float>(za + (zb - za) * (s / len)); };
     double s = 0;
     while (len - s > kTiny) {
       const bool on = phase < dash;
       const double step = std::min(len - s, on ? dash - phase : period - phase);
-      if (on) Line((a + s * d).cast<float>(), (a + (s + step) * d).cast<float>(), width, color);
+      if (on) Line((a + s * d).cast<float>(), z_at(s), (a + (s + step) * d).cast<float>(), z_at(s + step), width, color);
       s += step;
       phase += step;
       if (period - phase < kTiny) phase = 0;

@@ -2,6 +2,8 @@
 
 #include "sim/assets.h"
 
+#include "cli_runner.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -135,11 +137,7 @@ namespace {
 // One e-puck, one mesh building and a target 0.35 m ahead: `mrsim run` with
 // a video and snapshots, in this process, so that the reads can be counted.
 std::string TinyWorld() {
-  return std::string(R"(<?xml version="1.0"?>
-<sdf version="1.9" xmlns:mrsim="https://mrsim.dev/sdf/1">
-  <world name="tiny">
-    <mrsim:arena><mrsim:min>-0.6 -0.6</mrsim:min><mrsim:max>0.6 0.6</mrsim:max></mrsim:arena>
-    <model name="block">
+  return test::TinyRendezvousWorld(std::string(R"(    <model name="block">
       <static>true</static>
       <pose>-0.35 0.35 0 0 0 0</pose>
       <link name="link">
@@ -147,19 +145,7 @@ std::string TinyWorld() {
         <visual name="v"><geometry><mesh><uri>)" + MRSIM_SOURCE_DIR + R"(/models/meshes/building_block.obj</uri><scale>0.1 0.1 0.1</scale></mesh></geometry></visual>
       </link>
     </model>
-    <include>
-      <uri>)" + MRSIM_SOURCE_DIR + R"(/models/epuck.urdf</uri>
-      <name>ugv1</name>
-      <pose>-0.1 -0.2 0 0 0 0</pose>
-      <mrsim:ugv><mrsim:type>1</mrsim:type></mrsim:ugv>
-    </include>
-    <mrsim:mission>
-      <mrsim:rendezvous name="target"><mrsim:position>0.25 -0.2</mrsim:position></mrsim:rendezvous>
-      <mrsim:arrival robot="ugv1" target="target"><mrsim:time>4</mrsim:time><mrsim:heading>0</mrsim:heading></mrsim:arrival>
-    </mrsim:mission>
-  </world>
-</sdf>
-)";
+)");
 }
 
 TEST(CliRun, ReadsEachModelFileOnceWithVideoAndSnapshots) {

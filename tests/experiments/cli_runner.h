@@ -67,4 +67,26 @@ inline std::vector<std::map<std::string, std::string>> ReadCsv(const std::filesy
   return rows;
 }
 
+// A 1.2 m arena, one e-puck 0.35 m from a target it reaches at t_d = 4 s
+// (heading 0), and `models` (SDF <model> elements) besides.
+inline std::string TinyRendezvousWorld(const std::string& models = "") {
+  return std::string(R"(<?xml version="1.0"?>
+<sdf version="1.9" xmlns:mrsim="https://mrsim.dev/sdf/1">
+  <world name="tiny">
+    <mrsim:arena><mrsim:min>-0.6 -0.6</mrsim:min><mrsim:max>0.6 0.6</mrsim:max></mrsim:arena>
+)") + models + R"(    <include>
+      <uri>)" + MRSIM_SOURCE_DIR + R"(/models/epuck.urdf</uri>
+      <name>ugv1</name>
+      <pose>-0.1 -0.2 0 0 0 0</pose>
+      <mrsim:ugv><mrsim:type>1</mrsim:type></mrsim:ugv>
+    </include>
+    <mrsim:mission>
+      <mrsim:rendezvous name="target"><mrsim:position>0.25 -0.2</mrsim:position></mrsim:rendezvous>
+      <mrsim:arrival robot="ugv1" target="target"><mrsim:time>4</mrsim:time><mrsim:heading>0</mrsim:heading></mrsim:arrival>
+    </mrsim:mission>
+  </world>
+</sdf>
+)";
+}
+
 }  // namespace mrsim::experiments::test

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <numbers>
 
@@ -21,6 +22,7 @@ RendererOptions Plain(int msaa) {
   o.scale_bar = false;
   o.robot_labels = false;
   o.robot_headings = false;
+  o.robot_types = false;
   o.mission = false;
   return o;
 }
@@ -122,13 +124,18 @@ TEST(Renderer, TopViewOrientation) {
 }
 
 // Robots are drawn at SceneState poses in their type colour.
-TEST(Renderer, RobotsMoveAndAreColouredByType) {
+// Each robot is drawn where its pose says, in its own colour (RobotColor of
+// its index among the UGVs sorted by name), whatever its type.
+TEST(Renderer, RobotsMoveAndAreColouredByThemselves) {
   sim::WorldDef def;
-  sim::UgvDef u;
-  u.name = "u2";
-  u.type = 2;
-  u.urdf_path = MRSIM_SOURCE_DIR "/models/epuck.urdf";
-  def.ugvs.push_back(u);
+  for (const char* name : {"u2", "u1"}) {  // listed out of name order
+    sim::UgvDef u;
+    u.name = name;
+    u.type = 2;
+    u.urdf_path = MRSIM_SOURCE_DIR "/models/epuck.urdf";
+    u.pose.xyz_m = Eigen::Vector3d(name[1] == '1' ? 0.5 : -0.5, 0, 0);
+    def.ugvs.push_back(u);
+  }
   Renderer r(def, Plain(0));
   SceneState s;
   RobotPose p;
@@ -136,13 +143,19 @@ TEST(Renderer, RobotsMoveAndAreColouredByType) {
   p.X_WB.translation() = Eigen::Vector3d(-0.5, 0.5, 0);
   s.robots.push_back(p);
   const Image im = r.Render(r.TopView(0), s, 200, 200);
-  long n = 0;
+  // u1 (index 0) red at its WorldDef pose (0.5, 0), u2 (index 1) green at (-0.5, 0.5).
+  long n_green = 0, n_red = 0;
   const Eigen::Vector2d green = Centroid(
-      im, [](const std::uint8_t* q) { return q[1] > 90 && q[0] < 80 && q[2] < 80; }, &n);
+      im, [](const std::uint8_t* q) { return q[1] > 90 && q[0] < 80 && q[2] < 80; }, &n_green);
+  const Eigen::Vector2d red = Centroid(
+      im, [](const std::uint8_t* q) { return q[0] > 120 && q[1] < 80 && q[2] < 80; }, &n_red);
   // Body disc of radius 0.035 m at 100 px/m: about pi * 3.5^2 = 38 px.
-  ASSERT_GT(n, 20);
+  ASSERT_GT(n_green, 20);
+  ASSERT_GT(n_red, 20);
   EXPECT_NEAR(green.x(), 50, 1.5);
   EXPECT_NEAR(green.y(), 50, 1.5);
+  EXPECT_NEAR(red.x(), 150, 1.5);
+  EXPECT_NEAR(red.y(), 100, 1.5);
   s.robots[0].name = "nobody";
   EXPECT_THROW(r.Render(r.TopView(0), s, 64, 64), RenderError);
 }
@@ -299,6 +312,126 @@ TEST(Renderer, ScalarGridCellsShowTheirColours) {
   EXPECT_NEAR(im.pixel(75, 75)[0], 85, 1);   // lower-right: 1/3
   EXPECT_NEAR(im.pixel(25, 25)[0], 170, 1);  // upper-left: 2/3
   EXPECT_NEAR(im.pixel(75, 25)[0], 255, 1);  // upper-right: 1
+}
+
+// Pixels of two images that differ by more than 30 in some channel.
+long Differing(const Image& a, const Image& b) {
+  long n = 0;
+  for (size_t i = 0; i < a.rgb.size(); i += 3)
+    n += std::abs(a.rgb[i] - b.rgb[i]) > 30 || std::abs(a.rgb[i + 1] - b.rgb[i + 1]) > 30 ||
+         std::abs(a.rgb[i + 2] - b.rgb[i + 2]) > 30;
+  return n;
+}
+
+// A 160 x 120 picture of robot `name` at p with these joint positions.
+Image WithJoints(Renderer& r, const Camera& cam, const std::string& name, const Eigen::Vector3d& p,
+                 std::vector<std::pair<std::string, double>> joints) {
+  SceneState s;
+  RobotPose pose;
+  pose.name = name;
+  pose.X_WB.translation() = p;
+  pose.joints_rad = std::move(joints);
+  s.robots.push_back(pose);
+  return r.Render(cam, s, 160, 120);
+}
+
+// The wheels turn with their joint positions: seen from the left side, the
+// marks on the left wheel move with its joint angle, a full turn looks like
+// none, and the right wheel's joint does not move the left one.
+TEST(Renderer, EpuckWheelsTurnWithTheirJoints) {
+  sim::WorldDef def;
+  sim::UgvDef u;
+  u.name = "u";
+  u.urdf_path = MRSIM_SOURCE_DIR "/models/epuck.urdf";
+  def.ugvs.push_back(u);
+  Renderer r(def, Plain(0));
+  const Camera cam = LookAtCamera({0, 0.25, 0.03}, {0, 0, 0.02}, 0.35);
+  auto shot = [&](double left, double right) {
+    return WithJoints(r, cam, "u", Eigen::Vector3d::Zero(), {{"left_wheel_joint", left}, {"right_wheel_joint", right}});
+  };
+  const Image zero = shot(0, 0);
+  EXPECT_GT(Differing(zero, shot(0.7, 0)), 40);
+  EXPECT_LT(Differing(zero, shot(2 * M_PI, 0)), 5);
+  EXPECT_LT(Differing(zero, shot(0, 0.7)), 5);
+}
+
+// The gimbal is drawn at its joint angles: a tilt moves the camera block
+// hanging under the quadrotor.
+TEST(Renderer, QuadrotorGimbalFollowsItsJoints) {
+  sim::WorldDef def;
+  sim::UavDef u;
+  u.name = "q";
+  u.urdf_path = MRSIM_SOURCE_DIR "/models/quadrotor.urdf";
+  u.pose.xyz_m = Eigen::Vector3d(0, 0, 1);
+  def.uavs.push_back(u);
+  Renderer r(def, Plain(0));
+  const Camera cam = LookAtCamera({0, 0.6, 0.95}, {0, 0, 0.95}, 0.5);
+  auto shot = [&](double roll, double tilt) {
+    return WithJoints(r, cam, "q", Eigen::Vector3d(0, 0, 1), {{"gimbal_roll", roll}, {"gimbal_tilt", tilt}});
+  };
+  const Image zero = shot(0, 0);
+  EXPECT_GT(Differing(zero, shot(0, 0.7)), 30);
+  EXPECT_GT(Differing(zero, shot(0.7, 0)), 10);
+  EXPECT_EQ(Differing(zero, shot(0, 0)), 0);
+}
+
+// In a perspective view a path behind a building is hidden by it and shows
+// beside it; the top view (a map) draws it over everything.
+TEST(Renderer, OverlaysAreDepthTestedInPerspectiveViews) {
+  sim::WorldDef def;
+  def.obstacles.push_back(Box({0.3, 0.3, 0.6}, {0, 0, 0.3}, 0, {0.2, 0.2, 1, 1}));
+  Renderer r(def, Plain(0));
+  SceneState s;
+  Polyline l;
+  l.points_m = {{0.6, -1, 0.002}, {0.6, 1, 0.002}};  // behind the box, seen from -x
+  l.color = {1, 0, 0, 1};
+  l.width_px = 4;
+  s.polylines.push_back(l);
+  const Image im = r.Render(LookAtCamera({-2, 0, 0.5}, {0, 0, 0.2}, 0.8), s, 200, 150);
+  long red_in_box = 0, red_beside = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      if (!IsRed(im.pixel(x, y))) continue;
+      (x > 90 && x < 110 ? red_in_box : red_beside) += 1;  // the box spans 87..113
+    }
+  EXPECT_EQ(red_in_box, 0);
+  EXPECT_GT(red_beside, 50);
+  const Image top = r.Render(r.TopView(0), s, 200, 200);
+  long red_over_box = 0;
+  for (int y = 90; y < 110; ++y)
+    for (int x = 140; x < 160; ++x) red_over_box += IsRed(top.pixel(x, y));
+  EXPECT_GT(red_over_box, 0);
+}
+
+// With the side panel, the colour bar lies in the panel: every pixel left of
+// the panel is the same with and without it.
+TEST(Renderer, ColourBarsStayOutsideTheArenaInThePanel) {
+  sim::WorldDef def;
+  Renderer r(def, Plain(0));
+  float panel = -1;
+  const Camera cam = r.TopView(640, 360, &panel);
+  ASSERT_GT(panel, 300);
+  SceneState s;
+  s.hud.panel_left_px = panel;
+  ScalarGrid g;
+  g.min_m = Eigen::Vector2d(-1, -1);
+  g.max_m = Eigen::Vector2d(1, 1);
+  g.nx = g.ny = 4;
+  g.values.assign(16, 0.0);
+  for (int k = 0; k < 16; ++k) g.values[k] = k;
+  g.title = "threat";
+  s.grids.push_back(g);
+  const Image with = r.Render(cam, s, 640, 360);
+  s.grids[0].color_bar = false;
+  const Image without = r.Render(cam, s, 640, 360);
+  long left = 0, right = 0;
+  for (int y = 0; y < 360; ++y)
+    for (int x = 0; x < 640; ++x) {
+      const bool differs = std::memcmp(with.pixel(x, y), without.pixel(x, y), 3) != 0;
+      (x < static_cast<int>(panel) ? left : right) += differs;
+    }
+  EXPECT_EQ(left, 0);
+  EXPECT_GT(right, 500);
 }
 
 }  // namespace

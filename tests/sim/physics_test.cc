@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <utility>
 
 #include "planners/rng.h"
 #include "sim/error.h"
@@ -84,6 +86,41 @@ TEST_P(PhysicsConformance, DrivesStraightAtTheCommandedSpeed) {
   EXPECT_NEAR(along, 0.5, 0.01);
   EXPECT_NEAR(-s.pose.x * std::sin(1.0) + s.pose.y * std::cos(1.0), 0.0, 0.003);
   EXPECT_NEAR(p->time_s(), 5.0, 1e-9);
+}
+
+// The wheel joint positions follow the wheels' travel: models/epuck.urdf's
+// wheels (radius 20.5 mm, 53 mm apart, axes +y) turn v t / r driving
+// straight and -+ (w L / 2) t / r turning in place. Summed from the wrapped
+// angles step by step (each step turns them far less than half a turn).
+TEST_P(PhysicsConformance, WheelAnglesFollowTheWheelTravel) {
+  WorldDef def;
+  UgvDef u;
+  u.name = "u";
+  u.urdf_path = kEpuck;
+  def.ugvs.push_back(u);
+  constexpr double kR = 0.0205, kL = 0.053;
+  for (const auto& [v, w] : {std::pair{0.1, 0.0}, std::pair{0.0, 1.0}}) {
+    auto p = MakePhysics(GetParam(), def);
+    p->SetCommand(p->ugv(0), v, w);
+    std::array<double, 2> last = p->ugv_state(p->ugv(0)).wheel_angles_rad, total{0, 0};
+    EXPECT_EQ(last[0], 0.0);
+    EXPECT_EQ(last[1], 0.0);
+    const int n = static_cast<int>(std::lround(2.0 / p->dt_s()));
+    for (int k = 0; k < n; ++k) {
+      p->Step();
+      const std::array<double, 2> now = p->ugv_state(p->ugv(0)).wheel_angles_rad;
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_LE(std::abs(now[i]), M_PI + 1e-12);
+        total[i] += std::remainder(now[i] - last[i], 2 * M_PI);
+      }
+      last = now;
+    }
+    const double left = (v - w * kL / 2) / kR * 2.0, right = (v + w * kL / 2) / kR * 2.0;
+    // Bullet: the start-up lag and slip, a few per cent.
+    const double tol = GetParam() == PhysicsBackend::kBullet ? 0.06 : 1e-6;
+    EXPECT_NEAR(total[0], left, tol * std::max(std::abs(left), 1.0)) << "v " << v << " w " << w;
+    EXPECT_NEAR(total[1], right, tol * std::max(std::abs(right), 1.0)) << "v " << v << " w " << w;
+  }
 }
 
 TEST_P(PhysicsConformance, WallStopsTheRobot) {
