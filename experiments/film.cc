@@ -141,6 +141,7 @@ render::RecorderOptions RecorderOptionsOf(const FilmSettings& s, const render::R
   o.speed = s.speed;
   o.hold_s = s.hold_s;
   o.renderer = renderer;
+  o.renderer.msaa_samples = std::max(o.renderer.msaa_samples, 4);  // 4x MSAA (docs/video.md "Speed")
   return o;
 }
 

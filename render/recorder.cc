@@ -101,18 +101,13 @@ FrameComposer::FrameComposer(Renderer& renderer, const ViewSpec& view, int width
   }
 }
 
-void FrameComposer::RenderView(bool top, const SceneState& state, int w, int h, Image* out) {
+void FrameComposer::RenderView(bool top, const SceneState& state, int w, int h, Image* out, HudLayout layout) {
   if (top) {
     float panel = -1;
     const Camera cam = renderer_.TopView(w, h, &panel);
     if (view_.kind != ViewKind::kSplit) camera_ = cam;
-    if (panel == state.hud.panel_left_px) {
-      renderer_.RenderInto(cam, state, out);
-    } else {
-      scratch_ = state;
-      scratch_.hud.panel_left_px = panel;
-      renderer_.RenderInto(cam, scratch_, out);
-    }
+    layout.panel_left_px = panel;
+    renderer_.RenderInto(cam, state, out, layout);
     return;
   }
   if (follow_ >= 0) {
@@ -121,28 +116,24 @@ void FrameComposer::RenderView(bool top, const SceneState& state, int w, int h, 
   } else {
     camera_ = renderer_.PerspectiveView(static_cast<double>(w) / h);
   }
-  renderer_.RenderInto(camera_, state, out);
+  renderer_.RenderInto(camera_, state, out, layout);
 }
 
 const Image& FrameComposer::Compose(const SceneState& state) {
   switch (view_.kind) {
-    case ViewKind::kTop: RenderView(true, state, width_, height_, &frame_); break;
+    case ViewKind::kTop: RenderView(true, state, width_, height_, &frame_, {}); break;
     case ViewKind::kPerspective:
-    case ViewKind::kChase: RenderView(false, state, width_, height_, &frame_); break;
+    case ViewKind::kChase: RenderView(false, state, width_, height_, &frame_, {}); break;
     case ViewKind::kSplit: {
       // Left: the top view with the labels and the time; right: the 3-D
       // view with the legend, status and banner.
       const int wl = width_ / 2, wr = wl;  // equal halves (one framebuffer size); an odd column joins the seam
-      SceneState left = state;
-      left.hud.legend.clear();
-      left.hud.status.clear();
-      left.hud.banner.clear();
-      for (ScalarGrid& g : left.grids) g.color_bar = false;
-      RenderView(true, left, wl, height_, &left_);
-      scratch_right_ = state;
-      scratch_right_.hud.clock = false;
-      scratch_right_.hud.note.clear();
-      RenderView(false, scratch_right_, wr, height_, &right_);
+      HudLayout left;
+      left.legend = left.status = left.banner = left.color_bars = false;
+      HudLayout right;
+      right.clock = right.note = false;
+      RenderView(true, state, wl, height_, &left_, left);
+      RenderView(false, state, wr, height_, &right_, right);
       for (int y = 0; y < height_; ++y) {
         std::memcpy(frame_.pixel(0, y), left_.pixel(0, y), static_cast<size_t>(wl) * 3);
         std::memcpy(frame_.pixel(wl, y), right_.pixel(0, y), static_cast<size_t>(wr) * 3);

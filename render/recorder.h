@@ -88,8 +88,8 @@ class FrameComposer {
 
   /// Renders `state` (its time_s drives the chase smoothing). The top view
   /// (and the top half of split) gets the side panel when there is room
-  /// (state.hud.panel_left_px is set here); the 3-D half of split gets the
-  /// legend and status, the top half the time stamp.
+  /// (its HudLayout::panel_left_px is set here); the 3-D half of split gets
+  /// the legend, status and banner, the top half the clock and the note.
   const Image& Compose(const SceneState& state);
 
   int width() const { return width_; }
@@ -99,7 +99,7 @@ class FrameComposer {
   const Camera& camera() const { return camera_; }
 
  private:
-  void RenderView(bool top, const SceneState& state, int w, int h, Image* out);
+  void RenderView(bool top, const SceneState& state, int w, int h, Image* out, HudLayout layout);
 
   Renderer& renderer_;
   ViewSpec view_;
@@ -108,7 +108,6 @@ class FrameComposer {
   ChaseFilter chase_;
   Camera camera_;
   Image frame_, left_, right_;
-  SceneState scratch_, scratch_right_;
 };
 
 struct RecorderOptions {

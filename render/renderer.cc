@@ -133,18 +133,27 @@ void main() {
 constexpr const char* kOverlayVs = R"(#version 450 core
 layout(location = 0) in vec3 a_xyz;
 layout(location = 1) in vec4 a_color;
+layout(location = 2) in vec2 a_uv;
 uniform vec2 u_size;
 out vec4 v_color;
+out vec2 v_uv;
 void main() {
   gl_Position = vec4(a_xyz.x / u_size.x * 2.0 - 1.0, 1.0 - a_xyz.y / u_size.y * 2.0, a_xyz.z, 1.0);
   v_color = a_color;
+  v_uv = a_uv;
 }
 )";
 
+// Solid where u < 0; else a glyph of the font atlas (texel units, nearest).
 constexpr const char* kOverlayFs = R"(#version 450 core
 in vec4 v_color;
+in vec2 v_uv;
+uniform sampler2D u_font;
 out vec4 o_color;
-void main() { o_color = v_color; }
+void main() {
+  if (v_uv.x >= 0.0 && texelFetch(u_font, ivec2(v_uv), 0).r < 0.5) discard;
+  o_color = v_color;
+}
 )";
 
 Rgba ThreatColor(int type) {
@@ -229,7 +238,8 @@ struct Renderer::Impl {
   struct {
     GLint vp, rect, z, tex;
   } sheet_u{};
-  GLint overlay_size = -1;
+  GLint overlay_size = -1, overlay_font = -1;
+  GLuint font_tex = 0;  // the glyphs of render/font.h side by side (internal::FontAtlas)
 
   Buffer statics, ground_quad, threat_cone, unit_quad, overlay_buf;
   std::map<std::string, RobotModel> robot_models;
@@ -242,9 +252,25 @@ struct Renderer::Impl {
   long long static_triangles = 0;
   double grid_step = 0.1;
 
+  // The frame: multisampled colour and depth (fbo_ms, when msaa_samples > 1)
+  // and single-sampled (fbo), where the overlays are drawn and which is read back.
   GLuint fbo_ms = 0, color_ms = 0, depth_ms = 0, fbo = 0, color = 0, depth = 0;
+  // The background (ground, grid lines, obstacles, threats) of the two cameras
+  // seen most recently twice in a row (split view alternates two): resolved
+  // colour and depth (ss) and, with multisampling, the samples (ms).
+  struct Background {
+    GLuint ss_fbo = 0, ss_color = 0, ss_depth = 0, ms_fbo = 0, ms_color = 0, ms_depth = 0;
+    Eigen::Matrix4d vp = Eigen::Matrix4d::Zero();
+    std::vector<char> destroyed;  // the threats' state it shows
+    float panel_left = -1;        // and the side panel's edge
+    bool valid = false;
+    long used = 0;
+  };
+  Background bg[2];
+  Eigen::Matrix4d seen[2] = {Eigen::Matrix4d::Zero(), Eigen::Matrix4d::Zero()};  // the last two frames' cameras
+  long frame_no = 0;
   int fb_w = 0, fb_h = 0, samples = 0;
-  GLuint grid_tex = 0;
+  std::vector<GLuint> grid_texs;  // one per scalar grid of the frame
   std::vector<std::uint8_t> readback, texels;
   Canvas canvas;
 
@@ -255,7 +281,8 @@ struct Renderer::Impl {
     for (Buffer* b : {&statics, &ground_quad, &threat_cone, &unit_quad, &overlay_buf}) DeleteBuffer(*b);
     for (auto& [path, m] : robot_models)
       for (RobotPartGpu& part : m.parts) DeleteBuffer(part.buffer);
-    if (grid_tex) gl.DeleteTextures(1, &grid_tex);
+    if (!grid_texs.empty()) gl.DeleteTextures(static_cast<GLsizei>(grid_texs.size()), grid_texs.data());
+    if (font_tex) gl.DeleteTextures(1, &font_tex);
     for (GLuint p : {lit, ground, sheet, overlay})
       if (p) gl.DeleteProgram(p);
   }
@@ -267,13 +294,17 @@ struct Renderer::Impl {
   }
 
   void DeleteFramebuffer() {
-    GLuint fbs[] = {fbo_ms, fbo};
-    GLuint rbs[] = {color_ms, depth_ms, color, depth};
+    std::vector<GLuint> fbs = {fbo_ms, fbo}, rbs = {color_ms, depth_ms, color, depth};
+    for (const Background& b : bg) {
+      fbs.insert(fbs.end(), {b.ss_fbo, b.ms_fbo});
+      rbs.insert(rbs.end(), {b.ss_color, b.ss_depth, b.ms_color, b.ms_depth});
+    }
     for (GLuint f : fbs)
       if (f) gl.DeleteFramebuffers(1, &f);
     for (GLuint r : rbs)
       if (r) gl.DeleteRenderbuffers(1, &r);
     fbo_ms = color_ms = depth_ms = fbo = color = depth = 0;
+    for (Background& b : bg) b = Background{};
     fb_w = fb_h = 0;
   }
 
@@ -466,15 +497,18 @@ struct Renderer::Impl {
     gl.BindBuffer(GL_ARRAY_BUFFER, overlay_buf.vbo);
     gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(CanvasVertex), reinterpret_cast<void*>(offsetof(CanvasVertex, x)));
     gl.VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(CanvasVertex), reinterpret_cast<void*>(offsetof(CanvasVertex, r)));
+    gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(CanvasVertex), reinterpret_cast<void*>(offsetof(CanvasVertex, u)));
     gl.EnableVertexAttribArray(0);
     gl.EnableVertexAttribArray(1);
-
-    gl.GenTextures(1, &grid_tex);
-    gl.BindTexture(GL_TEXTURE_2D, grid_tex);
+    gl.EnableVertexAttribArray(2);
+    const std::vector<std::uint8_t> atlas = internal::FontAtlas();
+    gl.GenTextures(1, &font_tex);
+    gl.BindTexture(GL_TEXTURE_2D, font_tex);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, internal::kFontAtlasWidth, kGlyphHeight, 0, GL_RED, GL_UNSIGNED_BYTE, atlas.data());
+
     gl.BindVertexArray(0);
     internal::CheckGlError(gl, "Renderer: building buffers for world \"" + def.name + "\"");
   }
@@ -510,11 +544,11 @@ struct Renderer::Impl {
                           std::to_string(s) + " samples is incomplete (status " + code + ")");
       }
     };
-    if (samples > 1) {
-      make(&fbo_ms, &color_ms, &depth_ms, samples);
-      make(&fbo, &color, nullptr, 0);
-    } else {
-      make(&fbo, &color, &depth, 0);
+    if (samples > 1) make(&fbo_ms, &color_ms, &depth_ms, samples);
+    make(&fbo, &color, &depth, 0);
+    for (Background& b : bg) {
+      make(&b.ss_fbo, &b.ss_color, &b.ss_depth, 0);
+      if (samples > 1) make(&b.ms_fbo, &b.ms_color, &b.ms_depth, samples);
     }
     fb_w = w;
     fb_h = h;
@@ -532,13 +566,28 @@ struct Renderer::Impl {
 
   void SetColor(GLint loc, const Rgba& c) { gl.Uniform4f(loc, c.r, c.g, c.b, c.a); }
 
-  void DrawScene(const Eigen::Matrix4f& vp, const SceneState& state) {
+  void SetDepthState() {
     gl.Enable(GL_DEPTH_TEST);
     gl.DepthFunc(GL_LEQUAL);
     gl.DepthMask(GL_TRUE);
     gl.Disable(GL_BLEND);
     gl.Disable(GL_CULL_FACE);
+  }
 
+  void UseLit(const Eigen::Matrix4f& vp) {
+    gl.UseProgram(lit);
+    gl.UniformMatrix4fv(lit_u.vp, 1, GL_FALSE, vp.data());
+    const Eigen::Vector3f light = Eigen::Vector3f(0.35f, -0.5f, 0.8f).normalized();
+    gl.Uniform3f(lit_u.light_dir, light.x(), light.y(), light.z());
+    gl.Uniform1f(lit_u.lighting, opt.lighting ? 1.0f : 0.0f);
+    SetColor(lit_u.override_color, Rgba{0, 0, 0, 0});
+    SetColor(lit_u.body_color, Rgba{0.6f, 0.6f, 0.6f, 1});
+  }
+
+  // What never changes for a camera: the ground with its grid lines, the
+  // static obstacles and the threats (their state is part of the cache key).
+  void DrawBackground(const Eigen::Matrix4f& vp) {
+    SetDepthState();
     if (opt.ground) {
       gl.UseProgram(ground);
       gl.UniformMatrix4fv(ground_u.vp, 1, GL_FALSE, vp.data());
@@ -552,49 +601,7 @@ struct Renderer::Impl {
       gl.BindVertexArray(ground_quad.vao);
       gl.DrawArrays(GL_TRIANGLES, 0, ground_quad.count);
     }
-
-    // Scalar grids lie on the ground: blended, no depth writes.
-    if (!state.grids.empty()) {
-      gl.UseProgram(sheet);
-      gl.UniformMatrix4fv(sheet_u.vp, 1, GL_FALSE, vp.data());
-      gl.Uniform1i(sheet_u.tex, 0);
-      gl.ActiveTexture(GL_TEXTURE0);
-      gl.BindTexture(GL_TEXTURE_2D, grid_tex);
-      gl.Enable(GL_BLEND);
-      gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-      gl.DepthMask(GL_FALSE);
-      gl.BindVertexArray(unit_quad.vao);
-      for (size_t i = 0; i < state.grids.size(); ++i) {
-        const ScalarGrid& g = state.grids[i];
-        const auto [lo, hi] = GridRange(g, i);
-        texels.resize(static_cast<size_t>(g.nx) * g.ny * 4);
-        for (size_t k = 0; k < g.values.size(); ++k) {
-          const double v = g.values[k];
-          const Rgba c = std::isfinite(v) ? MapColor(g.colormap, hi > lo ? (v - lo) / (hi - lo) : 0.5) : Rgba{0, 0, 0, 0};
-          const float a = std::isfinite(v) ? std::clamp(g.alpha, 0.0f, 1.0f) : 0.0f;
-          texels[4 * k + 0] = static_cast<std::uint8_t>(std::lround(c.r * 255));
-          texels[4 * k + 1] = static_cast<std::uint8_t>(std::lround(c.g * 255));
-          texels[4 * k + 2] = static_cast<std::uint8_t>(std::lround(c.b * 255));
-          texels[4 * k + 3] = static_cast<std::uint8_t>(std::lround(a * 255));
-        }
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, g.nx, g.ny, 0, GL_RGBA, GL_UNSIGNED_BYTE, texels.data());
-        gl.Uniform4f(sheet_u.rect, static_cast<float>(g.min_m.x()), static_cast<float>(g.min_m.y()),
-                     static_cast<float>(g.max_m.x()), static_cast<float>(g.max_m.y()));
-        gl.Uniform1f(sheet_u.z, static_cast<float>(g.z_m));
-        gl.DrawArrays(GL_TRIANGLES, 0, unit_quad.count);
-      }
-      gl.DepthMask(GL_TRUE);
-      gl.Disable(GL_BLEND);
-    }
-
-    gl.UseProgram(lit);
-    gl.UniformMatrix4fv(lit_u.vp, 1, GL_FALSE, vp.data());
-    const Eigen::Vector3f light = Eigen::Vector3f(0.35f, -0.5f, 0.8f).normalized();
-    gl.Uniform3f(lit_u.light_dir, light.x(), light.y(), light.z());
-    gl.Uniform1f(lit_u.lighting, opt.lighting ? 1.0f : 0.0f);
-    SetColor(lit_u.override_color, Rgba{0, 0, 0, 0});
-    SetColor(lit_u.body_color, Rgba{0.6f, 0.6f, 0.6f, 1});
+    UseLit(vp);
     if (statics.count > 0) {
       SetModel(Eigen::Isometry3d::Identity());
       gl.BindVertexArray(statics.vao);
@@ -608,6 +615,75 @@ struct Renderer::Impl {
       SetColor(lit_u.body_color, threat_destroyed[i] ? kDestroyed : ThreatColor(threats[i].type));
       gl.DrawArrays(GL_TRIANGLES, 0, threat_cone.count);
     }
+  }
+
+  // The frame's scalar grids into textures (once per frame, drawn up to twice).
+  void UploadGrids(const SceneState& state) {
+    if (grid_texs.size() < state.grids.size()) {
+      const size_t old = grid_texs.size();
+      grid_texs.resize(state.grids.size());
+      gl.GenTextures(static_cast<GLsizei>(grid_texs.size() - old), grid_texs.data() + old);
+      for (size_t i = old; i < grid_texs.size(); ++i) {
+        gl.BindTexture(GL_TEXTURE_2D, grid_texs[i]);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      }
+    }
+    for (size_t i = 0; i < state.grids.size(); ++i) {
+      const ScalarGrid& g = state.grids[i];
+      const auto [lo, hi] = GridRange(g, i);
+      texels.resize(static_cast<size_t>(g.nx) * g.ny * 4);
+      for (size_t k = 0; k < g.values.size(); ++k) {
+        const double v = g.values[k];
+        const Rgba c = std::isfinite(v) ? MapColor(g.colormap, hi > lo ? (v - lo) / (hi - lo) : 0.5) : Rgba{0, 0, 0, 0};
+        const float a = std::isfinite(v) ? std::clamp(g.alpha, 0.0f, 1.0f) : 0.0f;
+        texels[4 * k + 0] = static_cast<std::uint8_t>(std::lround(c.r * 255));
+        texels[4 * k + 1] = static_cast<std::uint8_t>(std::lround(c.g * 255));
+        texels[4 * k + 2] = static_cast<std::uint8_t>(std::lround(c.b * 255));
+        texels[4 * k + 3] = static_cast<std::uint8_t>(std::lround(a * 255));
+      }
+      gl.BindTexture(GL_TEXTURE_2D, grid_texs[i]);
+      gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, g.nx, g.ny, 0, GL_RGBA, GL_UNSIGNED_BYTE, texels.data());
+    }
+  }
+
+  // Scalar grids lie on the ground: blended, no depth writes; the
+  // obstacles' depth hides them.
+  void DrawGrids(const Eigen::Matrix4f& vp, const SceneState& state) {
+    if (state.grids.empty()) return;
+    SetDepthState();
+    gl.UseProgram(sheet);
+    gl.UniformMatrix4fv(sheet_u.vp, 1, GL_FALSE, vp.data());
+    gl.Uniform1i(sheet_u.tex, 0);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.Enable(GL_BLEND);
+    gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    gl.DepthMask(GL_FALSE);
+    // Pulled towards the camera by its depth slope: the single-sampled depth
+    // here is one sample's of the resolved background, which a sheet 1 mm
+    // above a sloping ground can miss between samples.
+    gl.Enable(GL_POLYGON_OFFSET_FILL);
+    gl.PolygonOffset(-2.0f, -4.0f);
+    gl.BindVertexArray(unit_quad.vao);
+    for (size_t i = 0; i < state.grids.size(); ++i) {
+      const ScalarGrid& g = state.grids[i];
+      gl.BindTexture(GL_TEXTURE_2D, grid_texs[i]);
+      gl.Uniform4f(sheet_u.rect, static_cast<float>(g.min_m.x()), static_cast<float>(g.min_m.y()),
+                   static_cast<float>(g.max_m.x()), static_cast<float>(g.max_m.y()));
+      gl.Uniform1f(sheet_u.z, static_cast<float>(g.z_m));
+      gl.DrawArrays(GL_TRIANGLES, 0, unit_quad.count);
+    }
+    gl.Disable(GL_POLYGON_OFFSET_FILL);
+    gl.DepthMask(GL_TRUE);
+    gl.Disable(GL_BLEND);
+  }
+
+  void DrawRobots(const Eigen::Matrix4f& vp) {
+    SetDepthState();
+    UseLit(vp);
     for (size_t i = 0; i < robots.size(); ++i) {
       const RobotInstance& r = robots[i];
       SetColor(lit_u.body_color, r.color);
@@ -628,6 +704,57 @@ struct Renderer::Impl {
       }
     }
     SetColor(lit_u.override_color, Rgba{0, 0, 0, 0});
+  }
+
+  // GL window rectangles (x, y from the bottom left, w, h) around the
+  // robots' projected visual bounds, 3 px larger, overlapping ones merged;
+  // one rectangle for the whole frame if a robot reaches behind the camera.
+  struct WinRect {
+    int x0, y0, x1, y1;
+  };
+  std::vector<WinRect> RobotRects(const Eigen::Matrix4d& vp, int w, int h) const {
+    std::vector<WinRect> rects;
+    for (size_t i = 0; i < robots.size(); ++i) {
+      const Eigen::AlignedBox3d& b = robots[i].model->bounds;
+      if (b.isEmpty()) continue;
+      // Wheels and gimbals turn inside the sphere around the box.
+      const Eigen::Vector3d c = robot_pose[i] * b.center();
+      const double r = 0.5 * b.sizes().norm();
+      double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+      bool behind = false;
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d p = c + r * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
+        const Eigen::Vector4d q = vp * p.homogeneous();
+        if (!(q.w() > 1e-6)) {
+          behind = true;
+          break;
+        }
+        const double x = (q.x() / q.w() + 1) / 2 * w, y = (q.y() / q.w() + 1) / 2 * h;
+        x0 = std::min(x0, x);
+        y0 = std::min(y0, y);
+        x1 = std::max(x1, x);
+        y1 = std::max(y1, y);
+      }
+      if (behind) return {{0, 0, w, h}};
+      WinRect rr{std::max(0, static_cast<int>(std::floor(x0)) - 3), std::max(0, static_cast<int>(std::floor(y0)) - 3),
+                 std::min(w, static_cast<int>(std::ceil(x1)) + 3), std::min(h, static_cast<int>(std::ceil(y1)) + 3)};
+      if (rr.x1 > rr.x0 && rr.y1 > rr.y0) rects.push_back(rr);
+    }
+    // Merge overlapping rectangles until none overlap.
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (size_t i = 0; i < rects.size() && !merged; ++i)
+        for (size_t j = i + 1; j < rects.size() && !merged; ++j) {
+          WinRect& a = rects[i];
+          const WinRect& b = rects[j];
+          if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) {
+            a = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+            rects.erase(rects.begin() + static_cast<long>(j));
+            merged = true;
+          }
+        }
+    }
+    return rects;
   }
 
   std::pair<double, double> GridRange(const ScalarGrid& g, size_t i) const {
@@ -742,17 +869,36 @@ struct Renderer::Impl {
     const size_t n = pts.size();
     const size_t segments = closed ? n : (n > 0 ? n - 1 : 0);
     constexpr double kEps = 1e-6;
+    // Points closer than 0.75 px to the last one kept are dropped (a trail
+    // sampled every control period crowds them), except a piece's last.
+    bool pending = false;
+    Eigen::Vector2f pending_xy;
+    float pending_z = 0;
     auto push = [&](const Eigen::Vector3d& p) {
       Piece& piece = pieces.back();
       const Eigen::Vector2f s = pr.Screen(pr.Clip(p));
-      if (!piece.xy.empty() && (piece.xy.back() - s).norm() <= 1e-3f) return;
+      if (!piece.xy.empty() && (piece.xy.back() - s).norm() <= 0.75f) {
+        pending = true;
+        pending_xy = s;
+        pending_z = pr.Depth(p);
+        return;
+      }
+      pending = false;
       piece.xy.push_back(s);
       piece.z.push_back(pr.Depth(p));
+    };
+    auto finish = [&]() {
+      if (pending && !pieces.back().xy.empty() && (pieces.back().xy.back() - pending_xy).norm() > 1e-3f) {
+        pieces.back().xy.push_back(pending_xy);
+        pieces.back().z.push_back(pending_z);
+      }
+      pending = false;
     };
     for (size_t i = 0; i < segments; ++i) {
       Eigen::Vector3d pa = pts[i], pb = pts[(i + 1) % n];
       const double wa = pr.Clip(pa).w(), wb = pr.Clip(pb).w();
       if (wa <= kEps && wb <= kEps) {
+        finish();
         if (!pieces.back().xy.empty()) pieces.emplace_back();
         continue;
       }
@@ -765,11 +911,18 @@ struct Renderer::Impl {
         pb = pa + (kEps * 2 - wa) / (wb - wa) * (pb - pa);
         cut_end = true;
       }
-      if (cut_start && !pieces.back().xy.empty()) pieces.emplace_back();
+      if (cut_start) {
+        finish();
+        if (!pieces.back().xy.empty()) pieces.emplace_back();
+      }
       push(pa);
       push(pb);
-      if (cut_end) pieces.emplace_back();
+      if (cut_end) {
+        finish();
+        pieces.emplace_back();
+      }
     }
+    finish();
     if (n == 1) {
       Eigen::Vector2f s;
       if (pr.Project(pts[0], &s)) {
@@ -789,6 +942,7 @@ struct Renderer::Impl {
   int frame_w = 1, frame_h = 1;
   float map_right = 1;     // right edge of the view (the side panel's left edge)
   float panel_bottom = 0;  // bottom of the side panel's contents
+  float panel_left = -1;   // the side panel's left edge this frame (-1: none)
 
   using Box = internal::LabelBox;
   using Disc2 = internal::KeepClear;
@@ -904,11 +1058,18 @@ struct Renderer::Impl {
     }
   }
 
-  void DrawMarker(const Projector& pr, const Marker& m, int hud) {
+  // A marker: its shape if `draw`; its disc (kept clear of labels) and its
+  // label's request if `label`.
+  void DrawMarker(const Projector& pr, const Marker& m, int hud, bool draw = true, bool label = true) {
     Eigen::Vector2f s;
     if (!pr.Project(m.p_m, &s)) return;
     const float r = std::max(1.0f, m.size_px / 2);
-    keep_clear.push_back({s, r + 1});
+    if (label) {
+      keep_clear.push_back({s, r + 1});
+      if (!m.label.empty())
+        label_requests.push_back({s, r + 2, m.label, hud, Rgba{0.05f, 0.05f, 0.05f, 1}, true, std::nullopt, -1});
+    }
+    if (!draw) return;
     canvas.SetDepth(pr.Depth(m.p_m));
     DrawShape(s, m.shape, r, m.color, m.filled, Rgba{0.05f, 0.05f, 0.05f, m.color.a});
     if (m.heading_rad && std::isfinite(*m.heading_rad)) {
@@ -916,8 +1077,6 @@ struct Renderer::Impl {
       if (ScreenDirection(pr, m.p_m, *m.heading_rad, &dir))
         canvas.Arrow(s, dir, std::max(2.2f * r, 12.0f), std::max(1.5f, r / 4), Rgba{0.05f, 0.05f, 0.05f, m.color.a});
     }
-    if (!m.label.empty())
-      label_requests.push_back({s, r + 2, m.label, hud, Rgba{0.05f, 0.05f, 0.05f, 1}, true, std::nullopt, -1});
   }
 
   // Screen direction of the world heading at p (unit), false if degenerate.
@@ -1032,22 +1191,56 @@ struct Renderer::Impl {
     if (!g.title.empty()) canvas.Text(x0, y0 - 11.0f * hud, g.title, hud, ink);
   }
 
-  void DrawHud(const Camera& camera, const SceneState& state, int hud) {
+  static float PanelLeft(const SceneState& state, const HudLayout& layout) {
+    return std::isnan(layout.panel_left_px) ? state.hud.panel_left_px : layout.panel_left_px;
+  }
+
+  // The side panel's background and the scale bar.
+  void DrawFixedHud(const Camera& camera, int hud) {
     const int w = frame_w, h = frame_h;
     const Rgba ink{0.05f, 0.05f, 0.05f, 1};
-    const Hud& H = state.hud;
+    canvas.SetDepth(-1.0f);
+    if (panel_left >= 0) {
+      const float x0 = panel_left;
+      canvas.Rect(x0, 0, static_cast<float>(w), static_cast<float>(h), Rgba{0.97f, 0.97f, 0.96f, 1});
+      canvas.Rect(x0, 0, x0 + std::max(1.0f, 0.5f * hud), static_cast<float>(h), Rgba{0.55f, 0.55f, 0.55f, 1});
+    }
+    if (opt.scale_bar && camera.projection == ProjectionKind::kOrthographic) {
+      const double mpp = MetresPerPixel(camera, w, h);
+      const double length_m = NiceStep(0.22 * map_right * mpp);
+      const float length_px = static_cast<float>(length_m / mpp);
+      const float x0 = map_right - 12.0f * hud - length_px, y = static_cast<float>(h) - 10.0f * hud;
+      char buf[32];
+      if (length_m < 1) std::snprintf(buf, sizeof buf, "%g cm", length_m * 100);
+      else std::snprintf(buf, sizeof buf, "%g m", length_m);
+      canvas.Rect(x0 - 4.0f * hud, y - 16.0f * hud, x0 + length_px + 4.0f * hud, y + 4.0f * hud, Rgba{1, 1, 1, 0.7f});
+      canvas.Rect(x0, y - 2.0f * hud, x0 + length_px, y, ink);
+      canvas.Rect(x0, y - 6.0f * hud, x0 + 1.5f * hud, y, ink);
+      canvas.Rect(x0 + length_px - 1.5f * hud, y - 6.0f * hud, x0 + length_px, y, ink);
+      canvas.Text(x0 + length_px / 2 - TextSize(buf, hud)[0] / 2.0f, y - 14.0f * hud, buf, hud, ink);
+    }
+  }
+
+  // The clock, note, legend, status, colour bars and banner, as `layout` lets them.
+  void DrawHud(const SceneState& state, const HudLayout& layout, int hud) {
+    const int w = frame_w, h = frame_h;
+    const Rgba ink{0.05f, 0.05f, 0.05f, 1};
+    Hud H = state.hud;  // small: texts and lists
+    if (!layout.clock) H.clock = false;
+    if (!layout.note) H.note.clear();
+    if (!layout.legend) H.legend.clear();
+    if (!layout.status) H.status.clear();
+    if (!layout.banner) H.banner.clear();
+    H.panel_left_px = panel_left;
+    auto bar = [&](const ScalarGrid& g) { return layout.color_bars && g.color_bar; };
     canvas.SetDepth(-1.0f);
     char clock[48] = "";
     if (H.clock && std::isfinite(state.time_s)) std::snprintf(clock, sizeof clock, "t = %.2f s", state.time_s);
     const int big = hud + (w >= 900 ? 1 : 0);
-    size_t bars = 0;
-    for (const ScalarGrid& g : state.grids) bars += g.color_bar;
 
     if (H.panel_left_px >= 0) {
       // The side panel: clock, note, legend, status, colour bars, top down.
       const float x0 = H.panel_left_px, pad = 10.0f * hud;
-      canvas.Rect(x0, 0, static_cast<float>(w), static_cast<float>(h), Rgba{0.97f, 0.97f, 0.96f, 1});
-      canvas.Rect(x0, 0, x0 + std::max(1.0f, 0.5f * hud), static_cast<float>(h), Rgba{0.55f, 0.55f, 0.55f, 1});
       float y = pad;
       const float x = x0 + pad;
       if (clock[0]) {
@@ -1067,7 +1260,7 @@ struct Renderer::Impl {
         y += DrawStatus(H.status, x, y, hud);
       }
       for (size_t i = 0; i < state.grids.size(); ++i) {
-        if (!state.grids[i].color_bar) continue;
+        if (!bar(state.grids[i])) continue;
         y += 0.8f * pad + 11.0f * hud;
         const float bar_h = 10.0f * hud;
         DrawColorBar(state.grids[i], i, x, y, static_cast<float>(w) - pad, y + bar_h, false, hud);
@@ -1107,7 +1300,7 @@ struct Renderer::Impl {
       float right = static_cast<float>(w) - 8.0f * hud;
       for (size_t i = 0; i < state.grids.size(); ++i) {
         const ScalarGrid& g = state.grids[i];
-        if (!g.color_bar) continue;
+        if (!bar(g)) continue;
         const auto [lo, hi] = GridRange(g, i);
         const int label_w = std::max(TextSize(FormatNumber(hi), hud)[0], TextSize(FormatNumber(lo), hud)[0]);
         const float bar_w = 12.0f * hud;
@@ -1154,30 +1347,26 @@ struct Renderer::Impl {
       for (size_t i = 0; i < H.banner.size(); ++i) canvas.Text(box.x0 + pad, box.y0 + pad + i * line, H.banner[i], s, ink);
     }
 
-    if (opt.scale_bar && camera.projection == ProjectionKind::kOrthographic) {
-      const double mpp = MetresPerPixel(camera, w, h);
-      const double length_m = NiceStep(0.22 * map_right * mpp);
-      const float length_px = static_cast<float>(length_m / mpp);
-      const float x0 = map_right - 12.0f * hud - length_px, y = static_cast<float>(h) - 10.0f * hud;
-      char buf[32];
-      if (length_m < 1) std::snprintf(buf, sizeof buf, "%g cm", length_m * 100);
-      else std::snprintf(buf, sizeof buf, "%g m", length_m);
-      canvas.Rect(x0 - 4.0f * hud, y - 16.0f * hud, x0 + length_px + 4.0f * hud, y + 4.0f * hud, Rgba{1, 1, 1, 0.7f});
-      canvas.Rect(x0, y - 2.0f * hud, x0 + length_px, y, ink);
-      canvas.Rect(x0, y - 6.0f * hud, x0 + 1.5f * hud, y, ink);
-      canvas.Rect(x0 + length_px - 1.5f * hud, y - 6.0f * hud, x0 + length_px, y, ink);
-      canvas.Text(x0 + length_px / 2 - TextSize(buf, hud)[0] / 2.0f, y - 14.0f * hud, buf, hud, ink);
-    }
   }
 
   // ---- all overlays ------------------------------------------------------------------
 
-  void DrawOverlays(const Camera& camera, const Projector& pr, const SceneState& state) {
+  // The overlays in two passes. kStatic: what only the camera, the frame's
+  // layout and the threats' state decide (arena outline, attack ranges, UAV
+  // routes, fixed mission markers, crossed-out threats, the scale bar, the
+  // side panel's background), drawn with the cached background. kDynamic:
+  // the rest, the labels and the HUD, every frame.
+  enum class Pass { kStatic, kDynamic };
+
+  void DrawOverlays(const Camera& camera, const Projector& pr, const SceneState& state, const HudLayout& layout,
+                    Pass pass) {
     canvas.Clear();
+    const bool fixed = pass == Pass::kStatic, moving = pass == Pass::kDynamic;
     const int w = pr.w, h = pr.h;
     frame_w = w;
     frame_h = h;
-    map_right = state.hud.panel_left_px >= 0 ? std::min(state.hud.panel_left_px, static_cast<float>(w)) : w;
+    panel_left = PanelLeft(state, layout);
+    map_right = panel_left >= 0 ? std::min(panel_left, static_cast<float>(w)) : w;
     placed.clear();
     keep_clear.clear();
     hud_boxes.clear();
@@ -1187,7 +1376,7 @@ struct Renderer::Impl {
 
     // Robots on screen first: labels keep clear of them.
     robot_screen.assign(robots.size(), Disc2{Eigen::Vector2f::Zero(), -1});
-    for (size_t i = 0; i < robots.size(); ++i) {
+    for (size_t i = 0; i < robots.size() && moving; ++i) {
       const Eigen::Vector3d p = robot_pose[i].translation();
       Eigen::Vector2f s;
       if (!pr.Project(p, &s)) continue;
@@ -1198,7 +1387,7 @@ struct Renderer::Impl {
         label_requests.push_back({s, robot_screen[i].r, robots[i].name, hud, ink, true, std::nullopt, -1});
     }
 
-    if (opt.arena_outline) {
+    if (opt.arena_outline && fixed) {
       const Eigen::Vector2d lo = world.arena_min_m, hi = world.arena_max_m;
       const std::vector<Eigen::Vector3d> rect = {{lo.x(), lo.y(), 0}, {hi.x(), lo.y(), 0}, {hi.x(), hi.y(), 0}, {lo.x(), hi.y(), 0}};
       DrawPieces(ProjectPolyline(pr, rect, true), 1.5f * hud, Rgba{0.3f, 0.3f, 0.32f, 0.9f}, true, false);
@@ -1226,17 +1415,15 @@ struct Renderer::Impl {
             all = pr.Project(pts[k], &s[k]);
             z[k] = pr.Depth(pts[k]);
           }
-          if (all)
-            for (size_t k = 0; k < pts.size(); ++k) {
-              const size_t k1 = (k + 1) % pts.size();
-              canvas.SetDepth(zc);
-              canvas.Triangle(sc, s[k], s[k1], *c.fill);
-            }
+          if (all) {
+            canvas.SetDepth(zc);
+            canvas.ConvexPolygon(s, *c.fill);
+          }
         }
       }
       DrawPieces(ProjectPolyline(pr, pts, true), c.width_px, c.color, true, false);
     };
-    if (opt.threat_ranges)
+    if (opt.threat_ranges && fixed)
       for (size_t i = 0; i < threats.size(); ++i) {
         if (!(threats[i].range_m > 0)) continue;
         Circle c;
@@ -1248,9 +1435,10 @@ struct Renderer::Impl {
         c.width_px = 1.5f * hud;
         draw_circle(c);
       }
-    for (const Circle& c : state.circles) draw_circle(c);
+    if (moving)
+      for (const Circle& c : state.circles) draw_circle(c);
 
-    if (opt.uav_routes)
+    if (opt.uav_routes && fixed)
       for (const auto& u : world.uavs) {
         if (u.waypoints_m.size() < 2) continue;
         std::vector<Eigen::Vector3d> pts;
@@ -1259,7 +1447,7 @@ struct Renderer::Impl {
         const Rgba c = k >= 0 ? robots[k].color : RobotTypeColor(u.type);
         DrawPieces(ProjectPolyline(pr, pts, u.loop), 1.2f * hud, WithAlpha(c, 0.7f), u.loop, true);
       }
-    for (size_t i = 0; i < state.polylines.size(); ++i) {
+    for (size_t i = 0; i < state.polylines.size() && moving; ++i) {
       const Polyline& l = state.polylines[i];
       for (const auto& p : l.points_m)
         if (!p.allFinite())
@@ -1278,7 +1466,7 @@ struct Renderer::Impl {
         k.filled = false;
         k.size_px = size * 2;
         k.label = "start";
-        DrawMarker(pr, k, hud);
+        DrawMarker(pr, k, hud, fixed, moving);
       }
       if (m.goal_m) {
         Marker k;
@@ -1290,7 +1478,7 @@ struct Renderer::Impl {
         k.label = "goal";
         for (const auto& r : m.rendezvous)  // a target at the goal names it already
           if ((r.position_m - *m.goal_m).norm() < 1e-6 && r.velocity_mps.norm() == 0) k.label.clear();
-        DrawMarker(pr, k, hud);
+        DrawMarker(pr, k, hud, fixed, moving);
       }
       const double t = std::isfinite(state.time_s) ? state.time_s : 0.0;
       for (const auto& r : m.rendezvous) {
@@ -1304,10 +1492,12 @@ struct Renderer::Impl {
         for (const auto& a : m.arrivals)  // desired arrival heading, if any
           if (a.target == r.name && a.heading_rad && !k.heading_rad) k.heading_rad = *a.heading_rad;
         k.label = r.name;
-        DrawMarker(pr, k, hud);
+        const bool still = r.velocity_mps.norm() == 0;  // a moving target moves with the frames
+        DrawMarker(pr, k, hud, still ? fixed : moving, moving);
       }
     }
     for (const Marker& m : state.markers) {
+      if (!moving) break;
       if (!m.p_m.allFinite()) throw RenderError("Renderer: SceneState.markers: non-finite position");
       DrawMarker(pr, m, hud);
     }
@@ -1320,7 +1510,7 @@ struct Renderer::Impl {
       k.shape = MarkerShape::kCross;
       k.color = Rgba{0.1f, 0.1f, 0.1f, 0.9f};
       k.size_px = 10.0f * hud;
-      DrawMarker(pr, k, hud);
+      DrawMarker(pr, k, hud, fixed, false);
     }
     for (size_t i = 0; i < robots.size(); ++i) {
       if (robot_screen[i].r < 0) continue;
@@ -1348,6 +1538,7 @@ struct Renderer::Impl {
       }
     }
     for (const Label& l : state.labels) {
+      if (!moving) break;
       Eigen::Vector2f s;
       if (!l.p_m.allFinite()) throw RenderError("Renderer: SceneState.labels: non-finite position");
       if (!pr.Project(l.p_m, &s)) continue;
@@ -1355,8 +1546,12 @@ struct Renderer::Impl {
                                 l.text, std::max(1, l.scale), l.color, l.background, Eigen::Vector2f(s + l.offset_px), -1});
     }
     // Labels after every shape (over them, placed among them), then the HUD.
-    PlaceLabels();
-    DrawHud(camera, state, hud);
+    if (moving) {
+      PlaceLabels();
+      DrawHud(state, layout, hud);
+    } else {
+      DrawFixedHud(camera, hud);
+    }
 
     if (canvas.vertices().empty()) return;
     if (pr.depth_test) {
@@ -1370,6 +1565,10 @@ struct Renderer::Impl {
     gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     gl.UseProgram(overlay);
     gl.Uniform2f(overlay_size, static_cast<float>(w), static_cast<float>(h));
+    gl.Uniform1i(overlay_font, 1);
+    gl.ActiveTexture(GL_TEXTURE1);
+    gl.BindTexture(GL_TEXTURE_2D, font_tex);
+    gl.ActiveTexture(GL_TEXTURE0);
     gl.BindVertexArray(overlay_buf.vao);
     gl.BindBuffer(GL_ARRAY_BUFFER, overlay_buf.vbo);
     const auto& v = canvas.vertices();
@@ -1387,7 +1586,25 @@ struct Renderer::Impl {
     return 1.0 / (MetresPerPixel(camera, pr.w, pr.h) * depth);
   }
 
-  void Render(const Camera& camera, const SceneState& state, Image* out) {
+  static bool pr_depth_needed(const Camera& camera, const SceneState& state) {
+    return camera.projection == ProjectionKind::kPerspective || !state.grids.empty();
+  }
+
+  void Blit(GLuint from, GLuint to, const WinRect& r, GLbitfield what) {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, from);
+    gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, to);
+    gl.BlitFramebuffer(r.x0, r.y0, r.x1, r.y1, r.x0, r.y0, r.x1, r.y1, what, GL_NEAREST);
+  }
+
+  // One frame. The background of a camera that stays is drawn once and
+  // copied afterwards. With multisampling only what moves in 3-D (robots,
+  // and the grids under them) is drawn multisampled, inside rectangles
+  // around the robots that are resolved into the single-sampled frame; the
+  // grids elsewhere and the overlays (anti-aliased by the canvas) are drawn
+  // single-sampled. Multisample resolves cost llvmpipe about as much as
+  // drawing the whole frame, so resolving only the robots' rectangles is
+  // what makes 4x MSAA affordable (docs/video.md "Speed").
+  void Render(const Camera& camera, const SceneState& state, Image* out, const HudLayout& layout) {
     const int w = out->width, h = out->height;
     if (w < 1 || h < 1 || w > 16384 || h > 16384 || out->rgb.size() != static_cast<size_t>(w) * h * 3)
       throw RenderError("Renderer::Render: bad image size " + std::to_string(w) + "x" + std::to_string(h));
@@ -1397,22 +1614,83 @@ struct Renderer::Impl {
     EnsureFramebuffer(w, h);
     const Eigen::Matrix4d vp = ProjectionMatrix(camera, w, h) * ViewMatrix(camera);
     const Eigen::Matrix4f vpf = vp.cast<float>();
-    gl.BindFramebuffer(GL_FRAMEBUFFER, samples > 1 ? fbo_ms : fbo);
+    const bool ms = samples > 1;
+    const WinRect all{0, 0, w, h};
+    const GLbitfield both = GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT;
+    // The single-sampled depth serves the robots drawn there (no MSAA), the
+    // grids and the depth-tested overlays; a multisampled map without grids
+    // needs only the colour.
+    const GLbitfield frame_bits = !ms || pr_depth_needed(camera, state) ? both : GL_COLOR_BUFFER_BIT;
     gl.Viewport(0, 0, w, h);
-    gl.ClearColor(opt.background.r, opt.background.g, opt.background.b, 1);
-    gl.ClearDepth(1.0);
-    gl.DepthMask(GL_TRUE);
-    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    DrawScene(vpf, state);
+    gl.Disable(GL_SCISSOR_TEST);
+
+    // The background: from the cache, or drawn (and cached if the camera stays).
+    const float panel = PanelLeft(state, layout);
     Projector pr{vp, w, h};
     pr.depth_test = camera.projection == ProjectionKind::kPerspective;
     pr.eye = camera.X_WE.translation();
-    DrawOverlays(camera, pr, state);
-    if (samples > 1) {
-      gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms);
-      gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
-      gl.BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    int slot = -1;
+    for (int i = 0; i < 2; ++i)
+      if (bg[i].valid && bg[i].vp == vp && bg[i].destroyed == threat_destroyed && bg[i].panel_left == panel) slot = i;
+    bool ms_holds_background = false;  // fbo_ms holds exactly the background
+    if (slot >= 0) {
+      Blit(bg[slot].ss_fbo, fbo, all, frame_bits);
+      bg[slot].used = frame_no;
+    } else {
+      gl.BindFramebuffer(GL_FRAMEBUFFER, ms ? fbo_ms : fbo);
+      gl.ClearColor(opt.background.r, opt.background.g, opt.background.b, 1);
+      gl.ClearDepth(1.0);
+      gl.DepthMask(GL_TRUE);
+      gl.Clear(both);
+      DrawBackground(vpf);
+      DrawOverlays(camera, pr, state, layout, Pass::kStatic);
+      if (ms) {
+        Blit(fbo_ms, fbo, all, both);  // resolve: colour averaged, depth of one sample
+        ms_holds_background = true;
+      }
+      if (seen[0] == vp || seen[1] == vp) {  // a camera that stays: keep its background
+        const int k = bg[0].used <= bg[1].used ? 0 : 1;
+        Background& b = bg[k];
+        Blit(fbo, b.ss_fbo, all, both);
+        if (ms) Blit(fbo_ms, b.ms_fbo, all, both);
+        b.vp = vp;
+        b.destroyed = threat_destroyed;
+        b.panel_left = panel;
+        b.valid = true;
+        b.used = frame_no;
+        slot = k;
+      }
     }
+    seen[frame_no % 2] = vp;
+    ++frame_no;
+
+    UploadGrids(state);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    DrawGrids(vpf, state);
+    if (!ms) {
+      DrawRobots(vpf);
+    } else {
+      // Robots multisampled inside their rectangles, over the background's
+      // samples and the grids, then resolved into the frame. The resolves
+      // come last: llvmpipe finishes the pending drawing once, at the first.
+      const std::vector<WinRect> rects = RobotRects(vp, w, h);
+      if (!ms_holds_background)
+        for (const WinRect& r : rects) Blit(bg[slot].ms_fbo, fbo_ms, r, both);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_ms);
+      if (!state.grids.empty()) {
+        gl.Enable(GL_SCISSOR_TEST);
+        for (const WinRect& r : rects) {
+          gl.Scissor(r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0);
+          DrawGrids(vpf, state);
+        }
+        gl.Disable(GL_SCISSOR_TEST);
+      }
+      DrawRobots(vpf);  // each robot lies inside its rectangle
+      for (const WinRect& r : rects) Blit(fbo_ms, fbo, r, frame_bits);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    }
+
+    DrawOverlays(camera, pr, state, layout, Pass::kDynamic);
     gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
     gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
     readback.resize(static_cast<size_t>(w) * h * 4);
@@ -1459,6 +1737,7 @@ Renderer::Renderer(const sim::Model& world, const RendererOptions& options, std:
   m.sheet_u = {gl.GetUniformLocation(m.sheet, "u_vp"), gl.GetUniformLocation(m.sheet, "u_rect"),
                gl.GetUniformLocation(m.sheet, "u_z"), gl.GetUniformLocation(m.sheet, "u_tex")};
   m.overlay_size = gl.GetUniformLocation(m.overlay, "u_size");
+  m.overlay_font = gl.GetUniformLocation(m.overlay, "u_font");
   m.Build(world);
 }
 
@@ -1466,13 +1745,17 @@ Renderer::~Renderer() = default;
 
 Image Renderer::Render(const Camera& camera, const SceneState& state, int width, int height) {
   Image image(width, height);
-  impl_->Render(camera, state, &image);
+  impl_->Render(camera, state, &image, HudLayout{});
   return image;
 }
 
 void Renderer::RenderInto(const Camera& camera, const SceneState& state, Image* out) {
+  RenderInto(camera, state, out, HudLayout{});
+}
+
+void Renderer::RenderInto(const Camera& camera, const SceneState& state, Image* out, const HudLayout& layout) {
   if (!out) throw RenderError("Renderer::RenderInto: null image");
-  impl_->Render(camera, state, out);
+  impl_->Render(camera, state, out, layout);
 }
 
 Camera Renderer::TopView(double margin) const {

@@ -22,6 +22,7 @@
 /// around their anchor, avoiding robots and labels placed before them.
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <memory>
 
 #include "render/camera.h"
@@ -34,9 +35,9 @@
 namespace mrsim::render {
 
 struct RendererOptions {
-  /// Multisample anti-aliasing samples (0 or 1: none; clamped to
-  /// GL_MAX_SAMPLES). 4 looks better for stills but costs about 3x the frame
-  /// time on llvmpipe, so frames for videos default to none.
+  /// Multisample anti-aliasing samples of the 3-D scene (0 or 1: none;
+  /// clamped to GL_MAX_SAMPLES). The overlays are anti-aliased by themselves.
+  /// Videos and stills of the filming commands use 4 (docs/video.md "Speed").
   int msaa_samples = 0;
   Rgba background{0.93f, 0.94f, 0.96f, 1};
   bool lighting = true;        ///< Directional light + ambient; false: flat colours.
@@ -51,6 +52,15 @@ struct RendererOptions {
   bool threat_ranges = true;   ///< Threat attack-range circles (EngagementDef).
   bool mission = true;         ///< Start, goal and rendezvous markers (MissionDef).
   bool uav_routes = true;      ///< Dashed UAV waypoint routes.
+};
+
+/// What of a state's HUD a frame shows and where, for views that split it
+/// (render/recorder.h): the state stays as it is.
+struct HudLayout {
+  /// The side panel's left edge [px]; NaN: the state's hud.panel_left_px.
+  float panel_left_px = std::numeric_limits<float>::quiet_NaN();
+  bool clock = true, note = true, legend = true, status = true, banner = true;
+  bool color_bars = true;  ///< The grids' colour bars (ScalarGrid::color_bar).
 };
 
 class Renderer {
@@ -73,6 +83,8 @@ class Renderer {
   Image Render(const Camera& camera, const SceneState& state, int width, int height);
   /// As Render, reusing `out`'s buffer; out->width and out->height give the size.
   void RenderInto(const Camera& camera, const SceneState& state, Image* out);
+  /// As above with the HUD laid out by `layout`.
+  void RenderInto(const Camera& camera, const SceneState& state, Image* out, const HudLayout& layout);
 
   /// The orthographic top-down camera over the arena and all obstacles.
   Camera TopView(double margin = 0.03) const;

@@ -1,7 +1,9 @@
-// Rendering benchmarks. Goals: urban_mesh with 6 robots at
-// >= 200 frames/s at 320x240 and >= 60 at 640x480 (reference: PyBullet's CPU
-// TinyRenderer ~374 frames/s at 100x100). Counter fps = frames per wall
-// second (llvmpipe renders on worker threads, so wall time, not CPU time).
+// Rendering benchmarks: urban_mesh with 6 robots, every view of
+// render::FrameComposer with 4x MSAA. Goals: the top view >= 200 frames/s
+// at 320x240 and >= 150 at 640x480, split >= 60 at 1280x720 (reference:
+// PyBullet's CPU TinyRenderer ~374 frames/s at 100x100). Counter fps =
+// frames per wall second (llvmpipe renders on worker threads, so wall time,
+// not CPU time). docs/video.md has the figures.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -55,20 +57,27 @@ render::SceneState Frame(const sim::WorldDef& def, int i) {
   return s;
 }
 
-void Render(benchmark::State& state, bool top, int msaa) {
+// Frames of `view` at range(0) x range(1) through render::FrameComposer, as
+// the filming commands make them (legend and status in the HUD).
+void RenderView(benchmark::State& state, const char* view, int msaa) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   const sim::WorldDef def = SixRobots();
   render::RendererOptions o;
   o.msaa_samples = msaa;
   render::Renderer r(def, o);
-  const render::Camera cam = top ? r.TopView() : r.PerspectiveView(static_cast<double>(w) / h);
-  render::Image image(w, h);
+  render::FrameComposer composer(r, render::ParseViewSpec(view), w, h);
   std::vector<render::SceneState> frames;
-  for (int i = 0; i < 16; ++i) frames.push_back(Frame(def, i));
-  for (int i = 0; i < 3; ++i) r.RenderInto(cam, frames[0], &image);  // warm-up (shader compile, FBO)
+  for (int i = 0; i < 16; ++i) {
+    frames.push_back(Frame(def, i));
+    frames.back().hud.legend = {{"planned path", {0.3f, 0.3f, 0.3f, 1}, render::LegendSymbol::kDashedLine},
+                                {"executed path", {0.3f, 0.3f, 0.3f, 1}, render::LegendSymbol::kLine}};
+    for (size_t k = 0; k < def.ugvs.size(); ++k)
+      frames.back().hud.status.push_back({def.ugvs[k].name + "  t_d 19.5 s: 11.5 s to go", render::RobotColor(static_cast<int>(k))});
+  }
+  for (int i = 0; i < 3; ++i) composer.Compose(frames[0]);  // warm-up (shader compile, FBO)
   size_t i = 0;
   for (auto _ : state) {
-    r.RenderInto(cam, frames[i++ & 15], &image);
+    const render::Image& image = composer.Compose(frames[i++ & 15]);
     benchmark::DoNotOptimize(image.rgb.data());
   }
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -76,13 +85,18 @@ void Render(benchmark::State& state, bool top, int msaa) {
   state.counters["static_tris"] = static_cast<double>(r.static_triangle_count());
 }
 
-void BM_RenderTop(benchmark::State& state) { Render(state, true, 4); }
-void BM_RenderPerspective(benchmark::State& state) { Render(state, false, 4); }
-void BM_RenderTopNoMsaa(benchmark::State& state) { Render(state, true, 0); }
-void BM_RenderPerspectiveNoMsaa(benchmark::State& state) { Render(state, false, 0); }
+// 4x MSAA, as videos and stills are made.
+void BM_RenderTop(benchmark::State& state) { RenderView(state, "top", 4); }
+void BM_RenderPerspective(benchmark::State& state) { RenderView(state, "perspective", 4); }
+void BM_RenderChase(benchmark::State& state) { RenderView(state, "chase:ugv1", 4); }
+void BM_RenderSplit(benchmark::State& state) { RenderView(state, "split", 4); }
+void BM_RenderTopNoMsaa(benchmark::State& state) { RenderView(state, "top", 0); }
+void BM_RenderPerspectiveNoMsaa(benchmark::State& state) { RenderView(state, "perspective", 0); }
 #define MRSIM_SIZES ->Args({320, 240})->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime()
 BENCHMARK(BM_RenderTop)->Name("RenderTop") MRSIM_SIZES;
 BENCHMARK(BM_RenderPerspective)->Name("RenderPerspective") MRSIM_SIZES;
+BENCHMARK(BM_RenderChase)->Name("RenderChase") MRSIM_SIZES;
+BENCHMARK(BM_RenderSplit)->Name("RenderSplit") MRSIM_SIZES;
 BENCHMARK(BM_RenderTopNoMsaa)->Name("RenderTopNoMsaa") MRSIM_SIZES;
 BENCHMARK(BM_RenderPerspectiveNoMsaa)->Name("RenderPerspectiveNoMsaa") MRSIM_SIZES;
 #undef MRSIM_SIZES
@@ -113,7 +127,7 @@ void BM_EncodeVideo(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeVideo)->Name("EncodeVideo")->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Render + encode, as `mrsim run --video` will do (top view, 640 x 480).
+// Render + encode, as `mrsim run --video` does (top view, 1280 x 720, 60 frames).
 void BM_RecordEpisode(benchmark::State& state) {
   if (render::FindFfmpeg().empty()) {
     state.SkipWithError("ffmpeg not installed");

@@ -16,6 +16,7 @@ namespace mrsim::render::internal {
   X(PFNGLGETERRORPROC, GetError)                                       \
   X(PFNGLGETINTEGERVPROC, GetIntegerv)                                 \
   X(PFNGLVIEWPORTPROC, Viewport)                                       \
+  X(PFNGLSCISSORPROC, Scissor)                                         \
   X(PFNGLCLEARCOLORPROC, ClearColor)                                   \
   X(PFNGLCLEARDEPTHPROC, ClearDepth)                                   \
   X(PFNGLCLEARPROC, Clear)                                             \

@@ -45,7 +45,7 @@ std::vector<RobotPart> BuildRobotParts(const sim::UrdfModel& urdf, const sim::As
           switch (s.kind) {
             case sim::ShapeKind::kBox: mb.AddBox(s.box_size_m, X_GV, color); break;
             case sim::ShapeKind::kCylinder: {
-              mb.AddCylinder(s.radius_m, s.length_m, X_GV, color);
+              mb.AddCylinder(s.radius_m, s.length_m, X_GV, color, 24);
               // A wheel: the cylinder's axis is its turning joint's axis.
               if (turning && turning->kind == sim::UrdfJointKind::kContinuous &&
                   std::abs((X_GV.linear().col(2)).dot(turning->axis.normalized())) > 0.999)

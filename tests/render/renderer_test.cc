@@ -434,5 +434,36 @@ TEST(Renderer, ColourBarsStayOutsideTheArenaInThePanel) {
   EXPECT_GT(right, 500);
 }
 
+// A grid on the ground shows in a perspective view, with and without
+// multisampling, where no obstacle hides it, and is hidden behind one.
+TEST(Renderer, ScalarGridsShowOnTheGroundInPerspectiveViews) {
+  sim::WorldDef def;
+  def.obstacles.push_back(Box({0.3, 0.3, 0.6}, {0, 0, 0.3}, 0, {0.2, 0.2, 1, 1}));
+  for (int msaa : {0, 4}) {
+    Renderer r(def, Plain(msaa));
+    SceneState s;
+    ScalarGrid g;
+    g.min_m = Eigen::Vector2d(-3, -3);  // under the whole view
+    g.max_m = Eigen::Vector2d(3, 3);
+    g.nx = g.ny = 1;
+    g.values = {1};
+    g.lo = 0;
+    g.hi = 1;
+    g.colormap = ColorMapKind::kGray;  // white at 1
+    g.alpha = 1;
+    g.color_bar = false;
+    s.grids.push_back(g);
+    const Camera cam = LookAtCamera({-2, 0, 0.8}, {0, 0, 0}, 0.8);
+    for (int frame = 0; frame < 3; ++frame) {  // the background is cached from the second frame on
+      const Image im = r.Render(cam, s, 200, 150);
+      long white = 0;
+      for (int y = 110; y < 150; ++y)
+        for (int x = 0; x < 200; ++x) white += im.pixel(x, y)[0] > 245 && im.pixel(x, y)[1] > 245;
+      EXPECT_GT(white, 0.9 * 40 * 200) << "msaa " << msaa << " frame " << frame;
+      EXPECT_TRUE(IsBlue(im.pixel(100, 75))) << "msaa " << msaa;  // the box in front of the grid
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mrsim::render
