@@ -6,6 +6,7 @@
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
 #include "experiments/engagement_mission.h"
+#include "experiments/film.h"
 #include "experiments/missions.h"
 #include "experiments/planner_support.h"
 #include "experiments/plan_problem.h"
@@ -22,9 +23,11 @@ struct RunArgs {
 };
 
 RunArgs ParseArgs(const Args& args) {
-  static const char* kUsage =
+  static const std::string kUsage = std::string(
       "usage: mrsim run WORLD [--seed N] [--out DIR] [--video FILE.mp4] [--physics bullet|kinematic]\n"
       "                 [--snapshots T1,T2,...] [--no-refine-pairs] [--jobs N]\n"
+      "                 [--view top|perspective|chase:ROBOT|split[:ROBOT]] [--size WxH] [--fps F]\n"
+      "                 [--speed S] [--hold S]\n"
       "                 [--policy rule|fixed:N|random|WEIGHTS.json] [--scoring-matrix FILE.json]\n"
       "                 [--planner vmcpso|straight-line|ompl-rrtstar|ompl-bitstar] [--duration S]\n"
       "Runs the mission of the world file; what it runs depends on the world:\n"
@@ -56,7 +59,8 @@ RunArgs ParseArgs(const Args& args) {
       "                       t_d + 15 s, at least the world's <mrsim:duration>)\n"
       "Exit codes: 0 the mission succeeded (rendezvous: every robot arrived without a collision;\n"
       "engagement runs always: they are scored); 1 it failed (outputs written, summary.json\n"
-      "success false with each robot's failure) or a planner failed; 2 bad input, before planning.\n";
+      "success false with each robot's failure) or a planner failed; 2 bad input, before planning.\n") +
+      kFilmUsage;
   RunArgs ra;
   StationaryRendezvousRun& o = ra.run;
   ArgCursor cur(args, kUsage);
@@ -84,6 +88,7 @@ RunArgs ParseArgs(const Args& args) {
       o.planner = cur.Value();
     } else if (a == "--scoring-matrix") {
       ra.scoring_file = cur.Value();
+    } else if (ParseFilmFlag(cur, &o.film)) {
     } else {
       cur.Positional(&o.world, "run", "world file");
     }
@@ -100,6 +105,7 @@ int RunRunCommand(const Args& args) {
   if (!run.planner.empty()) MakePlanner(DefaultPlannerRegistry(), run.planner, "--planner");  // exit 2 before any work
   const std::shared_ptr<const sim::Model> model = LoadWorldModel(run.world);
   if (model->ugvs().empty()) throw InputError(run.world + ": the world has no UGVs");
+  CheckFilmOutputs(run.video, run.out, run.film, *model);  // exit 2 before any planning
   const bool stationary_only = !run.planner.empty();
   if (IsEngagementWorld(model->def())) {
     if (stationary_only) throw InputError(run.world + ": --planner is for stationary rendezvous worlds");
@@ -108,6 +114,7 @@ int RunRunCommand(const Args& args) {
     er.world = run.world;
     er.out = run.out;
     er.video = run.video;
+    er.film = run.film;
     er.snapshots = run.snapshots;
     er.settings.seed = run.seed;
     er.settings.physics = run.physics;
@@ -130,6 +137,7 @@ int RunRunCommand(const Args& args) {
   mt.seed = run.seed;
   mt.physics = run.physics;
   mt.video = run.video;
+  mt.film = run.film;
   mt.plots = false;
   mt.duration_s = run.duration_s;
   if (!run.snapshots.empty()) mt.snapshots = run.snapshots;
