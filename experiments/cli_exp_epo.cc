@@ -230,12 +230,25 @@ void RenderAllocation(const sim::EpoScenarioParams& p, const sim::EpoInitialCond
     m.label = TypeLabel('T', ic.threat_types[j]);
     scene.markers.push_back(m);
   }
-  render::Label l;
-  l.p_m = Eigen::Vector3d(p.arena_min_m.x(), p.arena_max_m.y(), 1);
-  l.text = title;
-  l.offset_px = Eigen::Vector2f(8, 8);
-  scene.labels.push_back(l);
-  render::WritePng(renderer.Render(renderer.TopView(), scene, 800, 800), out.string());
+  // The title and the legend in the side panel, beside the arena.
+  for (size_t at = 0, next; at < title.size(); at = next + 1) {  // one status line per "\n"-separated part
+    next = std::min(title.find('\n', at), title.size());
+    scene.hud.status.push_back({title.substr(at, next - at), render::Rgba{0, 0, 0, 0}});
+  }
+  for (int t = 1; t <= 3; ++t) {
+    const render::Rgba c = render::RobotTypeColor(t);
+    scene.hud.legend.push_back({"robot of type " + std::to_string(t) + " (U" + std::to_string(t) + ")", c,
+                                render::LegendSymbol::kMarker, render::MarkerShape::kDisc, true});
+    scene.hud.legend.push_back({"threat of type " + std::to_string(t) + " (T" + std::to_string(t) + ")", c,
+                                render::LegendSymbol::kMarker, render::MarkerShape::kTriangle, true});
+  }
+  scene.hud.legend.push_back({"robot's CBBA path", render::Rgba{0.3f, 0.3f, 0.3f, 1}, render::LegendSymbol::kLine,
+                              render::MarkerShape::kDisc, true});
+  constexpr int kW = 1280, kH = 800;
+  float panel = -1;
+  const render::Camera camera = renderer.TopView(kW, kH, &panel);
+  scene.hud.panel_left_px = panel;
+  render::WritePng(renderer.Render(camera, scene, kW, kH), out.string());
 }
 
 }  // namespace
@@ -403,9 +416,9 @@ void WriteAllocationImages(const EpoRun& run, const sim::EpoScenarioParams& para
     render::Renderer renderer(world, ro);
     sim::EpoEpisodeRunner r0(params, run.seed);
     const sim::EpoInitialCondition ic = r0.InitialCondition(kHeldOutStream, 0);
-    RenderAllocation(params, ic, Mstar, r0.engagement(), "CBBA with M* (held-out episode 0)",
+    RenderAllocation(params, ic, Mstar, r0.engagement(), "CBBA with M*\n(held-out episode 0)",
                      dir / "allocation_mstar.png", renderer);
-    RenderAllocation(params, ic, Eigen::Matrix3d::Ones(), r0.engagement(), "CBBA, distance only (M = ones)",
+    RenderAllocation(params, ic, Eigen::Matrix3d::Ones(), r0.engagement(), "CBBA, distance only\n(M = ones)",
                      dir / "allocation_distance.png", renderer);
   } catch (const std::exception& e) {
     std::cerr << "mrsim exp epo: no allocation images: " << e.what() << "\n";

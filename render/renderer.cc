@@ -1335,13 +1335,13 @@ struct Renderer::Impl {
           float score = 0;
           for (const Disc2& d : keep_clear) score += 8 * Overlap(candidates[c], d);
           for (const Box& b : hud_boxes) score += Overlap(candidates[c], b);
-          for (const Box& b : placed) score += 0.5f * Overlap(candidates[c], b);
           if (c == 0 || score < best) {
             best = score;
             box = candidates[c];
           }
         }
       }
+      hud_boxes.push_back(box);
       canvas.Rect(box.x0 - 2, box.y0 - 2, box.x1 + 2, box.y1 + 2, Rgba{0.1f, 0.1f, 0.1f, 0.9f});
       canvas.Rect(box.x0, box.y0, box.x1, box.y1, Rgba{1, 1, 0.92f, 0.95f});
       for (size_t i = 0; i < H.banner.size(); ++i) canvas.Text(box.x0 + pad, box.y0 + pad + i * line, H.banner[i], s, ink);
@@ -1531,7 +1531,16 @@ struct Renderer::Impl {
           DrawShape(s, RobotTypeShape(robots[i].type), ring, WithAlpha(c, 0.95f), false, Rgba{0.05f, 0.05f, 0.05f, 0.9f});
         }
       }
-      if (opt.robot_headings) {
+      if (opt.robot_headings && pr.depth_test) {
+        // 3-D views: an arrow on the ground ahead of the robot.
+        const Eigen::Vector3d u(std::cos(yaw), std::sin(yaw), 0), n(-u.y(), u.x(), 0);
+        const double r = robots[i].radius_m;
+        const Eigen::Vector3d a = ground + 1.5 * r * u + Eigen::Vector3d(0, 0, 0.001), tip = a + 1.3 * r * u;
+        const Rgba ink_arrow{0.05f, 0.05f, 0.05f, 0.9f};
+        DrawPieces(ProjectPolyline(pr, {a, tip}, false), 2.0f * hud, ink_arrow, false, false);
+        DrawPieces(ProjectPolyline(pr, {tip - 0.5 * r * u + 0.35 * r * n, tip, tip - 0.5 * r * u - 0.35 * r * n}, false),
+                   2.0f * hud, ink_arrow, false, false);
+      } else if (opt.robot_headings) {
         Eigen::Vector2f dir;
         if (ScreenDirection(pr, p, yaw, &dir))
           canvas.Arrow(s, dir, std::max(ring * 1.35f, 9.0f * hud), 1.5f * hud, Rgba{0.05f, 0.05f, 0.05f, 0.9f});
@@ -1547,8 +1556,10 @@ struct Renderer::Impl {
     }
     // Labels after every shape (over them, placed among them), then the HUD.
     if (moving) {
-      PlaceLabels();
+      // The HUD first, so that the labels keep clear of its boxes.
       DrawHud(state, layout, hud);
+      placed = hud_boxes;
+      PlaceLabels();
     } else {
       DrawFixedHud(camera, hud);
     }
