@@ -462,9 +462,12 @@ class EngagementOutputs final : public sim::EpisodeObserver {
     const render::Rgba grey{0.3f, 0.3f, 0.3f, 1};
     l.push_back({"CBBA path", grey, LegendSymbol::kDashedLine, MarkerShape::kDisc, true});
     l.push_back({"planned path", grey, LegendSymbol::kLine, MarkerShape::kDisc, true});
-    l.push_back({"known threat", {0.05f, 0.05f, 0.05f, 1}, LegendSymbol::kMarker, MarkerShape::kCross, true});
+    const char* kinds[] = {"threat of type 1", "threat of type 2", "threat of type 3"};
+    const render::Rgba threat_colors[] = {{0.95f, 0.55f, 0.1f, 1}, {0.6f, 0.25f, 0.75f, 1}, {0.55f, 0.08f, 0.12f, 1}};
+    for (int k = 0; k < 3; ++k) l.push_back({kinds[k], threat_colors[k], LegendSymbol::kMarker, MarkerShape::kTriangle, true});
+    l.push_back({"known threat (small x)", {0.05f, 0.05f, 0.05f, 1}, LegendSymbol::kMarker, MarkerShape::kCross, true});
     l.push_back({"false alarm", {0.9f, 0.0f, 0.9f, 1}, LegendSymbol::kMarker, MarkerShape::kCross, true});
-    l.push_back({"threat destroyed", {0.25f, 0.25f, 0.25f, 1}, LegendSymbol::kMarker, MarkerShape::kDisc, true});
+    l.push_back({"destroyed (large x)", {0.1f, 0.1f, 0.1f, 1}, LegendSymbol::kMarker, MarkerShape::kCross, true});
     l.push_back({"robot shoots", {0.0f, 0.6f, 1.0f, 1}, LegendSymbol::kLine, MarkerShape::kDisc, true});
     l.push_back({"threat shoots", {1, 0.1f, 0.1f, 1}, LegendSymbol::kLine, MarkerShape::kDisc, true});
     for (const render::LegendEntry& e : TypeLegend(model)) l.push_back(e);

@@ -712,7 +712,7 @@ struct Renderer::Impl {
   struct WinRect {
     int x0, y0, x1, y1;
   };
-  std::vector<WinRect> RobotRects(const Eigen::Matrix4d& vp, int w, int h) const {
+  std::vector<WinRect> RobotRects(const Eigen::Matrix4d& vp, int w, int h, int right) const {
     std::vector<WinRect> rects;
     for (size_t i = 0; i < robots.size(); ++i) {
       const Eigen::AlignedBox3d& b = robots[i].model->bounds;
@@ -735,9 +735,9 @@ struct Renderer::Impl {
         x1 = std::max(x1, x);
         y1 = std::max(y1, y);
       }
-      if (behind) return {{0, 0, w, h}};
+      if (behind) return {{0, 0, right, h}};
       WinRect rr{std::max(0, static_cast<int>(std::floor(x0)) - 3), std::max(0, static_cast<int>(std::floor(y0)) - 3),
-                 std::min(w, static_cast<int>(std::ceil(x1)) + 3), std::min(h, static_cast<int>(std::ceil(y1)) + 3)};
+                 std::min(right, static_cast<int>(std::ceil(x1)) + 3), std::min(h, static_cast<int>(std::ceil(y1)) + 3)};
       if (rr.x1 > rr.x0 && rr.y1 > rr.y0) rects.push_back(rr);
     }
     // Merge overlapping rectangles until none overlap.
@@ -1321,11 +1321,15 @@ struct Renderer::Impl {
       const float line = (kLineAdvance + 2.0f) * s, pad = 6.0f * s;
       const float bh = line * H.banner.size() - 2.0f * s;
       Box box;
-      if (H.panel_left_px >= 0) {
+      const bool in_panel = H.panel_left_px >= 0 && panel_bottom + 12.0f * hud + bh + 2 * pad <= h - 4.0f * hud &&
+                            H.panel_left_px + 10.0f * hud + bw + 2 * pad <= w;
+      if (in_panel) {
         const float x0 = H.panel_left_px + 10.0f * hud;
         box = {x0, panel_bottom + 12.0f * hud, x0 + bw + 2 * pad, panel_bottom + 12.0f * hud + bh + 2 * pad};
       } else {
-        const float x0 = std::max(2.0f, w / 2.0f - bw / 2.0f - pad);
+        // Over the view (left of the panel, if any), where it covers least.
+        const float view_w = H.panel_left_px >= 0 ? H.panel_left_px : static_cast<float>(w);
+        const float x0 = std::max(2.0f, view_w / 2.0f - bw / 2.0f - pad);
         const float bx = x0 + bw + 2 * pad, by = bh + 2 * pad;
         const Box candidates[] = {{x0, 0.06f * h, bx, 0.06f * h + by},
                                   {x0, 0.94f * h - by, bx, 0.94f * h},
@@ -1555,6 +1559,8 @@ struct Renderer::Impl {
                                 l.text, std::max(1, l.scale), l.color, l.background, Eigen::Vector2f(s + l.offset_px), -1});
     }
     // Labels after every shape (over them, placed among them), then the HUD.
+    // What lies in the world stays left of the side panel (a scissor).
+    const size_t world_vertices = canvas.vertices().size();
     if (moving) {
       // The HUD first, so that the labels keep clear of its boxes.
       DrawHud(state, layout, hud);
@@ -1584,7 +1590,16 @@ struct Renderer::Impl {
     gl.BindBuffer(GL_ARRAY_BUFFER, overlay_buf.vbo);
     const auto& v = canvas.vertices();
     gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(CanvasVertex)), v.data(), GL_STREAM_DRAW);
-    gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(v.size()));
+    if (panel_left >= 0 && world_vertices > 0) {
+      gl.Enable(GL_SCISSOR_TEST);
+      gl.Scissor(0, 0, static_cast<GLsizei>(std::lround(map_right)), h);
+      gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(world_vertices));
+      gl.Disable(GL_SCISSOR_TEST);
+      if (v.size() > world_vertices)
+        gl.DrawArrays(GL_TRIANGLES, static_cast<GLint>(world_vertices), static_cast<GLsizei>(v.size() - world_vertices));
+    } else {
+      gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(v.size()));
+    }
     gl.Disable(GL_BLEND);
     gl.DepthMask(GL_TRUE);
   }
@@ -1679,12 +1694,18 @@ struct Renderer::Impl {
     gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
     DrawGrids(vpf, state);
     if (!ms) {
+      if (panel >= 0) {  // robots stop at the side panel
+        gl.Enable(GL_SCISSOR_TEST);
+        gl.Scissor(0, 0, std::min(w, static_cast<int>(std::lround(panel))), h);
+      }
       DrawRobots(vpf);
+      gl.Disable(GL_SCISSOR_TEST);
     } else {
       // Robots multisampled inside their rectangles, over the background's
       // samples and the grids, then resolved into the frame. The resolves
       // come last: llvmpipe finishes the pending drawing once, at the first.
-      const std::vector<WinRect> rects = RobotRects(vp, w, h);
+      // Robots stop at the side panel (its pixels are the background's).
+      const std::vector<WinRect> rects = RobotRects(vp, w, h, panel >= 0 ? std::min(w, static_cast<int>(std::lround(panel))) : w);
       if (!ms_holds_background)
         for (const WinRect& r : rects) Blit(bg[slot].ms_fbo, fbo_ms, r, both);
       gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_ms);
