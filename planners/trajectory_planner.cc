@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <numbers>
 
 #include "planners/error.h"
 #include "planners/rng.h"
@@ -205,7 +206,7 @@ namespace {
 // more than 90 deg away from its prey line's direction: x_a(t) stays on the
 // ray from x_r through x_p(t), so the arrival tangent lambda'(N) (goal - x_r)
 // + x_p' always has x_p''s component along the normal of goal - x_r.
-constexpr double kViaHeadingTolRad = 10.0 * 3.14159265358979323846 / 180.0;  // single path good enough
+constexpr double kViaHeadingTolRad = 10.0 * std::numbers::pi / 180.0;  // single path good enough
 constexpr double kViaRadiiInTurningRadii[] = {5.0, 8.0};  // |goal - w| in units of v_max / w_max
 constexpr double kViaKeepOutFraction = 0.6;  // leg 1 keeps this fraction of |goal - w| from the goal
 constexpr double kViaProbeStepM = 0.01;      // the line w -> goal is probed every 1 cm
@@ -299,13 +300,12 @@ TrajectoryPlan VmcpsoTrajectoryPlanner::PlanLeg(const Pose2& start, double t0_s,
 }
 
 TrajectoryPlan VmcpsoTrajectoryPlanner::PlanVia(const TrajectoryRequest& r, const Eigen::Vector2d& via,
-                                                std::uint64_t seed) {
+                                                bool straight, std::uint64_t seed) {
   const double gamma = *r.arrival_heading_rad;
   const Eigen::Vector2d start(r.start.x, r.start.y);
   const double last_len = (r.goal - via).norm(), first_len = (via - start).norm();
   const double bearing1 = std::atan2(via.y() - start.y(), via.x() - start.x());
   const double bearing2 = std::atan2(r.goal.y() - via.y(), r.goal.x() - via.x());
-  const bool straight = std::abs(WrapAngle(gamma - bearing2)) < 1e-9;
   // Leg 1's terminal time shares t_d - t0 (less the expected turn at w) in
   // proportion to the two legs' lengths.
   std::optional<double> t1;
@@ -357,7 +357,7 @@ TrajectoryPlan VmcpsoTrajectoryPlanner::Plan(const TrajectoryRequest& r) {
     for (double f : kViaRadiiInTurningRadii) {
       ++k;
       if (planned >= kViaMaxRoutes || best_score <= good_enough) break;
-      const double phi = gamma + phi_deg * 3.14159265358979323846 / 180.0;
+      const double phi = gamma + phi_deg * std::numbers::pi / 180.0;
       const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
       const double rho = f * turning_radius;
       const Eigen::Vector2d w = r.goal - rho * u;
@@ -369,7 +369,7 @@ TrajectoryPlan VmcpsoTrajectoryPlanner::Plan(const TrajectoryRequest& r) {
       }
       if (!free) continue;
       ++planned;
-      TrajectoryPlan via = PlanVia(r, w, Rng::Derive(r.seed, {k}).NextU64());
+      TrajectoryPlan via = PlanVia(r, w, phi_deg == 0.0, Rng::Derive(r.seed, {k}).NextU64());
       if (!via.ok) continue;
       const double score = RouteScore(r, via.path, weights_);
       if (score < best_score) {

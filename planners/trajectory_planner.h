@@ -155,8 +155,9 @@ class VmcpsoTrajectoryPlanner final : public TrajectoryPlanner {
                          std::optional<double> arrival_time_s, std::optional<double> arrival_heading_rad,
                          const PlannerLimits& limits, const ClearanceField* obstacles, std::uint64_t seed);
   // start -> via (VMCPSO, any heading, clear of the goal), a turn on the
-  // spot to gamma_d, a straight line to the goal.
-  TrajectoryPlan PlanVia(const TrajectoryRequest& r, const Eigen::Vector2d& via, std::uint64_t seed);
+  // spot to face the goal, then the straight line (straight: via lies on
+  // gamma_d's line) or a second VMCPSO path that arrives on gamma_d.
+  TrajectoryPlan PlanVia(const TrajectoryRequest& r, const Eigen::Vector2d& via, bool straight, std::uint64_t seed);
   VmcpsoOptions options_;
   CostWeights weights_;
   double sample_dt_s_;
