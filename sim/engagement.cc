@@ -58,7 +58,8 @@ bool Engagement::LineOfSight(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
   return geometry_->LineOfSight(a, b, options_.los_ignore);
 }
 
-void SightCache::Fit(size_t robots, size_t threats) {
+void SightCache::Fit(size_t robots, size_t threats, bool open_sky) {
+  open_sky_ = open_sky;
   if (robots_ == static_cast<int>(robots) && threats_ == static_cast<int>(threats) && !from_robot_.empty()) return;
   robots_ = static_cast<int>(robots);
   threats_ = static_cast<int>(threats);
@@ -68,6 +69,7 @@ void SightCache::Fit(size_t robots, size_t threats) {
 
 bool Engagement::Sight(Side side, int from, const EngagementUnit& a, int to, const EngagementUnit& b,
                        SightCache* memo) const {
+  if (memo->open_sky_) return true;  // no obstacle: Geometry::LineOfSight would answer true
   SightCache::Entry& e = side == Side::kRobot ? memo->from_robot_[static_cast<size_t>(from) * memo->threats_ + to]
                                               : memo->from_threat_[static_cast<size_t>(from) * memo->robots_ + to];
   if (e.answer < 0 || e.a != a.p_W || e.b != b.p_W) {
@@ -90,34 +92,56 @@ bool Engagement::InRangeAndSight(Side side, int me, const std::vector<Engagement
 void Engagement::UpdateStatus(double t_s, std::vector<EngagementUnit>& robots,
                               std::vector<EngagementUnit>& threats) const {
   SightCache memo;
-  memo.Fit(robots.size(), threats.size());
+  memo.Fit(robots.size(), threats.size(), geometry_->obstacle_count() == 0);
   UpdateStatus(t_s, robots, threats, &memo);
 }
 
 void Engagement::UpdateStatus(double t_s, std::vector<EngagementUnit>& robots, std::vector<EngagementUnit>& threats,
                               SightCache* memo) const {
   const double vis2 = options_.vision_range_m * options_.vision_range_m;
+  const bool vision_all = std::isinf(options_.vision_range_m);
+  const bool open_sky = memo->open_sky_;
   auto update = [&](Side side, std::vector<EngagementUnit>& mine, const std::vector<EngagementUnit>& enemies) {
     const Side other = side == Side::kRobot ? Side::kThreat : Side::kRobot;
+    const char* side_name = side == Side::kRobot ? "robot" : "threat";
     for (int i = 0; i < static_cast<int>(mine.size()); ++i) {
       EngagementUnit& u = mine[i];
       if (!u.status.S) {
         u.status.W = u.status.A = u.status.V = false;
         continue;
       }
+      // Checked here once per unit: without obstacles no line-of-sight query
+      // (which checks its points) is made.
+      if (!u.p_W.allFinite())
+        throw SimError(std::string("engagement: ") + side_name + " " + std::to_string(i) + " position is not finite");
       u.status.W = !(t_s - u.status.t_attack_s > Cooldown(side, u.type));  // (2.9)
-      u.status.A = false;
-      u.status.V = false;
+      const double range = AttackRange(side, u.type);
+      const double range2 = range * range;
+      bool in_attack = false, visible = false;
+      if (open_sky) {
+        // Every segment is in sight, so A and V do not depend on the order in
+        // which enemies are looked at: one pass without branches.
+        for (const EngagementUnit& e : enemies) {
+          const double d2 = (e.p_W - u.p_W).squaredNorm();
+          in_attack |= e.status.S & !(d2 > range2);
+          visible |= e.status.S & (vision_all | (d2 <= vis2));
+        }
+        u.status.A = in_attack;
+        u.status.V = visible;
+        continue;
+      }
       for (int j = 0; j < static_cast<int>(enemies.size()); ++j) {
         const EngagementUnit& e = enemies[j];
         if (!e.status.S) continue;
-        if (!u.status.A && InRangeAndSight(side, i, mine, enemies, j, memo)) u.status.A = true;
-        if (!u.status.V) {
-          const double d2 = (e.p_W - u.p_W).squaredNorm();
-          if ((std::isinf(options_.vision_range_m) || d2 <= vis2) && Sight(other, j, e, i, u, memo)) u.status.V = true;
-        }
-        if (u.status.A && u.status.V) break;
+        const double d2 = (e.p_W - u.p_W).squaredNorm();
+        // A: an enemy within my attack range and in sight from me.
+        if (!in_attack && !(d2 > range2) && Sight(side, i, u, j, e, memo)) in_attack = true;
+        // V: an enemy within vision range that sees me.
+        if (!visible && (vision_all || d2 <= vis2) && Sight(other, j, e, i, u, memo)) visible = true;
+        if (in_attack && visible) break;
       }
+      u.status.A = in_attack;
+      u.status.V = visible;
     }
   };
   update(Side::kRobot, robots, threats);
@@ -155,7 +179,7 @@ int Engagement::Step(double t_s, std::vector<EngagementUnit>& robots, std::vecto
                      const std::vector<int>& threat_targets, SightCache* sight) const {
   SightCache local;
   SightCache& memo = sight ? *sight : local;
-  memo.Fit(robots.size(), threats.size());
+  memo.Fit(robots.size(), threats.size(), geometry_->obstacle_count() == 0);
   UpdateStatus(t_s, robots, threats, &memo);
   struct Shot {
     Side side;

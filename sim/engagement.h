@@ -87,8 +87,12 @@ class SightCache {
     Eigen::Vector3d a, b;
     signed char answer = -1;  ///< -1 never asked
   };
-  void Fit(size_t robots, size_t threats);
+  /// Sizes the cache for these unit counts (keeping the answers if they did
+  /// not change) and records whether the geometry has no obstacle at all, in
+  /// which case every segment is in line of sight and nothing is stored.
+  void Fit(size_t robots, size_t threats, bool open_sky);
   int robots_ = 0, threats_ = 0;
+  bool open_sky_ = false;
   std::vector<Entry> from_robot_, from_threat_;
 };
 

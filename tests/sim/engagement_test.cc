@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 
 namespace mrsim::sim {
 namespace {
@@ -286,6 +288,76 @@ TEST(Engagement, ObstacleBlocksLineOfSightAndAttack) {
   const Engagement through(d, g, o);
   EXPECT_TRUE(through.LineOfSight(Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d(9, 0, 0.5)));
   EXPECT_FALSE(e.LineOfSight(Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d(9, 0, 0.5)));
+}
+
+TEST(Engagement, StatusWithoutObstaclesIsRangeAndVisionAlone) {
+  // Without obstacles every segment is in sight, so (2.7)-(2.8) reduce to
+  // A = some live enemy within my attack range, V = some live enemy within
+  // vision range. 300 random layouts are checked against that formula, and
+  // against the general path (the same rules on a geometry whose only
+  // obstacle is far outside the layout, so every line of sight is clear).
+  WorldDef far_world;
+  ObstacleDef box;
+  box.name = "far";
+  box.shape = ShapeKind::kBox;
+  box.box_size_m = Eigen::Vector3d(1.0, 1.0, 1.0);
+  box.X_WS.translation() = Eigen::Vector3d(1e4, 1e4, 0.5);
+  far_world.obstacles.push_back(box);
+  const Geometry open{WorldDef{}}, far(far_world);
+  planners::Rng rng(7);
+  for (int c = 0; c < 300; ++c) {
+    EngagementOptions o;
+    o.vision_range_m = c % 3 == 0 ? std::numeric_limits<double>::infinity() : rng.Uniform(2.0, 12.0);
+    EngagementDef d = Def();
+    for (auto& t : d.ugv_types) t.attack_range_m = rng.Uniform(1.0, 10.0);
+    for (auto& t : d.threat_types) t.attack_range_m = rng.Uniform(1.0, 10.0);
+    const Engagement a(d, open, o), b(d, far, o);
+    auto make = [&](int n) {
+      std::vector<EngagementUnit> v;
+      for (int i = 0; i < n; ++i) {
+        v.push_back(Unit(1 + static_cast<int>(rng.Uniform(0.0, 2.999)), rng.Uniform(0.0, 20.0), rng.Uniform(0.0, 20.0)));
+        v.back().status.S = rng.Uniform(0.0, 1.0) < 0.8;
+      }
+      return v;
+    };
+    std::vector<EngagementUnit> robots = make(1 + c % 6), threats = make(1 + c % 9);
+    std::vector<EngagementUnit> robots2 = robots, threats2 = threats;
+    a.UpdateStatus(0.0, robots, threats);
+    b.UpdateStatus(0.0, robots2, threats2);
+    auto expect = [&](const std::vector<EngagementUnit>& mine, const std::vector<EngagementUnit>& enemies,
+                      const std::vector<EngagementUnit>& general, bool robot_side) {
+      for (size_t i = 0; i < mine.size(); ++i) {
+        bool in_range = false, seen = false;
+        const double r = robot_side ? d.ugv_types[mine[i].type - 1].attack_range_m
+                                    : d.threat_types[mine[i].type - 1].attack_range_m;
+        for (const EngagementUnit& e : enemies) {
+          if (!e.status.S) continue;
+          const double dist = std::hypot(e.p_W.x() - mine[i].p_W.x(), e.p_W.y() - mine[i].p_W.y());
+          in_range = in_range || dist <= r;
+          seen = seen || dist <= o.vision_range_m;
+        }
+        const bool live = mine[i].status.S;
+        EXPECT_EQ(mine[i].status.A, live && in_range) << "case " << c << " unit " << i;
+        EXPECT_EQ(mine[i].status.V, live && seen) << "case " << c << " unit " << i;
+        EXPECT_EQ(general[i].status.A, mine[i].status.A) << "case " << c << " unit " << i;
+        EXPECT_EQ(general[i].status.V, mine[i].status.V) << "case " << c << " unit " << i;
+      }
+    };
+    expect(robots, threats, robots2, true);
+    expect(threats, robots, threats2, false);
+  }
+}
+
+TEST(Engagement, NonFinitePositionIsAnErrorWithOrWithoutObstacles) {
+  const Geometry open{WorldDef{}};
+  const Engagement e(Def(), open);
+  std::vector<EngagementUnit> robots{Unit(1, 0)}, threats{Unit(1, 5), Unit(1, std::nan(""))};
+  try {
+    e.UpdateStatus(0.0, robots, threats);
+    FAIL() << "no error";
+  } catch (const SimError& err) {
+    EXPECT_NE(std::string(err.what()).find("threat 1 position is not finite"), std::string::npos) << err.what();
+  }
 }
 
 }  // namespace
