@@ -355,10 +355,16 @@ int DriveAndSummarize(const std::shared_ptr<const sim::Model>& model, const Stat
   return OutcomeExitCode(summary, success);
 }
 
-// `mrsim run WORLD --planner NAME`: every robot plans alone with the named
-// TrajectoryPlanner from its initial pose to its stand-off point (t_d and
-// gamma_d of its <mrsim:arrival>), then the same tracking, arrival rule and
-// measurements as the Dec-VMCPSO team.
+// Planner calls per robot before the plan that comes closest to clear of
+// the robots planned before it is taken (planners::PlanClearOfTeammates).
+constexpr int kSeparationAttempts = 16;
+
+// `mrsim run WORLD --planner NAME`: the robots plan one after the other, in
+// name order, with the named TrajectoryPlanner from the initial pose to the
+// stand-off point (t_d and gamma_d of its <mrsim:arrival>), each keeping
+// kSeparationM from the paths of the robots before it; then the same
+// tracking, arrival rule and measurements as the Dec-VMCPSO team.
+
 int RunPlannedRendezvous(const std::shared_ptr<const sim::Model>& model, const StationaryRendezvousRun& run) {
   const auto wall0 = std::chrono::steady_clock::now();
   const Mission mission = ReadMission(*model, run);
@@ -368,6 +374,8 @@ int RunPlannedRendezvous(const std::shared_ptr<const sim::Model>& model, const S
   std::unique_ptr<planners::TrajectoryPlanner> planner = MakePlanner(registry, run.planner, "--planner");
   std::vector<planners::team::TrackedRobot> tracked;
   std::vector<Eigen::Vector2d> goals;
+  std::vector<double> closest;
+  std::vector<int> attempts;
   double plan_ms = 0;
   for (size_t i = 0; i < mission.robots.size(); ++i) {
     const planners::team::RendezvousRobot& r = mission.robots[i];
@@ -379,13 +387,24 @@ int RunPlannedRendezvous(const std::shared_ptr<const sim::Model>& model, const S
     const std::uint64_t seed = planners::Rng::Derive(run.seed, {static_cast<std::uint64_t>(i)}).NextU64();
     const planners::TrajectoryRequest request =
         MakeTrajectoryRequest(*model, ugv, start, goal, r.arrival_time_s, r.arrival_heading_rad, seed);
-    TimedPlan tp = PlanTimed(*planner, request);
-    plan_ms += tp.plan_time_ms;
-    if (!tp.plan.ok) {
-      throw Error("planner \"" + run.planner + "\" failed for robot " + mission.names[i] + ": " + tp.plan.failure,
+    // Prioritised planning: robot i keeps clear of the paths of robots 0 .. i-1.
+    std::vector<planners::TimedPath> earlier;
+    for (const planners::team::TrackedRobot& t : tracked) earlier.push_back(t.path);
+    const auto t0 = std::chrono::steady_clock::now();
+    planners::SeparatedPlan sp =
+        planners::PlanClearOfTeammates(*planner, request, earlier, kSeparationM, kSeparationAttempts);
+    plan_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!sp.plan.ok) {
+      throw Error("planner \"" + run.planner + "\" failed for robot " + mission.names[i] + ": " + sp.plan.failure,
                   Error::Kind::kRuntime);
     }
-    tracked.push_back({std::move(tp.plan.path), r.target, {r.v_max_mps, r.w_max_radps}});
+    if (sp.closest_m < kSeparationM)
+      std::cerr << "mrsim run: warning: robot " << mission.names[i] << ": no plan of " << sp.attempts
+                << " keeps " << kSeparationM << " m from the robots planned before; the best comes within "
+                << sp.closest_m << " m\n";
+    closest.push_back(sp.closest_m);
+    attempts.push_back(sp.attempts);
+    tracked.push_back({std::move(sp.plan.path), r.target, {r.v_max_mps, r.w_max_radps}});
     goals.push_back(goal);
   }
   planners::team::PathTrackingTeam team(tracked, ro.arrival_radius_m, ro.gains);
@@ -408,6 +427,8 @@ int RunPlannedRendezvous(const std::shared_ptr<const sim::Model>& model, const S
                               metrics);
         j["plan_time_ms"] = plan_ms;
         j["plan_feasible"] = true;  // CheckTrajectory passed
+        j["plan_attempts"] = attempts[i];
+        if (std::isfinite(closest[i])) j["plan_closest_earlier_robot_m"] = closest[i];
         return j;
       });
 }

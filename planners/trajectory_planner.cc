@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <limits>
 #include <numbers>
 
 #include "planners/error.h"
@@ -148,6 +149,67 @@ TrajectoryPlan PlanAndCheck(TrajectoryPlanner& planner, const TrajectoryRequest&
   const std::string why = CheckTrajectory(request, plan.path);
   if (!why.empty()) return {false, "invalid path: " + why, std::move(plan.path)};
   return plan;
+}
+
+double ClosestApproach(const TimedPath& a, const TimedPath& b) {
+  if (a.empty() || b.empty()) return std::numeric_limits<double>::infinity();
+  std::vector<double> times;
+  times.reserve(a.states().size() + b.states().size());
+  for (const TimedState& s : a.states()) times.push_back(s.t_s);
+  for (const TimedState& s : b.states()) times.push_back(s.t_s);
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end()), times.end());
+  auto rel = [&](double t) {
+    const DesiredState p = a.At(t), q = b.At(t);
+    return Eigen::Vector2d(p.x - q.x, p.y - q.y);
+  };
+  // A TimedPath is continuous in t, so the pieces' end values are exact.
+  double best = rel(times.front()).norm();
+  for (size_t k = 1; k < times.size(); ++k) {
+    const Eigen::Vector2d p0 = rel(times[k - 1]), p1 = rel(times[k]);
+    const Eigen::Vector2d d = p1 - p0;
+    const double dd = d.squaredNorm();
+    const double s = dd > 0 ? std::clamp(-p0.dot(d) / dd, 0.0, 1.0) : 0.0;
+    best = std::min(best, (p0 + s * d).norm());
+  }
+  return best;
+}
+
+SeparatedPlan PlanClearOfTeammates(TrajectoryPlanner& planner, const TrajectoryRequest& request,
+                                   const std::vector<TimedPath>& teammates, double separation_m, int attempts) {
+  if (!(attempts >= 1)) throw PlannerError("separated planning: attempts must be at least 1");
+  if (!(separation_m >= 0) || !std::isfinite(separation_m))
+    throw PlannerError("separated planning: the separation must be finite and >= 0");
+  SeparatedPlan best;
+  bool have = false;
+  std::vector<TimedState> previous;
+  auto same = [](const std::vector<TimedState>& x, const std::vector<TimedState>& y) {
+    return x.size() == y.size() && std::equal(x.begin(), x.end(), y.begin(), [](const TimedState& p, const TimedState& q) {
+             return p.t_s == q.t_s && p.x_m == q.x_m && p.y_m == q.y_m && p.theta_rad == q.theta_rad;
+           });
+  };
+  for (int k = 1; k <= attempts; ++k) {
+    TrajectoryRequest r = request;
+    if (k > 1) r.seed = Rng::Derive(request.seed, {static_cast<std::uint64_t>(k)}).NextU64();
+    TrajectoryPlan plan = PlanAndCheck(planner, r);
+    best.attempts = k;
+    if (!plan.ok) {
+      if (!have) best.plan = std::move(plan);
+      continue;
+    }
+    if (have && same(plan.path.states(), previous)) break;  // the seed changes nothing
+    previous = plan.path.states();
+    double closest = std::numeric_limits<double>::infinity();
+    for (const TimedPath& m : teammates) closest = std::min(closest, ClosestApproach(plan.path, m));
+    if (!have || closest > best.closest_m) {
+      best.plan = std::move(plan);
+      best.closest_m = closest;
+      have = true;
+    }
+    if (best.closest_m >= separation_m) break;
+  }
+  if (!have) best.closest_m = 0;
+  return best;
 }
 
 TimedPath TimeScalePath(const std::vector<Pose2>& poses, const PlannerLimits& limits, double t0_s,

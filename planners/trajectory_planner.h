@@ -123,6 +123,31 @@ std::string CheckTrajectory(const TrajectoryRequest& request, const TimedPath& p
 /// ok = false with the reason. A PlannerError (bad request) propagates.
 TrajectoryPlan PlanAndCheck(TrajectoryPlanner& planner, const TrajectoryRequest& request);
 
+/// Closest approach [m] of the two robots' centres when each drives its
+/// path (at rest at its first sample before it starts and at its last after
+/// it ends). Exact for the linear interpolation of TimedPath::At: between
+/// consecutive sample times of either path both move on straight lines, and
+/// the minimum distance on each such piece is found in closed form.
+/// Infinity if either path is empty.
+double ClosestApproach(const TimedPath& a, const TimedPath& b);
+
+/// A plan kept clear of teammates that planned before (prioritised planning).
+struct SeparatedPlan {
+  TrajectoryPlan plan;
+  double closest_m = 0;  ///< closest approach to any teammate (infinity without teammates)
+  int attempts = 0;      ///< planner calls made
+};
+/// Plans `request` with PlanAndCheck until its path keeps `separation_m`
+/// (centre to centre) from every path of `teammates`: attempt 1 uses
+/// request.seed, attempt k > 1 the seed Rng::Derive(request.seed, {k}), so a
+/// stochastic planner proposes another path. Returns the first clear plan;
+/// after `attempts` calls, the checked plan that came closest to clear
+/// (largest closest approach); a plan that is not ok only if no attempt
+/// gave a drivable path. A planner that returns the same path for another
+/// seed (a deterministic one) is not asked again.
+SeparatedPlan PlanClearOfTeammates(TrajectoryPlanner& planner, const TrajectoryRequest& request,
+                                   const std::vector<TimedPath>& teammates, double separation_m, int attempts);
+
 /// Time scaling of a geometric path (poses in order, headings included):
 /// segment k lasts max(|ds_k| / v, |dtheta_k| / w_max), so turning on the
 /// spot is allowed; v = v_max when arrival_time_s is absent or not reachable

@@ -1,10 +1,19 @@
 #include "planners/team/path_tracking.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "planners/error.h"
 
 namespace mrsim::planners::team {
+namespace {
+
+constexpr double kApproachGain = 1.0;      // [1/s]: speed per metre of distance to the end point
+constexpr double kApproachTurnGain = 4.0;  // [1/s]: turn rate per radian of bearing error
+constexpr double kApproachDoneM = 0.001;   // closer than this to the end point: hold still
+
+}  // namespace
 
 PathTrackingTeam::PathTrackingTeam(std::vector<TrackedRobot> robots, double arrival_radius_m, KanayamaGains gains)
     : robots_(std::move(robots)), arrival_radius_m_(arrival_radius_m), gains_(gains), arrived_(robots_.size(), false) {
@@ -34,7 +43,27 @@ Commands PathTrackingTeam::Act(const Observation& obs) {
     KanayamaGains g = gains_;
     g.v_max_mps = robots_[i].limits.v_max_mps;
     g.w_max_radps = robots_[i].limits.w_max_radps;
-    const Eigen::Vector2d u = KanayamaControl(pose, robots_[i].path.At(obs.t_s), g);
+    const TimedPath& path = robots_[i].path;
+    if (obs.t_s >= path.tf()) {
+      // Past the path's end the reference is at rest, and Kanayama's law
+      // cannot remove a sideways error without reference speed: drive to
+      // the end point instead (turn towards it, move at a speed that falls
+      // with the distance and with the bearing error, reverse if it is behind).
+      const TimedState& end = path.states().back();
+      const double dx = end.x_m - pose.x, dy = end.y_m - pose.y;
+      const double dist = std::hypot(dx, dy);
+      double bearing = WrapAngle(std::atan2(dy, dx) - pose.theta);
+      double dir = 1.0;
+      if (std::abs(bearing) > std::numbers::pi / 2) {  // behind: back up towards it
+        bearing = WrapAngle(bearing + std::numbers::pi);
+        dir = -1.0;
+      }
+      const double v = dir * std::min(g.v_max_mps, kApproachGain * dist) * std::max(0.0, std::cos(bearing));
+      const double w = std::clamp(kApproachTurnGain * bearing, -g.w_max_radps, g.w_max_radps);
+      out.ugvs[i] = {dist > kApproachDoneM ? v : 0.0, dist > kApproachDoneM ? w : 0.0};
+      continue;
+    }
+    const Eigen::Vector2d u = KanayamaControl(pose, path.At(obs.t_s), g);
     out.ugvs[i] = {u(0), u(1)};
   }
   return out;

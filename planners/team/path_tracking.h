@@ -4,6 +4,8 @@
 /// with the Kanayama controller, as the rendezvous team drives its VMCPSO
 /// plans: each robot tracks its path's reference at the mission time and
 /// stops for good once its centre is within the arrival radius of its target.
+/// A robot that has not arrived when its path ends drives to the path's end
+/// point (turning towards it first; backwards when the point is behind it).
 /// No re-planning: what a planner returned is what is driven.
 
 #include <Eigen/Core>

@@ -228,5 +228,121 @@ TEST(PathTrackingTeam, DrivesAPathAndStopsOnArrival) {
   EXPECT_THROW(team::PathTrackingTeam({}, 0.02), PlannerError);
 }
 
+TEST(PathTrackingTeam, PastThePathsEndDrivesToItsEndPoint) {
+  // A robot left 1 cm to the side of the path's end and 20 deg off its
+  // heading, at rest after t_f: Kanayama's law with a reference at rest gives
+  // no turn for a sideways error, so it would stay; the end approach brings
+  // the centre within the 3 mm arrival radius (unicycle integrated here).
+  const TimedPath path = TimeScalePath({{0, 0, 0}, {1, 0, 0}}, {0.1, 1.0}, 0.0, std::nullopt);
+  const Eigen::Vector2d target{1.003, 0.0};
+  team::PathTrackingTeam team({{path, target, {0.1, 1.0}}}, 0.004);
+  team::Observation obs;
+  obs.ugvs.resize(1);
+  Pose2 pose{0.995, 0.01, 20 * kPi / 180};
+  obs.t_s = path.tf() + 1.0;
+  obs.ugvs[0].pose = pose;
+  // w = w_r + v_r (K_y e_y + K_theta sin e_theta) = 0 with the reference at rest.
+  EXPECT_EQ(KanayamaControl(pose, path.At(obs.t_s), KanayamaGains{})(1), 0.0);
+  for (int k = 0; k < 400 && !team.arrived(0); ++k) {
+    obs.t_s = path.tf() + 1.0 + 0.05 * k;
+    obs.ugvs[0].pose = pose;
+    const team::Commands u = team.Act(obs);
+    EXPECT_LE(std::abs(u.ugvs[0].v_mps), 0.1 + 1e-12);
+    EXPECT_LE(std::abs(u.ugvs[0].w_radps), 1.0 + 1e-12);
+    pose = IntegrateUnicycle(pose, u.ugvs[0].v_mps, u.ugvs[0].w_radps, 0.05);
+  }
+  EXPECT_TRUE(team.arrived(0)) << "ended at (" << pose.x << ", " << pose.y << ")";
+  // A point behind the robot is reached backwards, without turning round.
+  team::PathTrackingTeam back({{path, target, {0.1, 1.0}}}, 0.004);
+  pose = {1.05, 0.0, 0.0};
+  obs.ugvs[0].pose = pose;
+  EXPECT_LT(back.Act(obs).ugvs[0].v_mps, 0.0);
+}
+
+TEST(ClosestApproach, TwoStraightRunsOneStartingLater) {
+  // a: (0, 0) -> (1, 0) over [0, 10] s; b: (0.5, -0.5) -> (0.5, 0.5) over
+  // [2, 12] s, at rest before. For t in [2, 10] the difference is
+  // (0.1 t - 0.5, 0.7 - 0.1 t), smallest at t = 6: |(0.1, 0.1)| = 0.1 sqrt 2.
+  const TimedPath a({{0, 0, 0, 0, 0.1, 0}, {10, 1, 0, 0, 0, 0}});
+  const TimedPath b({{2, 0.5, -0.5, kPi / 2, 0.1, 0}, {12, 0.5, 0.5, kPi / 2, 0, 0}});
+  EXPECT_NEAR(ClosestApproach(a, b), 0.1 * std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(ClosestApproach(b, a), 0.1 * std::sqrt(2.0), 1e-12);
+  // Starting together they meet at (0.5, 0) at t = 5.
+  const TimedPath c({{0, 0.5, -0.5, kPi / 2, 0.1, 0}, {10, 0.5, 0.5, kPi / 2, 0, 0}});
+  EXPECT_NEAR(ClosestApproach(a, c), 0.0, 1e-12);
+  EXPECT_TRUE(std::isinf(ClosestApproach(a, TimedPath())));
+  // Against a 1 ms sampling of the two references on many-sample paths.
+  const TimedPath d = TimeScalePath({{0, 0.2, 0}, {0.6, 0.2, 0}, {0.6, 0.2, 1.2}, {0.9, 0.7, 1.2}}, {0.1, 1.0}, 1.0,
+                                    std::nullopt);
+  double brute = 1e9;
+  for (double t = 0; t <= 14; t += 0.001) {
+    const DesiredState p = a.At(t), q = d.At(t);
+    brute = std::min(brute, std::hypot(p.x - q.x, p.y - q.y));
+  }
+  EXPECT_LE(ClosestApproach(a, d), brute + 1e-12);
+  EXPECT_NEAR(ClosestApproach(a, d), brute, 1e-4);
+}
+
+// A planner whose path leaves the line y = 0.5 for a lane 0.05 * (seed % 4)
+// above it (a stochastic planner's variety), or always the line when `fixed`.
+class LanePlanner final : public TrajectoryPlanner {
+ public:
+  explicit LanePlanner(bool fixed) : fixed_(fixed) {}
+  TrajectoryPlan Plan(const TrajectoryRequest& r) override {
+    seeds.push_back(r.seed);
+    const double y = 0.5 + (fixed_ ? 0.0 : 0.05 * static_cast<double>(r.seed % 4));
+    return {true, "", TimedPath({{r.t0_s, r.start.x, r.start.y, 0, 0.1, 0}, {r.t0_s + 1, 0.1, y, 0, 0.1, 0},
+                                 {r.t0_s + 9, 0.9, y, 0, 0.1, 0}, {r.t0_s + 10, r.goal.x(), r.goal.y(), 0, 0, 0}})};
+  }
+  std::vector<std::uint64_t> seeds;
+
+ private:
+  bool fixed_;
+};
+
+TEST(PlanClearOfTeammates, AsksAgainWithDerivedSeedsUntilClear) {
+  TrajectoryRequest r;
+  r.start = {0, 0.5, 0};
+  r.goal = {1, 0.5};
+  r.bounds_min = {-1, -1};
+  r.bounds_max = {2, 2};
+  r.seed = 5;
+  // The teammate stands at (0.5, 0.5): a lane d above the line passes it at
+  // d (the legs to and from the lane stay about 0.4 m away), so only lanes
+  // with seed % 4 == 3 (d = 0.15) keep 0.12 m.
+  const std::vector<TimedPath> mates{TimedPath({{0, 0.5, 0.5, 0, 0, 0}, {1, 0.5, 0.5, 0, 0, 0}})};
+  std::vector<std::uint64_t> seeds{5};
+  for (std::uint64_t k = 2; k <= 20; ++k) seeds.push_back(Rng::Derive(5, {k}).NextU64());
+  size_t first = 0;
+  while (first < seeds.size() && seeds[first] % 4 != 3) ++first;
+  ASSERT_GE(first, 2u) << "seed 5 should need a few attempts";
+  ASSERT_LT(first, 20u);
+
+  LanePlanner lanes(false);
+  const SeparatedPlan sp = PlanClearOfTeammates(lanes, r, mates, 0.12, 20);
+  ASSERT_TRUE(sp.plan.ok) << sp.plan.failure;
+  EXPECT_EQ(sp.attempts, static_cast<int>(first) + 1);
+  EXPECT_EQ(lanes.seeds, std::vector<std::uint64_t>(seeds.begin(), seeds.begin() + first + 1));
+  EXPECT_NEAR(sp.closest_m, 0.15, 1e-12);
+
+  // Fewer attempts than that: the lane that came closest to clear wins.
+  LanePlanner few(false);
+  const SeparatedPlan best = PlanClearOfTeammates(few, r, mates, 0.12, static_cast<int>(first));
+  double widest = 0;
+  for (size_t k = 0; k < first; ++k) widest = std::max(widest, 0.05 * static_cast<double>(seeds[k] % 4));
+  EXPECT_EQ(best.attempts, static_cast<int>(first));
+  EXPECT_NEAR(best.closest_m, widest, 1e-12);
+
+  // A planner that ignores the seed is asked twice at most.
+  LanePlanner fixed(true);
+  const SeparatedPlan one = PlanClearOfTeammates(fixed, r, mates, 0.12, 20);
+  EXPECT_EQ(fixed.seeds.size(), 2u);
+  EXPECT_NEAR(one.closest_m, 0.0, 1e-12);
+  EXPECT_THROW(PlanClearOfTeammates(fixed, r, mates, 0.12, 0), PlannerError);
+  // Without teammates the first plan is taken.
+  LanePlanner alone(false);
+  EXPECT_EQ(PlanClearOfTeammates(alone, r, {}, 0.12, 20).attempts, 1);
+}
+
 }  // namespace
 }  // namespace mrsim::planners
