@@ -140,7 +140,10 @@ int RunRunCommand(const Args& args) {
   mt.film = run.film;
   mt.plots = false;
   mt.duration_s = run.duration_s;
-  if (!run.snapshots.empty()) mt.snapshots = run.snapshots;
+  if (!run.snapshots.empty()) {
+    mt.snapshots = run.snapshots;
+    mt.snapshots_given = true;
+  }
   return RunMovingTargetMission(model, mt);
 }
 

@@ -555,6 +555,7 @@ std::string OptionsCsv(const sim::World& world, const EngagementResult& r) {
 
 int RunEngagementMission(const std::shared_ptr<const sim::Model>& model, const EngagementRun& run) {
   EngagementEpisode episode(model, run.settings);
+  CheckSnapshotTimes(run.snapshots, episode.mission_time_s());
   std::filesystem::create_directories(run.out);
   EngagementOutputs outputs(*model, run, episode);
   sim::EpisodeObserver* obs[] = {&outputs};

@@ -68,6 +68,9 @@ struct MovingTargetRun {
   double standoff_m = 0.15;
   double arrival_slack_m = 0.003;
   std::vector<double> snapshots{0, 5, 10, 15, 20};
+  /// The user chose `snapshots`: a time after the mission's end is an
+  /// error. The default times are only those within the mission.
+  bool snapshots_given = false;
 };
 /// Writes summary.json, velocities.csv, trajectory.csv, snapshots, plots and
 /// the video asked for. Returns 0.

@@ -317,14 +317,21 @@ int RunMovingTargetMission(const std::shared_ptr<const sim::Model>& model, const
     return c;
   });
 
+  sim::EpisodeOptions eo;
+  eo.control_dt_s = 0.05;
+  eo.duration_s = run.duration_s.value_or(model->def().mission.duration_s.value_or(t_d_max + 15.0));
+  MovingTargetRun shots = run;
+  if (run.snapshots_given) {
+    CheckSnapshotTimes(run.snapshots, eo.duration_s);
+  } else {
+    std::erase_if(shots.snapshots, [&](double t) { return t > eo.duration_s; });
+  }
+
   sim::WorldOptions wo;
   wo.physics = run.physics;
   sim::World world(model, wo, run.seed);
   std::filesystem::create_directories(run.out);
-  MovingTargetOutputs outputs(*model, run, team, goals);
-  sim::EpisodeOptions eo;
-  eo.control_dt_s = 0.05;
-  eo.duration_s = run.duration_s.value_or(model->def().mission.duration_s.value_or(t_d_max + 15.0));
+  MovingTargetOutputs outputs(*model, shots, team, goals);
   sim::EpisodeObserver* observers[] = {&outputs};
   const sim::EpisodeResult er = sim::RunEpisode(world, timed, eo, observers);
   outputs.Close(world);

@@ -62,6 +62,7 @@ Mission ReadMission(const sim::Model& model, const StationaryRendezvousRun& run)
   }
   if (m.duration_s <= 0) m.duration_s = 60.0;
   if (run.duration_s) m.duration_s = *run.duration_s;
+  CheckSnapshotTimes(run.snapshots, m.duration_s);
   return m;
 }
 

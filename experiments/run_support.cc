@@ -147,6 +147,16 @@ MeanCi MeanWithCi95(const std::vector<double>& x) {
   return s;
 }
 
+void CheckSnapshotTimes(const std::vector<double>& times_s, double end_s) {
+  for (double t : times_s)
+    if (t > end_s + 1e-9) {
+      char msg[200];
+      std::snprintf(msg, sizeof msg, "--snapshots: %g s is after the end of the mission at %g s (--duration sets it)", t,
+                    end_s);
+      throw InputError(msg);
+    }
+}
+
 bool MarkRendezvousOutcome(nlohmann::json* summary, double duration_s) {
   bool all = true;
   for (nlohmann::json& r : (*summary)["robots"]) {

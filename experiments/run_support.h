@@ -31,6 +31,10 @@ namespace mrsim::experiments {
 /// succeeded) and returns it; the caller exits 1 when it is false.
 bool MarkRendezvousOutcome(nlohmann::json* summary, double duration_s);
 
+/// Throws InputError (exit 2, before any planning) when a --snapshots time
+/// is after the mission's end at end_s: a snapshot that can never be taken.
+void CheckSnapshotTimes(const std::vector<double>& times_s, double end_s);
+
 /// 0 when `success`, else 1 after one line on stderr naming each robot that
 /// failed and why (the summary of MarkRendezvousOutcome).
 int OutcomeExitCode(const nlohmann::json& summary, bool success);

@@ -654,6 +654,13 @@ class Parser {
       Attrs(uri_e, {}, {});
       bool ok = false;
       if (auto t = Text(uri_e)) path = Resolve(uri_e, *t, &ok);
+      // Robot models, like meshes, come from the world's folder tree or the
+      // models folder only (nothing else on the machine is opened).
+      if (ok && !IsInsideRoots(path, {dir_.empty() ? std::string(".") : dir_.string(), ModelsDir()})) {
+        Err(uri_e, "robot model \"" + Excerpt(path) + "\": outside the allowed folders (the world's folder tree, the "
+                   "models folder)");
+        ok = false;
+      }
       if (ok) model = Urdf(uri_e, path);
     }
     if (ugv_e && !uav_e) {

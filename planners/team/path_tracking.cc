@@ -12,11 +12,12 @@ namespace {
 constexpr double kApproachGain = 1.0;      // [1/s]: speed per metre of distance to the end point
 constexpr double kApproachTurnGain = 4.0;  // [1/s]: turn rate per radian of bearing error
 constexpr double kApproachDoneM = 0.001;   // closer than this to the end point: hold still
+constexpr double kStalledMps = 0.002;      // Kanayama's speed below this after the path's end: stalled
 
 }  // namespace
 
 PathTrackingTeam::PathTrackingTeam(std::vector<TrackedRobot> robots, double arrival_radius_m, KanayamaGains gains)
-    : robots_(std::move(robots)), arrival_radius_m_(arrival_radius_m), gains_(gains), arrived_(robots_.size(), false) {
+    : robots_(std::move(robots)), arrival_radius_m_(arrival_radius_m), gains_(gains), arrived_(robots_.size(), false), approach_(robots_.size(), false) {
   if (robots_.empty()) throw PlannerError("path tracking: no robots");
   if (!(arrival_radius_m > 0) || !std::isfinite(arrival_radius_m))
     throw PlannerError("path tracking: the arrival radius must be > 0");
@@ -44,11 +45,14 @@ Commands PathTrackingTeam::Act(const Observation& obs) {
     g.v_max_mps = robots_[i].limits.v_max_mps;
     g.w_max_radps = robots_[i].limits.w_max_radps;
     const TimedPath& path = robots_[i].path;
-    if (obs.t_s >= path.tf()) {
-      // Past the path's end the reference is at rest, and Kanayama's law
-      // cannot remove a sideways error without reference speed: drive to
-      // the end point instead (turn towards it, move at a speed that falls
-      // with the distance and with the bearing error, reverse if it is behind).
+    const Eigen::Vector2d u = KanayamaControl(pose, path.At(obs.t_s), g);
+    // Past the path's end the reference is at rest, and Kanayama's law then
+    // only drives along the robot's heading: a sideways error stays. A robot
+    // that has come to a stop there without arriving drives to the end
+    // point instead (turn towards it, a speed that falls with the distance
+    // and with the bearing error, backwards if the point is behind).
+    if (obs.t_s >= path.tf() && !approach_[i] && std::abs(u(0)) < kStalledMps) approach_[i] = true;
+    if (approach_[i]) {
       const TimedState& end = path.states().back();
       const double dx = end.x_m - pose.x, dy = end.y_m - pose.y;
       const double dist = std::hypot(dx, dy);
@@ -63,7 +67,6 @@ Commands PathTrackingTeam::Act(const Observation& obs) {
       out.ugvs[i] = {dist > kApproachDoneM ? v : 0.0, dist > kApproachDoneM ? w : 0.0};
       continue;
     }
-    const Eigen::Vector2d u = KanayamaControl(pose, path.At(obs.t_s), g);
     out.ugvs[i] = {u(0), u(1)};
   }
   return out;

@@ -4,8 +4,10 @@
 /// with the Kanayama controller, as the rendezvous team drives its VMCPSO
 /// plans: each robot tracks its path's reference at the mission time and
 /// stops for good once its centre is within the arrival radius of its target.
-/// A robot that has not arrived when its path ends drives to the path's end
-/// point (turning towards it first; backwards when the point is behind it).
+/// A robot that comes to a stop after its path's end without having arrived
+/// (Kanayama's law with the reference at rest cannot remove a sideways
+/// error) drives to the path's end point: it turns towards it first, and
+/// backs up when the point is behind it.
 /// No re-planning: what a planner returned is what is driven.
 
 #include <Eigen/Core>
@@ -39,6 +41,7 @@ class PathTrackingTeam final : public TeamPolicy {
   double arrival_radius_m_;
   KanayamaGains gains_;
   std::vector<bool> arrived_;
+  std::vector<bool> approach_;  ///< driving to the path's end point
 };
 
 }  // namespace mrsim::planners::team

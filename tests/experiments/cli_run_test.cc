@@ -180,6 +180,34 @@ TEST(CliRun, AMissionCutShortExitsOneWithTheReasons) {
   fs::remove_all(dir);
 }
 
+// A snapshot after the mission's end could never be taken: exit 2 before
+// anything is planned or written, naming the time and the end, on each kind
+// of mission (stationary and moving-target rendezvous, engagement).
+TEST(CliRun, SnapshotsAfterTheEndAreRefused) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_run_snap_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  struct Case {
+    std::string world, end;
+  };
+  for (const Case& c : {Case{"rendezvous.world", "34.5"}, Case{"rendezvous_moving.world", ""},
+                        Case{"engagement.world", ""}}) {
+    const test::CliRun r = test::Mrsim("run " MRSIM_SOURCE_DIR "/worlds/" + c.world +
+                                       " --physics kinematic --snapshots 0,5000 --out " + dir.string());
+    EXPECT_EQ(r.code, 2) << c.world << "\n" << r.err;
+    EXPECT_NE(r.err.find("--snapshots: 5000 s is after the end of the mission at " + c.end), std::string::npos)
+        << c.world << "\n" << r.err;
+    EXPECT_TRUE(!fs::exists(dir) || fs::is_empty(dir)) << c.world << ": something was written";
+    fs::remove_all(dir);
+  }
+  // Within the mission they are taken: --duration moves the end.
+  const test::CliRun ok = test::Mrsim("run " MRSIM_SOURCE_DIR "/worlds/rendezvous.world --physics kinematic --duration 2 "
+                                      "--snapshots 0,2 --out " + dir.string());
+  EXPECT_EQ(ok.code, 1) << ok.err;  // cut short: nobody arrives in 2 s
+  EXPECT_TRUE(fs::exists(dir / "snapshot_t000.0.png"));
+  EXPECT_TRUE(fs::exists(dir / "snapshot_t002.0.png"));
+  fs::remove_all(dir);
+}
+
 // Every shipped world that `mrsim run` runs keeps each robot's body (the
 // e-puck's 35 mm radius, sim::RobotShape) inside the arena at every row of
 // trajectory.csv (kinematic physics, seed 1).

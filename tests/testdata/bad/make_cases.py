@@ -305,6 +305,16 @@ for name, u, frag in [("urdf_doctype", "doctype.urdf", "not allowed"), ("urdf_de
 """)
     write(name + ".world", text)
     case(f"world check @/{name}.world", REL + "assets/" + u, "-", frag)
+# A valid robot model outside the world's tree and the models folder.
+text = world("""    <include>
+      <uri>../../fuzz/corpus/urdf/epuck.urdf</uri>
+      <name>ugv1</name>
+      <mrsim:ugv/>
+    </include>
+""")
+write("urdf_include_outside.world", text)
+case("world check @/urdf_include_outside.world", REL + "urdf_include_outside.world", line_of(text, "<uri>"),
+     "outside the allowed folders")
 doctype = open(os.path.join(HERE, "assets/doctype.urdf")).read()
 case("world check @/assets/doctype.urdf", REL + "assets/doctype.urdf", line_of(doctype, "<!DOCTYPE"), "not allowed")
 
@@ -321,7 +331,15 @@ text = world("""    <include>
     </include>
 """)
 write("include_dev_zero.world", text)
-case("world check @/include_dev_zero.world", REL + "include_dev_zero.world", line_of(text, "<uri>"), "URDF file is not a regular file")
+case("world check @/include_dev_zero.world", REL + "include_dev_zero.world", line_of(text, "<uri>"), "outside the allowed folders")
+text = world("""    <include>
+      <uri>assets</uri>
+      <name>ugv1</name>
+      <mrsim:ugv/>
+    </include>
+""")
+write("include_directory.world", text)
+case("world check @/include_directory.world", REL + "include_directory.world", line_of(text, "<uri>"), "URDF file is a directory, expected a file")
 case("plan @/", REL, "-", "is a directory")
 case("plan @/no_such_problem.json", REL + "no_such_problem.json", "-", "not found")
 

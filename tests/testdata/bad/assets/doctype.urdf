@@ -16,9 +16,16 @@
       <!-- solid cylinder r = 0.035, h = 0.045: ixx = m(3r^2+h^2)/12, izz = m r^2/2 -->
       <inertia ixx="6.08e-05" ixy="0" ixz="0" iyy="6.08e-05" iyz="0" izz="7.84e-05"/>
     </inertial>
+    <!-- Drawn as a deck over a narrower core, so that the wheels show at the
+         sides below the deck (the collision shape is the full cylinder). -->
     <visual>
-      <origin xyz="0 0 0.0275" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.035" length="0.045"/></geometry>
+      <origin xyz="0 0 0.04" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.02"/></geometry>
+      <material name="body_grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.0175" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.022" length="0.025"/></geometry>
       <material name="body_grey"/>
     </visual>
     <collision>
