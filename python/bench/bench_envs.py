@@ -38,18 +38,21 @@ args = parser.parse_args()
 def paired(python_loop, cpp_loop):
     """Runs the two loops in turn --repeats times (the machine is shared:
     pairing keeps both under the same load); returns the median times and
-    the median of the per-repetition cost (Python - C++) / C++."""
-    py, cpp, cost = [], [], []
+    the median of the per-repetition cost (Python - C++) / C++, in wall time
+    and in the process's CPU time (all threads; less sensitive to other
+    processes on the machine)."""
+    py, cpp, cost, cpu_cost = [], [], [], []
     for _ in range(args.repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         python_loop()
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         cpp_loop()
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
         py.append(t1 - t0)
         cpp.append(t2 - t1)
         cost.append((t1 - t0) / (t2 - t1) - 1)
-    return statistics.median(py), statistics.median(cpp), statistics.median(cost)
+        cpu_cost.append((c1 - c0) / (c2 - c1) - 1)
+    return statistics.median(py), statistics.median(cpp), statistics.median(cost), statistics.median(cpu_cost)
 
 
 def median_time(fn):
@@ -77,10 +80,10 @@ def rendezvous(world, robots, target=None):
         w = mrsim.World(env.model, seed=1, physics=args.physics, uavs=False, c2=False)
         hashes["cpp"] = w.run_commands(actions, env.substeps)
 
-    py, cpp, cost = paired(python_loop, cpp_loop)
+    py, cpp, cost, cpu_cost = paired(python_loop, cpp_loop)
     assert hashes["py"] == hashes["cpp"], "the Python and C++ loops disagree"
     print(f"RendezvousEnv {robots} robots ({args.physics}): Python {args.steps / py:8.1f} steps/s, "
-          f"C++ {args.steps / cpp:8.1f} steps/s, binding cost {100 * cost:+.1f} %")
+          f"C++ {args.steps / cpp:8.1f} steps/s, binding cost {100 * cost:+.1f} % wall, {100 * cpu_cost:+.1f} % CPU")
     env.close()
 
 
@@ -109,12 +112,12 @@ def engagement(physics):
         out["cpp"] = mrsim.run_engagement(env.model, seed=1, physics=physics, policy="rule")["state_hash"]
 
     cpp_loop()  # warm-up: the Model samples the planners' obstacle field on first use
-    py, cpp, cost = paired(python_loop, cpp_loop)
+    py, cpp, cost, cpu_cost = paired(python_loop, cpp_loop)
     assert out["py"] == out["cpp"], "the Python and C++ episodes disagree"
     sim_s = env.stepper.result()["end_time_s"]
     print(f"EngagementEnv 6 robots ({physics}): {out['steps']} steps in {sim_s:.1f} s simulated; "
           f"Python {py:.3f} s/episode ({out['steps'] / py:.1f} steps/s), C++ Run() {cpp:.3f} s/episode, "
-          f"binding cost {100 * cost:+.1f} %")
+          f"binding cost {100 * cost:+.1f} % wall, {100 * cpu_cost:+.1f} % CPU")
     env.close()
 
 
