@@ -121,10 +121,16 @@ TEST(CliRunPlanner, OmplBitStarDrivesEveryRobotToTheRendezvousWithTheDefaultSumm
     for (const char* key : {"name", "arrival_time_s", "planned_arrival_time_s", "t_err_planned_s", "t_err_executed_s",
                             "t_err_plan_terminal_s", "heading_err_planned_deg", "heading_err_executed_deg",
                             "min_clearance_m", "min_robot_distance_m", "collisions", "path_length_m", "plan_time_ms",
-                            "plan_feasible"})
+                            "plan_feasible", "plan_attempts"})
       EXPECT_TRUE(robot.contains(key)) << key;
     EXPECT_FALSE(robot["arrival_time_s"].is_null()) << robot["name"];  // arrived
+    // Prioritised planning keeps the robots apart on this world.
+    EXPECT_EQ(robot["collisions"], 0) << robot["name"];
   }
+  EXPECT_EQ(s["success"], true);
+  // The first robot plans alone; each later one against the paths before it.
+  EXPECT_FALSE(s["robots"][0].contains("plan_closest_earlier_robot_m"));
+  EXPECT_TRUE(s["robots"][1].contains("plan_closest_earlier_robot_m"));
 }
 
 }  // namespace
