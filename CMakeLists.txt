@@ -86,6 +86,23 @@ option(MRSIM_PYTHON "Build the pybind11 module into build/python/mrsim" ${_mrsim
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+# MPI for the episode farms of `mrsim exp ... --mpi` (docs/mpi.md): on by
+# default when found, off in the sanitizer and fuzzing builds (OpenMPI's own
+# allocations would be reported as leaks). Without it the commands run on
+# threads alone and refuse --mpi.
+set(_mrsim_mpi_default OFF)
+if(NOT MRSIM_SANITIZE AND NOT MRSIM_FUZZ)
+  set(MPI_CXX_SKIP_MPICXX TRUE)  # the C API only: the C++ bindings are deprecated
+  find_package(MPI QUIET COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(_mrsim_mpi_default ON)
+  endif()
+endif()
+option(MRSIM_MPI "Farm experiment episodes across MPI ranks (--mpi)" ${_mrsim_mpi_default})
+if(MRSIM_MPI)
+  set(MPI_CXX_SKIP_MPICXX TRUE)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
 
 add_subdirectory(planners)
 add_subdirectory(planners_ompl)

@@ -9,7 +9,8 @@ DEB_PACKAGES := cmake make g++ pkg-config libeigen3-dev nlohmann-json3-dev \
   libgtest-dev libbenchmark-dev libbullet-dev libfcl-dev libassimp-dev \
   libosmesa6-dev liburdfdom-dev libtinyxml-dev libtinyxml2-dev ffmpeg \
   python3-matplotlib libsdformat-dev zlib1g-dev clang libclang-rt-14-dev \
-  libfuzzer-14-dev libompl-dev pybind11-dev python3-dev python3-numpy python3-pytest
+  libfuzzer-14-dev libompl-dev pybind11-dev python3-dev python3-numpy python3-pytest \
+  libopenmpi-dev openmpi-bin
 
 .PHONY: all deps configure build test test-asan fuzz demo bench clean mutation coverage
 

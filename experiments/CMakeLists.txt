@@ -26,6 +26,7 @@ add_library(mrsim_experiments STATIC
   marl_weights.cc
   planner_support.cc
   cli_exp_planner_arena.cc
+  episode_farm.cc
 )
 target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_planners_ompl mrsim_sim mrsim_render nlohmann_json::nlohmann_json)
 mrsim_target_options(mrsim_experiments)
@@ -33,6 +34,10 @@ target_compile_definitions(mrsim_experiments PRIVATE
   MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   MRSIM_PLOTS_DIR="${PROJECT_SOURCE_DIR}/experiments/plots"
   MRSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+if(MRSIM_MPI)  # the farm's MPI backend (episode_farm.cc only)
+  target_link_libraries(mrsim_experiments PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(episode_farm.cc PROPERTIES COMPILE_DEFINITIONS MRSIM_WITH_MPI)
+endif()
 
 add_executable(mrsim main.cc)
 target_link_libraries(mrsim PRIVATE mrsim_experiments)

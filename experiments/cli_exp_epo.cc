@@ -17,6 +17,7 @@
 
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
+#include "experiments/episode_farm.h"
 #include "experiments/run_support.h"
 #include "experiments/json_input.h"
 #include "planners/epo.h"
@@ -34,7 +35,7 @@ namespace fs = std::filesystem;
 
 const char* kEpoUsage =
     "usage: mrsim exp epo --out DIR [--particles 10] [--episodes 100] [--iterations 50]\n"
-    "                     [--jobs N] [--seed S] [--heldout 1000] [--resume] [--no-images]\n"
+    "                     [--jobs N] [--seed S] [--heldout 1000] [--resume] [--no-images] [--mpi]\n"
     "  Optimises the CBBA scoring matrix M with EPO (thesis Algorithm 4, Table 3.1) on\n"
     "  the Sect. 3.3 battlefield and evaluates M*, M = ones (distance only) and random M\n"
     "  on held-out episodes. Writes DIR/results.json, DIR/survivability.csv,\n"
@@ -49,7 +50,10 @@ const char* kEpoUsage =
     "  --seed S         random seed (default 1)\n"
     "  --jobs N         worker threads (default: all cores); results do not depend on it\n"
     "  --resume         continue from DIR/checkpoint.json (or start afresh without one)\n"
-    "  --no-images      skip the two allocation PNGs (the plot of the data is still drawn)\n";
+    "  --no-images      skip the two allocation PNGs (the plot of the data is still drawn)\n"
+    "  --mpi            under mpirun: the episodes are dealt to the ranks (--jobs threads each);\n"
+    "                   rank 0 writes the outputs; results do not depend on the rank count\n"
+    "                   (docs/mpi.md)\n";
 
 // Training episodes, held-out episodes and the random matrices of the held-out
 // comparison come from disjoint streams of the seed.
@@ -267,7 +271,7 @@ struct EpoRun {
   planners::EpoOptions opt;  // Table 3.1
   std::uint64_t seed = 1;
   int heldout = 1000;
-  bool resume = false, images = true;
+  bool resume = false, images = true, mpi = false;
   std::string out;
 };
 
@@ -286,21 +290,42 @@ EpoRun ParseEpoArgs(const Args& args) {
     else if (a == "--seed") r.seed = ParseSeed(a, cur.Value());
     else if (a == "--resume") r.resume = true;
     else if (a == "--no-images") r.images = false;
+    else if (a == "--mpi") r.mpi = true;
     else cur.Unknown();
   }
   if (r.out.empty()) throw InputError(std::string("exp epo needs --out DIR\n") + kEpoUsage);
   return r;
 }
 
+// Episodes first..first+episodes-1 of every matrix on the farm: out[m][n];
+// item t is the pair (t / episodes, t % episodes).
+std::vector<std::vector<double>> FarmEpisodes(EpisodeFarm& farm, const planners::EpisodeEvaluator& evaluate,
+                                              const std::vector<Eigen::Matrix3d>& Ms, int first, int episodes) {
+  const std::vector<double> flat =
+      farm.MapDoubles(static_cast<long>(Ms.size()) * episodes, [&](long t, int worker) {
+        const planners::EpisodeEvaluator on_worker = [&](const Eigen::Matrix3d& M, int n, int) {
+          return evaluate(M, n, worker);
+        };
+        return planners::EvaluateEpisodes(on_worker, {Ms[t / episodes]}, first + static_cast<int>(t % episodes), 1, 1)[0][0];
+      });
+  std::vector<std::vector<double>> out(Ms.size());
+  for (size_t m = 0; m < Ms.size(); ++m)
+    out[m].assign(flat.begin() + static_cast<long>(m) * episodes, flat.begin() + static_cast<long>(m + 1) * episodes);
+  return out;
+}
+
 // Algorithm 4 from scratch or from the checkpoint, writing the checkpoint
-// after every iteration.
-std::unique_ptr<planners::Epo> Optimise(const EpoRun& run, const planners::EpisodeEvaluator& train,
+// after every iteration (rank 0; the others get its checkpoint text).
+std::unique_ptr<planners::Epo> Optimise(const EpoRun& run, EpisodeFarm& farm, const planners::EpisodeEvaluator& train,
                                         const fs::path& checkpoint, const std::function<double()>& elapsed) {
-  const bool tty = isatty(STDERR_FILENO);
+  const bool tty = farm.root() && isatty(STDERR_FILENO);
   const json key = RunKey(run.opt, run.seed, run.heldout);
   std::unique_ptr<planners::Epo> epo;
-  if (run.resume && fs::exists(checkpoint)) {
-    const json cj = ParseJsonText(ReadTextFile(checkpoint.string()), checkpoint.string());
+  // "1" + the checkpoint's text, or "0" when there is none to resume from.
+  const std::string saved = farm.Broadcast(
+      farm.root() && run.resume && fs::exists(checkpoint) ? "1" + ReadTextFile(checkpoint.string()) : "0");
+  if (saved[0] == '1') {
+    const json cj = ParseJsonText(saved.substr(1), checkpoint.string());
     if (!cj.is_object() || !cj.contains("format") || cj["format"] != "mrsim-epo-checkpoint-1")
       throw InputError(checkpoint.string() + ": not an mrsim EPO checkpoint (delete it or drop --resume)");
     if (!cj.contains("run") || cj["run"] != key)
@@ -315,8 +340,11 @@ std::unique_ptr<planners::Epo> Optimise(const EpoRun& run, const planners::Episo
   } else {
     epo = std::make_unique<planners::Epo>(run.opt, train, run.seed);
   }
+  epo->set_batch_evaluator([&](const std::vector<Eigen::Matrix3d>& Ms, int first, int episodes) {
+    return FarmEpisodes(farm, train, Ms, first, episodes);
+  });
   epo->Run([&](const planners::Epo& e) {
-    WriteFileAtomic(checkpoint.string(), CheckpointJson(e.state(), key).dump());
+    if (farm.root()) WriteFileAtomic(checkpoint.string(), CheckpointJson(e.state(), key).dump());
     if (tty) {
       const auto& v = e.state().values.back();
       double mean = 0;
@@ -337,7 +365,7 @@ struct HeldOut {
   std::vector<double> random, diff;    // random M; M* - ones
 };
 
-HeldOut EvaluateHeldOut(const EpoRun& run, const Eigen::Matrix3d& Mstar,
+HeldOut EvaluateHeldOut(const EpoRun& run, EpisodeFarm& farm, const Eigen::Matrix3d& Mstar,
                         const std::vector<std::unique_ptr<sim::EpoEpisodeRunner>>& runners) {
   const planners::EpisodeEvaluator test = [&](const Eigen::Matrix3d& M, int n, int w) {
     return runners[w]->Run(M, kHeldOutStream, n).survivability;
@@ -353,8 +381,8 @@ HeldOut EvaluateHeldOut(const EpoRun& run, const Eigen::Matrix3d& Mstar,
     return runners[w]->Run(random_matrix(n), kHeldOutStream, n).survivability;
   };
   HeldOut h;
-  h.R = planners::EvaluateEpisodes(test, {Mstar, Eigen::Matrix3d::Ones(), kThesisMStar}, 0, run.heldout, run.opt.jobs);
-  h.random = planners::EvaluateEpisodes(test_random, {Eigen::Matrix3d::Zero()}, 0, run.heldout, run.opt.jobs)[0];
+  h.R = FarmEpisodes(farm, test, {Mstar, Eigen::Matrix3d::Ones(), kThesisMStar}, 0, run.heldout);
+  h.random = FarmEpisodes(farm, test_random, {Eigen::Matrix3d::Zero()}, 0, run.heldout)[0];
   h.diff.resize(run.heldout);
   for (int n = 0; n < run.heldout; ++n) h.diff[n] = h.R[0][n] - h.R[1][n];
   return h;
@@ -437,8 +465,9 @@ void WriteAllocationImages(const EpoRun& run, const sim::EpoScenarioParams& para
 
 int RunExpEpoCommand(const Args& args) {
   const EpoRun run = ParseEpoArgs(args);
+  EpisodeFarm farm(run.mpi, run.opt.jobs);
   const fs::path dir(run.out);
-  fs::create_directories(dir);
+  if (farm.root()) fs::create_directories(dir);
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
@@ -449,26 +478,31 @@ int RunExpEpoCommand(const Args& args) {
   const planners::EpisodeEvaluator train = [&](const Eigen::Matrix3d& M, int n, int w) {
     return runners[w]->Run(M, kTrainStream, n).survivability;
   };
-  const std::unique_ptr<planners::Epo> epo = Optimise(run, train, dir / "checkpoint.json", elapsed);
+  const std::unique_ptr<planners::Epo> epo = Optimise(run, farm, train, dir / "checkpoint.json", elapsed);
   const Eigen::Matrix3d Mstar = epo->best();
 
   // Held-out evaluation on episodes never used in training (their own stream).
-  if (isatty(STDERR_FILENO)) std::cerr << "exp epo: held-out evaluation on " << run.heldout << " episodes\n";
-  const HeldOut held = EvaluateHeldOut(run, Mstar, runners);
+  if (farm.root() && isatty(STDERR_FILENO)) std::cerr << "exp epo: held-out evaluation on " << run.heldout << " episodes\n";
+  const HeldOut held = EvaluateHeldOut(run, farm, Mstar, runners);
+  if (!farm.root()) return 0;
   const json results = WriteEpoResults(run, params, *epo, held, dir);
   const double train_s = elapsed();
   RunPlotScript("epo.py", {dir.string()});
   if (run.images) WriteAllocationImages(run, params, Mstar, dir);
   WriteFileAtomic((dir / "timing.json").string(),
-                  json({{"wall_time_s", elapsed()}, {"optimisation_and_heldout_s", train_s}, {"jobs", run.opt.jobs}})
+                  json({{"wall_time_s", elapsed()},
+                        {"optimisation_and_heldout_s", train_s},
+                        {"jobs", run.opt.jobs},
+                        {"ranks", farm.ranks()},
+                        {"farm", FarmStatsJson(farm.stats())}})
                           .dump(2) +
                       "\n");
   const json& h = results["heldout"];
   std::printf("M* = %s\nheld-out survivability (%d episodes): M* %.3f, distance only %.3f, random M %.3f, thesis M* %.3f\n"
-              "wall time %.1f s (jobs %d); results in %s\n",
+              "wall time %.1f s (jobs %d, ranks %d); results in %s\n",
               MatrixJson(Mstar).dump().c_str(), run.heldout, h["M_star"]["mean"].get<double>(),
               h["distance_only"]["mean"].get<double>(), h["random_M"]["mean"].get<double>(),
-              h["thesis_M_star"]["mean"].get<double>(), elapsed(), run.opt.jobs, (dir / "results.json").c_str());
+              h["thesis_M_star"]["mean"].get<double>(), elapsed(), run.opt.jobs, farm.ranks(), (dir / "results.json").c_str());
   return 0;
 }
 

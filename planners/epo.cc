@@ -43,13 +43,21 @@ std::vector<std::vector<double>> EvaluateEpisodes(const EpisodeEvaluator& evalua
 }
 
 Eigen::VectorXd EvaluateParticles(const EpisodeEvaluator& evaluate, const Eigen::MatrixXd& X, int episodes, int jobs) {
+  return EvaluateParticles(
+      [&](const std::vector<Eigen::Matrix3d>& Ms, int first, int n) { return EvaluateEpisodes(evaluate, Ms, first, n, jobs); },
+      X, episodes);
+}
+
+Eigen::VectorXd EvaluateParticles(const EpisodeBatchEvaluator& batch, const Eigen::MatrixXd& X, int episodes) {
   if (X.rows() != 9) throw PlannerError("EPO: particles have 9 entries");
   if (episodes < 1) throw PlannerError("EPO: episodes must be >= 1");
   std::vector<Eigen::Matrix3d> Ms;
   for (Eigen::Index s = 0; s < X.cols(); ++s) Ms.push_back(MatrixFromParticle(X.col(s)));
-  const auto R = EvaluateEpisodes(evaluate, Ms, 0, episodes, jobs);
+  const auto R = batch(Ms, 0, episodes);
+  if (R.size() != Ms.size()) throw PlannerError("EPO: the batch evaluator returned the wrong number of matrices");
   Eigen::VectorXd mean(X.cols());
   for (Eigen::Index s = 0; s < X.cols(); ++s) {
+    if (static_cast<int>(R[s].size()) != episodes) throw PlannerError("EPO: the batch evaluator returned the wrong number of episodes");
     double sum = 0.0;
     for (double r : R[s]) sum += r;  // episode order: independent of jobs
     mean(s) = sum / episodes;        // (3.9)
@@ -112,7 +120,8 @@ void Epo::Iterate() {
   Rng rng = Rng::FromState(state_.rng);
   const Eigen::MatrixXd X = swarm.positions();
   // Lines 6–12: every particle on the same N_ep episodes (common random numbers).
-  const Eigen::VectorXd R = EvaluateParticles(evaluate_, X, options_.episodes, options_.jobs);
+  const Eigen::VectorXd R = batch_ ? EvaluateParticles(batch_, X, options_.episodes)
+                                   : EvaluateParticles(evaluate_, X, options_.episodes, options_.jobs);
   // Lines 13–21 on the PSO's minimisation: cost = -R̄; pBest keeps the best
   // value seen (line 16), gBest = argmax over pBest values.
   swarm.Tell(-R);

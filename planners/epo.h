@@ -72,6 +72,16 @@ std::vector<std::vector<double>> EvaluateEpisodes(const EpisodeEvaluator& evalua
                                                   const std::vector<Eigen::Matrix3d>& matrices, int first_episode,
                                                   int episodes, int jobs);
 
+/// Evaluates every (matrix, episode) pair of a batch: out[m][n] is the
+/// return of matrix m on episode first_episode + n. The default runs
+/// EvaluateEpisodes on the `jobs` threads; a caller may farm the pairs
+/// elsewhere (other processes), as long as each value is the evaluator's.
+using EpisodeBatchEvaluator = std::function<std::vector<std::vector<double>>(
+    const std::vector<Eigen::Matrix3d>& matrices, int first_episode, int episodes)>;
+
+/// EvaluateParticles with the episodes evaluated by `batch`.
+Eigen::VectorXd EvaluateParticles(const EpisodeBatchEvaluator& batch, const Eigen::MatrixXd& X, int episodes);
+
 /// Algorithm 4, one iteration at a time.
 class Epo {
  public:
@@ -88,6 +98,9 @@ class Epo {
   /// Runs the remaining iterations; `after_iteration` (may be empty) is
   /// called after each, e.g. to checkpoint.
   void Run(const std::function<void(const Epo&)>& after_iteration = {});
+  /// Evaluates the particles' episodes with `batch` instead of the
+  /// evaluator on the `jobs` threads (empty: back to those).
+  void set_batch_evaluator(EpisodeBatchEvaluator batch) { batch_ = std::move(batch); }
 
   const EpoState& state() const { return state_; }
   /// gBest = M* (line 24) and its value.
@@ -99,6 +112,7 @@ class Epo {
   void Check() const;
   EpoOptions options_;
   EpisodeEvaluator evaluate_;
+  EpisodeBatchEvaluator batch_;
   EpoState state_;
 };
 
