@@ -21,12 +21,13 @@
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
 #include "experiments/engagement_mission.h"
+#include "experiments/episode_farm.h"
+#include "experiments/json_input.h"
 #include "experiments/marl_weights.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
 #include "planners/marl/learned_policy.h"
 #include "planners/marl/team_learner.h"
-#include "planners/parallel.h"
 
 namespace mrsim::experiments {
 namespace {
@@ -37,7 +38,7 @@ namespace marl = planners::marl;
 const char* kUsage =
     "usage: mrsim exp marl --out DIR [--episodes N] [--heldout M] [--physics kinematic|bullet]\n"
     "                      [--jobs N] [--seed S] [--mission-time T] [--batch B]\n"
-    "                      [--checkpoint-every K] [--weights-every E] [--resume] [--type-scale X]\n"
+    "                      [--checkpoint-every K] [--weights-every E] [--resume] [--type-scale X] [--mpi]\n"
     "Learns the behaviour coordination of thesis Sect. 5.5 (Algorithm 11: cooperative GQ by\n"
     "diffusion over same-type robots) on N generated engagement scenarios (default 5000; episode n\n"
     "is `mrsim world generate --mission engagement --seed S+n-1`), then runs the learned greedy\n"
@@ -60,7 +61,10 @@ const char* kUsage =
     "an uninterrupted run.\n"
     "--type-scale X: multiply the type features k_j1, k_j-, k_i by X in (0, 1] (default 1: as given,\n"
     "0..3; 0.333333: in [0, 1] like the others); recorded in weights.json and used by `mrsim run`.\n"
-    "--jobs N: default the cores. More in docs/learning.md.\n";
+    "--jobs N: default the cores. More in docs/learning.md.\n"
+    "--mpi: under mpirun, the episodes of each training batch and the held-out runs are dealt to the\n"
+    "ranks (--jobs threads each); rank 0 writes the outputs and the checkpoint; the results do not\n"
+    "depend on the rank count (docs/mpi.md).\n";
 
 constexpr std::uint64_t kHeldoutOffset = 1000000;
 constexpr std::uint64_t kExploreStream = 4000;
@@ -78,7 +82,7 @@ struct Options {
   int batch = 1;
   int checkpoint_every = 25;
   int weights_every = 10;
-  bool resume = false;
+  bool resume = false, mpi = false;
   double type_scale = 1.0;
 };
 
@@ -111,6 +115,8 @@ Options ParseArgs(const Args& args) {
       o.weights_every = cur.PositiveInt();
     } else if (a == "--resume") {
       o.resume = true;
+    } else if (a == "--mpi") {
+      o.mpi = true;
     } else {
       throw InputError("exp marl: unknown argument " + a + "\n" + kUsage);
     }
@@ -265,6 +271,71 @@ TrainingEpisode RunTrainingEpisode(const Options& o, int n, const marl::TeamLear
   return x;
 }
 
+/// What the batch loop needs of a training episode, as the farm's bytes:
+/// the learning rounds (replayed on the learner in episode order), the
+/// outcome and the timings of the progress line.
+std::string TrainingEpisodeBytes(const TrainingEpisode& x) {
+  FarmWriter w;
+  const auto& rounds = x.learner->rounds();
+  w.Int(static_cast<std::int64_t>(rounds.size()));
+  for (const marl::LearningRound& r : rounds) {
+    w.Double(r.t_s);
+    w.Int(static_cast<std::int64_t>(r.experiences.size()));
+    for (const std::optional<marl::Experience>& e : r.experiences) {
+      w.Int(e ? 1 : 0);
+      if (!e) continue;
+      w.Doubles(e->state.data(), static_cast<std::size_t>(e->state.size()));
+      w.Int(e->option);
+      w.Double(e->mean_reward);
+      w.Int(e->steps);
+      w.Doubles(e->next_state.data(), static_cast<std::size_t>(e->next_state.size()));
+      w.Int(e->terminal ? 1 : 0);
+    }
+    w.Int(static_cast<std::int64_t>(r.alive.size()));
+    for (bool a : r.alive) w.Int(a ? 1 : 0);
+  }
+  for (double v : {x.learner->epsilon(), x.result.survival_rate, x.result.destruction_rate, x.result.wall_time_s,
+                   x.result.planning_wall_s, x.stats.sum_abs_delta, x.stats.reward_sum, x.compile_s, x.setup_s})
+    w.Double(v);
+  w.Int(x.stats.transitions);
+  return w.bytes();
+}
+
+struct FarmedEpisode {
+  std::vector<marl::LearningRound> rounds;
+  double epsilon = 0, survival = 0, destruction = 0, wall_s = 0, planning_wall_s = 0, compile_s = 0, setup_s = 0;
+  marl::LearningStats stats;
+};
+
+Eigen::VectorXd VectorOf(const std::vector<double>& v) { return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())); }
+
+FarmedEpisode ParseTrainingEpisode(const std::string& bytes) {
+  FarmReader in(bytes);
+  FarmedEpisode x;
+  x.rounds.resize(static_cast<size_t>(in.Int()));
+  for (marl::LearningRound& r : x.rounds) {
+    r.t_s = in.Double();
+    r.experiences.resize(static_cast<size_t>(in.Int()));
+    for (std::optional<marl::Experience>& e : r.experiences) {
+      if (in.Int() == 0) continue;
+      e.emplace();
+      e->state = VectorOf(in.Doubles());
+      e->option = static_cast<int>(in.Int());
+      e->mean_reward = in.Double();
+      e->steps = static_cast<int>(in.Int());
+      e->next_state = VectorOf(in.Doubles());
+      e->terminal = in.Int() != 0;
+    }
+    r.alive.resize(static_cast<size_t>(in.Int()));
+    for (size_t i = 0; i < r.alive.size(); ++i) r.alive[i] = in.Int() != 0;
+  }
+  for (double* v : {&x.epsilon, &x.survival, &x.destruction, &x.wall_s, &x.planning_wall_s, &x.stats.sum_abs_delta,
+                    &x.stats.reward_sum, &x.compile_s, &x.setup_s})
+    *v = in.Double();
+  x.stats.transitions = in.Int();
+  return x;
+}
+
 std::string WeightsCsvHeader(int robots) {
   std::string h = "step,episode,t_s";
   for (int i = 1; i <= robots; ++i)
@@ -290,7 +361,9 @@ std::string SettingsDiff(const json& checkpoint, const json& command) {
 
 int RunExpMarl(const Args& args) {
   const Options o = ParseArgs(args);
-  std::filesystem::create_directories(o.out);
+  EpisodeFarm farm(o.mpi, o.jobs);
+  const bool root = farm.root();  // writes the files; every rank learns the same weights
+  if (root) std::filesystem::create_directories(o.out);
   const auto t0 = std::chrono::steady_clock::now();
   const marl::GqParams gq;
   const marl::Exploration explore;
@@ -302,9 +375,12 @@ int RunExpMarl(const Args& args) {
   long done = 0, smdp_steps = 0;
   double last_t_s = 0;
   if (o.resume) {
-    if (!std::filesystem::exists(checkpoint_path))
+    // Rank 0's checkpoint on every rank: "1" + its text, "0" when there is none.
+    const std::string saved =
+        farm.Broadcast(!root ? "" : std::filesystem::exists(checkpoint_path) ? "1" + ReadTextFile(checkpoint_path) : "0");
+    if (saved[0] != '1')
       throw InputError(checkpoint_path + ": no checkpoint to resume from (run without --resume first)");
-    const MarlCheckpoint c = ReadMarlCheckpoint(checkpoint_path);
+    const MarlCheckpoint c = ParseMarlCheckpoint(saved.substr(1), checkpoint_path);
     const std::string diff = SettingsDiff(c.settings, settings);
     if (!diff.empty()) throw InputError(checkpoint_path + ": written with other settings (" + diff + ")");
     if (c.episodes_done > o.episodes)
@@ -321,25 +397,27 @@ int RunExpMarl(const Args& args) {
     smdp_steps = c.smdp_steps;
     last_t_s = c.last_t_s;
     rows = c.learning_rows;
-    // weights.csv so far: the partial file (or the finished one, if training
-    // had ended), cut back to the checkpoint's length.
-    if (!std::filesystem::exists(weights_part) && std::filesystem::exists(weights_csv))
+    // weights.csv so far (rank 0's): the partial file (or the finished one,
+    // if training had ended), cut back to the checkpoint's length.
+    if (root && !std::filesystem::exists(weights_part) && std::filesystem::exists(weights_csv))
       std::filesystem::rename(weights_csv, weights_part);
-    if (!std::filesystem::exists(weights_part) || std::filesystem::file_size(weights_part) < c.weights_csv_bytes)
+    if (root && (!std::filesystem::exists(weights_part) || std::filesystem::file_size(weights_part) < c.weights_csv_bytes))
       throw InputError(checkpoint_path + ": " + weights_part + " is missing or shorter than the checkpoint's " +
                        std::to_string(c.weights_csv_bytes) + " bytes");
-    std::filesystem::resize_file(weights_part, c.weights_csv_bytes);
+    if (root) std::filesystem::resize_file(weights_part, c.weights_csv_bytes);
   } else {
     const std::shared_ptr<const sim::Model> first = CompileEngagementScenario(o.seed, "training episode 1");
     std::vector<int> types;
     for (const sim::UgvModel& u : first->ugvs()) types.push_back(u.def.type), names.push_back(u.def.name);
     learner = std::make_unique<marl::TeamLearner>(types, gq, explore);
-    WriteFileAtomic(weights_part, WeightsCsvHeader(static_cast<int>(types.size())));
+    if (root) WriteFileAtomic(weights_part, WeightsCsvHeader(static_cast<int>(types.size())));
   }
   const int robots = static_cast<int>(names.size());
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> wcsv(std::fopen(weights_part.c_str(), "ab"), &std::fclose);
-  if (!wcsv) throw sim::SimError(weights_part + ": cannot open for writing");
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> wcsv(root ? std::fopen(weights_part.c_str(), "ab") : nullptr,
+                                                       &std::fclose);
+  if (root && !wcsv) throw sim::SimError(weights_part + ": cannot open for writing");
   auto save_checkpoint = [&] {
+    if (!root) return;
     if (std::fflush(wcsv.get()) != 0) throw sim::SimError(weights_part + ": write failed");
     MarlCheckpoint c;
     c.settings = settings;
@@ -354,6 +432,7 @@ int RunExpMarl(const Args& args) {
     WriteFileAtomic(checkpoint_path, MarlCheckpointText(c));
   };
   auto weights_row = [&](long episode) {
+    if (!root) return;
     std::fprintf(wcsv.get(), "%ld,%ld,%.3f", smdp_steps, episode, last_t_s);
     for (int i = 0; i < robots; ++i)
       for (int k = 0; k < kPlottedWeights; ++k)
@@ -364,15 +443,19 @@ int RunExpMarl(const Args& args) {
   // the weights at the batch start; updates applied in episode order.
   // With a thread to spare (--jobs above --batch), the next batch's
   // scenarios are compiled while this batch runs; nothing else changes.
+  // Under MPI the episodes of a batch are dealt to the ranks as the farm
+  // deals items (episode first + b to rank b mod K), and each rank prepares
+  // only its own.
   const bool prefetch = o.jobs > o.batch;
+  const int rank = farm.rank(), ranks = farm.ranks();
   auto batch_range = [&](long d) {
     return std::make_pair(d + 1, std::min<long>(o.episodes, (d / o.batch + 1) * o.batch));
   };
   auto prepare = [&](long d) {
     const auto [a, b] = batch_range(d);
-    return std::async(std::launch::async, [&o, a, b] {
+    return std::async(std::launch::async, [&o, a, b, rank, ranks] {
       std::vector<std::shared_ptr<const sim::Model>> models;
-      for (long n = a; n <= b; ++n) models.push_back(TrainingScenario(o, n));
+      for (long n = a; n <= b; ++n) models.push_back((n - a) % ranks == rank ? TrainingScenario(o, n) : nullptr);
       return models;
     });
   };
@@ -380,32 +463,33 @@ int RunExpMarl(const Args& args) {
   if (prefetch && done < o.episodes) next = prepare(done);
   while (done < o.episodes) {
     const auto [first, last] = batch_range(done);
-    std::vector<TrainingEpisode> batch(static_cast<size_t>(last - first + 1));
-    std::vector<std::shared_ptr<const sim::Model>> models(batch.size());
+    const size_t size = static_cast<size_t>(last - first + 1);
+    std::vector<std::shared_ptr<const sim::Model>> models(size);
     if (next.valid()) models = next.get();
     if (prefetch && last < o.episodes) next = prepare(last);
-    planners::ParallelFor(static_cast<long>(batch.size()), o.jobs, [&](long b, int) {
-      batch[b] = RunTrainingEpisode(o, static_cast<int>(first + b), *learner, models[b]);
+    const std::vector<std::string> farmed = farm.Map(static_cast<long>(size), [&](long b, int) {
+      return TrainingEpisodeBytes(RunTrainingEpisode(o, static_cast<int>(first + b), *learner, models[b]));
     });
-    for (size_t b = 0; b < batch.size(); ++b) {
+    for (size_t b = 0; b < size; ++b) {
       const int n = static_cast<int>(first + static_cast<long>(b));
-      const EngagementResult& r = batch[b].result;
-      const marl::LearningStats& st = batch[b].stats;
-      learner->Replay(batch[b].learner->rounds(), n, [&](const marl::LearningRound& round) {
+      const FarmedEpisode x = ParseTrainingEpisode(farmed[b]);
+      const marl::LearningStats& st = x.stats;
+      learner->Replay(x.rounds, n, [&](const marl::LearningRound& round) {
         last_t_s = round.t_s;
         if (++smdp_steps % o.weights_every == 0) weights_row(n);
       });
       char line[320];
       std::snprintf(line, sizeof line, "%d,%llu,%.6f,%.6f,%.6f,%.6f,%ld,%.9g,%.9g,%d", n,
-                    static_cast<unsigned long long>(o.seed + static_cast<std::uint64_t>(n - 1)),
-                    batch[b].learner->epsilon(), r.survival_rate, r.destruction_rate,
-                    r.survival_rate + r.destruction_rate, st.transitions, st.mean_abs_delta(), st.reward_sum, o.batch);
+                    static_cast<unsigned long long>(o.seed + static_cast<std::uint64_t>(n - 1)), x.epsilon,
+                    x.survival, x.destruction, x.survival + x.destruction, st.transitions, st.mean_abs_delta(),
+                    st.reward_sum, o.batch);
       rows.push_back(line);
-      std::fprintf(stderr,
+      if (root)
+        std::fprintf(stderr,
                    "exp marl: episode %d / %d (survival %.2f, destruction %.2f, mean |delta| %.3g; wall: %.2f s "
                    "compile, %.2f s setup, %.2f s run, of which %.2f s the team's planning)\n",
-                   n, o.episodes, r.survival_rate, r.destruction_rate, st.mean_abs_delta(), batch[b].compile_s,
-                   batch[b].setup_s, r.wall_time_s, r.planning_wall_s);
+                   n, o.episodes, x.survival, x.destruction, st.mean_abs_delta(), x.compile_s, x.setup_s, x.wall_s,
+                   x.planning_wall_s);
     }
     const long before = done;
     done = last;
@@ -415,11 +499,11 @@ int RunExpMarl(const Args& args) {
   // that a resumed run writes this row again).
   if (smdp_steps % o.weights_every != 0) weights_row(done);
   wcsv.reset();
-  std::filesystem::rename(weights_part, weights_csv);
+  if (root) std::filesystem::rename(weights_part, weights_csv);
   std::string csv =
       "episode,scenario_seed,epsilon,survival_rate,destruction_rate,sum,transitions,mean_abs_delta,reward_sum,batch\n";
   for (const std::string& r : rows) csv += r + "\n";
-  WriteFileAtomic(o.out + "/learning.csv", csv);
+  if (root) WriteFileAtomic(o.out + "/learning.csv", csv);
   const std::vector<Eigen::VectorXd> weights = learner->Weights();
   std::vector<MarlRobotWeights> robot_weights;
   for (int i = 0; i < robots; ++i) robot_weights.push_back({names[i], learner->types()[i], weights[i]});
@@ -427,7 +511,7 @@ int RunExpMarl(const Args& args) {
   training["episodes"] = o.episodes;
   json extra = {{"training", training},
                 {"scaling", "distances / the arena diagonal, elapsed time / T_m of the world run"}};
-  WriteFileAtomic(o.out + "/weights.json", MarlWeightsJson(robot_weights, extra).dump(1) + "\n");
+  if (root) WriteFileAtomic(o.out + "/weights.json", MarlWeightsJson(robot_weights, extra).dump(1) + "\n");
   const double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // Held-out: every (scenario, policy) pair is independent.
@@ -435,7 +519,7 @@ int RunExpMarl(const Args& args) {
   const int np = static_cast<int>(policies.size());
   std::vector<std::vector<Outcome>> out(np, std::vector<Outcome>(o.heldout));
   std::string options_csv;
-  planners::ParallelFor(static_cast<long>(o.heldout) * np, o.jobs, [&](long k, int) {
+  const std::vector<std::string> farmed = farm.Map(static_cast<long>(o.heldout) * np, [&](long k, int) {
     const int m = static_cast<int>(k / np), p = static_cast<int>(k % np);
     const std::uint64_t seed = o.seed + kHeldoutOffset + static_cast<std::uint64_t>(m);
     const std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "held-out " + std::to_string(m));
@@ -464,14 +548,29 @@ int RunExpMarl(const Args& args) {
     }
     EngagementEpisode ep(model, es);
     const EngagementResult r = ep.Run();
-    Outcome& x = out[p][m];
+    Outcome x;
     x.survival = r.survival_rate;
     x.destruction = r.destruction_rate;
     x.mean_return = meter->MeanReturn();
     for (const EngagementRobotResult& robot : r.robots)
       for (int q = 0; q < planners::team::kOptionCount; ++q) x.option_seconds[q] += robot.option_seconds[q];
-    if (trace) options_csv = trace->Csv();
+    FarmWriter w;
+    for (double v : {x.survival, x.destruction, x.mean_return}) w.Double(v);
+    w.Doubles(x.option_seconds.data(), x.option_seconds.size());
+    w.Text(trace ? trace->Csv() : std::string());
+    return w.bytes();
   });
+  if (!root) return 0;
+  for (long k = 0; k < static_cast<long>(farmed.size()); ++k) {
+    FarmReader in(farmed[static_cast<size_t>(k)]);
+    Outcome& x = out[k % np][k / np];
+    x.survival = in.Double();
+    x.destruction = in.Double();
+    x.mean_return = in.Double();
+    const std::vector<double> seconds = in.Doubles();
+    std::copy(seconds.begin(), seconds.end(), x.option_seconds.begin());
+    if (k == 0) options_csv = in.Text();
+  }
   WriteFileAtomic(o.out + "/options_heldout0.csv", options_csv);
   json h;
   h["scenarios"] = o.heldout;

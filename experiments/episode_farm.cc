@@ -60,19 +60,6 @@ nlohmann::json FarmStatsJson(const FarmStats& s) {
           {"bytes_received", s.bytes_received}};
 }
 
-std::string PackDoubles(const std::vector<double>& v) {
-  std::string s(v.size() * sizeof(double), '\0');
-  if (!v.empty()) std::memcpy(s.data(), v.data(), s.size());
-  return s;
-}
-
-std::vector<double> UnpackDoubles(const std::string& bytes) {
-  if (bytes.size() % sizeof(double) != 0) throw std::runtime_error("UnpackDoubles: not a whole number of doubles");
-  std::vector<double> v(bytes.size() / sizeof(double));
-  if (!v.empty()) std::memcpy(v.data(), bytes.data(), bytes.size());
-  return v;
-}
-
 #ifdef MRSIM_WITH_MPI
 namespace {
 
@@ -191,9 +178,13 @@ std::vector<std::string> EpisodeFarm::Map(long n, const std::function<std::strin
 }
 
 std::vector<double> EpisodeFarm::MapDoubles(long n, const std::function<double(long, int)>& item) {
-  const std::vector<std::string> r = Map(n, [&](long i, int w) { return PackDoubles({item(i, w)}); });
+  const std::vector<std::string> r = Map(n, [&](long i, int w) {
+    FarmWriter out;
+    out.Double(item(i, w));
+    return out.bytes();
+  });
   std::vector<double> out(r.size());
-  for (size_t i = 0; i < r.size(); ++i) out[i] = UnpackDoubles(r[i]).at(0);
+  for (size_t i = 0; i < r.size(); ++i) out[i] = FarmReader(r[i]).Double();
   return out;
 }
 

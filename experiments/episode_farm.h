@@ -17,6 +17,8 @@
 /// through Broadcast.
 
 #include <cstdint>
+#include <cstring>
+#include <stdexcept>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -79,10 +81,66 @@ class EpisodeFarm {
 /// The stats as JSON (calls, items, local_items, bytes_sent, bytes_received).
 nlohmann::json FarmStatsJson(const FarmStats& s);
 
-/// Doubles to bytes and back, bit for bit (host byte order: the ranks of
-/// one job share it).
-std::string PackDoubles(const std::vector<double>& v);
-std::vector<double> UnpackDoubles(const std::string& bytes);
+/// A farm item's result as bytes: values appended in order, bit for bit
+/// (host byte order: the ranks of one job share it)...
+class FarmWriter {
+ public:
+  void Double(double x) { Raw(&x, sizeof x); }
+  void Int(std::int64_t x) { Raw(&x, sizeof x); }
+  void Doubles(const double* x, std::size_t n) {
+    Int(static_cast<std::int64_t>(n));
+    Raw(x, n * sizeof(double));
+  }
+  void Text(const std::string& t) {
+    Int(static_cast<std::int64_t>(t.size()));
+    bytes_ += t;
+  }
+  const std::string& bytes() const { return bytes_; }
+
+ private:
+  void Raw(const void* p, std::size_t n) { bytes_.append(static_cast<const char*>(p), n); }
+  std::string bytes_;
+};
+
+/// ... and read back in the same order. Throws std::runtime_error past the end.
+class FarmReader {
+ public:
+  explicit FarmReader(const std::string& bytes) : bytes_(bytes) {}
+  double Double() { return Get<double>(); }
+  std::int64_t Int() { return Get<std::int64_t>(); }
+  std::vector<double> Doubles() {
+    std::vector<double> v(Count(sizeof(double)));
+    for (double& x : v) x = Double();
+    return v;
+  }
+  std::string Text() {
+    const std::size_t n = Count(1);
+    std::string t = bytes_.substr(at_, n);
+    at_ += n;
+    return t;
+  }
+
+ private:
+  template <class T>
+  T Get() {
+    Need(sizeof(T));
+    T x;
+    std::memcpy(&x, bytes_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return x;
+  }
+  std::size_t Count(std::size_t each) {
+    const std::int64_t n = Int();
+    if (n < 0) throw std::runtime_error("farm result: negative length");
+    Need(static_cast<std::size_t>(n) * each);
+    return static_cast<std::size_t>(n);
+  }
+  void Need(std::size_t n) const {
+    if (bytes_.size() - at_ < n) throw std::runtime_error("farm result: shorter than its contents");
+  }
+  const std::string& bytes_;
+  std::size_t at_ = 0;
+};
 
 /// Whether this build has the MPI backend.
 bool FarmHasMpi();

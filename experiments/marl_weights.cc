@@ -175,8 +175,10 @@ std::string MarlCheckpointText(const MarlCheckpoint& c) {
   return j.dump(1) + "\n";
 }
 
-MarlCheckpoint ReadMarlCheckpoint(const std::string& path) {
-  json j = ParseJsonText(ReadTextFile(path), path);
+MarlCheckpoint ReadMarlCheckpoint(const std::string& path) { return ParseMarlCheckpoint(ReadTextFile(path), path); }
+
+MarlCheckpoint ParseMarlCheckpoint(const std::string& text, const std::string& path) {
+  json j = ParseJsonText(text, path);
   if (!j.is_object() || j.value("format", json()) != "mrsim-marl-checkpoint")
     throw InputError(path + ": not a checkpoint of `mrsim exp marl` (\"format\": \"mrsim-marl-checkpoint\" expected)");
   if (j.value("version", json()) != 1) throw InputError(path + ": unsupported checkpoint version (1 expected)");

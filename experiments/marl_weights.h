@@ -66,5 +66,7 @@ std::string MarlCheckpointText(const MarlCheckpoint& c);
 /// Reads and checks a checkpoint (format, version, checksum, sizes, finite
 /// numbers). Throws InputError naming the file and the field.
 MarlCheckpoint ReadMarlCheckpoint(const std::string& path);
+/// ReadMarlCheckpoint of the file's text (`path` names it in the errors).
+MarlCheckpoint ParseMarlCheckpoint(const std::string& text, const std::string& path);
 
 }  // namespace mrsim::experiments
