@@ -14,16 +14,16 @@
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
 #include "experiments/engagement_mission.h"
+#include "experiments/episode_farm.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
-#include "planners/parallel.h"
 
 namespace mrsim::experiments {
 namespace {
 
 const char* kUsage =
     "usage: mrsim exp engagement-baselines --out DIR [--scenarios N] [--jobs N] [--seed S]\n"
-    "                                      [--physics kinematic|bullet] [--policies P1,P2,...]\n"
+    "                                      [--physics kinematic|bullet] [--policies P1,P2,...] [--mpi]\n"
     "Runs behaviour policies on N generated engagement scenarios: scenario s is\n"
     "`mrsim world generate --mission engagement --seed S+s`, run with seed S+s for every policy.\n"
     "Writes DIR/results.csv (one row per scenario and policy), DIR/table.md (mean survival,\n"
@@ -34,7 +34,9 @@ const char* kUsage =
     "  --seed S           first seed (default 1)\n"
     "  --physics P        kinematic (default) or bullet\n"
     "  --policies LIST    comma-separated (default rule,fixed:1,fixed:2,fixed:3,fixed:4,fixed:5,random)\n"
-    "  --jobs N           worker threads (default: the cores; the results do not depend on it)\n";
+    "  --jobs N           worker threads (default: the cores; the results do not depend on it)\n"
+    "  --mpi              under mpirun: the (scenario, policy) runs are dealt to the ranks (--jobs\n"
+    "                     threads each), rank 0 writes the outputs (docs/mpi.md)\n";
 
 struct Options {
   std::string out;
@@ -43,6 +45,7 @@ struct Options {
   std::uint64_t seed = 1;
   sim::PhysicsBackend physics = sim::PhysicsBackend::kKinematic;
   std::vector<std::string> policies{"rule", "fixed:1", "fixed:2", "fixed:3", "fixed:4", "fixed:5", "random"};
+  bool mpi = false;
 };
 
 Options ParseArgs(const Args& args) {
@@ -60,6 +63,8 @@ Options ParseArgs(const Args& args) {
       o.seed = ParseSeed("--seed", cur.Value());
     } else if (a == "--physics") {
       o.physics = ParsePhysicsFlag("--physics", cur.Value());
+    } else if (a == "--mpi") {
+      o.mpi = true;
     } else if (a == "--policies") {
       o.policies.clear();
       std::stringstream ss(cur.Value());
@@ -110,13 +115,15 @@ std::string Table(const Options& o, const std::vector<std::vector<Row>>& rows) {
 
 int RunExpEngagementBaselines(const Args& args) {
   const Options o = ParseArgs(args);
-  std::filesystem::create_directories(o.out);
+  EpisodeFarm farm(o.mpi, o.jobs);
+  if (farm.root()) std::filesystem::create_directories(o.out);
   const int np = static_cast<int>(o.policies.size());
   std::vector<std::vector<Row>> rows(np, std::vector<Row>(o.scenarios));
   std::mutex progress;
   int done = 0;
   // Every (scenario, policy) pair is independent; each builds its own Model.
-  planners::ParallelFor(static_cast<long>(o.scenarios) * np, o.jobs, [&](long k, int) {
+  const long total = static_cast<long>(o.scenarios) * np;
+  const std::vector<std::string> farmed = farm.Map(total, [&](long k, int) {
     const int s = static_cast<int>(k / np), p = static_cast<int>(k % np);
     const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(s);
     const auto model = CompileEngagementScenario(seed, "baseline " + std::to_string(s));
@@ -126,10 +133,24 @@ int RunExpEngagementBaselines(const Args& args) {
     es.policy = o.policies[p];
     EngagementEpisode ep(model, es);
     const EngagementResult r = ep.Run();
-    rows[p][s] = {r.survival_rate, r.destruction_rate, r.end_time_s, r.wall_time_s, static_cast<int>(r.events.size())};
+    FarmWriter w;
+    for (double v : {r.survival_rate, r.destruction_rate, r.end_time_s, r.wall_time_s}) w.Double(v);
+    w.Int(static_cast<std::int64_t>(r.events.size()));
     std::lock_guard<std::mutex> lock(progress);
-    if (++done % 50 == 0) std::fprintf(stderr, "engagement-baselines: %d / %ld episodes\n", done, static_cast<long>(o.scenarios) * np);
+    if (++done % 50 == 0 && farm.root())  // rank 0's share of the runs
+      std::fprintf(stderr, "engagement-baselines: %d / %ld episodes\n", done, (total + farm.ranks() - 1) / farm.ranks());
+    return w.bytes();
   });
+  if (!farm.root()) return 0;
+  for (long k = 0; k < static_cast<long>(farmed.size()); ++k) {
+    FarmReader in(farmed[static_cast<size_t>(k)]);
+    Row& row = rows[k % np][k / np];
+    row.survival = in.Double();
+    row.destruction = in.Double();
+    row.end_time = in.Double();
+    row.wall = in.Double();
+    row.attacks = static_cast<int>(in.Int());
+  }
   std::ostringstream csv;
   csv << "scenario,seed,policy,survival_rate,destruction_rate,sum,end_time_s,attacks,wall_time_s\n";
   for (int s = 0; s < o.scenarios; ++s)

@@ -15,6 +15,7 @@
 
 #include "experiments/cli.h"
 #include "experiments/cli_args.h"
+#include "experiments/episode_farm.h"
 #include "experiments/plan_problem.h"
 #include "experiments/run_support.h"
 #include "planners/tracking.h"
@@ -37,6 +38,7 @@ struct TableOptions {
   int iterations = 0;  // 0: the problem's (Table 4.1: 150)
   int timing_repeats = 5;
   bool plots = true;
+  bool mpi = false;
   // Decision: arrival = the robot's base origin within 1 cm of the goal
   // (a fifth of the e-puck's radius); the planned arrival uses the same rule.
   double arrival_radius_m = 0.01;
@@ -46,7 +48,7 @@ TableOptions ParseTableArgs(const Args& args) {
   static const char* kUsage =
       "usage: mrsim exp vmcpso-table --out DIR [--seeds K] [--physics bullet|kinematic]\n"
       "                              [--iterations N] [--timing-repeats R] [--no-plots]\n"
-      "                              [--problem FILE.json] [--world FILE.world]\n"
+      "                              [--problem FILE.json] [--world FILE.world] [--mpi]\n"
       "Table 4.2's nine (t_d, gamma_d) cases planned with VMCPSO and executed with Kanayama tracking;\n"
       "writes DIR/results.csv, DIR/planning_times.csv, DIR/convergence.csv, DIR/particles.csv,\n"
       "DIR/paths.csv, DIR/plans/*.json and PNG plots (docs/vmcpso_table.md).\n"
@@ -57,7 +59,9 @@ TableOptions ParseTableArgs(const Args& args) {
       "  --timing-repeats R   Table 4.3: the nine cases timed R times for S = 100, 200, 300 (default 5)\n"
       "  --no-plots           CSV and JSON only\n"
       "  --problem FILE       the problem (default experiments/problems/urban13_min_time.json)\n"
-      "  --world FILE         the world the plans are driven in (default worlds/urban13.world)\n";
+      "  --world FILE         the world the plans are driven in (default worlds/urban13.world)\n"
+      "  --mpi                under mpirun: the cases (case x seed) are dealt to the ranks, one at a\n"
+      "                       time each; rank 0 writes the outputs and times Table 4.3 (docs/mpi.md)\n";
   TableOptions o;
   ArgCursor w(args, kUsage);
   while (w.Next()) {
@@ -70,6 +74,7 @@ TableOptions ParseTableArgs(const Args& args) {
     else if (a == "--problem") o.problem = w.Value();
     else if (a == "--world") o.world = w.Value();
     else if (a == "--no-plots") o.plots = false;
+    else if (a == "--mpi") o.mpi = true;
     else w.Unknown();
   }
   if (o.out.empty()) throw InputError(std::string("missing --out DIR\n") + kUsage);
@@ -194,8 +199,9 @@ double Median(std::vector<double> v) {
 
 int RunExpVmcpsoTable(const Args& args) {
   const TableOptions opt = ParseTableArgs(args);
+  EpisodeFarm farm(opt.mpi, 1);  // one case at a time per rank: plan_time_ms is a one-thread figure
   namespace fs = std::filesystem;
-  fs::create_directories(fs::path(opt.out) / "plans");
+  if (farm.root()) fs::create_directories(fs::path(opt.out) / "plans");
   const std::shared_ptr<const sim::Model> model = LoadWorldModel(opt.world);
   const sim::WorldDef& world = model->def();
   if (world.ugvs.empty()) throw InputError(opt.world + ": the world has no UGVs (one e-puck expected)");
@@ -213,54 +219,67 @@ int RunExpVmcpsoTable(const Args& args) {
   parts << "iteration,particle,pbest\n";
   paths << "case,seed,t,x,y,theta,x_d,y_d\n";
 
-  int c = 0;
-  for (double g : gammas) {
-    for (double td : tds) {
-      for (int seed = 1; seed <= opt.seeds; ++seed) {
-        PlanProblem pp = CaseProblem(opt, td, g, 0);
-        pp.options.record_particle_history = c == kParticleCase && seed == 1;
-        planners::Rng rng(static_cast<std::uint64_t>(seed));  // as `mrsim plan --seed N`
-        const auto t0 = std::chrono::steady_clock::now();
-        const planners::PlanResult plan = planners::PlanVmcpso(pp.problem, pp.options, rng);
-        const double plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        char name[64];
-        std::snprintf(name, sizeof name, "/plans/case%d_seed%d.json", c, seed);
-        WriteFileAtomic(opt.out + name, PlanResultToJson(plan, plan_ms).dump(1) + "\n");
-        for (size_t k = 0; k < plan.cost_history.size(); ++k)
-          conv << c << ',' << seed << ',' << td << ',' << g << ',' << k << ',' << plan.cost_history[k] << '\n';
-        for (Eigen::Index k = 0; k < plan.particle_history.rows(); ++k)
-          for (Eigen::Index s = 0; s < plan.particle_history.cols(); ++s)
-            parts << k << ',' << s << ',' << plan.particle_history(k, s) << '\n';
+  // Item i: case c = i / seeds (gamma_d major, then t_d), seed i % seeds + 1;
+  // its files' text and rows come back as the farm's bytes, in item order.
+  const std::vector<std::string> farmed = farm.Map(9L * opt.seeds, [&](long item, int) {
+    const int c = static_cast<int>(item / opt.seeds), seed = static_cast<int>(item % opt.seeds) + 1;
+    const double g = gammas[c / 3], td = tds[c % 3];
+    std::ostringstream results, conv, parts, paths;
+    PlanProblem pp = CaseProblem(opt, td, g, 0);
+    pp.options.record_particle_history = c == kParticleCase && seed == 1;
+    planners::Rng rng(static_cast<std::uint64_t>(seed));  // as `mrsim plan --seed N`
+    const auto t0 = std::chrono::steady_clock::now();
+    const planners::PlanResult plan = planners::PlanVmcpso(pp.problem, pp.options, rng);
+    const double plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const std::string plan_json = PlanResultToJson(plan, plan_ms).dump(1) + "\n";
+    for (size_t k = 0; k < plan.cost_history.size(); ++k)
+      conv << c << ',' << seed << ',' << td << ',' << g << ',' << k << ',' << plan.cost_history[k] << '\n';
+    for (Eigen::Index k = 0; k < plan.particle_history.rows(); ++k)
+      for (Eigen::Index s = 0; s < plan.particle_history.cols(); ++s)
+        parts << k << ',' << s << ',' << plan.particle_history(k, s) << '\n';
 
-        const Execution ex = Execute(opt, *model, pp, plan, td, g, c, seed, paths);
-        const ArrivalDetector& arrival = ex.arrival;
-        const sim::EpisodeResult& er = ex.episode;
-        const double exec_gamma_sum = ex.gamma_sum_deg;
-        const planners::PathReference ref(plan.info);
-        const Eigen::Vector2d goal = pp.problem.goal;
-        const ArrivalDetector planned = PlannedArrival(ref, goal, opt.arrival_radius_m);
-        auto num = [](bool ok, double v) {
-          char b[32];
-          std::snprintf(b, sizeof b, "%.6g", v);
-          return ok ? std::string(b) : std::string("");
-        };
-        const bool arrived = arrival.arrived();
-        results << c << ',' << seed << ',' << td << ',' << g << ',' << num(true, std::abs(*plan.t_err_s)) << ','
-                << num(planned.arrived(), std::abs(td - planned.time_s())) << ','
-                << num(arrived, std::abs(td - arrival.time_s())) << ','
-                << num(true, *plan.gamma_err_sum_rad / kDeg) << ',' << num(arrived, exec_gamma_sum) << ','
-                << num(true, *plan.heading_err_rad / kDeg) << ','
-                << num(arrived, std::abs(planners::WrapAngle(g * kDeg - arrival.heading_rad())) / kDeg) << ','
-                << num(true, plan.cost) << ',' << (plan.feasible() ? 1 : 0) << ',' << er.robots[0].collisions << ','
-                << num(true, er.robots[0].min_clearance_m) << ',' << num(true, plan_ms) << ','
-                << num(true, plan.info.tf_s) << ',' << num(arrived, arrival.time_s()) << '\n';
-        std::cerr << "case " << c << " (t_d " << td << " s, gamma_d " << g << " deg) seed " << seed
-                  << ": planned |t_err| " << std::abs(*plan.t_err_s) << " s, executed "
-                  << (arrived ? std::to_string(std::abs(td - arrival.time_s())) + " s" : std::string("no arrival"))
-                  << ", J " << plan.cost << ", collisions " << er.robots[0].collisions << "\n";
-      }
-      ++c;
-    }
+    const Execution ex = Execute(opt, *model, pp, plan, td, g, c, seed, paths);
+    const ArrivalDetector& arrival = ex.arrival;
+    const sim::EpisodeResult& er = ex.episode;
+    const double exec_gamma_sum = ex.gamma_sum_deg;
+    const planners::PathReference ref(plan.info);
+    const Eigen::Vector2d goal = pp.problem.goal;
+    const ArrivalDetector planned = PlannedArrival(ref, goal, opt.arrival_radius_m);
+    auto num = [](bool ok, double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.6g", v);
+      return ok ? std::string(b) : std::string("");
+    };
+    const bool arrived = arrival.arrived();
+    results << c << ',' << seed << ',' << td << ',' << g << ',' << num(true, std::abs(*plan.t_err_s)) << ','
+            << num(planned.arrived(), std::abs(td - planned.time_s())) << ','
+            << num(arrived, std::abs(td - arrival.time_s())) << ','
+            << num(true, *plan.gamma_err_sum_rad / kDeg) << ',' << num(arrived, exec_gamma_sum) << ','
+            << num(true, *plan.heading_err_rad / kDeg) << ','
+            << num(arrived, std::abs(planners::WrapAngle(g * kDeg - arrival.heading_rad())) / kDeg) << ','
+            << num(true, plan.cost) << ',' << (plan.feasible() ? 1 : 0) << ',' << er.robots[0].collisions << ','
+            << num(true, er.robots[0].min_clearance_m) << ',' << num(true, plan_ms) << ','
+            << num(true, plan.info.tf_s) << ',' << num(arrived, arrival.time_s()) << '\n';
+    std::cerr << "case " << c << " (t_d " << td << " s, gamma_d " << g << " deg) seed " << seed
+              << ": planned |t_err| " << std::abs(*plan.t_err_s) << " s, executed "
+              << (arrived ? std::to_string(std::abs(td - arrival.time_s())) + " s" : std::string("no arrival"))
+              << ", J " << plan.cost << ", collisions " << er.robots[0].collisions << "\n";
+    FarmWriter w;
+    for (const std::string& t :
+         {plan_json, results.str(), conv.str(), parts.str(), paths.str()})
+      w.Text(t);
+    return w.bytes();
+  });
+  if (!farm.root()) return 0;
+  for (long item = 0; item < static_cast<long>(farmed.size()); ++item) {
+    FarmReader in(farmed[static_cast<size_t>(item)]);
+    char name[64];
+    std::snprintf(name, sizeof name, "/plans/case%ld_seed%ld.json", item / opt.seeds, item % opt.seeds + 1);
+    WriteFileAtomic(opt.out + name, in.Text());
+    results << in.Text();
+    conv << in.Text();
+    parts << in.Text();
+    paths << in.Text();
   }
 
   // Table 4.3: planning time against S, median over the nine cases x repeats.
