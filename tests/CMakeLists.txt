@@ -30,8 +30,24 @@ mrsim_add_test(experiments_test
 mrsim_add_test(exp_test
   experiments/run_support_test.cc
   experiments/cli_exp_test.cc
+  experiments/episode_farm_test.cc
 )
 add_dependencies(exp_test mrsim)  # cli_exp_test runs the CLI
+# The episode farm across MPI ranks (docs/mpi.md): mpirun with 1-3 ranks on
+# this machine (oversubscribed; as root OpenMPI needs the two ALLOW variables).
+# Builds without MPI do not register it.
+if(MRSIM_MPI)
+  add_executable(farm_mpi_test experiments/episode_farm_mpi_test.cc)
+  target_link_libraries(farm_mpi_test PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(farm_mpi_test PRIVATE MRSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MRSIM_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                                                   MRSIM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  mrsim_target_options(farm_mpi_test)
+  add_dependencies(farm_mpi_test mrsim)
+  # Registered from the source (gtest_add_tests), so that the environment is one list property.
+  gtest_add_tests(TARGET farm_mpi_test SOURCES experiments/episode_farm_mpi_test.cc TEST_LIST _mrsim_farm_tests)
+  set_tests_properties(${_mrsim_farm_tests} PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
+endif()
 mrsim_add_test(sim_test
   sim/bullet_physics_test.cc
   sim/geometry_test.cc

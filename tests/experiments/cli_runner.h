@@ -20,11 +20,11 @@ struct CliRun {
   std::string out, err;
 };
 
-// Runs `build/mrsim ARGS`; stderr goes through a file of this process's own
-// (ctest runs tests in parallel processes).
-inline CliRun Mrsim(const std::string& args) {
+// Runs a shell command line; stderr goes through a file of this process's
+// own (ctest runs tests in parallel processes).
+inline CliRun Shell(const std::string& command) {
   const std::string err_file = ::testing::TempDir() + "/mrsim_cli_err_" + std::to_string(getpid()) + ".txt";
-  const std::string cmd = std::string(MRSIM_BINARY_DIR) + "/mrsim " + args + " 2>" + err_file;
+  const std::string cmd = command + " 2>" + err_file;
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -36,6 +36,9 @@ inline CliRun Mrsim(const std::string& args) {
   r.err.assign(std::istreambuf_iterator<char>(e), {});
   return r;
 }
+
+// Runs `build/mrsim ARGS`.
+inline CliRun Mrsim(const std::string& args) { return Shell(std::string(MRSIM_BINARY_DIR) + "/mrsim " + args); }
 
 // Writes text to a temporary file of this process and returns its path.
 inline std::string WriteTemp(const std::string& name, const std::string& text) {
