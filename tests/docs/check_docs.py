@@ -25,7 +25,8 @@ that holds a symbolic link to every top-level entry of the repository (so
 `build` -> the build directory, so the commands read exactly as typed from the
 repository root, and whatever they write (`out/...`) lands in the temporary
 directory. A block may add `needs=python` (skipped when the build has no Python
-module) or `timeout=S` (its own limit in seconds) after `example`. With
+module), `needs=mpi` (skipped when the build has no MPI; run as root, with OpenMPI's two
+ALLOW variables set) or `timeout=S` (its own limit in seconds) after `example`. With
 --python, the blocks' `python3` is that interpreter (the one the module is built
 for, which need not be the first python3 on PATH).
 """
@@ -101,6 +102,15 @@ def link_repo(repo, build, into):
     os.symlink(os.path.abspath(build), os.path.join(into, "build"))
 
 
+def build_has_mpi(build):
+    """Whether the build was configured with the MPI episode farm (MRSIM_MPI in its CMake cache)."""
+    try:
+        with open(os.path.join(build, "CMakeCache.txt"), encoding="utf-8") as f:
+            return re.search(r"^MRSIM_MPI:BOOL=(ON|TRUE|1)$", f.read(), re.MULTILINE) is not None
+    except OSError:
+        return False
+
+
 def run_block(repo, build, rel, line, opts, body, timeout, python=None):
     """Runs one block; returns None on success, else a message naming rel:line.
     `python`: the interpreter the blocks' `python3` is (the one the module was built for)."""
@@ -109,11 +119,17 @@ def run_block(repo, build, rel, line, opts, body, timeout, python=None):
         if not os.path.exists(os.path.join(build, "python", "mrsim", "__init__.py")):
             print(f"{where}: skipped (the build has no Python module)")
             return None
+    if "needs" in opts and opts["needs"] == "mpi" and not build_has_mpi(build):
+        print(f"{where}: skipped (the build has no MPI)")
+        return None
     limit = float(opts.get("timeout", timeout))
     work = tempfile.mkdtemp(prefix="mrsim-doc-example-")
     try:
         link_repo(repo, build, work)
         env = dict(os.environ)
+        if opts.get("needs") == "mpi" and os.geteuid() == 0:
+            # OpenMPI's mpirun refuses root without these two (the page says so).
+            env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
         if python:
             os.makedirs(os.path.join(work, ".bin"))
             os.symlink(os.path.abspath(python), os.path.join(work, ".bin", "python3"))
@@ -401,6 +417,13 @@ def cmd_selftest(_args):
         expect(results[2] is not None and "docs/page.md:20: example ran longer than its limit of 1 s" in results[2],
                f"a block over its time limit gave {results[2]!r}")
         expect(results[3] is None, "a needs=python block ran without a Python module")
+        expect(run_block(repo, build, "docs/page.md", 1, {"needs": "mpi"}, ["false"], timeout=30) is None,
+               "a needs=mpi block ran in a build without MPI")
+        with open(os.path.join(build, "CMakeCache.txt"), "w") as f:
+            f.write("MRSIM_MPI:BOOL=ON\n")
+        expect(run_block(repo, build, "docs/page.md", 1, {"needs": "mpi"}, ["false"], timeout=30) is not None,
+               "a needs=mpi block was skipped in a build with MPI")
+        os.remove(os.path.join(build, "CMakeCache.txt"))
         expect(not os.path.exists(os.path.join(repo, "out")), "an example wrote into the repository")
         problems = list(link_problems(repo, doc))
         expect(len(problems) == 4 and all(p.startswith("docs/page.md:29: ") for p in problems),
