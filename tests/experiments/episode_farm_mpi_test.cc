@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/experiments/cli_runner.h"
@@ -112,25 +113,29 @@ TEST(EpisodeFarmMpi, MarlWeightsAndHeldOutAreTheSameBytesOnAnyRankCount) {
   }
 }
 
-TEST(EpisodeFarmMpi, BaselinesAndVmcpsoTableAreTheSameOnTwoRanks) {
-  const fs::path a = Fresh("base_threads"), b = Fresh("base_ranks");
-  const std::string base = "exp engagement-baselines --scenarios 3 --policies rule,fixed:2 --seed 4";
-  ASSERT_EQ(Mrsim(base + " --jobs 2 --out " + a.string()).code, 0);
-  const CliRun r = MpiRun(2, base + " --jobs 1 --out " + b.string());
-  ASSERT_EQ(r.code, 0) << r.err;
-  const std::string ref = CsvWithout(a / "results.csv", {"wall_time_s"});
-  EXPECT_EQ(std::count(ref.begin(), ref.end(), '\n'), 1 + 3 * 2);
-  EXPECT_EQ(CsvWithout(b / "results.csv", {"wall_time_s"}), ref);
-  EXPECT_EQ(Contents(b / "table.md"), Contents(a / "table.md"));
+// `args` without MPI (with --jobs 2 if `jobs`) and on `ranks` ranks (--jobs
+// 1): the same results.csv but for the `timing` column, with `rows` rows;
+// returns the two folders.
+std::pair<fs::path, fs::path> ThreadsAndRanks(const std::string& name, const std::string& args, bool jobs, int ranks,
+                                              const std::string& timing, long rows) {
+  const fs::path a = Fresh(name + "_threads"), b = Fresh(name + "_ranks");
+  const CliRun r1 = Mrsim(args + (jobs ? " --jobs 2" : "") + " --out " + a.string());
+  EXPECT_EQ(r1.code, 0) << r1.err;
+  const CliRun r2 = MpiRun(ranks, args + (jobs ? " --jobs 1" : "") + " --out " + b.string());
+  EXPECT_EQ(r2.code, 0) << r2.err;
+  const std::string ref = CsvWithout(a / "results.csv", {timing});
+  EXPECT_EQ(std::count(ref.begin(), ref.end(), '\n'), 1 + rows);
+  EXPECT_EQ(CsvWithout(b / "results.csv", {timing}), ref);
+  return {a, b};
+}
 
-  const fs::path c = Fresh("table_one"), e = Fresh("table_ranks");
-  const std::string table = "exp vmcpso-table --iterations 5 --physics kinematic --timing-repeats 1 --no-plots --seeds 2";
-  ASSERT_EQ(Mrsim(table + " --out " + c.string()).code, 0);
-  const CliRun t = MpiRun(3, table + " --out " + e.string());
-  ASSERT_EQ(t.code, 0) << t.err;
-  const std::string rows = CsvWithout(c / "results.csv", {"plan_time_ms"});
-  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 1 + 9 * 2);
-  EXPECT_EQ(CsvWithout(e / "results.csv", {"plan_time_ms"}), rows);
+TEST(EpisodeFarmMpi, BaselinesAndVmcpsoTableAreTheSameOnTwoAndThreeRanks) {
+  const auto [a, b] = ThreadsAndRanks(
+      "base", "exp engagement-baselines --scenarios 3 --policies rule,fixed:2 --seed 4", true, 2, "wall_time_s", 3 * 2);
+  EXPECT_EQ(Contents(b / "table.md"), Contents(a / "table.md"));
+  const auto [c, e] = ThreadsAndRanks(
+      "table", "exp vmcpso-table --iterations 5 --physics kinematic --timing-repeats 1 --no-plots --seeds 2", false, 3,
+      "plan_time_ms", 9 * 2);
   for (const char* f : {"paths.csv", "convergence.csv", "particles.csv"})
     EXPECT_EQ(Contents(e / f), Contents(c / f)) << f;
   EXPECT_TRUE(fs::exists(e / "plans" / "case8_seed2.json"));
