@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <chrono>
 #include <climits>
 #include <cstdlib>
 #include <cstring>
@@ -57,7 +58,9 @@ nlohmann::json FarmStatsJson(const FarmStats& s) {
           {"items", s.items},
           {"local_items", s.local_items},
           {"bytes_sent", s.bytes_sent},
-          {"bytes_received", s.bytes_received}};
+          {"bytes_received", s.bytes_received},
+          {"compute_s", s.compute_s},
+          {"communicate_s", s.communicate_s}};
 }
 
 #ifdef MRSIM_WITH_MPI
@@ -127,7 +130,10 @@ std::vector<std::string> EpisodeFarm::Map(long n, const std::function<std::strin
   // This rank's items: rank, rank + K, rank + 2K, ...
   const long mine = n > rank_ ? (n - rank_ + ranks_ - 1) / ranks_ : 0;
   std::vector<std::string> local(static_cast<size_t>(mine));
+  const auto t0 = std::chrono::steady_clock::now();
   planners::ParallelFor(mine, jobs_, [&](long k, int worker) { local[k] = item(rank_ + k * ranks_, worker); });
+  const auto t1 = std::chrono::steady_clock::now();
+  stats_.compute_s += std::chrono::duration<double>(t1 - t0).count();
   stats_.local_items += mine;
   if (ranks_ == 1) return local;
 #ifdef MRSIM_WITH_MPI
@@ -159,6 +165,7 @@ std::vector<std::string> EpisodeFarm::Map(long n, const std::function<std::strin
   Check(MPI_Allgatherv(bytes.data(), CountOf(bytes.size(), "results"), MPI_BYTE, all.data(), byte_counts.data(),
                        byte_displs.data(), MPI_BYTE, comm),
         rank_, ranks_, call, "gathering results");
+  stats_.communicate_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   stats_.bytes_sent += bytes.size() + lens.size() * sizeof(std::uint64_t);
   stats_.bytes_received += total + static_cast<std::uint64_t>(n) * sizeof(std::uint64_t);
   // Item i is rank i mod K's (i / K)-th.

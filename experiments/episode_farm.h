@@ -33,6 +33,8 @@ struct FarmStats {
   long local_items = 0;            ///< items this rank ran
   std::uint64_t bytes_sent = 0;    ///< result bytes (and their lengths) this rank contributed
   std::uint64_t bytes_received = 0;  ///< result bytes (and lengths) this rank received from all ranks
+  double compute_s = 0;      ///< wall time this rank spent running its items
+  double communicate_s = 0;  ///< wall time in MPI calls (includes waiting for slower ranks)
 };
 
 class EpisodeFarm {
