@@ -28,21 +28,6 @@ class FarmError : public Error {
   explicit FarmError(const std::string& what) : Error(what, Kind::kRuntime) {}
 };
 
-// MRSIM_FARM_FAULT=RANK:CALL (tests, docs/mpi.md): rank RANK kills itself
-// with SIGKILL when it starts Map call number CALL (0-based), as a crashed
-// node would.
-long FaultCall(int rank) {
-  const char* env = std::getenv("MRSIM_FARM_FAULT");
-  if (!env) return -1;
-  char* end = nullptr;
-  const long r = std::strtol(env, &end, 10);
-  if (end == env || *end != ':') return -1;
-  const char* c = end + 1;
-  const long call = std::strtol(c, &end, 10);
-  if (end == c || *end != '\0' || call < 0) return -1;
-  return r == rank ? call : -1;
-}
-
 }  // namespace
 
 bool FarmHasMpi() {
@@ -67,6 +52,21 @@ nlohmann::json FarmStatsJson(const FarmStats& s) {
 namespace {
 
 MPI_Comm& Comm(void* p) { return *static_cast<MPI_Comm*>(p); }
+
+// MRSIM_FARM_FAULT=RANK:CALL (tests, docs/mpi.md): rank RANK kills itself
+// with SIGKILL when it starts Map call number CALL (0-based), as a crashed
+// node would.
+long FaultCall(int rank) {
+  const char* env = std::getenv("MRSIM_FARM_FAULT");
+  if (!env) return -1;
+  char* end = nullptr;
+  const long r = std::strtol(env, &end, 10);
+  if (end == env || *end != ':') return -1;
+  const char* c = end + 1;
+  const long call = std::strtol(c, &end, 10);
+  if (end == c || *end != '\0' || call < 0) return -1;
+  return r == rank ? call : -1;
+}
 
 void Check(int rc, int rank, int ranks, long call, const char* what) {
   if (rc == MPI_SUCCESS) return;
