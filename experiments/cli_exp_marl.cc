@@ -357,95 +357,120 @@ std::string SettingsDiff(const json& checkpoint, const json& command) {
   return d;
 }
 
-}  // namespace
-
-int RunExpMarl(const Args& args) {
-  const Options o = ParseArgs(args);
-  EpisodeFarm farm(o.mpi, o.jobs);
-  const bool root = farm.root();  // writes the files; every rank learns the same weights
-  if (root) std::filesystem::create_directories(o.out);
-  const auto t0 = std::chrono::steady_clock::now();
-  const marl::GqParams gq;
-  const marl::Exploration explore;
-  const json settings = TrainingSettings(o, gq, explore);
-  const std::string checkpoint_path = o.out + "/checkpoint.json";
-  const std::string weights_part = o.out + "/weights.csv.part", weights_csv = o.out + "/weights.csv";
+// The learner and its record so far: from scratch or from the checkpoint.
+struct Training {
   std::unique_ptr<marl::TeamLearner> learner;
-  std::vector<std::string> names, rows;
+  std::vector<std::string> names;  ///< robot names, in the learner's order
+  std::vector<std::string> rows;   ///< learning.csv rows
   long done = 0, smdp_steps = 0;
   double last_t_s = 0;
-  if (o.resume) {
-    // Rank 0's checkpoint on every rank: "1" + its text, "0" when there is none.
-    const std::string saved =
-        farm.Broadcast(!root ? "" : std::filesystem::exists(checkpoint_path) ? "1" + ReadTextFile(checkpoint_path) : "0");
-    if (saved[0] != '1')
-      throw InputError(checkpoint_path + ": no checkpoint to resume from (run without --resume first)");
-    const MarlCheckpoint c = ParseMarlCheckpoint(saved.substr(1), checkpoint_path);
-    const std::string diff = SettingsDiff(c.settings, settings);
-    if (!diff.empty()) throw InputError(checkpoint_path + ": written with other settings (" + diff + ")");
-    if (c.episodes_done > o.episodes)
-      throw InputError(checkpoint_path + ": " + std::to_string(c.episodes_done) + " episodes done, more than --episodes " +
-                       std::to_string(o.episodes));
-    std::vector<int> types;
-    for (const MarlCheckpoint::Robot& r : c.robots) types.push_back(r.type), names.push_back(r.name);
-    learner = std::make_unique<marl::TeamLearner>(types, gq, explore);
-    for (size_t i = 0; i < c.robots.size(); ++i) {
-      learner->learners().agent(static_cast<int>(i)).set_weights(c.robots[i].weights);
-      learner->learners().agent(static_cast<int>(i)).set_corrector(c.robots[i].corrector);
-    }
-    done = c.episodes_done;
-    smdp_steps = c.smdp_steps;
-    last_t_s = c.last_t_s;
-    rows = c.learning_rows;
-    // weights.csv so far (rank 0's): the partial file (or the finished one,
-    // if training had ended), cut back to the checkpoint's length.
-    if (root && !std::filesystem::exists(weights_part) && std::filesystem::exists(weights_csv))
-      std::filesystem::rename(weights_csv, weights_part);
-    if (root && (!std::filesystem::exists(weights_part) || std::filesystem::file_size(weights_part) < c.weights_csv_bytes))
-      throw InputError(checkpoint_path + ": " + weights_part + " is missing or shorter than the checkpoint's " +
-                       std::to_string(c.weights_csv_bytes) + " bytes");
-    if (root) std::filesystem::resize_file(weights_part, c.weights_csv_bytes);
-  } else {
+  int robots() const { return static_cast<int>(names.size()); }
+};
+
+// Files of the training: DIR/checkpoint.json, and weights.csv written as
+// weights.csv.part until training ends.
+struct TrainingFiles {
+  explicit TrainingFiles(const std::string& out)
+      : checkpoint(out + "/checkpoint.json"), weights_part(out + "/weights.csv.part"), weights_csv(out + "/weights.csv") {}
+  std::string checkpoint, weights_part, weights_csv;
+};
+
+Training StartTraining(const Options& o, EpisodeFarm& farm, const json& settings, const marl::GqParams& gq,
+                       const marl::Exploration& explore, const TrainingFiles& f) {
+  const bool root = farm.root();
+  Training t;
+  std::vector<int> types;
+  if (!o.resume) {
     const std::shared_ptr<const sim::Model> first = CompileEngagementScenario(o.seed, "training episode 1");
-    std::vector<int> types;
-    for (const sim::UgvModel& u : first->ugvs()) types.push_back(u.def.type), names.push_back(u.def.name);
-    learner = std::make_unique<marl::TeamLearner>(types, gq, explore);
-    if (root) WriteFileAtomic(weights_part, WeightsCsvHeader(static_cast<int>(types.size())));
+    for (const sim::UgvModel& u : first->ugvs()) types.push_back(u.def.type), t.names.push_back(u.def.name);
+    t.learner = std::make_unique<marl::TeamLearner>(types, gq, explore);
+    if (root) WriteFileAtomic(f.weights_part, WeightsCsvHeader(static_cast<int>(types.size())));
+    return t;
   }
-  const int robots = static_cast<int>(names.size());
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> wcsv(root ? std::fopen(weights_part.c_str(), "ab") : nullptr,
-                                                       &std::fclose);
-  if (root && !wcsv) throw sim::SimError(weights_part + ": cannot open for writing");
-  auto save_checkpoint = [&] {
-    if (!root) return;
-    if (std::fflush(wcsv.get()) != 0) throw sim::SimError(weights_part + ": write failed");
-    MarlCheckpoint c;
-    c.settings = settings;
-    c.episodes_done = done;
-    c.smdp_steps = smdp_steps;
-    c.last_t_s = last_t_s;
-    for (int i = 0; i < robots; ++i)
-      c.robots.push_back({names[i], learner->types()[i], learner->learners().agent(i).weights(),
-                          learner->learners().agent(i).corrector()});
-    c.learning_rows = rows;
-    c.weights_csv_bytes = static_cast<std::uint64_t>(std::ftell(wcsv.get()));
-    WriteFileAtomic(checkpoint_path, MarlCheckpointText(c));
-  };
-  auto weights_row = [&](long episode) {
-    if (!root) return;
-    std::fprintf(wcsv.get(), "%ld,%ld,%.3f", smdp_steps, episode, last_t_s);
-    for (int i = 0; i < robots; ++i)
+  // Rank 0's checkpoint on every rank: "1" + its text, "0" when there is none.
+  const std::string saved =
+      farm.Broadcast(!root ? "" : std::filesystem::exists(f.checkpoint) ? "1" + ReadTextFile(f.checkpoint) : "0");
+  if (saved[0] != '1') throw InputError(f.checkpoint + ": no checkpoint to resume from (run without --resume first)");
+  const MarlCheckpoint c = ParseMarlCheckpoint(saved.substr(1), f.checkpoint);
+  const std::string diff = SettingsDiff(c.settings, settings);
+  if (!diff.empty()) throw InputError(f.checkpoint + ": written with other settings (" + diff + ")");
+  if (c.episodes_done > o.episodes)
+    throw InputError(f.checkpoint + ": " + std::to_string(c.episodes_done) + " episodes done, more than --episodes " +
+                     std::to_string(o.episodes));
+  for (const MarlCheckpoint::Robot& r : c.robots) types.push_back(r.type), t.names.push_back(r.name);
+  t.learner = std::make_unique<marl::TeamLearner>(types, gq, explore);
+  for (size_t i = 0; i < c.robots.size(); ++i) {
+    t.learner->learners().agent(static_cast<int>(i)).set_weights(c.robots[i].weights);
+    t.learner->learners().agent(static_cast<int>(i)).set_corrector(c.robots[i].corrector);
+  }
+  t.done = c.episodes_done;
+  t.smdp_steps = c.smdp_steps;
+  t.last_t_s = c.last_t_s;
+  t.rows = c.learning_rows;
+  // weights.csv so far (rank 0's): the partial file (or the finished one,
+  // if training had ended), cut back to the checkpoint's length.
+  if (!root) return t;
+  if (!std::filesystem::exists(f.weights_part) && std::filesystem::exists(f.weights_csv))
+    std::filesystem::rename(f.weights_csv, f.weights_part);
+  if (!std::filesystem::exists(f.weights_part) || std::filesystem::file_size(f.weights_part) < c.weights_csv_bytes)
+    throw InputError(f.checkpoint + ": " + f.weights_part + " is missing or shorter than the checkpoint's " +
+                     std::to_string(c.weights_csv_bytes) + " bytes");
+  std::filesystem::resize_file(f.weights_part, c.weights_csv_bytes);
+  return t;
+}
+
+// Rank 0's weights.csv rows and checkpoints (other ranks write nothing).
+class TrainingLog {
+ public:
+  TrainingLog(bool root, const TrainingFiles& f, const json& settings)
+      : root_(root), f_(f), settings_(settings),
+        csv_(root ? std::fopen(f.weights_part.c_str(), "ab") : nullptr, &std::fclose) {
+    if (root_ && !csv_) throw sim::SimError(f.weights_part + ": cannot open for writing");
+  }
+  void WeightsRow(const Training& t, long episode) {
+    if (!root_) return;
+    std::fprintf(csv_.get(), "%ld,%ld,%.3f", t.smdp_steps, episode, t.last_t_s);
+    for (int i = 0; i < t.robots(); ++i)
       for (int k = 0; k < kPlottedWeights; ++k)
-        std::fprintf(wcsv.get(), ",%.6g", learner->learners().agent(i).weights()[kFirstPlottedWeight + k]);
-    std::fputc('\n', wcsv.get());
-  };
-  // Training: batches of B episodes (B = 1: strictly sequential), each from
-  // the weights at the batch start; updates applied in episode order.
-  // With a thread to spare (--jobs above --batch), the next batch's
-  // scenarios are compiled while this batch runs; nothing else changes.
-  // Under MPI the episodes of a batch are dealt to the ranks as the farm
-  // deals items (episode first + b to rank b mod K), and each rank prepares
-  // only its own.
+        std::fprintf(csv_.get(), ",%.6g", t.learner->learners().agent(i).weights()[kFirstPlottedWeight + k]);
+    std::fputc('\n', csv_.get());
+  }
+  void Checkpoint(const Training& t) {
+    if (!root_) return;
+    if (std::fflush(csv_.get()) != 0) throw sim::SimError(f_.weights_part + ": write failed");
+    MarlCheckpoint c;
+    c.settings = settings_;
+    c.episodes_done = t.done;
+    c.smdp_steps = t.smdp_steps;
+    c.last_t_s = t.last_t_s;
+    for (int i = 0; i < t.robots(); ++i)
+      c.robots.push_back({t.names[i], t.learner->types()[i], t.learner->learners().agent(i).weights(),
+                          t.learner->learners().agent(i).corrector()});
+    c.learning_rows = t.rows;
+    c.weights_csv_bytes = static_cast<std::uint64_t>(std::ftell(csv_.get()));
+    WriteFileAtomic(f_.checkpoint, MarlCheckpointText(c));
+  }
+  // Closes weights.csv.part and gives it its final name.
+  void Finish() {
+    csv_.reset();
+    if (root_) std::filesystem::rename(f_.weights_part, f_.weights_csv);
+  }
+
+ private:
+  bool root_;
+  const TrainingFiles& f_;
+  const json& settings_;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv_;
+};
+
+// Training: batches of B episodes (B = 1: strictly sequential), each from
+// the weights at the batch start; updates applied in episode order.
+// With a thread to spare (--jobs above --batch), the next batch's
+// scenarios are compiled while this batch runs; nothing else changes.
+// Under MPI the episodes of a batch are dealt to the ranks as the farm
+// deals items (episode first + b to rank b mod K), and each rank prepares
+// only its own.
+void Train(const Options& o, EpisodeFarm& farm, Training& t, TrainingLog& log) {
   const bool prefetch = o.jobs > o.batch;
   const int rank = farm.rank(), ranks = farm.ranks();
   auto batch_range = [&](long d) {
@@ -460,107 +485,119 @@ int RunExpMarl(const Args& args) {
     });
   };
   std::future<std::vector<std::shared_ptr<const sim::Model>>> next;
-  if (prefetch && done < o.episodes) next = prepare(done);
-  while (done < o.episodes) {
-    const auto [first, last] = batch_range(done);
+  if (prefetch && t.done < o.episodes) next = prepare(t.done);
+  while (t.done < o.episodes) {
+    const auto [first, last] = batch_range(t.done);
     const size_t size = static_cast<size_t>(last - first + 1);
     std::vector<std::shared_ptr<const sim::Model>> models(size);
     if (next.valid()) models = next.get();
     if (prefetch && last < o.episodes) next = prepare(last);
     const std::vector<std::string> farmed = farm.Map(static_cast<long>(size), [&](long b, int) {
-      return TrainingEpisodeBytes(RunTrainingEpisode(o, static_cast<int>(first + b), *learner, models[b]));
+      return TrainingEpisodeBytes(RunTrainingEpisode(o, static_cast<int>(first + b), *t.learner, models[b]));
     });
     for (size_t b = 0; b < size; ++b) {
       const int n = static_cast<int>(first + static_cast<long>(b));
       const FarmedEpisode x = ParseTrainingEpisode(farmed[b]);
       const marl::LearningStats& st = x.stats;
-      learner->Replay(x.rounds, n, [&](const marl::LearningRound& round) {
-        last_t_s = round.t_s;
-        if (++smdp_steps % o.weights_every == 0) weights_row(n);
+      t.learner->Replay(x.rounds, n, [&](const marl::LearningRound& round) {
+        t.last_t_s = round.t_s;
+        if (++t.smdp_steps % o.weights_every == 0) log.WeightsRow(t, n);
       });
       char line[320];
       std::snprintf(line, sizeof line, "%d,%llu,%.6f,%.6f,%.6f,%.6f,%ld,%.9g,%.9g,%d", n,
                     static_cast<unsigned long long>(o.seed + static_cast<std::uint64_t>(n - 1)), x.epsilon,
                     x.survival, x.destruction, x.survival + x.destruction, st.transitions, st.mean_abs_delta(),
                     st.reward_sum, o.batch);
-      rows.push_back(line);
-      if (root)
+      t.rows.push_back(line);
+      if (farm.root())
         std::fprintf(stderr,
-                   "exp marl: episode %d / %d (survival %.2f, destruction %.2f, mean |delta| %.3g; wall: %.2f s "
-                   "compile, %.2f s setup, %.2f s run, of which %.2f s the team's planning)\n",
-                   n, o.episodes, x.survival, x.destruction, st.mean_abs_delta(), x.compile_s, x.setup_s, x.wall_s,
-                   x.planning_wall_s);
+                     "exp marl: episode %d / %d (survival %.2f, destruction %.2f, mean |delta| %.3g; wall: %.2f s "
+                     "compile, %.2f s setup, %.2f s run, of which %.2f s the team's planning)\n",
+                     n, o.episodes, x.survival, x.destruction, st.mean_abs_delta(), x.compile_s, x.setup_s, x.wall_s,
+                     x.planning_wall_s);
     }
-    const long before = done;
-    done = last;
-    if (done / o.checkpoint_every > before / o.checkpoint_every || done == o.episodes) save_checkpoint();
+    const long before = t.done;
+    t.done = last;
+    if (t.done / o.checkpoint_every > before / o.checkpoint_every || t.done == o.episodes) log.Checkpoint(t);
   }
   // weights.csv ends with the final weights (after the last checkpoint, so
   // that a resumed run writes this row again).
-  if (smdp_steps % o.weights_every != 0) weights_row(done);
-  wcsv.reset();
-  if (root) std::filesystem::rename(weights_part, weights_csv);
+  if (t.smdp_steps % o.weights_every != 0) log.WeightsRow(t, t.done);
+  log.Finish();
+}
+
+// learning.csv and weights.json (rank 0).
+void WriteTrainingOutputs(const Options& o, const Training& t, const json& settings,
+                          const std::vector<Eigen::VectorXd>& weights) {
   std::string csv =
       "episode,scenario_seed,epsilon,survival_rate,destruction_rate,sum,transitions,mean_abs_delta,reward_sum,batch\n";
-  for (const std::string& r : rows) csv += r + "\n";
-  if (root) WriteFileAtomic(o.out + "/learning.csv", csv);
-  const std::vector<Eigen::VectorXd> weights = learner->Weights();
+  for (const std::string& r : t.rows) csv += r + "\n";
+  WriteFileAtomic(o.out + "/learning.csv", csv);
   std::vector<MarlRobotWeights> robot_weights;
-  for (int i = 0; i < robots; ++i) robot_weights.push_back({names[i], learner->types()[i], weights[i]});
+  for (int i = 0; i < t.robots(); ++i) robot_weights.push_back({t.names[i], t.learner->types()[i], weights[i]});
   json training = settings;
   training["episodes"] = o.episodes;
   json extra = {{"training", training},
                 {"scaling", "distances / the arena diagonal, elapsed time / T_m of the world run"}};
-  if (root) WriteFileAtomic(o.out + "/weights.json", MarlWeightsJson(robot_weights, extra).dump(1) + "\n");
-  const double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  WriteFileAtomic(o.out + "/weights.json", MarlWeightsJson(robot_weights, extra).dump(1) + "\n");
+}
 
-  // Held-out: every (scenario, policy) pair is independent.
-  const std::vector<std::string> policies{"learned", "rule", "fixed:1", "fixed:2", "fixed:3", "fixed:4", "fixed:5", "random"};
-  const int np = static_cast<int>(policies.size());
+const std::vector<std::string> kHeldoutPolicies{"learned", "rule",    "fixed:1", "fixed:2",
+                                                "fixed:3", "fixed:4", "fixed:5", "random"};
+
+// One held-out run, as the farm's bytes: held-out scenario m under policy p
+// of kHeldoutPolicies (0: the learned greedy policy of `weights`, with the
+// option trace on scenario 0).
+std::string HeldoutRunBytes(const Options& o, int m, int p, const std::vector<Eigen::VectorXd>& weights) {
+  const std::uint64_t seed = o.seed + kHeldoutOffset + static_cast<std::uint64_t>(m);
+  const std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "held-out " + std::to_string(m));
+  EngagementSettings es;
+  es.seed = seed;
+  es.physics = o.physics;
+  es.mission_time_s = o.mission_time_s;
+  es.policy = p == 0 ? "rule" : kHeldoutPolicies[p];
+  std::unique_ptr<marl::LearnedPolicy> learned;
+  std::unique_ptr<OptionTrace> trace;
+  // The scaling of this scenario, as in training (EngagementEpisode's).
+  const sim::WorldDef& def = model->def();
+  const marl::FeatureScaling scaling{(def.arena_max_m - def.arena_min_m).norm(),
+                                     o.mission_time_s.value_or(*def.mission.duration_s), o.type_scale};
+  std::unique_ptr<ReturnMeter> meter;
+  es.wrap_behaviour = [&](planners::team::BehaviourPolicy* inner) {
+    meter = std::make_unique<ReturnMeter>(inner, static_cast<int>(model->ugvs().size()), scaling);
+    return meter.get();
+  };
+  if (p == 0) {
+    if (model->ugvs().size() != weights.size())
+      throw sim::SimError("held-out scenario (seed " + std::to_string(seed) + "): robot count differs from training");
+    learned = std::make_unique<marl::LearnedPolicy>(weights, scaling);
+    es.behaviour = learned.get();
+    if (m == 0) es.behaviour = (trace = std::make_unique<OptionTrace>(learned.get(), static_cast<int>(weights.size()))).get();
+  }
+  EngagementEpisode ep(model, es);
+  const EngagementResult r = ep.Run();
+  Outcome x;
+  x.survival = r.survival_rate;
+  x.destruction = r.destruction_rate;
+  x.mean_return = meter->MeanReturn();
+  for (const EngagementRobotResult& robot : r.robots)
+    for (int q = 0; q < planners::team::kOptionCount; ++q) x.option_seconds[q] += robot.option_seconds[q];
+  FarmWriter w;
+  for (double v : {x.survival, x.destruction, x.mean_return}) w.Double(v);
+  w.Doubles(x.option_seconds.data(), x.option_seconds.size());
+  w.Text(trace ? trace->Csv() : std::string());
+  return w.bytes();
+}
+
+// Every (scenario, policy) pair of the held-out evaluation (independent:
+// farmed). Returns out[policy][scenario]; *options_csv: the option trace.
+std::vector<std::vector<Outcome>> RunHeldout(const Options& o, EpisodeFarm& farm,
+                                             const std::vector<Eigen::VectorXd>& weights, std::string* options_csv) {
+  const int np = static_cast<int>(kHeldoutPolicies.size());
   std::vector<std::vector<Outcome>> out(np, std::vector<Outcome>(o.heldout));
-  std::string options_csv;
   const std::vector<std::string> farmed = farm.Map(static_cast<long>(o.heldout) * np, [&](long k, int) {
-    const int m = static_cast<int>(k / np), p = static_cast<int>(k % np);
-    const std::uint64_t seed = o.seed + kHeldoutOffset + static_cast<std::uint64_t>(m);
-    const std::shared_ptr<const sim::Model> model = CompileEngagementScenario(seed, "held-out " + std::to_string(m));
-    EngagementSettings es;
-    es.seed = seed;
-    es.physics = o.physics;
-    es.mission_time_s = o.mission_time_s;
-    es.policy = p == 0 ? "rule" : policies[p];
-    std::unique_ptr<marl::LearnedPolicy> learned;
-    std::unique_ptr<OptionTrace> trace;
-    // The scaling of this scenario, as in training (EngagementEpisode's).
-    const sim::WorldDef& def = model->def();
-    const marl::FeatureScaling scaling{(def.arena_max_m - def.arena_min_m).norm(),
-                                       o.mission_time_s.value_or(*def.mission.duration_s), o.type_scale};
-    std::unique_ptr<ReturnMeter> meter;
-    es.wrap_behaviour = [&](planners::team::BehaviourPolicy* inner) {
-      meter = std::make_unique<ReturnMeter>(inner, static_cast<int>(model->ugvs().size()), scaling);
-      return meter.get();
-    };
-    if (p == 0) {
-      if (model->ugvs().size() != weights.size())
-        throw sim::SimError("held-out scenario (seed " + std::to_string(seed) + "): robot count differs from training");
-      learned = std::make_unique<marl::LearnedPolicy>(weights, scaling);
-      es.behaviour = learned.get();
-      if (m == 0) es.behaviour = (trace = std::make_unique<OptionTrace>(learned.get(), robots)).get();
-    }
-    EngagementEpisode ep(model, es);
-    const EngagementResult r = ep.Run();
-    Outcome x;
-    x.survival = r.survival_rate;
-    x.destruction = r.destruction_rate;
-    x.mean_return = meter->MeanReturn();
-    for (const EngagementRobotResult& robot : r.robots)
-      for (int q = 0; q < planners::team::kOptionCount; ++q) x.option_seconds[q] += robot.option_seconds[q];
-    FarmWriter w;
-    for (double v : {x.survival, x.destruction, x.mean_return}) w.Double(v);
-    w.Doubles(x.option_seconds.data(), x.option_seconds.size());
-    w.Text(trace ? trace->Csv() : std::string());
-    return w.bytes();
+    return HeldoutRunBytes(o, static_cast<int>(k / np), static_cast<int>(k % np), weights);
   });
-  if (!root) return 0;
   for (long k = 0; k < static_cast<long>(farmed.size()); ++k) {
     FarmReader in(farmed[static_cast<size_t>(k)]);
     Outcome& x = out[k % np][k / np];
@@ -569,9 +606,20 @@ int RunExpMarl(const Args& args) {
     x.mean_return = in.Double();
     const std::vector<double> seconds = in.Doubles();
     std::copy(seconds.begin(), seconds.end(), x.option_seconds.begin());
-    if (k == 0) options_csv = in.Text();
+    if (k == 0) *options_csv = in.Text();
   }
-  WriteFileAtomic(o.out + "/options_heldout0.csv", options_csv);
+  return out;
+}
+
+// heldout.json, heldout.md (also printed): each policy's survival,
+// destruction, their sum and the return, paired differences of the learned
+// policy against the others, how far apart same-type robots' weights ended.
+void WriteHeldoutReport(const Options& o, const Training& t, const std::vector<Eigen::VectorXd>& weights,
+                        const std::vector<std::vector<Outcome>>& out) {
+  const int np = static_cast<int>(kHeldoutPolicies.size());
+  const std::vector<std::string>& policies = kHeldoutPolicies;
+  const int robots = t.robots();
+  const marl::TeamLearner& learner = *t.learner;
   json h;
   h["scenarios"] = o.heldout;
   h["scenario_seeds"] = {o.seed + kHeldoutOffset, o.seed + kHeldoutOffset + o.heldout - 1};
@@ -581,10 +629,10 @@ int RunExpMarl(const Args& args) {
   h["same_type_relative_distance"] = json::array();
   for (int a = 0; a < robots; ++a)
     for (int b = a + 1; b < robots; ++b) {
-      if (learner->types()[a] != learner->types()[b]) continue;
+      if (learner.types()[a] != learner.types()[b]) continue;
       const double na = weights[a].norm(), d = (weights[a] - weights[b]).norm();
       h["same_type_relative_distance"].push_back(
-          {{"robots", {a + 1, b + 1}}, {"type", learner->types()[a]}, {"value", na > 0 ? d / na : (d > 0 ? 1.0 : 0.0)}});
+          {{"robots", {a + 1, b + 1}}, {"type", learner.types()[a]}, {"value", na > 0 ? d / na : (d > 0 ? 1.0 : 0.0)}});
     }
   std::ostringstream table;
   table << "| policy | survival | destruction | sum | return (5.40)-(5.44) |\n|---|---|---|---|---|\n";
@@ -647,9 +695,35 @@ int RunExpMarl(const Args& args) {
   for (const json& d : h["same_type_relative_distance"])
     std::printf("robots %d and %d (type %d): relative weight distance %.3g\n", d["robots"][0].get<int>(),
                 d["robots"][1].get<int>(), d["type"].get<int>(), d["value"].get<double>());
+}
+
+}  // namespace
+
+int RunExpMarl(const Args& args) {
+  const Options o = ParseArgs(args);
+  EpisodeFarm farm(o.mpi, o.jobs);
+  const bool root = farm.root();  // writes the files; every rank learns the same weights
+  if (root) std::filesystem::create_directories(o.out);
+  const auto t0 = std::chrono::steady_clock::now();
+  const marl::GqParams gq;
+  const marl::Exploration explore;
+  const json settings = TrainingSettings(o, gq, explore);
+  const TrainingFiles files(o.out);
+  Training t = StartTraining(o, farm, settings, gq, explore, files);
+  TrainingLog log(root, files, settings);
+  Train(o, farm, t, log);
+  const std::vector<Eigen::VectorXd> weights = t.learner->Weights();
+  if (root) WriteTrainingOutputs(o, t, settings, weights);
+  const double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::string options_csv;
+  const std::vector<std::vector<Outcome>> out = RunHeldout(o, farm, weights, &options_csv);
+  if (!root) return 0;
+  WriteFileAtomic(o.out + "/options_heldout0.csv", options_csv);
+  WriteHeldoutReport(o, t, weights, out);
   RunPlotScript("marl_figures.py", {o.out});
-  std::printf("exp marl: %d training episodes in %.1f s, %d held-out scenarios x %d policies in %.1f s total\n",
-              o.episodes, train_s, o.heldout, np,
+  std::printf("exp marl: %d training episodes in %.1f s, %d held-out scenarios x %zu policies in %.1f s total\n",
+              o.episodes, train_s, o.heldout, kHeldoutPolicies.size(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return 0;
 }

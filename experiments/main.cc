@@ -8,6 +8,7 @@
 #include "experiments/run_support.h"
 #include "planners/error.h"
 #include "sim/error.h"
+#include "sim/mesh.h"
 
 namespace {
 
@@ -49,6 +50,9 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = args[0];
   const Args rest(args.begin() + 1, args.end());
+  // The loaders confine robot models and meshes to the world's tree and the
+  // models folder: the one this mrsim uses (an installed one's own).
+  mrsim::sim::SetModelsDir(ModelsDir());
   try {
     if (cmd == "--help" || cmd == "-h" || cmd == "help") {
       std::cout << kHelp;

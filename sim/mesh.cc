@@ -1,5 +1,6 @@
 #include "sim/mesh.h"
 
+#include <mutex>
 #include <assimp/DefaultIOSystem.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -73,9 +74,30 @@ class RootedIOSystem : public Assimp::DefaultIOSystem {
 
 }  // namespace
 
+namespace {
+std::mutex& ModelsDirMutex() {
+  static std::mutex m;
+  return m;
+}
+std::string& ModelsDirOverride() {
+  static std::string dir;
+  return dir;
+}
+}  // namespace
+
+void SetModelsDir(const std::string& dir) {
+  const std::lock_guard<std::mutex> lock(ModelsDirMutex());
+  ModelsDirOverride() = dir;
+}
+
 std::string ModelsDir() {
   const char* env = std::getenv("MRSIM_MODELS_DIR");
-  return env && *env ? std::string(env) : std::string(MRSIM_MODELS_DIR);
+  if (env && *env) return env;
+  {
+    const std::lock_guard<std::mutex> lock(ModelsDirMutex());
+    if (!ModelsDirOverride().empty()) return ModelsDirOverride();
+  }
+  return MRSIM_MODELS_DIR;
 }
 
 bool IsInsideRoots(const std::string& path, const std::vector<std::string>& roots) {

@@ -34,8 +34,11 @@ struct MeshLimits {
 };
 
 /// The models folder (URDFs, meshes): $MRSIM_MODELS_DIR when set, else the
-/// repository's models/ folder.
+/// folder given to SetModelsDir, else the repository's models/ folder.
 std::string ModelsDir();
+/// Where this program's models are (an installed mrsim: P/share/mrsim/models);
+/// world files may use robot models and meshes from there. Empty: unset.
+void SetModelsDir(const std::string& dir);
 
 /// True if `path` lies inside one of `roots` after resolving `.`, `..` and
 /// symbolic links (a root counts as inside itself).

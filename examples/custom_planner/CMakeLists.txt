@@ -14,4 +14,5 @@ add_executable(custom_planner main.cc)
 target_link_libraries(custom_planner PRIVATE mrsim::experiments)
 target_compile_definitions(custom_planner PRIVATE
   MRSIM_PACKAGE_VERSION="${mrsim_VERSION}"
-  MRSIM_DEFAULT_WORLD="${mrsim_DATA_DIR}/worlds/rendezvous.world")
+  MRSIM_DEFAULT_WORLD="${mrsim_DATA_DIR}/worlds/rendezvous.world"
+  MRSIM_DEFAULT_MODELS_DIR="${mrsim_DATA_DIR}/models")

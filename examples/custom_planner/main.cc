@@ -18,6 +18,7 @@
 #include "experiments/missions.h"
 #include "planners/error.h"
 #include "planners/trajectory_planner.h"
+#include "sim/mesh.h"
 #include "sim/model.h"
 
 namespace {
@@ -102,6 +103,8 @@ int main(int argc, char** argv) {
     }
   }
   std::cerr << "custom_planner: built against mrsim " << MRSIM_PACKAGE_VERSION << "\n";
+  // The installed package's models: the worlds there include its e-puck.
+  sim::SetModelsDir(MRSIM_DEFAULT_MODELS_DIR);
   try {
     const std::shared_ptr<const sim::Model> model = sim::Model::Load(run.world);
     planners::PlannerRegistry registry;
