@@ -40,3 +40,8 @@ if(MRSIM_NATIVE)
 elseif(MRSIM_X86_64_V3)
   target_compile_options(mrsim_planners INTERFACE $<INSTALL_INTERFACE:-march=x86-64-v3>)
 endif()
+# A sanitizer build's libraries call into the sanitizer runtimes: programs
+# linking the installed targets link those runtimes too.
+if(MRSIM_SANITIZE)
+  target_link_options(mrsim_planners INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
+endif()
