@@ -100,16 +100,14 @@ void Engagement::UpdateStatus(double t_s, std::vector<EngagementUnit>& robots, s
                               SightCache* memo) const {
   const double vis2 = options_.vision_range_m * options_.vision_range_m;
   const bool vision_all = std::isinf(options_.vision_range_m);
-  const bool open_sky = memo->open_sky_;
-  if (open_sky) {
-    auto gather = [](const std::vector<EngagementUnit>& units, std::vector<Eigen::Vector3d>* live) {
-      live->clear();
-      for (const EngagementUnit& e : units)
-        if (e.status.S) live->push_back(e.p_W);
-    };
-    gather(robots, &memo->live_robots_);
-    gather(threats, &memo->live_threats_);
-  }
+  // The live units of each side, once per call: dead ones are skipped below.
+  auto gather = [](const std::vector<EngagementUnit>& units, std::vector<int>* live) {
+    live->clear();
+    for (int k = 0; k < static_cast<int>(units.size()); ++k)
+      if (units[k].status.S) live->push_back(k);
+  };
+  gather(robots, &memo->live_robots_);
+  gather(threats, &memo->live_threats_);
   auto update = [&](Side side, std::vector<EngagementUnit>& mine, const std::vector<EngagementUnit>& enemies) {
     const Side other = side == Side::kRobot ? Side::kThreat : Side::kRobot;
     const char* side_name = side == Side::kRobot ? "robot" : "threat";
@@ -127,24 +125,8 @@ void Engagement::UpdateStatus(double t_s, std::vector<EngagementUnit>& robots, s
       const double range = AttackRange(side, u.type);
       const double range2 = range * range;
       bool in_attack = false, visible = false;
-      if (open_sky) {
-        // Every segment is in sight: A and V depend on the live enemies'
-        // distances alone, in any order.
-        const std::vector<Eigen::Vector3d>& live = side == Side::kRobot ? memo->live_threats_ : memo->live_robots_;
-        visible = vision_all && !live.empty();
-        for (const Eigen::Vector3d& p : live) {
-          const double d2 = (p - u.p_W).squaredNorm();
-          if (!visible && d2 <= vis2) visible = true;
-          if (!(d2 > range2)) in_attack = true;
-          if (in_attack && visible) break;
-        }
-        u.status.A = in_attack;
-        u.status.V = visible;
-        continue;
-      }
-      for (int j = 0; j < static_cast<int>(enemies.size()); ++j) {
+      for (int j : side == Side::kRobot ? memo->live_threats_ : memo->live_robots_) {
         const EngagementUnit& e = enemies[j];
-        if (!e.status.S) continue;
         const double d2 = (e.p_W - u.p_W).squaredNorm();
         // A: an enemy within my attack range and in sight from me.
         if (!in_attack && !(d2 > range2) && Sight(side, i, u, j, e, memo)) in_attack = true;

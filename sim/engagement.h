@@ -93,7 +93,7 @@ class SightCache {
   void Fit(size_t robots, size_t threats, bool open_sky);
   int robots_ = 0, threats_ = 0;
   bool open_sky_ = false;
-  std::vector<Eigen::Vector3d> live_robots_, live_threats_;  ///< scratch: live units' positions
+  std::vector<int> live_robots_, live_threats_;  ///< scratch: indices of the live units
   std::vector<Entry> from_robot_, from_threat_;
 };
 

@@ -45,29 +45,31 @@ Commands PathTrackingTeam::Act(const Observation& obs) {
     g.v_max_mps = robots_[i].limits.v_max_mps;
     g.w_max_radps = robots_[i].limits.w_max_radps;
     const TimedPath& path = robots_[i].path;
-    const Eigen::Vector2d u = KanayamaControl(pose, path.At(obs.t_s), g);
     // Past the path's end the reference is at rest, and Kanayama's law then
     // only drives along the robot's heading: a sideways error stays. A robot
     // that has come to a stop there without arriving drives to the end
     // point instead (turn towards it, a speed that falls with the distance
     // and with the bearing error, backwards if the point is behind).
-    if (obs.t_s >= path.tf() && !approach_[i] && std::abs(u(0)) < kStalledMps) approach_[i] = true;
-    if (approach_[i]) {
-      const TimedState& end = path.states().back();
-      const double dx = end.x_m - pose.x, dy = end.y_m - pose.y;
-      const double dist = std::hypot(dx, dy);
-      double bearing = WrapAngle(std::atan2(dy, dx) - pose.theta);
-      double dir = 1.0;
-      if (std::abs(bearing) > std::numbers::pi / 2) {  // behind: back up towards it
-        bearing = WrapAngle(bearing + std::numbers::pi);
-        dir = -1.0;
+    if (!approach_[i]) {
+      const Eigen::Vector2d u = KanayamaControl(pose, path.At(obs.t_s), g);
+      if (!(obs.t_s >= path.tf() && std::abs(u(0)) < kStalledMps)) {
+        out.ugvs[i] = {u(0), u(1)};
+        continue;
       }
-      const double v = dir * std::min(g.v_max_mps, kApproachGain * dist) * std::max(0.0, std::cos(bearing));
-      const double w = std::clamp(kApproachTurnGain * bearing, -g.w_max_radps, g.w_max_radps);
-      out.ugvs[i] = {dist > kApproachDoneM ? v : 0.0, dist > kApproachDoneM ? w : 0.0};
-      continue;
+      approach_[i] = true;
     }
-    out.ugvs[i] = {u(0), u(1)};
+    const TimedState& end = path.states().back();
+    const double dx = end.x_m - pose.x, dy = end.y_m - pose.y;
+    const double dist = std::hypot(dx, dy);
+    double bearing = WrapAngle(std::atan2(dy, dx) - pose.theta);
+    double dir = 1.0;
+    if (std::abs(bearing) > std::numbers::pi / 2) {  // behind: back up towards it
+      bearing = WrapAngle(bearing + std::numbers::pi);
+      dir = -1.0;
+    }
+    const double v = dir * std::min(g.v_max_mps, kApproachGain * dist) * std::max(0.0, std::cos(bearing));
+    const double w = std::clamp(kApproachTurnGain * bearing, -g.w_max_radps, g.w_max_radps);
+    out.ugvs[i] = {dist > kApproachDoneM ? v : 0.0, dist > kApproachDoneM ? w : 0.0};
   }
   return out;
 }
