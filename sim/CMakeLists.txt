@@ -16,6 +16,7 @@ add_library(mrsim_sim STATIC
   input_file.cc
   world_validate.cc
   internal/xml_safety.cc
+  internal/gltf_check.cc
   world_def.cc
   world_file.cc
   world_generator.cc
@@ -41,7 +42,7 @@ add_library(mrsim_sim STATIC
 )
 target_link_libraries(mrsim_sim
   PUBLIC mrsim_planners PkgConfig::MRSIM_BULLET
-  PRIVATE fcl PkgConfig::MRSIM_URDFDOM PkgConfig::MRSIM_ASSIMP tinyxml2::tinyxml2)
+  PRIVATE fcl PkgConfig::MRSIM_URDFDOM PkgConfig::MRSIM_ASSIMP tinyxml2::tinyxml2 nlohmann_json::nlohmann_json)
 target_compile_definitions(mrsim_sim PUBLIC BT_USE_DOUBLE_PRECISION)
 set_source_files_properties(mesh.cc PROPERTIES COMPILE_DEFINITIONS MRSIM_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 mrsim_target_options(mrsim_sim)

@@ -11,9 +11,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <system_error>
 
 #include "sim/internal/file_reads.h"
+#include "sim/internal/gltf_check.h"
 #include "sim/parse.h"
 
 namespace mrsim::sim {
@@ -71,6 +74,25 @@ class RootedIOSystem : public Assimp::DefaultIOSystem {
   long long max_bytes_;
   std::string refused_;
 };
+
+// assimp's glTF importer trusts the file's declared sizes; a damaged
+// accessor or buffer length can make it allocate gigabytes. glTF and GLB
+// files (by extension or by the GLB magic) are checked first.
+void CheckGltfStructure(const std::string& path, const std::string& ext, const Diagnostic& where,
+                        const MeshLimits& limits) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[4] = {};
+  in.read(magic, 4);
+  const bool glb_magic = in.gcount() == 4 && std::string(magic, 4) == "glTF";
+  if (ext != ".gltf" && ext != ".glb" && !glb_magic) return;
+  in.seekg(0);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  internal::GltfLimits gl;
+  gl.max_buffer_bytes = limits.max_file_bytes;
+  gl.max_elements = 4 * std::max(limits.max_vertices, limits.max_triangles * 3);
+  const std::string why = internal::CheckGltf(path, bytes, gl);
+  if (!why.empty()) Fail(where, path, "invalid glTF: " + Excerpt(why, 300));
+}
 
 }  // namespace
 
@@ -143,6 +165,7 @@ TriangleMesh ReadMesh(const std::string& path, const Diagnostic& where, const Me
     Fail(where, path, "outside the allowed folders (the world's folder tree, the models folder)");
 
   internal::CountModelFileRead(path);
+  CheckGltfStructure(path, Lower(fs::path(path).extension().string()), where, limits);
   Assimp::Importer importer;
   auto* io = new RootedIOSystem(roots, limits.max_file_bytes);
   importer.SetIOHandler(io);  // The importer owns and deletes it.

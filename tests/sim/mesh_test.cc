@@ -6,10 +6,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 #include <string>
 #include <tuple>
+#include <vector>
 
 namespace mrsim::sim {
 namespace {
@@ -241,6 +243,80 @@ TEST(LoadMesh, EnforcesTheFileSizeAndElementLimits) {
   exact.max_file_bytes = static_cast<long long>(fs::file_size(path));
   exact.max_triangles = 12;
   EXPECT_NO_THROW(LoadMesh(path, Eigen::Vector3d::Ones(), kWhere, exact));
+}
+
+// glTF files are checked against the glTF 2.0 rules before assimp reads
+// them: each case breaks one rule of the valid cube.gltf and must be refused
+// naming the element that breaks it.
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string Replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+void ExpectGltfRejected(const TempDir& dir, const std::string& name, const std::string& text,
+                        const std::vector<std::string>& words) {
+  const Diagnostic d = Rejection(dir.Write(name, text));
+  for (const auto& w : words) EXPECT_NE(d.message.find(w), std::string::npos) << d.message << " lacks " << w;
+}
+
+TEST(LoadMesh, GltfBrokenStructureIsRefusedNamingTheElement) {
+  TempDir dir;
+  const std::string cube = ReadBytes(kMeshes + "cube.gltf");
+  ASSERT_NO_THROW(LoadMesh(dir.Write("ok.gltf", cube), Eigen::Vector3d::Ones(), kWhere));
+  ExpectGltfRejected(dir, "ct.gltf", Replaced(cube, "\"componentType\": 5126", "\"comqonentType\": 5126"),
+                     {"accessors[0]", "componentType"});
+  ExpectGltfRejected(dir, "ct2.gltf", Replaced(cube, "\"componentType\": 5123", "\"componentType\": 5124"),
+                     {"accessors[1]", "componentType"});
+  // 9 VEC3 floats need 108 bytes; the view has 96.
+  ExpectGltfRejected(dir, "count.gltf", Replaced(cube, "\"count\": 8", "\"count\": 9"), {"accessors[0]", "96"});
+  ExpectGltfRejected(dir, "type.gltf", Replaced(cube, "\"type\": \"VEC3\"", "\"type\": \"VEC7\""),
+                     {"accessors[0]", "type"});
+  // The second view, 96 + 100 bytes, runs past the 168-byte buffer.
+  ExpectGltfRejected(dir, "view.gltf", Replaced(cube, "\"byteOffset\": 96, \"byteLength\": 72", "\"byteOffset\": 96, \"byteLength\": 100"),
+                     {"bufferViews[1]", "168"});
+  ExpectGltfRejected(dir, "viewbuf.gltf", Replaced(cube, "{\"buffer\": 0, \"byteOffset\": 96", "{\"buffer\": 1, \"byteOffset\": 96"),
+                     {"bufferViews[1]", "buffer"});
+  // The data URI holds 168 bytes.
+  ExpectGltfRejected(dir, "buf.gltf", Replaced(cube, "\"byteLength\": 168", "\"byteLength\": 1000"),
+                     {"buffers[0]", "data URI"});
+  ExpectGltfRejected(dir, "buflen.gltf", Replaced(cube, "\"byteLength\": 168, ", ""), {"buffers[0]", "byteLength"});
+  ExpectGltfRejected(dir, "idx.gltf", Replaced(cube, "\"indices\": 1", "\"indices\": 2"), {"meshes[0]", "indices"});
+  ExpectGltfRejected(dir, "attr.gltf", Replaced(cube, "\"POSITION\": 0", "\"POSITION\": -1"),
+                     {"meshes[0]", "POSITION"});
+  ExpectGltfRejected(dir, "cycle.gltf",
+                     Replaced(cube, "\"nodes\": [{\"mesh\": 0}]", "\"nodes\": [{\"mesh\": 0, \"children\": [1]}, {\"children\": [0]}]"),
+                     {"nodes[", "cycle"});
+  ExpectGltfRejected(dir, "scene.gltf", Replaced(cube, "\"scene\": 0", "\"scene\": 3"), {"scene"});
+  const std::string deep = std::string(100, '[') + std::string(100, ']');
+  ExpectGltfRejected(dir, "deep.gltf", Replaced(cube, "\"asset\": {", "\"extras\": " + deep + ", \"asset\": {"),
+                     {"nested deeper"});
+  ExpectGltfRejected(dir, "json.gltf", cube.substr(0, cube.size() / 2), {"JSON"});
+}
+
+TEST(LoadMesh, GlbChunksAndBufferAreChecked) {
+  TempDir dir;
+  // The seed corpus's GLB cube: its first byte picks the format in the fuzz target.
+  const std::string glb = ReadBytes(std::string(MRSIM_SOURCE_DIR) + "/tests/fuzz/corpus/mesh/glb_cube").substr(1);
+  ASSERT_NO_THROW(LoadMesh(dir.Write("ok.glb", glb), Eigen::Vector3d::Ones(), kWhere));
+  // The buffer claims more bytes than the BIN chunk holds (same JSON length).
+  ExpectGltfRejected(dir, "bin.glb", Replaced(glb, "\"byteLength\": 168", "\"byteLength\": 999"),
+                     {"buffers[0]", "BIN chunk"});
+  ExpectGltfRejected(dir, "short.glb", glb.substr(0, glb.size() - 40), {"GLB"});
+  std::string version = glb;
+  version[4] = 3;
+  ExpectGltfRejected(dir, "version.glb", version, {"GLB header", "version"});
+  // The fuzzer's input that made assimp allocate beyond 2 GB: an accessor's
+  // componentType misspelt and the buffer's byteLength damaged.
+  const std::string oom =
+      ReadBytes(std::string(MRSIM_SOURCE_DIR) + "/tests/fuzz/regressions/mesh/glb_accessor_without_component_type");
+  ExpectGltfRejected(dir, "oom.glb", oom.substr(1), {"invalid glTF"});
 }
 
 TEST(IsSupportedMeshFile, AcceptsObjStlGltfGlbInAnyCase) {

@@ -280,6 +280,24 @@ for name, gl in [("gltf_buffer_climbs_out", "buffer_climbs_out"), ("gltf_buffer_
     write(name + ".world", text)
     case(f"world check @/{name}.world", REL + name + ".world", line_of(text, "<uri>"),
          "outside the allowed folders" if gl == "buffer_climbs_out" else "refers to")
+# glTF files whose declared sizes are inconsistent: assimp trusts them.
+g = json.load(open(os.path.join(HERE, "../meshes/cube.gltf")))
+bad_gltf = {}
+g2 = json.loads(json.dumps(g)); del g2["accessors"][0]["componentType"]
+bad_gltf["gltf_no_component_type"] = (g2, "accessors[0]: componentType missing")
+g2 = json.loads(json.dumps(g)); g2["accessors"][1]["count"] = 1000000
+bad_gltf["gltf_accessor_past_view"] = (g2, "accessors[1]: 1000000 elements")
+g2 = json.loads(json.dumps(g)); g2["nodes"] = [{"mesh": 0, "children": [1]}, {"children": [0]}]
+bad_gltf["gltf_node_cycle"] = (g2, "cycle of children")
+for name, (gl, frag) in bad_gltf.items():
+    write("assets/" + name + ".gltf", json.dumps(gl))
+    text = world(f"""    <model name="m">
+      <static>true</static>
+      <link name="l"><collision name="c"><geometry><mesh><uri>assets/{name}.gltf</uri></mesh></geometry></collision></link>
+    </model>
+""")
+    write(name + ".world", text)
+    case(f"world check @/{name}.world", REL + name + ".world", line_of(text, "<uri>"), frag)
 if not os.path.lexists(os.path.join(HERE, "assets/link_out.obj")):
     os.symlink("../../meshes/wedge.obj", os.path.join(HERE, "assets/link_out.obj"))
 text = world("""    <model name="m">
