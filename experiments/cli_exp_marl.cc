@@ -38,7 +38,8 @@ namespace marl = planners::marl;
 const char* kUsage =
     "usage: mrsim exp marl --out DIR [--episodes N] [--heldout M] [--physics kinematic|bullet]\n"
     "                      [--jobs N] [--seed S] [--mission-time T] [--batch B]\n"
-    "                      [--checkpoint-every K] [--weights-every E] [--resume] [--type-scale X] [--mpi]\n"
+    "                      [--checkpoint-every K] [--weights-every E] [--resume] [--type-scale X]\n"
+    "                      [--reward thesis|outcome] [--mpi]\n"
     "Learns the behaviour coordination of thesis Sect. 5.5 (Algorithm 11: cooperative GQ by\n"
     "diffusion over same-type robots) on N generated engagement scenarios (default 5000; episode n\n"
     "is `mrsim world generate --mission engagement --seed S+n-1`), then runs the learned greedy\n"
@@ -61,6 +62,8 @@ const char* kUsage =
     "an uninterrupted run.\n"
     "--type-scale X: multiply the type features k_j1, k_j-, k_i by X in (0, 1] (default 1: as given,\n"
     "0..3; 0.333333: in [0, 1] like the others); recorded in weights.json and used by `mrsim run`.\n"
+    "--reward: thesis (default: (5.40)-(5.44)) or outcome (10 N_u/N_t per threat the robot destroys,\n"
+    "-10 when it is destroyed: the team's return ranks policies as survival + destruction does).\n"
     "--jobs N: default the cores. More in docs/learning.md.\n"
     "--mpi: under mpirun, the episodes of each training batch and the held-out runs are dealt to the\n"
     "ranks (--jobs threads each); rank 0 writes the outputs and the checkpoint; the results do not\n"
@@ -84,6 +87,7 @@ struct Options {
   int weights_every = 10;
   bool resume = false, mpi = false;
   double type_scale = 1.0;
+  marl::RewardKind reward = marl::RewardKind::kThesis;
 };
 
 Options ParseArgs(const Args& args) {
@@ -99,6 +103,10 @@ Options ParseArgs(const Args& args) {
       o.heldout = cur.PositiveInt();
     } else if (a == "--type-scale") {
       o.type_scale = cur.PositiveNumber(1.0);
+    } else if (a == "--reward") {
+      const std::string v = cur.Value();
+      if (v != "thesis" && v != "outcome") throw InputError("--reward: expected thesis or outcome, got " + v.substr(0, 40));
+      o.reward = marl::ParseRewardKind(v);
     } else if (a == "--jobs") {
       o.jobs = cur.PositiveInt();
     } else if (a == "--seed") {
@@ -134,7 +142,7 @@ json Stats(const std::vector<double>& x) {
 
 struct Outcome {
   double survival = 0, destruction = 0;
-  double mean_return = 0;  ///< The robots' mean sum of (5.40)–(5.44) rewards over the episode.
+  double mean_return = 0;  ///< The robots' mean sum of the learner's rewards over the episode.
   std::array<double, planners::team::kOptionCount> option_seconds{};  ///< Summed over the robots.
 };
 
@@ -156,6 +164,7 @@ json TrainingSettings(const Options& o, const marl::GqParams& gq, const marl::Ex
           {"cooperation", "diffusion over same-type robots (5.51)"}};
   // Only when set, so that runs and checkpoints from before the option read the same.
   if (o.type_scale != 1.0) s["type_scale"] = o.type_scale;
+  if (o.reward != marl::RewardKind::kThesis) s["reward"] = marl::RewardKindName(o.reward);
   return s;
 }
 
@@ -164,14 +173,14 @@ json TrainingSettings(const Options& o, const marl::GqParams& gq, const marl::Ex
 // TeamLearner counts them), whatever the policy.
 class ReturnMeter final : public planners::team::BehaviourPolicy {
  public:
-  ReturnMeter(planners::team::BehaviourPolicy* inner, int robots, marl::FeatureScaling scaling)
-      : inner_(inner), scaling_(scaling), started_(robots, false), return_(robots, 0.0) {}
+  ReturnMeter(planners::team::BehaviourPolicy* inner, int robots, marl::FeatureScaling scaling, marl::RewardSpec reward)
+      : inner_(inner), scaling_(scaling), reward_(reward), started_(robots, false), return_(robots, 0.0) {}
   planners::team::Option Choose(int robot, const planners::team::RobotFeatures& f) override {
     started_.at(robot) = true;
     return inner_->Choose(robot, f);
   }
   void Step(int robot, const planners::team::RobotFeatures& f, const planners::team::SmdpStep& s) override {
-    if (started_.at(robot)) return_[robot] += marl::StepReward(f, s, scaling_);
+    if (started_.at(robot)) return_[robot] += marl::StepReward(f, s, scaling_, reward_);
     inner_->Step(robot, f, s);
   }
   void EndStep(double t_s) override { inner_->EndStep(t_s); }
@@ -185,6 +194,7 @@ class ReturnMeter final : public planners::team::BehaviourPolicy {
  private:
   planners::team::BehaviourPolicy* inner_;
   marl::FeatureScaling scaling_;
+  marl::RewardSpec reward_;
   std::vector<bool> started_;
   std::vector<double> return_;
 };
@@ -243,6 +253,11 @@ std::shared_ptr<const sim::Model> TrainingScenario(const Options& o, long n) {
   return model;
 }
 
+/// The learner's reward on a scenario (its team sizes).
+marl::RewardSpec RewardOf(const Options& o, const sim::Model& model) {
+  return {o.reward, static_cast<int>(model.ugvs().size()), std::max(1, static_cast<int>(model.def().threats.size()))};
+}
+
 /// `model`: episode n's scenario if already prepared, else null.
 TrainingEpisode RunTrainingEpisode(const Options& o, int n, const marl::TeamLearner& start,
                                    std::shared_ptr<const sim::Model> model) {
@@ -265,7 +280,8 @@ TrainingEpisode RunTrainingEpisode(const Options& o, int n, const marl::TeamLear
   x.compile_s = std::chrono::duration<double>(t1 - t0).count();
   x.setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   x.learner->BeginEpisode(n, {ep.arena_diagonal_m(), ep.mission_time_s(), o.type_scale},
-                          planners::Rng::Derive(o.seed, {kExploreStream, static_cast<std::uint64_t>(n)}).NextU64());
+                          planners::Rng::Derive(o.seed, {kExploreStream, static_cast<std::uint64_t>(n)}).NextU64(),
+                          RewardOf(o, *model));
   x.result = ep.Run();
   x.stats = x.learner->EndEpisode();
   return x;
@@ -564,7 +580,7 @@ std::string HeldoutRunBytes(const Options& o, int m, int p, const std::vector<Ei
                                      o.mission_time_s.value_or(*def.mission.duration_s), o.type_scale};
   std::unique_ptr<ReturnMeter> meter;
   es.wrap_behaviour = [&](planners::team::BehaviourPolicy* inner) {
-    meter = std::make_unique<ReturnMeter>(inner, static_cast<int>(model->ugvs().size()), scaling);
+    meter = std::make_unique<ReturnMeter>(inner, static_cast<int>(model->ugvs().size()), scaling, RewardOf(o, *model));
     return meter.get();
   };
   if (p == 0) {
@@ -635,7 +651,10 @@ void WriteHeldoutReport(const Options& o, const Training& t, const std::vector<E
           {{"robots", {a + 1, b + 1}}, {"type", learner.types()[a]}, {"value", na > 0 ? d / na : (d > 0 ? 1.0 : 0.0)}});
     }
   std::ostringstream table;
-  table << "| policy | survival | destruction | sum | return (5.40)-(5.44) |\n|---|---|---|---|---|\n";
+  const std::string return_head =
+      o.reward == marl::RewardKind::kOutcome ? "return (outcome reward)" : "return (5.40)-(5.44)";
+  h["return_reward"] = marl::RewardKindName(o.reward);
+  table << "| policy | survival | destruction | sum | " << return_head << " |\n|---|---|---|---|---|\n";
   auto cell = [](const json& s) {
     char b[96];
     std::snprintf(b, sizeof b, "%.3f [%.3f, %.3f]", s["mean"].get<double>(), s["ci95"][0].get<double>(),
@@ -678,7 +697,7 @@ void WriteHeldoutReport(const Options& o, const Training& t, const std::vector<E
         << " | " << cell(Stats(dret)) << " |\n";
   // Paired by scenario against every other policy: survival + destruction and the return.
   std::ostringstream paired;
-  paired << "\n| learned - policy (paired) | sum | return (5.40)-(5.44) |\n|---|---|---|\n";
+  paired << "\n| learned - policy (paired) | sum | " << return_head << " |\n|---|---|---|\n";
   for (int p = 1; p < np; ++p) {
     std::vector<double> dsp, drp;
     for (int m = 0; m < o.heldout; ++m) {

@@ -50,6 +50,7 @@ void World::Build() {
   // Engagement state: every unit alive and ready; robots at their start.
   robot_units_.assign(model_->ugvs().size(), EngagementUnit{});
   robot_targets_.assign(model_->ugvs().size(), -1);
+  robot_kills_.assign(model_->ugvs().size(), 0);
   for (size_t i = 0; i < robot_units_.size(); ++i) {
     const UgvDef& u = model_->ugvs()[i].def;
     robot_units_[i].type = u.type;
@@ -120,9 +121,12 @@ void World::Engage() {
     for (size_t i = 0; i < robot_units_.size(); ++i) {
       robot_units_[i].p_W.head<2>() = physics_->ugv_xy(physics_->ugv(static_cast<int>(i)));
     }
+  const size_t first_event = events_.size();
   const int destroyed =
       rules_->Step(time_s(), robot_units_, threat_units_, *kills_, &events_, robot_targets_, {}, &sight_);
   if (destroyed == 0) return;
+  for (size_t e = first_event; e < events_.size(); ++e)
+    if (events_[e].killed && events_[e].attacker_side == Side::kRobot) ++robot_kills_[events_[e].attacker];
   for (size_t i = 0; i < robot_units_.size(); ++i)
     if (!robot_units_[i].status.S && physics_) physics_->SetCommand(physics_->ugv(static_cast<int>(i)), 0, 0);
   if (c2_)
@@ -260,7 +264,7 @@ planners::team::Observation World::Observe() const {
   for (int i = 0; i < ugv_count(); ++i) {
     const UgvState s = state(ugv(i));
     const AttackStatus& st = robot_units_[i].status;
-    obs.ugvs[i] = {s.pose, s.v_mps, s.w_radps, model_->ugvs()[i].def.type, st.S, st.W, st.A, st.V};
+    obs.ugvs[i] = {s.pose, s.v_mps, s.w_radps, model_->ugvs()[i].def.type, st.S, st.W, st.A, st.V, robot_kills_[i]};
   }
   for (int i = 0; i < uav_count(); ++i) {
     const UavState s = uavs_->state(i);

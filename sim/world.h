@@ -205,6 +205,7 @@ class World {
   std::vector<EngagementUnit> robot_units_, threat_units_;
   std::vector<int> robot_targets_;
   std::vector<EngagementEvent> events_;
+  std::vector<int> robot_kills_;  // threats each robot destroyed (from events_)
   std::optional<planners::Rng> kill_rng_;
   const Engagement* rules_ = nullptr;  // engagement_ or options_.engagement_rules
   SightCache sight_;                    // rules_'s line-of-sight answers, step to step

@@ -53,4 +53,18 @@ RewardTerms Reward(const RewardInputs& in) {
   return r;
 }
 
+double OutcomeReward(int kills, bool destroyed, const RewardSpec& spec) {
+  if (kills < 0) throw PlannerError("outcome reward: negative kill count");
+  if (spec.robots < 1 || spec.threats < 1) throw PlannerError("outcome reward: team sizes must be at least 1");
+  return 10.0 * spec.robots * kills / spec.threats - (destroyed ? 10.0 : 0.0);
+}
+
+const char* RewardKindName(RewardKind kind) { return kind == RewardKind::kOutcome ? "outcome" : "thesis"; }
+
+RewardKind ParseRewardKind(const std::string& name) {
+  if (name == "thesis") return RewardKind::kThesis;
+  if (name == "outcome") return RewardKind::kOutcome;
+  throw PlannerError("reward: expected thesis or outcome, got \"" + name.substr(0, 40) + "\"");
+}
+
 }  // namespace mrsim::planners::marl

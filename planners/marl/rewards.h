@@ -5,6 +5,7 @@
 /// arena diagonal as the features are (docs/learning.md).
 
 #include <Eigen/Core>
+#include <string>
 
 namespace mrsim::planners::marl {
 
@@ -49,5 +50,30 @@ double ThreatDistanceScale(int threat_type);
 /// with d the Euclidean distance / distance_scale_m. Throws PlannerError on
 /// a type out of range or a non-positive scale.
 RewardTerms Reward(const RewardInputs& in);
+
+/// Which reward a learner is given (docs/learning.md, "An outcome reward").
+enum class RewardKind {
+  kThesis,   ///< (5.40)–(5.44), Reward above.
+  kOutcome,  ///< OutcomeReward below: the team's survival + destruction, per robot.
+};
+
+/// The reward settings of a team: the kind and the team's sizes N_u, N_t.
+struct RewardSpec {
+  RewardKind kind = RewardKind::kThesis;
+  int robots = 1;   ///< N_u > 0.
+  int threats = 1;  ///< N_t > 0.
+};
+
+/// The outcome reward of one robot for one SMDP step: 10 N_u / N_t for each
+/// threat the robot destroyed in the step, -10 if it was destroyed. Summed
+/// over the team and an episode (undiscounted) it is 10 N_u (N_d / N_t +
+/// N_s / N_u - 1): the episode's survival + destruction, shifted and scaled,
+/// so a policy's return ranks it as the mission's measure does. Throws
+/// PlannerError on negative kills or team sizes below 1.
+double OutcomeReward(int kills, bool destroyed, const RewardSpec& spec);
+
+/// "thesis" / "outcome", and back (PlannerError on another name).
+const char* RewardKindName(RewardKind kind);
+RewardKind ParseRewardKind(const std::string& name);
 
 }  // namespace mrsim::planners::marl

@@ -15,12 +15,13 @@ TeamLearner::TeamLearner(std::vector<int> types, const GqParams& params, const E
   if (types_.empty()) throw PlannerError("team learner: no robots");
 }
 
-void TeamLearner::BeginEpisode(long n, const FeatureScaling& scaling, std::uint64_t seed) {
+void TeamLearner::BeginEpisode(long n, const FeatureScaling& scaling, std::uint64_t seed, const RewardSpec& reward) {
   if (n < 1) throw PlannerError("team learner: episode numbers start at 1");
   const size_t N = types_.size();
   n_ = n;
   epsilon_ = exploration_.Epsilon(n);
   scaling_ = scaling;
+  reward_ = reward;
   rngs_.clear();
   for (size_t i = 0; i < N; ++i) rngs_.push_back(Rng::Derive(seed, {static_cast<std::uint64_t>(i)}));
   records_.assign(N, OptionRecord());
@@ -39,7 +40,9 @@ bool LearningRound::any() const {
   return false;
 }
 
-double StepReward(const team::RobotFeatures& f, const team::SmdpStep& s, const FeatureScaling& scaling) {
+double StepReward(const team::RobotFeatures& f, const team::SmdpStep& s, const FeatureScaling& scaling,
+                  const RewardSpec& reward) {
+  if (reward.kind == RewardKind::kOutcome) return OutcomeReward(s.kills, s.destroyed, reward);
   RewardInputs in;
   in.robot_type = f.robot_type;
   in.W = f.W;
@@ -72,7 +75,7 @@ void TeamLearner::Step(int robot, const team::RobotFeatures& f, const team::Smdp
   const Eigen::VectorXd x = RobotStateBasis(f, scaling_);
   last_basis_[robot] = x;
   if (!rec.started()) return;  // the first step: no option has run yet
-  const double r = StepReward(f, s, scaling_);
+  const double r = StepReward(f, s, scaling_, reward_);
   rec.AddReward(r);
   stats_.reward_sum += r;
   if (s.decision || s.destroyed || s.final) pending_[robot] = rec.Transition(x, s.destroyed || s.final);

@@ -19,6 +19,7 @@
 #include "planners/marl/diffusion.h"
 #include "planners/marl/features.h"
 #include "planners/marl/gq.h"
+#include "planners/marl/rewards.h"
 #include "planners/rng.h"
 #include "planners/team/behaviours.h"
 
@@ -27,7 +28,9 @@ namespace mrsim::planners::marl {
 /// The reward (5.40)–(5.44) of one robot for the SMDP step that `s` reports,
 /// with the features f at its end (what TeamLearner learns from; also used to
 /// measure the return of other policies).
-double StepReward(const team::RobotFeatures& f, const team::SmdpStep& s, const FeatureScaling& scaling);
+/// With `reward` of kind kOutcome, OutcomeReward of the step instead.
+double StepReward(const team::RobotFeatures& f, const team::SmdpStep& s, const FeatureScaling& scaling,
+                  const RewardSpec& reward = {});
 
 /// What one episode's learning did.
 struct LearningStats {
@@ -57,7 +60,8 @@ class TeamLearner final : public team::BehaviourPolicy {
   /// Starts episode n >= 1 (step sizes alpha_n, beta_n and epsilon_n):
   /// features scaled by `scaling` (T_m = scaling.mission_time_s), robot i's
   /// exploration drawn from Rng::Derive(seed, {i}). Every robot is alive.
-  void BeginEpisode(long n, const FeatureScaling& scaling, std::uint64_t seed);
+  /// `reward`: what the robots are rewarded with (default (5.40)–(5.44)).
+  void BeginEpisode(long n, const FeatureScaling& scaling, std::uint64_t seed, const RewardSpec& reward = {});
   /// The running options end as terminal transitions (mission over), one
   /// last round; returns the episode's statistics.
   LearningStats EndEpisode();
@@ -93,6 +97,7 @@ class TeamLearner final : public team::BehaviourPolicy {
   long n_ = 0;
   double epsilon_ = 0;
   FeatureScaling scaling_;
+  RewardSpec reward_;
   std::vector<Rng> rngs_;
   std::vector<OptionRecord> records_;
   std::vector<Eigen::VectorXd> last_basis_;

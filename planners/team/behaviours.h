@@ -109,6 +109,8 @@ struct SmdpStep {
   bool first_target_destroyed = false;
   /// The robot was destroyed during the step (S_i 1 -> 0); its last report.
   bool destroyed = false;
+  /// Threats the robot destroyed during the step.
+  int kills = 0;
   /// The running option terminated ((5.45)–(5.50)); Choose follows unless
   /// the robot was destroyed or the step is final.
   bool decision = false;

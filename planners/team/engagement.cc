@@ -139,6 +139,7 @@ EngagementTeam::EngagementTeam(const SdfGrid* obstacles, Eigen::Vector2d lo, Eig
   last_target_p_.assign(n, Eigen::Vector2d::Zero());
   reported_alive_.assign(n, 1);
   reported_first_.assign(n, -1);
+  reported_kills_.assign(n, 0);
 }
 
 RobotFeatures EngagementTeam::Features(const Observation& obs, int i, int first) const {
@@ -192,6 +193,7 @@ SmdpStep EngagementTeam::Report(const Observation& obs, int i, int target_id) co
     }
   }
   step.destroyed = !u.alive;
+  step.kills = u.kills - reported_kills_[i];
   return step;
 }
 
@@ -203,6 +205,7 @@ void EngagementTeam::FinalStep(const Observation& obs) {
     reported_alive_[i] = obs.ugvs[i].alive;
     const int first = reported_first_[i];
     SmdpStep step = Report(obs, i, first);
+    reported_kills_[i] = obs.ugvs[i].kills;
     step.decision = step.final = true;
     behaviour_->Step(i, Features(obs, i, first), step);
   }
@@ -242,6 +245,7 @@ void EngagementTeam::PlanningStep(const Observation& obs) {
     // The SMDP step's report for the behaviour (a learner's rewards).
     SmdpStep step = Report(obs, i, target_id);
     reported_first_[i] = first_id;
+    reported_kills_[i] = u.kills;
     if (!u.alive) {
       reported_alive_[i] = 0;
       step.destroyed = step.decision = true;

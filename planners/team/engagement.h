@@ -172,6 +172,7 @@ class EngagementTeam final : public TeamPolicy {
   // For the behaviour's Step reports: alive at the last step, its first task.
   std::vector<std::uint8_t> reported_alive_;
   std::vector<int> reported_first_;
+  std::vector<int> reported_kills_;  // UgvObservation::kills at the last report
 };
 
 }  // namespace mrsim::planners::team

@@ -30,6 +30,9 @@ struct UgvObservation {
   /// without an engagement): W cooling down, A an enemy in range and in
   /// line of sight, V seen by an enemy.
   bool W = false, A = false, V = false;
+  /// Threats this robot has destroyed so far in the episode (the attacker
+  /// reports its kills to the C2, Sect. 2.2.1).
+  int kills = 0;
 };
 
 /// A UAV as the team sees it.

@@ -64,21 +64,31 @@ class Recorder final : public planners::team::BehaviourPolicy {
     last_decision = s.decision;
     EXPECT_EQ(f.alive, !s.destroyed);
     if (s.destroyed) ++destroyed;
+    EXPECT_GE(s.kills, 0);
+    kills.resize(std::max(kills.size(), static_cast<size_t>(robot) + 1), 0);
+    kills[robot] += s.kills;
   }
   void EndStep(double) override { ++rounds; }
   std::string name() const override { return "recorder"; }
   planners::team::RulePolicy rule;
   int chosen = 0, steps = 0, rounds = 0, destroyed = 0, finals = 0, last_step_robot = -1;
+  std::vector<int> kills;  // SmdpStep::kills summed per robot
   bool last_decision = false, saw_final = false;
 };
+
+// worlds/engagement.world, kinematic, under `rec` for `mission_time_s`.
+EngagementSettings RecordedSettings(Recorder* rec, double mission_time_s) {
+  EngagementSettings es;
+  es.physics = sim::PhysicsBackend::kKinematic;
+  es.behaviour = rec;
+  es.mission_time_s = mission_time_s;
+  return es;
+}
 
 TEST(MarlExp, TeamReportsEveryLiveRobotEverySmdpStep) {
   const auto model = sim::Model::Load(kWorld);
   Recorder rec;
-  EngagementSettings es;
-  es.physics = sim::PhysicsBackend::kKinematic;
-  es.behaviour = &rec;
-  es.mission_time_s = 8;
+  const EngagementSettings es = RecordedSettings(&rec, 8);
   EngagementEpisode ep(model, es);
   const EngagementResult r = ep.Run();
   EXPECT_EQ(rec.rounds, r.planning_steps + 1);  // and the final report
@@ -105,6 +115,25 @@ TEST(MarlExp, TeamReportsEveryLiveRobotEverySmdpStep) {
   EXPECT_EQ(rec.finals, finals);
   EXPECT_GT(dead, 0);  // seed 1: a robot is destroyed at 5.1 s
   EXPECT_EQ(rec.destroyed, dead);
+}
+
+TEST(MarlExp, StepKillsAddUpToEachRobotsKillsInTheEvents) {
+  // The outcome reward's input: the threats a robot destroyed in each SMDP
+  // step, summed over the episode, must be its kills counted from events.csv's
+  // rows (attacker side robot, killed).
+  Recorder rec;
+  EngagementEpisode ep(sim::Model::Load(kWorld), RecordedSettings(&rec, 40));
+  const EngagementResult r = ep.Run();
+  std::vector<int> from_events(r.robots.size(), 0);
+  for (const sim::EngagementEvent& e : r.events)
+    if (e.killed && e.attacker_side == sim::Side::kRobot) ++from_events.at(e.attacker);
+  rec.kills.resize(r.robots.size(), 0);
+  int total = 0;
+  for (size_t i = 0; i < r.robots.size(); ++i) {
+    EXPECT_EQ(rec.kills[i], from_events[i]) << "robot " << i;
+    total += from_events[i];
+  }
+  EXPECT_GT(total, 0) << "the run must contain kills for the check to mean anything";
 }
 
 TEST(MarlExp, SmallRunWritesItsFilesIndependentOfJobsAndItsWeightsRun) {

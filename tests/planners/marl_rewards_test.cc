@@ -148,5 +148,44 @@ TEST(MarlTeamLearner, FirstTerminalUpdateIsTheRewardTimesTheBasis) {
   EXPECT_EQ(learner.EndEpisode().transitions, 1);
 }
 
+// The outcome reward: a kill is worth 10 N_u / N_t, a death -10; over an
+// episode the team's sum is 10 N_u (N_d / N_t + N_s / N_u - 1).
+TEST(MarlOutcomeReward, KillsAndDeathsAtTheTeamsScale) {
+  const RewardSpec spec{RewardKind::kOutcome, 6, 20};
+  EXPECT_DOUBLE_EQ(OutcomeReward(0, false, spec), 0.0);
+  EXPECT_DOUBLE_EQ(OutcomeReward(1, false, spec), 3.0);
+  EXPECT_DOUBLE_EQ(OutcomeReward(2, true, spec), 6.0 - 10.0);
+  EXPECT_THROW(OutcomeReward(-1, false, spec), PlannerError);
+  EXPECT_THROW(OutcomeReward(0, false, RewardSpec{RewardKind::kOutcome, 0, 20}), PlannerError);
+  // A made-up episode of 6 robots and 20 threats: robots 0..5 destroy
+  // (3, 0, 2, 0, 1, 0) threats, robots 1 and 3 die. N_d = 6, N_s = 4.
+  const int kills[6] = {3, 0, 2, 0, 1, 0};
+  const bool dies[6] = {false, true, false, true, false, false};
+  double team = 0;
+  for (int i = 0; i < 6; ++i) team += OutcomeReward(kills[i], dies[i], spec);
+  EXPECT_NEAR(team, 60.0 * (6.0 / 20 + 4.0 / 6 - 1), 1e-12);
+  EXPECT_EQ(ParseRewardKind("outcome"), RewardKind::kOutcome);
+  EXPECT_EQ(ParseRewardKind("thesis"), RewardKind::kThesis);
+  EXPECT_STREQ(RewardKindName(RewardKind::kOutcome), "outcome");
+  EXPECT_THROW(ParseRewardKind("Outcome"), PlannerError);
+}
+
+// StepReward follows the spec: the outcome kind ignores the shaping terms.
+TEST(MarlOutcomeReward, StepRewardUsesTheOutcomeKindWhenAsked) {
+  team::RobotFeatures f;
+  f.robot_type = 1;
+  f.closest_threat_type = 2;
+  team::SmdpStep s;
+  s.kills = 1;
+  s.robot_m = {0.1, 0};
+  s.closest_threat_m = {0.2, 0};
+  const FeatureScaling scaling{3.0, 60.0};
+  EXPECT_DOUBLE_EQ(StepReward(f, s, scaling, RewardSpec{RewardKind::kOutcome, 4, 8}), 5.0);
+  // The thesis kind: r1 = P[1][2] exp(-(0.1 / 3) / v[2]) = -2 exp(-(0.1 / 3) / 0.8); r5 = -5
+  // exp(0) (aim and goal both at the origin); no r2 (no task).
+  const double expected = -2 * std::exp(-(0.1 / 3) / 0.8) - 5;
+  EXPECT_NEAR(StepReward(f, s, scaling), expected, 1e-12);
+}
+
 }  // namespace
 }  // namespace mrsim::planners::marl
