@@ -298,6 +298,66 @@ double SeparationRisk(const VmcPath& p, const TeammatePath& m, double separation
   return SeparationRisk(p, SpanOf(p), m, separation_m);
 }
 
+namespace {
+
+constexpr int kMaxScreenedSamples = 256;
+
+// Samples k of p's dense samples that may lie within the separation of the
+// teammate at their time: the teammate's position from a reciprocal instead
+// of At()'s divisions, which moves it by far less than the margin of
+// 1e-6 (1 + separation) m, so no sample within the separation is missed;
+// one loop without a dependency between samples. Writes their indices in
+// increasing order to `near` and returns their number, or -1 when this
+// screening does not apply (teammate interpolated between nodes, too many
+// samples, non-finite steps): then the caller walks the samples itself.
+int ScreenSamples(const VmcPath& p, const TeammatePath& m, bool still, const Eigen::Vector2d& q_still,
+                  double separation_m, int* near) {
+  const Eigen::Index M = p.dense_x.size(), Mm = m.dense_x.size();
+  if (M > kMaxScreenedSamples) return -1;
+  const bool uniform = Mm > 1 && m.dense_dt_s > 0;
+  if (!still && Mm != 1 && !uniform) return -1;
+  if (uniform && Mm > (1 << 30)) return -1;
+  const Eigen::Index n = p.t.size();
+  const double t0 = p.t(0), T = p.t(n - 1) - p.t(0);
+  const double step = T / static_cast<double>(M - 1);
+  const double inv_dt = uniform ? 1.0 / m.dense_dt_s : 0.0;
+  if (!std::isfinite(step) || !std::isfinite(inv_dt) || !std::isfinite(t0)) return -1;
+  const double loose = separation_m * (1.0 + 1e-6) + 1e-6 * (1.0 + separation_m);
+  const double loose2 = loose * loose;
+  const double* px = p.dense_x.data();
+  const double* py = p.dense_y.data();
+  int count = 0;
+  if (!uniform) {
+    const Eigen::Vector2d q = still ? q_still : Eigen::Vector2d(m.dense_x(0), m.dense_y(0));
+    for (Eigen::Index k = 0; k < M; ++k) {
+      const double dx = px[k] - q.x(), dy = py[k] - q.y();
+      if (dx * dx + dy * dy <= loose2) near[count++] = static_cast<int>(k);
+    }
+    return count;
+  }
+  const double* mx = m.dense_x.data();
+  const double* my = m.dense_y.data();
+  const double last = static_cast<double>(Mm - 1);
+  const int imax = static_cast<int>(Mm - 2);
+  const double mt0 = m.dense_t0_s;
+  double d2[kMaxScreenedSamples];
+  for (Eigen::Index k = 0; k < M; ++k) {
+    const double t = t0 + step * static_cast<double>(k);
+    double f = (t - mt0) * inv_dt;
+    f = f > 0.0 ? (f < last ? f : last) : 0.0;
+    const int i = std::min(static_cast<int>(f), imax);
+    const double a = f - static_cast<double>(i);
+    const double qx = mx[i] + a * (mx[i + 1] - mx[i]), qy = my[i] + a * (my[i + 1] - my[i]);
+    const double dx = px[k] - qx, dy = py[k] - qy;
+    d2[k] = dx * dx + dy * dy;
+  }
+  for (Eigen::Index k = 0; k < M; ++k)
+    if (d2[k] <= loose2) near[count++] = static_cast<int>(k);
+  return count;
+}
+
+}  // namespace
+
 double SeparationRisk(const VmcPath& p, const PathSpan& span, const TeammatePath& m, double separation_m) {
   const double inv_sep = 1.0 / separation_m;
   // Beyond the separation a sample adds exactly 0; the squared test (with a
@@ -329,6 +389,20 @@ double SeparationRisk(const VmcPath& p, const PathSpan& span, const TeammatePath
   if (p.dense_x.size() > 1) {
     const Eigen::Index M = p.dense_x.size();
     const double t0 = p.t(0), T = p.t(n - 1) - p.t(0);
+    int near[kMaxScreenedSamples];
+    const int n_near = ScreenSamples(p, m, still, q_still, separation_m, near);
+    if (n_near >= 0) {
+      // The exact terms of the screened samples, in sample order: the sum of
+      // every sample within the separation, as the loop below gives it.
+      for (int c = 0; c < n_near; ++c) {
+        const Eigen::Index k = near[c];
+        const double t = t0 + T * static_cast<double>(k) / static_cast<double>(M - 1);
+        const Eigen::Vector2d q = still ? q_still : m.At(t);
+        const double dx = p.dense_x(k) - q.x(), dy = p.dense_y(k) - q.y();
+        if (dx * dx + dy * dy <= far2) sum += std::max(0.0, 1.0 / std::max(1e-3, std::hypot(dx, dy)) - inv_sep);
+      }
+      return sum;
+    }
     // Exact skipping: from a sample at distance d > the separation, the next
     // j samples are at least d - j (s_p + V_m dt) away, s_p the largest step
     // between consecutive samples of this path, V_m a bound of the teammate's
