@@ -340,19 +340,33 @@ int ScreenSamples(const VmcPath& p, const TeammatePath& m, bool still, const Eig
   const double last = static_cast<double>(Mm - 1);
   const int imax = static_cast<int>(Mm - 2);
   const double mt0 = m.dense_t0_s;
-  double d2[kMaxScreenedSamples];
-  for (Eigen::Index k = 0; k < M; ++k) {
+  // Three loops: the segment and fraction of every sample and the distance
+  // vectorise; the loads of the teammate's samples between them do not.
+  double a[kMaxScreenedSamples], x0[kMaxScreenedSamples], x1[kMaxScreenedSamples], y0[kMaxScreenedSamples],
+      y1[kMaxScreenedSamples];
+  int seg[kMaxScreenedSamples];
+  const int Mi = static_cast<int>(M);
+  for (int k = 0; k < Mi; ++k) {
     const double t = t0 + step * static_cast<double>(k);
     double f = (t - mt0) * inv_dt;
     f = f > 0.0 ? (f < last ? f : last) : 0.0;
-    const int i = std::min(static_cast<int>(f), imax);
-    const double a = f - static_cast<double>(i);
-    const double qx = mx[i] + a * (mx[i + 1] - mx[i]), qy = my[i] + a * (my[i + 1] - my[i]);
-    const double dx = px[k] - qx, dy = py[k] - qy;
+    seg[k] = std::min(static_cast<int>(f), imax);
+    a[k] = f - static_cast<double>(seg[k]);
+  }
+  for (int k = 0; k < Mi; ++k) {
+    x0[k] = mx[seg[k]];
+    x1[k] = mx[seg[k] + 1];
+    y0[k] = my[seg[k]];
+    y1[k] = my[seg[k] + 1];
+  }
+  double d2[kMaxScreenedSamples];
+  for (int k = 0; k < Mi; ++k) {
+    const double dx = px[k] - (x0[k] + a[k] * (x1[k] - x0[k]));
+    const double dy = py[k] - (y0[k] + a[k] * (y1[k] - y0[k]));
     d2[k] = dx * dx + dy * dy;
   }
-  for (Eigen::Index k = 0; k < M; ++k)
-    if (d2[k] <= loose2) near[count++] = static_cast<int>(k);
+  for (int k = 0; k < Mi; ++k)
+    if (d2[k] <= loose2) near[count++] = k;
   return count;
 }
 
