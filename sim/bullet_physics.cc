@@ -32,8 +32,14 @@ constexpr double kRobotMargin = 0.0005;
 struct Ugv {
   std::string name;
   btRigidBody* chassis = nullptr;
-  btRigidBody* wheel[2] = {nullptr, nullptr};  // left, right
+  // Wheel bodies and hinges (PhysicsOptions::wheel_bodies), left, right.
+  btRigidBody* wheel[2] = {nullptr, nullptr};
   btHingeConstraint* hinge[2] = {nullptr, nullptr};
+  // Massless wheels: their ground contacts (the chassis's user pointer), the
+  // commanded wheel rates [rad/s, forward positive] and joint positions.
+  std::unique_ptr<internal::WheelContacts> contacts;
+  double rate_radps[2] = {0, 0};
+  double joint_rad[2] = {0, 0};
   double axis_sign[2] = {1, 1};
   Eigen::Isometry3d X_PB = Eigen::Isometry3d::Identity();  // base frame in the chassis body frame
   Eigen::Matrix3d R_PW0[2] = {Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity()};  // wheels at the start
@@ -66,6 +72,16 @@ struct BulletPhysics::Impl : internal::BulletWorld {
     throw SimError("bullet physics: unknown shape");
   }
 
+  // Ground contact of a wheel: a sphere of the wheel's radius (its
+  // cylinder's), so that the contact point lies exactly in the wheel's
+  // mid-plane (a thin Bullet cylinder touches the ground at either rim edge,
+  // which changes the effective axle length by up to a wheel width).
+  static double WheelRadius(const UrdfLink& wheel) {
+    for (const auto& s : wheel.collisions)
+      if (s.kind == ShapeKind::kCylinder) return s.radius_m;
+    throw SimError("bullet physics: wheel link \"" + wheel.name + "\" has no cylinder collision");
+  }
+
   const Ugv& at(RobotId id) const {
     if (id.generation != generation || id.index >= ugvs.size())
       throw SimError("bullet physics: invalid robot id " + std::to_string(id.index));
@@ -90,8 +106,18 @@ BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) 
   m.dt = dt;
   m.generation = internal::NextGeneration();
   m.CreateWorld(def.gravity_mps2);
+  const bool wheel_bodies = options.wheel_bodies;
+  if (!wheel_bodies) m.EnableWheelContacts();
   btContactSolverInfo& si = m.world->getSolverInfo();
   si.m_numIterations = options.solver_iterations;
+  // Massless wheels set their contacts' two friction directions themselves
+  // (rolling direction and axle; internal::WheelContacts).
+  // Their load split lives in the warm start (internal::WheelContacts), so
+  // it starts from the whole of the last step's impulses (Bullet: 0.85).
+  if (!wheel_bodies) {
+    si.m_solverMode |= SOLVER_ENABLE_FRICTION_DIRECTION_CACHING | SOLVER_USE_2_FRICTION_DIRECTIONS;
+    si.m_warmstartingFactor = 1;
+  }
   // One friction direction per contact, along the sliding velocity (Bullet's
   // default): isotropic Coulomb friction. SOLVER_USE_2_FRICTION_DIRECTIONS
   // uses world-fixed directions (a friction pyramid) and made the e-puck's
@@ -104,6 +130,7 @@ BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) 
   // Ground, then obstacles in WorldDef order, then robots by name.
   btCollisionShape* ground = m.Shape<btStaticPlaneShape>(btVector3(0, 0, 1), 0);
   m.Body(0, btVector3(0, 0, 0), ground, btTransform::getIdentity(), def.ground_friction, kGroupGround, kGroupChassis | kGroupWheel);
+  const int chassis_mask = kGroupStatic | kGroupChassis | (wheel_bodies ? 0 : kGroupGround);
   m.AddObstacles(def, obstacle_meshes, 0.5, kGroupStatic, kGroupChassis);
 
   for (const auto& um : models) {
@@ -123,12 +150,22 @@ BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) 
     struct Part {
       const UrdfLink* link;
       Eigen::Isometry3d X_BL;
+      bool collides = true;
     };
     std::vector<Part> parts = {{&urdf.links[urdf.FindLink(urdf.root_link)], Eigen::Isometry3d::Identity()}};
     for (size_t i = 0; i < parts.size(); ++i)
       for (const auto& j : urdf.joints)
         if (j.parent == parts[i].link->name && j.kind == UrdfJointKind::kFixed)
           parts.push_back({&urdf.links[urdf.FindLink(j.child)], parts[i].X_BL * j.X_PJ});
+    const int joints[2] = {dd.left_joint, dd.right_joint};
+    // Massless wheels: the chassis carries their mass (not their spin). Their
+    // shapes stay out of the chassis's: they touch only the ground, through
+    // the wheel contacts (the chassis's cylinder covers them).
+    if (!wheel_bodies)
+      for (int k = 0; k < 2; ++k) {
+        const UrdfJoint& j = urdf.joints[joints[k]];
+        parts.push_back({&urdf.links[urdf.FindLink(j.child)], j.X_PJ, false});
+      }
     double mass = 0;
     Eigen::Vector3d com = Eigen::Vector3d::Zero();
     for (const auto& p : parts)
@@ -154,7 +191,7 @@ BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) 
     u.X_PB = X_BP.inverse();
     auto* compound = m.Shape<btCompoundShape>();
     for (const auto& p : parts)
-      for (const auto& s : p.link->collisions) {
+      for (const auto& s : p.collides ? p.link->collisions : std::vector<UrdfShape>{}) {
         btCollisionShape* child = m.UrdfShapeOf(s);
         child->setMargin(kRobotMargin);
         compound->addChildShape(ToBt(Eigen::Isometry3d(u.X_PB * p.X_BL * s.X_LS)), child);
@@ -163,25 +200,37 @@ BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) 
     // Chassis friction 0.5 (plastic on walls and other robots); the casters
     // never carry load (see the angular factor below).
     u.chassis = m.Body(mass, ToBt(Eigen::Vector3d(es.eigenvalues())), compound, ToBt(Eigen::Isometry3d(X_WBase * X_BP)), 0.5,
-                       kGroupChassis, kGroupStatic | kGroupChassis);
+                       kGroupChassis, chassis_mask);
 
-    const int joints[2] = {dd.left_joint, dd.right_joint};
     u.axis_sign[0] = dd.left_axis_sign;
     u.axis_sign[1] = dd.right_axis_sign;
-    for (int k = 0; k < 2; ++k) {
+    if (!wheel_bodies) {
+      u.contacts = std::make_unique<internal::WheelContacts>();
+      internal::WheelContacts& c = *u.contacts;
+      c.forward_C = ToBt(Eigen::Vector3d(u.X_PB.linear() * Eigen::Vector3d::UnitX()));
+      for (int k = 0; k < 2; ++k) {
+        const UrdfJoint& j = urdf.joints[joints[k]];
+        c.centre_C[k] = ToBt(Eigen::Vector3d(u.X_PB * j.X_PJ.translation()));
+        c.radius_m[k] = Impl::WheelRadius(urdf.links[urdf.FindLink(j.child)]);
+      }
+      const btVector3 axle_C = c.centre_C[1] - c.centre_C[0];
+      const double lever[2] = {std::abs(c.centre_C[1].dot(axle_C)), std::abs(c.centre_C[0].dot(axle_C))};
+      for (int k = 0; k < 2; ++k) c.load_share[k] = lever[k] / (lever[0] + lever[1]);
+      // Per wheel: traction <= torque limit / radius; at the static load
+      // m g / 2 that is a friction coefficient of 0.02 / (0.0205 * 0.74) = 1.33
+      // for models/epuck.urdf (the worlds' ground has 0.8).
+      const double load_n = 0.5 * mass * def.gravity_mps2.norm();
+      if (load_n > 0) c.friction_cap = dd.wheel_max_torque_nm / (dd.wheel_radius_m * load_n);
+      c.load_impulse = 2 * load_n * dt;
+      u.chassis->setUserPointer(u.contacts.get());
+    }
+    for (int k = 0; k < 2 && wheel_bodies; ++k) {
       const UrdfJoint& j = urdf.joints[joints[k]];
       const UrdfLink& wl = urdf.links[urdf.FindLink(j.child)];
       const UrdfInertial& in = *wl.inertial;
       const Eigen::Matrix3d Iw = in.X_LI.linear() * in.inertia_kgm2 * in.X_LI.linear().transpose();
       // Wheel body frame = joint frame (axis along the joint axis, y in the base).
-      const UrdfShape* cyl = nullptr;
-      for (const auto& s : wl.collisions)
-        if (s.kind == ShapeKind::kCylinder) cyl = &s;
-      // Ground contact of a wheel: a sphere of the wheel's radius, so that the
-      // contact point lies exactly in the wheel's mid-plane (a thin Bullet
-      // cylinder touches the ground at either rim edge, which changes the
-      // effective axle length by up to a wheel width).
-      auto* wheel_shape = m.Shape<btSphereShape>(cyl->radius_m);
+      auto* wheel_shape = m.Shape<btSphereShape>(Impl::WheelRadius(wl));
       const Eigen::Isometry3d X_BJ = j.X_PJ;
       // Align the wheel frame's y with the joint axis expressed in the base.
       Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
@@ -215,8 +264,10 @@ BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) 
     // horizontal and normal to the axle, carried by the hinge into the
     // chassis, whose angular factor absorbs it without any effect on motion.
     for (btRigidBody* b : {u.chassis, u.wheel[0], u.wheel[1]})
-      b->setFlags(b->getFlags() & ~BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
-    for (btRigidBody* b : {u.chassis, u.wheel[0], u.wheel[1]}) b->setActivationState(DISABLE_DEACTIVATION);
+      if (b) {
+        b->setFlags(b->getFlags() & ~BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY);
+        b->setActivationState(DISABLE_DEACTIVATION);
+      }
     m.ugvs.push_back(std::move(u));
   }
 }
@@ -238,6 +289,12 @@ void BulletPhysics::SetCommand(RobotId id, double v, double w) {
   if (!std::isfinite(v) || !std::isfinite(w)) throw SimError("bullet physics: non-finite command for UGV \"" + c.name + "\"");
   Ugv& u = impl_->ugvs[id.index];
   const WheelSpeeds s = u.drive->Inverse(std::clamp(v, -u.v_max, u.v_max), std::clamp(w, -u.w_max, u.w_max));
+  if (u.contacts) {
+    u.rate_radps[0] = s.left_radps;
+    u.rate_radps[1] = s.right_radps;
+    for (int k = 0; k < 2; ++k) u.contacts->rim_mps[k] = u.rate_radps[k] * u.drive->wheel_radius();
+    return;
+  }
   // Bullet's hinge motor drives A relative to B: the negative of the wheel's rate.
   u.hinge[0]->enableAngularMotor(true, -u.axis_sign[0] * s.left_radps, u.max_impulse);
   u.hinge[1]->enableAngularMotor(true, -u.axis_sign[1] * s.right_radps, u.max_impulse);
@@ -245,8 +302,12 @@ void BulletPhysics::SetCommand(RobotId id, double v, double w) {
 
 namespace {
 
-// Wheel rotation rate relative to the chassis about the hinge axis, positive forward.
+// Wheel rotation rate relative to the chassis about the hinge axis, positive
+// forward. Massless wheels turn at the rate their motors hold: the commanded
+// one (the friction cap keeps the traction within the motor's torque, so a
+// wheel slips rather than stalls).
 double WheelRate(const Ugv& u, int k) {
+  if (u.contacts) return u.rate_radps[k];
   const btVector3 axis_W = u.wheel[k]->getWorldTransform().getBasis().getColumn(1);
   return u.axis_sign[k] * (u.wheel[k]->getAngularVelocity() - u.chassis->getAngularVelocity()).dot(axis_W);
 }
@@ -257,7 +318,12 @@ void BulletPhysics::Step() {
   Impl& m = *impl_;
   m.world->stepSimulation(m.dt, 0);
   m.t += m.dt;
-  for (Ugv& u : m.ugvs) u.odometry->Update(WheelRate(u, 0) * m.dt, WheelRate(u, 1) * m.dt);
+  for (Ugv& u : m.ugvs) {
+    const double turn[2] = {WheelRate(u, 0) * m.dt, WheelRate(u, 1) * m.dt};
+    u.odometry->Update(turn[0], turn[1]);
+    if (u.contacts)
+      for (int k = 0; k < 2; ++k) u.joint_rad[k] = std::remainder(u.joint_rad[k] + u.axis_sign[k] * turn[k], 2 * M_PI);
+  }
 }
 
 UgvState BulletPhysics::ugv_state(RobotId id) const {
@@ -278,7 +344,8 @@ UgvState BulletPhysics::ugv_state(RobotId id) const {
   // Wheel frame y = joint axis: the joint position is the turn of the wheel's
   // x axis about it, relative to the chassis, since the start.
   const Eigen::Matrix3d R_WP = X_WP.linear();
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < 2 && u.contacts; ++k) s.wheel_angles_rad[k] = u.joint_rad[k];
+  for (int k = 0; k < 2 && !u.contacts; ++k) {
     const Eigen::Matrix3d R_PW = R_WP.transpose() * FromBt(u.wheel[k]->getWorldTransform()).linear();
     const Eigen::Vector3d e0 = u.R_PW0[k].col(0), e = R_PW.col(0), axis = u.R_PW0[k].col(1);
     s.wheel_angles_rad[k] = std::atan2(axis.dot(e0.cross(e)), e0.dot(e));

@@ -58,6 +58,13 @@ struct PhysicsOptions {
   /// the start-up lag over 0.5 m grows from 2.4 to 6.4 mm; a step costs
   /// ~40 % fewer instructions (docs/speed.md).
   int solver_iterations = 4;
+  /// Bullet's e-puck wheels. false (default): massless wheels, their mass
+  /// carried by the chassis, each touching the ground at one contact whose
+  /// friction drives the ground under it at the rim speed its motor holds
+  /// (one body and 6 solver rows per robot). true: each wheel a rigid body on
+  /// a hinge motor (3 bodies and 16 rows per robot, ~3x the instructions of a
+  /// step; docs/speed.md compares the two).
+  bool wheel_bodies = false;
 };
 
 class Physics {

@@ -1,5 +1,6 @@
 #include "sim/internal/bullet_world.h"
 
+#include <BulletCollision/CollisionDispatch/btCompoundCompoundCollisionAlgorithm.h>
 #include <BulletCollision/CollisionDispatch/btSimulationIslandManager.h>
 #include <BulletCollision/CollisionShapes/btTriangleMesh.h>
 
@@ -27,40 +28,33 @@ int IslandOf(const btTypedConstraint* c) {
   return a >= 0 ? a : c->getRigidBodyB().getIslandTag();
 }
 
-// Contact of a sphere with a static plane: the plane's point under the
-// centre, depth = centre height - radius. The contact Bullet's
-// btConvexPlaneCollisionAlgorithm finds for a sphere (its support point
-// along -n; no perturbation for non-polyhedral shapes), without its two
-// transform inversions and virtual support query: ~9 % of an e-puck step.
-class SpherePlaneAlgorithm final : public btCollisionAlgorithm {
+// A contact algorithm between a convex or compound body and a static
+// plane that owns one manifold with (body, plane) as its bodies; the
+// derived class writes the points. btManifoldResult swaps each point itself
+// for a (plane, body) pair.
+class PlaneContactAlgorithm : public btCollisionAlgorithm {
  public:
-  SpherePlaneAlgorithm(const btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* a,
-                       const btCollisionObjectWrapper* b, bool swapped)
+  PlaneContactAlgorithm(const btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* a,
+                        const btCollisionObjectWrapper* b, bool swapped)
       : btCollisionAlgorithm(ci), swapped_(swapped) {
-    const btCollisionObject* sphere = (swapped ? b : a)->getCollisionObject();
+    const btCollisionObject* body = (swapped ? b : a)->getCollisionObject();
     const btCollisionObject* plane = (swapped ? a : b)->getCollisionObject();
-    if (m_dispatcher->needsCollision(sphere, plane)) manifold_ = m_dispatcher->getNewManifold(sphere, plane);
+    if (m_dispatcher->needsCollision(body, plane)) manifold_ = m_dispatcher->getNewManifold(body, plane);
   }
-  ~SpherePlaneAlgorithm() override {
+  ~PlaneContactAlgorithm() override {
     if (manifold_) m_dispatcher->releaseManifold(manifold_);
   }
 
   void processCollision(const btCollisionObjectWrapper* a, const btCollisionObjectWrapper* b, const btDispatcherInfo&,
                         btManifoldResult* out) override {
     if (!manifold_) return;
-    const btCollisionObjectWrapper* s = swapped_ ? b : a;
+    const btCollisionObjectWrapper* body = swapped_ ? b : a;
     const btCollisionObjectWrapper* p = swapped_ ? a : b;
     const auto* plane = static_cast<const btStaticPlaneShape*>(p->getCollisionShape());
-    const auto* sphere = static_cast<const btSphereShape*>(s->getCollisionShape());
     const btTransform& X_WP = p->getWorldTransform();
     const btVector3 n_W = X_WP.getBasis() * plane->getPlaneNormal();
-    const btVector3& c_W = s->getWorldTransform().getOrigin();
-    const btScalar height = n_W.dot(c_W - X_WP.getOrigin()) - plane->getPlaneConstant();
-    const btScalar depth = height - sphere->getRadius();
     out->setPersistentManifold(manifold_);
-    // The manifold's bodies are (sphere, plane); btManifoldResult swaps the
-    // point for a (plane, sphere) pair itself.
-    if (depth < manifold_->getContactBreakingThreshold()) out->addContactPoint(n_W, c_W - height * n_W, depth);
+    AddPoints(*body, n_W, n_W.dot(X_WP.getOrigin()) + plane->getPlaneConstant(), *p->getCollisionObject(), out);
     if (manifold_->getNumContacts()) out->refreshContactPoints();
   }
   btScalar calculateTimeOfImpact(btCollisionObject*, btCollisionObject*, const btDispatcherInfo&, btManifoldResult*) override {
@@ -70,18 +64,115 @@ class SpherePlaneAlgorithm final : public btCollisionAlgorithm {
     if (manifold_) manifolds.push_back(manifold_);
   }
 
- private:
+ protected:
+  // Adds the contacts of `body` with the plane {x : n_W . x = offset}.
+  virtual void AddPoints(const btCollisionObjectWrapper& body, const btVector3& n_W, btScalar offset,
+                         const btCollisionObject& plane, btManifoldResult* out) = 0;
+  // Adds the contact of a sphere (centre c_W, radius r) if it is near
+  // enough; returns whether it did.
+  bool AddSphere(const btVector3& c_W, btScalar r, const btVector3& n_W, btScalar offset, btManifoldResult* out) {
+    const btScalar height = n_W.dot(c_W) - offset;
+    const btScalar depth = height - r;
+    if (!(depth < manifold_->getContactBreakingThreshold())) return false;
+    out->addContactPoint(n_W, c_W - height * n_W, depth);
+    return true;
+  }
+
   btPersistentManifold* manifold_ = nullptr;
+
+ private:
   bool swapped_;
 };
 
-struct SpherePlaneCreateFunc final : btCollisionAlgorithmCreateFunc {
-  explicit SpherePlaneCreateFunc(bool swapped) { m_swapped = swapped; }
+// Contact of a sphere with a static plane: the plane's point under the
+// centre, depth = centre height - radius. The contact Bullet's
+// btConvexPlaneCollisionAlgorithm finds for a sphere (its support point
+// along -n; no perturbation for non-polyhedral shapes), without its two
+// transform inversions and virtual support query: ~9 % of an e-puck step.
+class SpherePlaneAlgorithm final : public PlaneContactAlgorithm {
+ public:
+  using PlaneContactAlgorithm::PlaneContactAlgorithm;
+
+ private:
+  void AddPoints(const btCollisionObjectWrapper& body, const btVector3& n_W, btScalar offset, const btCollisionObject&,
+                 btManifoldResult* out) override {
+    const auto* sphere = static_cast<const btSphereShape*>(body.getCollisionShape());
+    AddSphere(body.getWorldTransform().getOrigin(), sphere->getRadius(), n_W, offset, out);
+  }
+};
+
+// The wheels of a body (WheelContacts) on a static plane, one point per
+// wheel: a sphere of the wheel's radius about its centre, as above. Each
+// point's friction rows are set here (Bullet's solver keeps them when
+// BT_CONTACT_FLAG_LATERAL_FRICTION_INITIALIZED is set and the solver mode
+// has SOLVER_ENABLE_FRICTION_DIRECTION_CACHING): the first along the
+// wheel's rolling direction with the rim speed as target relative velocity
+// (a conveyor-belt contact: no slip means the ground under the wheel moves
+// at the rim speed relative to the body), the second along the axle with
+// target 0. The friction coefficient is the ground's (the wheels' own is
+// 1), capped by WheelContacts::friction_cap.
+class WheelsPlaneAlgorithm final : public PlaneContactAlgorithm {
+ public:
+  using PlaneContactAlgorithm::PlaneContactAlgorithm;
+
+ private:
+  void AddPoints(const btCollisionObjectWrapper& body, const btVector3& n_W, btScalar offset, const btCollisionObject& plane,
+                 btManifoldResult* out) override {
+    const auto* w = static_cast<const WheelContacts*>(body.getCollisionObject()->getUserPointer());
+    if (w == nullptr) return;
+    const btTransform& X_WC = body.getWorldTransform();
+    btVector3 forward_W = X_WC.getBasis() * w->forward_C;
+    forward_W -= n_W * n_W.dot(forward_W);
+    if (forward_W.length2() < 1e-12) return;  // a wheel on its side does not roll on the plane
+    forward_W.normalize();
+    const btScalar mu = std::min<btScalar>(std::min<btScalar>(plane.getFriction(), 10), w->friction_cap);
+    btManifoldPoint* point[2] = {nullptr, nullptr};
+    for (int k = 0; k < 2; ++k) {
+      if (!AddSphere(X_WC * w->centre_C[k], w->radius_m[k], n_W, offset, out)) continue;
+      // The point just added or replaced: the wheel's own lies one radius
+      // below its centre, the other wheel's an axle length away.
+      btManifoldPoint& pt = manifold_->getContactPoint(Nearest(w->centre_C[k]));
+      pt.m_lateralFrictionDir1 = forward_W;
+      pt.m_lateralFrictionDir2 = n_W.cross(forward_W);
+      pt.m_contactMotion1 = w->rim_mps[k];
+      pt.m_contactMotion2 = 0;
+      pt.m_combinedFriction = mu;
+      pt.m_contactPointFlags |= BT_CONTACT_FLAG_LATERAL_FRICTION_INITIALIZED;
+      point[k] = &pt;
+    }
+    // The body only yaws, so the two normal rows are the same vertical
+    // Jacobian and Gauss-Seidel would leave the whole load on whichever row
+    // comes first (and the other wheel without traction). The load is split
+    // as the suppressed roll balances it: the warm-start impulses are
+    // redistributed by WheelContacts::load_share, which the solver then keeps
+    // (at rest the warm start already balances gravity; the world's warm
+    // start factor is 1).
+    if (point[0] && point[1]) {
+      btScalar total = point[0]->m_appliedImpulse + point[1]->m_appliedImpulse;
+      if (total == 0) total = w->load_impulse;  // new contacts: the static load
+      for (int k = 0; k < 2; ++k) point[k]->m_appliedImpulse = w->load_share[k] * total;
+    }
+  }
+  // The manifold's point nearest to a wheel centre (body frame).
+  int Nearest(const btVector3& centre_C) const {
+    int best = 0;
+    for (int i = 1; i < manifold_->getNumContacts(); ++i)
+      if ((manifold_->getContactPoint(i).m_localPointA - centre_C).length2() <
+          (manifold_->getContactPoint(best).m_localPointA - centre_C).length2())
+        best = i;
+    return best;
+  }
+};
+
+template <class Algorithm>
+struct PlaneContactCreateFunc final : btCollisionAlgorithmCreateFunc {
+  explicit PlaneContactCreateFunc(bool swapped) { m_swapped = swapped; }
   btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* a,
                                                  const btCollisionObjectWrapper* b) override {
-    // The dispatcher's pool holds Bullet's largest algorithm; this one is smaller.
-    void* mem = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(SpherePlaneAlgorithm));
-    return new (mem) SpherePlaneAlgorithm(ci, a, b, m_swapped);
+    // The dispatcher's pool holds Bullet's largest algorithm; these are smaller.
+    static_assert(sizeof(Algorithm) <= sizeof(btCompoundCompoundCollisionAlgorithm));
+    void* mem = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(Algorithm));
+    return new (mem) Algorithm(ci, a, b, m_swapped);
   }
 };
 
@@ -157,8 +248,8 @@ BulletWorld::~BulletWorld() {
 }
 
 void BulletWorld::CreateWorld(const Eigen::Vector3d& gravity_mps2) {
-  sphere_plane = std::make_unique<SpherePlaneCreateFunc>(false);
-  plane_sphere = std::make_unique<SpherePlaneCreateFunc>(true);
+  sphere_plane = std::make_unique<PlaneContactCreateFunc<SpherePlaneAlgorithm>>(false);
+  plane_sphere = std::make_unique<PlaneContactCreateFunc<SpherePlaneAlgorithm>>(true);
   dispatcher.registerCollisionCreateFunc(SPHERE_SHAPE_PROXYTYPE, STATIC_PLANE_PROXYTYPE, sphere_plane.get());
   dispatcher.registerCollisionCreateFunc(STATIC_PLANE_PROXYTYPE, SPHERE_SHAPE_PROXYTYPE, plane_sphere.get());
   world = std::make_unique<DynamicsWorld>(&dispatcher, &broadphase, &solver, &config);
@@ -166,6 +257,13 @@ void BulletWorld::CreateWorld(const Eigen::Vector3d& gravity_mps2) {
   // Static bodies never move (nothing here moves them): their AABBs are
   // computed once, when added, not again in every step.
   world->setForceUpdateAllAabbs(false);
+}
+
+void BulletWorld::EnableWheelContacts() {
+  wheels_plane = std::make_unique<PlaneContactCreateFunc<WheelsPlaneAlgorithm>>(false);
+  plane_wheels = std::make_unique<PlaneContactCreateFunc<WheelsPlaneAlgorithm>>(true);
+  dispatcher.registerCollisionCreateFunc(COMPOUND_SHAPE_PROXYTYPE, STATIC_PLANE_PROXYTYPE, wheels_plane.get());
+  dispatcher.registerCollisionCreateFunc(STATIC_PLANE_PROXYTYPE, COMPOUND_SHAPE_PROXYTYPE, plane_wheels.get());
 }
 
 btRigidBody* BulletWorld::Body(double mass, const btVector3& inertia, btCollisionShape* shape, const btTransform& X,

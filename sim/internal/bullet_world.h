@@ -53,6 +53,29 @@ class DynamicsWorld final : public btDiscreteDynamicsWorld {
   std::vector<btTypedConstraint*> batch_constraints_;
 };
 
+/// Ground contact of a body's wheels (set as the body's user pointer, read
+/// by the compound-plane contact algorithm that EnableWheelContacts
+/// registers): each wheel touches the ground as a sphere of its radius about
+/// its centre, at one contact point whose friction rows run along the
+/// wheel's rolling direction (target velocity: the rim speed the motor
+/// holds) and along its axle (target 0).
+struct WheelContacts {
+  btVector3 centre_C[2];  ///< Wheel centres in the body frame [m].
+  btVector3 forward_C;    ///< Rolling direction (the base's x) in the body frame.
+  double radius_m[2] = {0, 0};
+  double rim_mps[2] = {0, 0};  ///< Rim speed of each wheel relative to the body, forward positive.
+  /// Share of the normal load on each wheel (sums to 1): lever rule about the
+  /// body's centre of mass along the axle.
+  double load_share[2] = {0.5, 0.5};
+  /// Normal impulse of both wheels together over one step at rest, m g dt
+  /// [N s]: the warm start of new contacts.
+  double load_impulse = 0;
+  /// Upper bound of the wheel-ground friction coefficient: the motors'
+  /// torque limit at the static wheel load (traction beyond it would need
+  /// more torque than the motor has).
+  double friction_cap = 10;
+};
+
 struct BulletWorld {
   // Declaration order = reverse destruction order: the world goes first.
   btDefaultCollisionConfiguration config;
@@ -61,6 +84,8 @@ struct BulletWorld {
   btSequentialImpulseConstraintSolver solver;
   // Sphere-plane contacts (the e-puck wheels on the ground), both pair orders.
   std::unique_ptr<btCollisionAlgorithmCreateFunc> sphere_plane, plane_sphere;
+  // Wheel-ground contacts of compound bodies (EnableWheelContacts), both pair orders.
+  std::unique_ptr<btCollisionAlgorithmCreateFunc> wheels_plane, plane_wheels;
   std::unique_ptr<DynamicsWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btTriangleMesh>> meshes;
@@ -75,6 +100,9 @@ struct BulletWorld {
   /// Creates `world` with this gravity (and registers the sphere-plane
   /// contact algorithm).
   void CreateWorld(const Eigen::Vector3d& gravity_mps2);
+  /// Makes compound bodies touch static planes through the WheelContacts of
+  /// their user pointer (and nothing else); call before adding bodies.
+  void EnableWheelContacts();
 
   template <class S, class... A>
   S* Shape(A&&... a) {
