@@ -105,6 +105,53 @@ TEST(BulletPhysics, OdometryFollowsTheBodyWithoutSlip) {
   EXPECT_NEAR(planners::WrapAngle(s.odometry.theta - s.pose.theta), 0.0, 0.05);
 }
 
+// From rest, a full-speed command accelerates the robot at the Coulomb limit
+// of its two wheel contacts, mu g (0.8 x 9.81 = 7.85 m/s^2), with neither
+// wheel taking more of the load than the other (it would turn).
+TEST(BulletPhysics, AcceleratesAtTheFrictionLimitWithoutTurning) {
+  BulletPhysics p(FlatWorld(), {});
+  const RobotId id = p.ugv(0);
+  p.SetCommand(id, 0.13, 0);
+  p.Step();
+  p.Step();
+  const UgvState s = p.ugv_state(id);
+  const double a = 0.8 * 9.81;
+  EXPECT_NEAR(s.v_mps, a * 2 * p.dt_s(), 0.02 * a * 2 * p.dt_s());
+  EXPECT_NEAR(s.w_radps, 0.0, 1e-6);
+  EXPECT_NEAR(s.pose.theta, 0.0, 1e-6);
+}
+
+// On a high-friction ground the motors' torque limit (0.02 N m at a radius of
+// 0.0205 m, models/epuck.urdf) limits the traction: 2 x 0.976 N on 0.15 kg,
+// 13.0 m/s^2 rather than mu g = 49 m/s^2.
+TEST(BulletPhysics, MotorTorqueLimitsTheTraction) {
+  WorldDef def = FlatWorld();
+  def.ground_friction = 5;
+  BulletPhysics p(def, {});
+  const RobotId id = p.ugv(0);
+  p.SetCommand(id, 0.13, 0);
+  p.Step();
+  const double a = 2 * 0.02 / 0.0205 / 0.150;
+  EXPECT_NEAR(p.ugv_state(id).v_mps, a * p.dt_s(), 0.02 * a * p.dt_s());
+}
+
+// The earlier model, each wheel a rigid body on a hinge motor
+// (PhysicsOptions::wheel_bodies), still drives as commanded.
+TEST(BulletPhysics, WheelBodiesOnHingesReproduceCommandedSpeeds) {
+  PhysicsOptions o;
+  o.wheel_bodies = true;
+  for (const auto& [v, w] : {std::pair{0.1, 0.0}, {0.05, 0.5}, {0.0, 1.5}}) {
+    BulletPhysics p(FlatWorld(), o);
+    const RobotId id = p.ugv(0);
+    p.SetCommand(id, v, w);
+    for (int k = 0; k < static_cast<int>(3.0 / p.dt_s()); ++k) p.Step();
+    const UgvState s = p.ugv_state(id);
+    EXPECT_NEAR(s.v_mps, v, 0.05 * std::max(std::abs(v), 0.02)) << "v=" << v << " w=" << w;
+    EXPECT_NEAR(s.w_radps, w, 0.05 * std::max(std::abs(w), 0.2)) << "v=" << v << " w=" << w;
+    EXPECT_NEAR(s.p_WB.z(), 0.0, 2e-3);
+  }
+}
+
 TEST(BulletPhysics, RejectsNonFiniteCommands) {
   BulletPhysics p(FlatWorld(), {});
   EXPECT_THROW(p.SetCommand(p.ugv(0), std::nan(""), 0), SimError);
