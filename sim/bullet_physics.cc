@@ -110,18 +110,20 @@ BulletPhysics::BulletPhysics(const Model& model, const PhysicsOptions& options) 
   if (!wheel_bodies) m.EnableWheelContacts();
   btContactSolverInfo& si = m.world->getSolverInfo();
   si.m_numIterations = options.solver_iterations;
-  // Massless wheels set their contacts' two friction directions themselves
-  // (rolling direction and axle; internal::WheelContacts).
-  // Their load split lives in the warm start (internal::WheelContacts), so
-  // it starts from the whole of the last step's impulses (Bullet: 0.85).
+  // Wheel bodies: one friction direction per contact, along the sliding
+  // velocity (Bullet's default): isotropic Coulomb friction. Two directions
+  // would be world-fixed where nothing slides (a friction pyramid) and made
+  // the e-puck's yaw rate depend on its heading by +-30 %.
+  // Massless wheels set their contacts' two directions themselves (rolling
+  // direction and axle, internal::WheelContacts); the chassis's contacts
+  // with walls and robots get two as well (along and across the sliding,
+  // world-fixed where nothing slides). The wheels' load
+  // split lives in the warm start, so it starts from the whole of the last
+  // step's impulses (Bullet's factor: 0.85).
   if (!wheel_bodies) {
     si.m_solverMode |= SOLVER_ENABLE_FRICTION_DIRECTION_CACHING | SOLVER_USE_2_FRICTION_DIRECTIONS;
     si.m_warmstartingFactor = 1;
   }
-  // One friction direction per contact, along the sliding velocity (Bullet's
-  // default): isotropic Coulomb friction. SOLVER_USE_2_FRICTION_DIRECTIONS
-  // uses world-fixed directions (a friction pyramid) and made the e-puck's
-  // yaw rate depend on its heading by +-30 %.
   m.world->getDispatchInfo().m_useContinuous = false;
   // Islands (one per robot unless robots touch) are solved in cache-sized
   // batches by internal::DynamicsWorld, which also avoids Bullet 3.24's
@@ -303,9 +305,10 @@ void BulletPhysics::SetCommand(RobotId id, double v, double w) {
 namespace {
 
 // Wheel rotation rate relative to the chassis about the hinge axis, positive
-// forward. Massless wheels turn at the rate their motors hold: the commanded
-// one (the friction cap keeps the traction within the motor's torque, so a
-// wheel slips rather than stalls).
+// forward. Massless wheels turn at the rate their motors hold, the commanded
+// one: a wheel the ground cannot carry slips. (On a ground whose friction
+// exceeds WheelContacts::friction_cap the motor would stall instead; this
+// readout does not show that.)
 double WheelRate(const Ugv& u, int k) {
   if (u.contacts) return u.rate_radps[k];
   const btVector3 axis_W = u.wheel[k]->getWorldTransform().getBasis().getColumn(1);

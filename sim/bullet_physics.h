@@ -1,17 +1,27 @@
 #pragma once
 /// @file
-/// The `bullet` backend: each UGV is three rigid bodies (chassis with the
-/// casters merged in, two wheels) joined by hinge constraints with velocity
-/// motors of the URDF's torque limit; the wheels touch a static ground plane
-/// with Coulomb friction, the chassis touches obstacles and other robots.
-/// The chassis rotates about the vertical only (ideal casters); wheel contact
-/// is a sphere of the wheel radius in the wheel's mid-plane.
-/// Double-precision Bullet, stepSimulation(dt, 0) with a constant dt.
+/// The `bullet` backend. Each UGV is one rigid body, the chassis with the
+/// casters merged in and the wheels' mass carried, that only yaws (ideal
+/// casters). Its wheels are massless: each touches a static ground plane at
+/// one contact (a sphere of the wheel radius about its centre, so in the
+/// wheel's mid-plane) with Coulomb friction in two rows, along the rolling
+/// direction with the rim speed its motor holds as target and along the axle
+/// with 0; the traction is capped at the motor's torque limit. The chassis
+/// touches obstacles and other robots. PhysicsOptions::wheel_bodies gives
+/// the earlier model: wheel bodies on hinge constraints with velocity motors
+/// of the URDF's torque limit. Double-precision Bullet, stepSimulation(dt, 0)
+/// with a constant dt.
 ///
-/// Why rigid bodies + hinges rather than btMultiBody: each robot is its own
-/// simulation island of three bodies, which the sequential-impulse solver
-/// handles with less overhead per robot than the Featherstone multibody
-/// pipeline, and wheel slip comes out of ordinary contact friction.
+/// Why massless wheels rather than wheel bodies or btMultiBody (the
+/// measurements are in docs/speed.md): a wheel's spin inertia (2.1e-6 kg m^2,
+/// 0.005 kg at the rim against the robot's 0.15 kg) and its motor (a
+/// velocity servo that reaches 6.5 rad/s in under 1 ms at the torque limit)
+/// leave the rim speed equal to the commanded one whenever the ground can
+/// carry the traction, so one body and 6 solver rows per robot give the same
+/// motion as 3 bodies and 16 rows (10 of them hinge rows, rebuilt every
+/// step), at a third of the instructions. btMultiBody would remove the hinge
+/// rows as well but adds an articulated-body pass per robot and per
+/// contact row.
 
 #include <memory>
 

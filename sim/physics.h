@@ -46,17 +46,20 @@ struct UgvState {
   /// Wheel joint positions, left and right [rad], about each wheel joint's
   /// URDF axis, wrapped to (-pi, pi] (drawing only: a joint axis along +y
   /// of the base turns positive when driving forward). Bullet: the angle of
-  /// the wheel body relative to the chassis since the start; kinematic:
+  /// the angle integrated from the rate the wheel's motor holds (with
+  /// PhysicsOptions::wheel_bodies, of the wheel body relative to the chassis)
+  /// since the start; kinematic:
   /// integrated from the wheel speeds of the executed (v, w); point: 0.
   std::array<double, 2> wheel_angles_rad{};
 };
 
 struct PhysicsOptions {
   double dt_s = 0;  ///< Step; 0 takes WorldDef::dt_s.
-  /// Bullet's sequential-impulse iterations. 4 (Bullet's default is 10):
-  /// steady-state e-puck (v, w) errors stay below 0.4 % (10: below 0.25 %),
-  /// the start-up lag over 0.5 m grows from 2.4 to 6.4 mm; a step costs
-  /// ~40 % fewer instructions (docs/speed.md).
+  /// Bullet's sequential-impulse iterations, 4 (Bullet's default is 10). With
+  /// massless wheels the steady-state e-puck (v, w) and the start-up lag over
+  /// 0.5 m (0.41 mm) are the same for 4 and 10; with wheel bodies 4 leave
+  /// (v, w) errors below 0.4 % (10: below 0.1 %) and a lag of 6.4 mm (2.4 mm)
+  /// at ~40 % fewer instructions per step (docs/speed.md).
   int solver_iterations = 4;
   /// Bullet's e-puck wheels. false (default): massless wheels, their mass
   /// carried by the chassis, each touching the ground at one contact whose

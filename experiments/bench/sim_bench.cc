@@ -1,6 +1,7 @@
-// Simulation benchmarks. Goals: Bullet 100 e-pucks >= 20x real
-// time, 1000 >= 2x; kinematic 10 000 robots >= 2x; >= 1e6 line-of-sight
-// queries/s on urban_mesh. Counter rtf = simulated s per wall s.
+// Simulation benchmarks. Goals: Bullet 100 e-pucks >= 30x real
+// time, 1000 >= 2x (one core); kinematic 10 000 robots >= 2x; >= 1e6 line-of-sight
+// queries/s on urban_mesh. Counter rtf = simulated s per CPU s (Google
+// Benchmark divides rate counters by CPU time).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
