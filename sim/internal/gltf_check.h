@@ -6,7 +6,7 @@
 /// importer allocate gigabytes or read past a chunk. These checks follow the
 /// glTF 2.0 specification's rules for buffers, buffer views, accessors,
 /// meshes, nodes and scenes, and refuse the file with the first broken rule
-/// (docs/world_format.md, "Meshes").
+/// (docs/worlds.md, "glTF structure").
 
 #include <string>
 
