@@ -104,9 +104,11 @@ Options ParseArgs(const Args& args) {
     } else if (a == "--type-scale") {
       o.type_scale = cur.PositiveNumber(1.0);
     } else if (a == "--reward") {
-      const std::string v = cur.Value();
-      if (v != "thesis" && v != "outcome") throw InputError("--reward: expected thesis or outcome, got " + v.substr(0, 40));
-      o.reward = marl::ParseRewardKind(v);
+      try {
+        o.reward = marl::ParseRewardKind(cur.Value());
+      } catch (const planners::PlannerError& e) {
+        throw InputError(std::string("--") + e.what());
+      }
     } else if (a == "--jobs") {
       o.jobs = cur.PositiveInt();
     } else if (a == "--seed") {
