@@ -26,6 +26,8 @@ add_library(mrsim_experiments STATIC
   marl_weights.cc
   planner_support.cc
   cli_exp_planner_arena.cc
+  planner_reliability.cc
+  cli_exp_planner_reliability.cc
   episode_farm.cc
 )
 target_link_libraries(mrsim_experiments PUBLIC mrsim_planners mrsim_planners_ompl mrsim_sim mrsim_render nlohmann_json::nlohmann_json)

@@ -47,6 +47,7 @@ int RunExpEngagementBaselines(const Args& args);
 int RunExpMarl(const Args& args);
 /// `mrsim exp planner-arena` (cli_exp_planner_arena.cc).
 int RunExpPlannerArena(const Args& args);
+int RunExpPlannerReliability(const Args& args);
 /// Parses a non-negative integer seed; throws InputError naming the flag.
 unsigned long long ParseSeed(const std::string& flag, const std::string& value);
 

@@ -28,7 +28,9 @@ const char* kExpUsage =
     "  marl --out DIR                learns the behaviour coordination (Algorithm 11), compares it on\n"
     "                                held-out scenarios (docs/learning.md)\n"
     "  planner-arena --out DIR       every registered planner on generated problems, planned and\n"
-    "                                executed (docs/planners.md)\n";
+    "                                executed (docs/planners.md)\n"
+    "  planner-reliability --out DIR VMCPSO presets on generated problems over many seeds: share of runs\n"
+    "                                within 1 % of the best cost (docs/planner_reliability.md)\n";
 
 }  // namespace
 
@@ -48,6 +50,7 @@ int RunExpCommand(const Args& args) {
   if (name == "engagement-baselines") return RunExpEngagementBaselines(rest);
   if (name == "marl") return RunExpMarl(rest);
   if (name == "planner-arena") return RunExpPlannerArena(rest);
+  if (name == "planner-reliability") return RunExpPlannerReliability(rest);
   throw InputError("exp: unknown experiment \"" + name + "\"\n" + kExpUsage);
 }
 

@@ -119,13 +119,6 @@ std::string CsvField(const std::string& s) {
   return q + "\"";
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 }  // namespace
 
 ArenaProblem GenerateArenaProblem(std::uint64_t world_seed, int seed, const std::string& models_dir) {

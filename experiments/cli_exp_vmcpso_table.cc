@@ -189,12 +189,6 @@ Execution Execute(const TableOptions& opt, const sim::Model& model, const PlanPr
   return ex;
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 }  // namespace
 
 int RunExpVmcpsoTable(const Args& args) {

@@ -30,7 +30,7 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
               {"start", "start_heading_deg", "goal", "arrival_time_s", "arrival_heading_deg", "v_max", "w_max_deg",
                "obstacles", "nodes", "particles", "iterations", "harmonics", "amplitude", "reference_point",
                "teammates", "weights", "t0_s", "comment", "harmonic_coordinates", "tail_exponent",
-               "repair_final_time"},
+               "repair_final_time", "restarts", "polish_iterations", "path_guess"},
               "");
   PlanProblem out;
   planners::VmcpsoProblem& p = out.problem;
@@ -56,19 +56,27 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
 
   planners::VmcpsoOptions& o = out.options;
   if (j.contains("nodes")) o.nodes = rd.Integer(j["nodes"], "nodes", 2, kLimits.max_nodes);
+  o.particles = kPlanDefaults.particles;
   if (j.contains("particles")) o.particles = rd.Integer(j["particles"], "particles", 1, kLimits.max_particles);
   if (j.contains("iterations")) o.iterations = rd.Integer(j["iterations"], "iterations", 1, kLimits.max_iterations);
   if (j.contains("harmonics")) o.harmonics = rd.Integer(j["harmonics"], "harmonics", 0, kLimits.max_harmonics);
   if (j.contains("amplitude")) o.amplitude = rd.NumberIn(j["amplitude"], "amplitude", 0, kLimits.max_amplitude);
+  o.restarts = kPlanDefaults.restarts;
+  o.polish_iterations = kPlanDefaults.polish_iterations;
+  o.path_guess = kPlanDefaults.path_guess;
+  if (j.contains("restarts")) o.restarts = rd.Integer(j["restarts"], "restarts", 1, kLimits.max_restarts);
+  if (j.contains("polish_iterations"))
+    o.polish_iterations = rd.Integer(j["polish_iterations"], "polish_iterations", 0, kLimits.max_polish_iterations);
   {
-    const double work = static_cast<double>(o.particles) * o.iterations * (o.nodes + 1);
+    const double work = static_cast<double>(o.particles) * o.iterations * o.restarts * (o.nodes + 1);
     if (work > kLimits.max_work)
       rd.Fail("particles", "particles x iterations x (nodes + 1) = " + Reader::Short(work) + " exceeds the limit " +
                                Reader::Short(kLimits.max_work) + " (about a minute of planning)");
   }
 
   for (const auto& [key, ptr] : {std::pair<const char*, bool*>{"harmonic_coordinates", &o.harmonic_coordinates},
-                                 std::pair<const char*, bool*>{"repair_final_time", &o.repair_final_time}}) {
+                                 std::pair<const char*, bool*>{"repair_final_time", &o.repair_final_time},
+                                 std::pair<const char*, bool*>{"path_guess", &o.path_guess}}) {
     if (!j.contains(key)) continue;
     if (!j[key].is_boolean()) rd.Fail(key, "expected true or false");
     *ptr = j[key].get<bool>();

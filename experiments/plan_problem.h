@@ -29,8 +29,10 @@ struct PlanLimits {
   int max_particles = 10000;    ///< S (Table 4.1: 200).
   int max_iterations = 10000;   ///< iter_max (Table 4.1: 150).
   int max_harmonics = 50;       ///< M (Table 4.1: 4).
+  int max_restarts = 100;
+  int max_polish_iterations = 10000;
   double max_amplitude = 100;   ///< A (Table 4.1: 1).
-  /// particles x iterations x (nodes + 1): about a minute of planning
+  /// particles x iterations x restarts x (nodes + 1): about a minute of planning
   /// (Table 4.1's 200 x 150 x 25 = 7.5e5 takes about 0.1 s).
   double max_work = 5e8;
   int max_obstacles = 10000;
@@ -40,6 +42,19 @@ struct PlanLimits {
   double max_turn_deg_s = 36000;    ///< w_max_deg.
   double max_weight = 1e12;         ///< Any cost weight.
 };
+
+/// `mrsim plan`'s optimiser settings where a problem gives none and they
+/// differ from the thesis's Algorithm 5 with Table 4.1 (docs/planner_reliability.md):
+/// S = 160 instead of 200, 30 polish steps of gBest and the grid-path guess
+/// in the initial swarm. The thesis's algorithm: "particles": 200,
+/// "polish_iterations": 0, "path_guess": false.
+struct PlanDefaults {
+  int particles = 160;
+  int restarts = 1;
+  int polish_iterations = 30;
+  bool path_guess = true;
+};
+inline constexpr PlanDefaults kPlanDefaults{};
 
 /// A parsed planning problem. `problem.cost.obstacles` points into `obstacles`.
 struct PlanProblem {

@@ -1,6 +1,7 @@
 #include "experiments/run_support.h"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -224,6 +225,13 @@ planners::team::UavPatrol MakeUavPatrol(const sim::Model& model, double dt_s) {
   std::vector<planners::team::UavPatrol::Route> routes;
   for (const sim::UavDef& u : model.uavs()) routes.push_back({u.waypoints_m, u.loop, sim::InitialReference(u)});
   return planners::team::UavPatrol(routes, dt_s);
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 }  // namespace mrsim::experiments

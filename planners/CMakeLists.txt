@@ -2,6 +2,7 @@
 add_library(mrsim_planners STATIC
   lgl.cc
   pso.cc
+  grid_path.cc
   clearance.cc
   vmc.cc
   vmcpso.cc

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <numbers>
 #include <string>
 
 #include "planners/error.h"
+#include "planners/grid_path.h"
 #include "planners/tracking.h"
 
 namespace mrsim::planners {
@@ -170,7 +173,8 @@ Result BestOfRestarts(int restarts, Rng& rng, Once once) {
 }  // namespace
 
 // One swarm of Algorithm 5 (PlanVmcpso runs options.restarts of them).
-PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng);
+PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
+                          bool path_guess);
 
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, Rng& rng) {
   Require(options.nodes >= 2, "nodes (N) must be >= 2, got " + std::to_string(options.nodes));
@@ -179,10 +183,13 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
 
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   Require(options.restarts >= 1, "restarts must be >= 1, got " + std::to_string(options.restarts));
-  if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng);
+  if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng, options.path_guess);
   long evaluations = 0;
+  int restart = 0;
+  // The grid-path guess seeds the first swarm only; the others search from
+  // (4.22)'s random paths alone, so that another homotopy class can win.
   PlanResult best = BestOfRestarts<PlanResult>(options.restarts, rng, [&](Rng& stream) {
-    PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream);
+    PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream, options.path_guess && restart++ == 0);
     evaluations += p.evaluations;
     return p;
   });
@@ -297,11 +304,253 @@ PsoOptions SwarmPsoOptions(const VmcpsoOptions& options) {
 
 }  // namespace
 
-PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
+Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0, double J0, const Eigen::VectorXd& lb,
+                               const Eigen::VectorXd& ub, int iterations, Rng* rng, double* J_out,
+                               long* evaluations) {
+  const Eigen::Index n = x0.size();
+  Require(lb.size() == n && ub.size() == n, "polish: bounds must match the decision vector");
+  // Scaled coordinates z in [0, 1]^n: x = lb + w z.
+  const Eigen::VectorXd w = (ub - lb).cwiseMax(1e-300);
+  auto to_x = [&](const Eigen::VectorXd& z) { Eigen::VectorXd x = lb + w.cwiseProduct(z); return x; };
+  Eigen::VectorXd z = ((x0 - lb).cwiseQuotient(w)).cwiseMax(0.0).cwiseMin(1.0);
+  double J = std::isfinite(J0) ? J0 : std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_x = x0;
+  const double h = 1e-7;                 // forward-difference step in z
+  constexpr int kSteps = 12;             // step lengths per line search
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n);
+  bool identity = true;                  // H is (a multiple of) the identity
+  Eigen::VectorXd g(n), g_prev(n), z_prev(n), d(n), Jg(n), Jl(kSteps);
+  Eigen::MatrixXd Xg(n, n), Xl(n, kSteps);
+  Eigen::VectorXd sign(n);
+  bool have_prev = false;
+  long evals = 0;
+  for (int it = 0; it < iterations && std::isfinite(J); ++it) {
+    // Gradient: one batch of n evaluations (backward where z_i + h > 1).
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::VectorXd zi = z;
+      sign(i) = z(i) + h <= 1.0 ? 1.0 : -1.0;
+      zi(i) += sign(i) * h;
+      Xg.col(i) = to_x(zi);
+    }
+    cost(Xg, Jg);
+    evals += n;
+    for (Eigen::Index i = 0; i < n; ++i) g(i) = std::isfinite(Jg(i)) ? (Jg(i) - J) / (sign(i) * h) : 0.0;
+    if (have_prev) {
+      const Eigen::VectorXd s = z - z_prev, y = g - g_prev;
+      const double sy = s.dot(y);
+      if (sy > 1e-12 * s.norm() * y.norm() && sy > 0) {
+        if (identity) H *= sy / y.squaredNorm();  // Nocedal & Wright (6.20)
+        const double rho = 1.0 / sy;
+        const Eigen::VectorXd Hy = H * y;
+        // Inverse BFGS update (Nocedal & Wright (6.17)), expanded.
+        H += rho * ((1.0 + rho * y.dot(Hy)) * (s * s.transpose()) - (Hy * s.transpose()) - (s * Hy.transpose()));
+        identity = false;
+      }
+    }
+    // Coordinates held at a bound by the gradient do not move.
+    auto active = [&](Eigen::Index i) { return (z(i) <= 0.0 && g(i) > 0) || (z(i) >= 1.0 && g(i) < 0); };
+    d = -(H * g);
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (active(i)) d(i) = 0.0;
+    if (!(d.dot(g) < 0)) {  // not a descent direction: steepest descent
+      H.setIdentity();
+      identity = true;
+      d = -g;
+      for (Eigen::Index i = 0; i < n; ++i)
+        if (active(i)) d(i) = 0.0;
+    }
+    const double dmax = d.cwiseAbs().maxCoeff();
+    if (!(dmax > 0) || !std::isfinite(dmax)) break;
+    // Step lengths: from a quasi-Newton step of 2 down by halves; along the
+    // gradient, from a move of 5 % of the box down by factors of 2.5.
+    double alpha = identity ? 0.05 / dmax : 2.0;
+    const double factor = identity ? 2.5 : 2.0;
+    for (int k = 0; k < kSteps; ++k, alpha /= factor)
+      Xl.col(k) = to_x((z + alpha * d).cwiseMax(0.0).cwiseMin(1.0));
+    cost(Xl, Jl);
+    evals += kSteps;
+    Eigen::Index kb = 0;
+    for (int k = 1; k < kSteps; ++k)
+      if (Jl(k) < Jl(kb) || !std::isfinite(Jl(kb))) kb = k;
+    const double Jn = Jl(kb);
+    if (!(std::isfinite(Jn) && Jn < J)) {
+      if (identity) break;  // no step along the gradient helps either
+      H.setIdentity();
+      identity = true;
+      have_prev = false;
+      continue;
+    }
+    const double gain = J - Jn;
+    z_prev = z;
+    g_prev = g;
+    have_prev = true;
+    z = ((Xl.col(kb) - lb).cwiseQuotient(w)).cwiseMax(0.0).cwiseMin(1.0);
+    best_x = Xl.col(kb);
+    J = Jn;
+    if (gain < 1e-12 * (1.0 + std::abs(J))) break;
+  }
+  // Pattern search from where the quasi-Newton phase stopped, for the
+  // kinks of the cost (|t_err|, the final-time repair's max, the hinge
+  // penalties) where gradients mislead: poll z +- delta q_i over a random
+  // orthonormal basis (a Householder reflection of a Gaussian vector) each
+  // step, move to the best improving point and double delta, else halve it
+  // (a mesh-adaptive direct search with random directions).
+  if (rng && std::isfinite(J)) {
+    double delta = 0.01;
+    Eigen::MatrixXd Xp(n, 2 * n);
+    Eigen::VectorXd Jp(2 * n), v(n);
+    for (int it = 0; it < iterations && delta > 1e-9; ++it) {
+      for (Eigen::Index i = 0; i < n; ++i) v(i) = rng->Normal();
+      const double vv = v.squaredNorm();
+      if (!(vv > 0)) continue;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        Eigen::VectorXd q = -2.0 * v(i) / vv * v;
+        q(i) += 1.0;
+        Xp.col(2 * i) = to_x((z + delta * q).cwiseMax(0.0).cwiseMin(1.0));
+        Xp.col(2 * i + 1) = to_x((z - delta * q).cwiseMax(0.0).cwiseMin(1.0));
+      }
+      cost(Xp, Jp);
+      evals += 2 * n;
+      Eigen::Index kb = 0;
+      for (Eigen::Index k = 1; k < 2 * n; ++k)
+        if (Jp(k) < Jp(kb) || !std::isfinite(Jp(kb))) kb = k;
+      if (std::isfinite(Jp(kb)) && Jp(kb) < J - 1e-15 * (1.0 + std::abs(J))) {
+        J = Jp(kb);
+        best_x = Xp.col(kb);
+        z = ((best_x - lb).cwiseQuotient(w)).cwiseMax(0.0).cwiseMin(1.0);
+        delta = std::min(2.0 * delta, 0.1);
+      } else {
+        delta *= 0.5;
+      }
+    }
+  }
+  if (evaluations) *evaluations += evals;
+  if (J_out) *J_out = J;
+  return best_x;
+}
+
+namespace {
+
+// A x = b by Gaussian elimination with partial pivoting (A square, small).
+// Written out rather than Eigen's PartialPivLU: an executable that
+// instantiates PartialPivLU<MatrixXd> with mrsim's compiler flags exports it,
+// and libompl's own calls (its determinant in ProlateHyperspheroid) bind to
+// that copy and corrupt the heap (docs/decisions.md, "Eigen templates and
+// libompl").
+Eigen::VectorXd SolveSquare(Eigen::MatrixXd A, Eigen::VectorXd b) {
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    Eigen::Index p = c;
+    for (Eigen::Index r = c + 1; r < n; ++r)
+      if (std::abs(A(r, c)) > std::abs(A(p, c))) p = r;
+    if (p != c) {
+      A.row(p).swap(A.row(c));
+      std::swap(b(p), b(c));
+    }
+    const double piv = A(c, c);
+    if (!(std::abs(piv) > 1e-300)) return Eigen::VectorXd::Constant(n, std::nan(""));
+    for (Eigen::Index r = c + 1; r < n; ++r) {
+      const double f = A(r, c) / piv;
+      if (f == 0.0) continue;
+      for (Eigen::Index k = c; k < n; ++k) A(r, k) -= f * A(c, k);
+      b(r) -= f * b(c);
+    }
+  }
+  Eigen::VectorXd x(n);
+  for (Eigen::Index r = n - 1; r >= 0; --r) {
+    double acc = b(r);
+    for (Eigen::Index k = r + 1; k < n; ++k) acc -= A(r, k) * x(k);
+    x(r) = acc / A(r, r);
+  }
+  return x;
+}
+
+// The decision vector whose path follows the grid shortest path from start
+// to goal (GridShortestPath around spec.obstacles, string-pulled): PCP node k
+// is where the ray from x_r through the prey's position x_p(t_k) first
+// crosses that polyline after node k-1's crossing, so lambda_k is the ray's
+// parameter there; t_f is t_d when the polyline can be driven by then at
+// v_max, else its length at 0.9 v_max. Empty when there is no grid path or
+// a ray misses it.
+std::optional<Eigen::VectorXd> PathGuessDecision(const VmcpsoProblem& problem, const Lgl& lgl, const SwarmSetup& st,
+                                                 bool harmonic) {
+  const CostSpec& spec = problem.cost;
+  const VmcGeometry& g = st.g;
+  const double L = (g.goal - g.start).norm();
+  GridPath path;
+  if (spec.obstacles) {
+    const double pad = std::max(0.5, 0.5 * L);
+    const Eigen::Vector2d lo = g.start.cwiseMin(g.goal).array() - pad, hi = g.start.cwiseMax(g.goal).array() + pad;
+    const double cell = std::max(L / 40.0, 1e-3);
+    for (double margin : {0.03, 0.0}) {
+      path = GridShortestPath(*spec.obstacles, g.start, g.goal, lo, hi, cell, margin, /*shortcut=*/true);
+      if (path.found()) break;
+    }
+    if (!path.found()) return std::nullopt;
+  } else {
+    path.points = {g.start, g.goal};
+    path.length_m = L;
+  }
+  const int N = lgl.N;
+  Eigen::VectorXd lam(N - 1);
+  size_t seg = 0;
+  double seg_from = 0.0;  // position on segment `seg` of the previous crossing
+  for (int k = 1; k < N; ++k) {
+    const double h = 0.5 * (lgl.tau(k) + 1.0);
+    const Eigen::Vector2d u = g.start + h * (g.goal - g.start) - g.reference;
+    bool hit = false;
+    for (size_t s = seg; s + 1 < path.points.size() && !hit; ++s) {
+      const Eigen::Vector2d p = path.points[s], q = path.points[s + 1], e = q - p;
+      // x_r + mu u = p + nu e
+      const double det = u.x() * (-e.y()) - u.y() * (-e.x());
+      if (std::abs(det) < 1e-15) continue;
+      const Eigen::Vector2d r = p - g.reference;
+      const double mu = (r.x() * (-e.y()) - r.y() * (-e.x())) / det;
+      const double nu = (u.x() * r.y() - u.y() * r.x()) / det;
+      const double nu_min = s == seg ? seg_from : 0.0;
+      if (mu > 0 && nu >= nu_min - 1e-12 && nu <= 1.0 + 1e-12) {
+        lam(k - 1) = mu;
+        seg = s;
+        seg_from = nu;
+        hit = true;
+      }
+    }
+    if (!hit) return std::nullopt;
+  }
+  Eigen::VectorXd x(N);
+  const Eigen::VectorXd dl = lam.array() - 1.0;
+  if (harmonic) {
+    x.head(N - 1) = SolveSquare(st.basis, dl);
+  } else {
+    x.head(N - 1) = dl;
+  }
+  const double drive = path.length_m / spec.v_max_mps;
+  const double duration = spec.arrival_time_s && *spec.arrival_time_s - g.t0_s >= drive ? *spec.arrival_time_s - g.t0_s
+                                                                                       : drive / 0.9;
+  x(N - 1) = g.t0_s + duration;
+  if (!x.allFinite()) return std::nullopt;
+  return x.cwiseMax(st.lb).cwiseMin(st.ub);
+}
+
+}  // namespace
+
+PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
+                          bool path_guess) {
   SwarmSetup st = SetUpSwarm(problem, options, lgl, rng);
+  if (path_guess) {
+    const size_t k = problem.initial_guesses.size();
+    if (k < static_cast<size_t>(options.particles))
+      if (const auto x = PathGuessDecision(problem, lgl, st, options.harmonic_coordinates))
+        st.X0.col(static_cast<Eigen::Index>(k)) = *x;
+  }
   VmcBatchCost batch(lgl, st.g, problem.cost, options.repair_final_time, std::move(st.basis));
   PsoResult pr = MinimizePso([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& J) { batch(X, J); }, st.X0, st.lb,
                              st.ub, SwarmPsoOptions(options), rng);
+  if (options.polish_iterations > 0) {
+    double J = pr.best_cost;
+    pr.best = PolishDecision([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& Jx) { batch(X, Jx); }, pr.best,
+                             pr.best_cost, st.lb, st.ub, options.polish_iterations, &rng, &J, &pr.evaluations);
+  }
   PlanResult r = FinishPlan(pr.best, problem.cost, st.g, batch);
   r.cost_history = std::move(pr.best_cost_history);
   r.particle_history = std::move(pr.particle_history);

@@ -57,6 +57,14 @@ struct VmcpsoOptions {
   /// 1 is Algorithm 5 as printed; more trade planning time for robustness
   /// against a swarm converging to a poor local minimum.
   int restarts = 1;
+  /// Local refinement of each swarm's gBest (mrsim extension, see
+  /// PolishDecision): at most this many quasi-Newton steps; 0 leaves gBest
+  /// as the swarm found it (Algorithm 5 as printed).
+  int polish_iterations = 0;
+  /// Seed the first swarm with one particle whose path follows the grid
+  /// shortest path around the obstacles (mrsim extension; see
+  /// docs/planner_reliability.md). Off: the initial swarm is (4.22)'s alone.
+  bool path_guess = false;
 };
 
 /// One robot's trajectory problem.
@@ -177,6 +185,19 @@ struct PairPlanResult {
 PairPlanResult PlanVmcpsoPair(const VmcpsoProblem& a, const VmcpsoProblem& b,
                               const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& guesses,
                               const VmcpsoOptions& options, const Lgl& lgl, Rng& rng);
+
+/// Local refinement of a decision vector x0 of cost J0 within [lb, ub]
+/// (mrsim extension after Algorithm 5): projected BFGS in coordinates scaled
+/// to the box, with forward-difference gradients (one batch of n + 1
+/// evaluations per step) and a line search that tries 12 step lengths in one
+/// batch and keeps the best. Stops after `iterations` steps, when no step
+/// length lowers J, or when a step improves J by less than 1e-12 (1 + |J|).
+/// Then, with `rng`, at most `iterations` steps of a pattern search over
+/// random orthonormal directions (2n evaluations per step) for the kinks
+/// where gradients mislead. Never returns a point worse than x0. Adds the
+/// evaluations to *evaluations.
+Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0, double J0, const Eigen::VectorXd& lb,
+                               const Eigen::VectorXd& ub, int iterations, Rng* rng, double* J, long* evaluations);
 
 /// Rebuilds node positions and arrival times from broadcast path information
 /// (Algorithm 8: each robot reconstructs its teammates' paths).

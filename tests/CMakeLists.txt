@@ -14,6 +14,8 @@ mrsim_add_test(planners_test
   planners/clearance_test.cc
   planners/vmc_test.cc
   planners/vmcpso_test.cc
+  planners/vmcpso_polish_test.cc
+  planners/grid_path_test.cc
   planners/dec_vmcpso_test.cc
   planners/tracking_test.cc
   planners/cbba_test.cc
@@ -138,11 +140,13 @@ mrsim_add_test(marl_test planners/marl_test.cc planners/marl_rewards_test.cc)
 mrsim_add_test(marl_exp_test experiments/marl_exp_test.cc)
 add_dependencies(marl_exp_test mrsim)  # marl_exp_test runs the CLI
 # Trajectory planners behind one interface (docs/planners.md): the interface,
-# the built-ins, OMPL's planners, `mrsim run --planner`, `mrsim exp planner-arena`.
+# the built-ins, OMPL's planners, `mrsim run --planner`, `mrsim exp planner-arena`
+# and `mrsim exp planner-reliability`.
 mrsim_add_test(trajectory_planner_test
   planners/trajectory_planner_test.cc
   planners_ompl/ompl_planners_test.cc
   experiments/planner_arena_test.cc
+  experiments/planner_reliability_test.cc
 )
 add_dependencies(trajectory_planner_test mrsim)  # planner_arena_test runs the CLI
 # The installed package: cmake --install into a temporary prefix, then the

@@ -14,8 +14,13 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180;
 
+// The thesis arena with Algorithm 5 as printed (the file sets Table 4.1's
+// S = 200; mrsim plan's polish and grid-path guess are turned off).
 experiments::PlanProblem Arena() {
-  return experiments::LoadPlanProblem(MRSIM_SOURCE_DIR "/experiments/problems/urban13_min_time.json");
+  experiments::PlanProblem p = experiments::LoadPlanProblem(MRSIM_SOURCE_DIR "/experiments/problems/urban13_min_time.json");
+  p.options.polish_iterations = 0;
+  p.options.path_guess = false;
+  return p;
 }
 
 double Median(std::vector<double> v) {
