@@ -34,6 +34,7 @@ const char* kHelp =
     "      engagement-baselines         rule, fixed and random behaviour policies (Ch. 5)\n"
     "      marl                         learned behaviour coordination (Algorithm 11)\n"
     "      planner-arena                every registered planner on generated problems\n"
+    "      planner-reliability          VMCPSO settings over many seeds on held-out problems\n"
     "  --help                           this text\n"
     "  --version                        version\n"
     "  --paths                          the models and plot-script folders mrsim reads\n"

@@ -316,6 +316,7 @@ COMMAND_OF_FILE = {
     "cli_exp_engagement.cc": "exp engagement-baselines",
     "cli_exp_marl.cc": "exp marl",
     "cli_exp_planner_arena.cc": "exp planner-arena",
+    "cli_exp_planner_reliability.cc": "exp planner-reliability",
 }
 FLAG = re.compile(r"==\s*\"(--?[A-Za-z][\w-]*)\"")
 # Dispatch: `cmd == "run"` (main.cc), `name == "epo"` (cli_exp.cc), `sub == "check"` (cli_world.cc).
