@@ -481,7 +481,8 @@ std::optional<Eigen::VectorXd> PathGuessDecision(const VmcpsoProblem& problem, c
   if (spec.obstacles) {
     const double pad = std::max(0.5, 0.5 * L);
     const Eigen::Vector2d lo = g.start.cwiseMin(g.goal).array() - pad, hi = g.start.cwiseMax(g.goal).array() + pad;
-    const double cell = std::max(L / 40.0, 1e-3);
+    // Cells of L / 40, and never more than 200 x 200 of them.
+    const double cell = std::max(L / 40.0, (hi - lo).maxCoeff() / 200.0);
     for (double margin : {0.03, 0.0}) {
       path = GridShortestPath(*spec.obstacles, g.start, g.goal, lo, hi, cell, margin, /*shortcut=*/true);
       if (path.found()) break;

@@ -16,6 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     pp.options.nodes = std::min(pp.options.nodes, 8);
     pp.options.particles = std::min(pp.options.particles, 4);
     pp.options.iterations = std::min(pp.options.iterations, 3);
+    pp.options.restarts = std::min(pp.options.restarts, 2);
+    pp.options.polish_iterations = std::min(pp.options.polish_iterations, 2);
     pp.options.harmonics = std::min(pp.options.harmonics, 4);
     mrsim::planners::Rng rng(1);
     const auto r = mrsim::planners::PlanVmcpso(pp.problem, pp.options, rng);
