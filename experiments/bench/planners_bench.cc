@@ -19,11 +19,14 @@ const experiments::PlanProblem& Urban13() {
   return p;
 }
 
-// One VMCPSO optimisation, Table 4.2 cost (4.31): N = 24, M = 4, 150 iterations.
+// One VMCPSO optimisation, Table 4.2 cost (4.31): N = 24, M = 4, 150
+// iterations, Algorithm 5 as printed (no polish, no grid-path guess).
 void BM_Vmcpso(benchmark::State& state) {
   const auto& pp = Urban13();
   planners::VmcpsoOptions o = pp.options;
   o.particles = static_cast<int>(state.range(0));
+  o.polish_iterations = 0;
+  o.path_guess = false;
   const planners::Lgl lgl = planners::MakeLgl(o.nodes);
   std::uint64_t seed = 1;
   double cost = 0;
@@ -39,6 +42,27 @@ void BM_Vmcpso(benchmark::State& state) {
   state.counters["evals_per_s"] = benchmark::Counter(static_cast<double>(evals), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Vmcpso)->Name("Vmcpso")->Arg(100)->Arg(200)->Arg(300)->Unit(benchmark::kMillisecond);
+
+// The same problem with `mrsim plan`'s defaults (docs/planner_reliability.md):
+// S = 160, the 30-step polish of gBest and the grid-path guess.
+void BM_VmcpsoPlanDefaults(benchmark::State& state) {
+  const auto& pp = Urban13();
+  planners::VmcpsoOptions o = pp.options;
+  o.particles = experiments::kPlanDefaults.particles;
+  o.polish_iterations = experiments::kPlanDefaults.polish_iterations;
+  o.path_guess = experiments::kPlanDefaults.path_guess;
+  const planners::Lgl lgl = planners::MakeLgl(o.nodes);
+  std::uint64_t seed = 1;
+  double cost = 0;
+  for (auto _ : state) {
+    planners::Rng rng(seed++);
+    const planners::PlanResult r = planners::PlanVmcpso(pp.problem, o, lgl, rng);
+    cost += r.cost;
+    benchmark::DoNotOptimize(r.cost);
+  }
+  state.counters["J_mean"] = cost / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_VmcpsoPlanDefaults)->Name("VmcpsoPlanDefaults")->Unit(benchmark::kMillisecond);
 
 // One GPP + LPP planning step for one robot (N = 9, M = 2, S = 50, 100 iterations).
 void BM_GppLpp(benchmark::State& state) {
