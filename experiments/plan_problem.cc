@@ -68,10 +68,16 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
   if (j.contains("polish_iterations"))
     o.polish_iterations = rd.Integer(j["polish_iterations"], "polish_iterations", 0, kLimits.max_polish_iterations);
   {
-    const double work = static_cast<double>(o.particles) * o.iterations * o.restarts * (o.nodes + 1);
+    // Cost evaluations of one swarm and of its polish (at most 3 nodes + 12
+    // per step: a gradient of `nodes` evaluations and 12 step lengths, or a
+    // pattern-search poll of 2 nodes), each O(nodes + 1).
+    const double evaluations = static_cast<double>(o.particles) * o.iterations +
+                               static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0);
+    const double work = o.restarts * evaluations * (o.nodes + 1);
     if (work > kLimits.max_work)
-      rd.Fail("particles", "particles x iterations x (nodes + 1) = " + Reader::Short(work) + " exceeds the limit " +
-                               Reader::Short(kLimits.max_work) + " (about a minute of planning)");
+      rd.Fail("particles", "restarts x (particles x iterations + polish_iterations x (3 nodes + 12)) x (nodes + 1) = " +
+                               Reader::Short(work) + " exceeds the limit " + Reader::Short(kLimits.max_work) +
+                               " (about a minute of planning)");
   }
 
   for (const auto& [key, ptr] : {std::pair<const char*, bool*>{"harmonic_coordinates", &o.harmonic_coordinates},

@@ -32,7 +32,8 @@ struct PlanLimits {
   int max_restarts = 100;
   int max_polish_iterations = 10000;
   double max_amplitude = 100;   ///< A (Table 4.1: 1).
-  /// particles x iterations x restarts x (nodes + 1): about a minute of planning
+  /// restarts x (particles x iterations + polish_iterations x (3 nodes + 12))
+  /// x (nodes + 1): about a minute of planning
   /// (Table 4.1's 200 x 150 x 25 = 7.5e5 takes about 0.1 s).
   double max_work = 5e8;
   int max_obstacles = 10000;

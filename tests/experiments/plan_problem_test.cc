@@ -30,6 +30,13 @@ TEST(PlanProblem, ParsesTheExampleFile) {
   EXPECT_NEAR(*p.problem.cost.arrival_heading_rad, std::numbers::pi / 4, 1e-15);
   EXPECT_NEAR(p.problem.cost.w_max_radps, 135 * std::numbers::pi / 180, 1e-15);
   EXPECT_EQ(p.options.nodes, 24);
+  // The file's own S (Table 4.1); mrsim plan's other defaults (docs/planner_reliability.md):
+  // 30 polish steps, the guess, one swarm.
+  EXPECT_EQ(p.options.particles, 200);
+  EXPECT_EQ(p.options.polish_iterations, 30);
+  EXPECT_TRUE(p.options.path_guess);
+  EXPECT_EQ(p.options.restarts, 1);
+  EXPECT_EQ(p.options.iterations, 150);
   EXPECT_EQ(p.options.particles, 200);
   EXPECT_EQ(p.options.iterations, 150);
   EXPECT_EQ(p.options.harmonics, 4);
@@ -40,6 +47,7 @@ TEST(PlanProblem, DefaultsAndOptionalFields) {
   EXPECT_FALSE(p.problem.cost.arrival_time_s.has_value());
   EXPECT_FALSE(p.problem.reference_point.has_value());
   EXPECT_EQ(p.options.nodes, 24);
+  EXPECT_EQ(p.options.particles, 160);  // mrsim plan's default S (Table 4.1: 200)
   const PlanProblem q = ParsePlanProblem(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90,
       "teammates": [[{"t": 0, "x": 0, "y": 1}, {"t": 5, "x": 1, "y": 1}]], "weights": {"C0": 5, "risk_length_m": 0.05}})",
                                          "q.json");
@@ -68,6 +76,20 @@ TEST(PlanProblem, ErrorsNameTheField) {
   EXPECT_NE(ErrorOf(R"({"start": [0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90})").find("start"), std::string::npos);
   EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [0, 0], "v_max": 0.1, "w_max_deg": 90})").find("goal"), std::string::npos);
   EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 1e999, "w_max_deg": 90})").find("1e999"),
+            std::string::npos);
+  // 100 x (160 x 150 + 10000 x 84) x 25 = 2.16e9 evaluations' work: refused; without the polish
+  // 100 x 24000 x 25 = 6e7 passes.
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "restarts": 100,
+                       "polish_iterations": 10000})")
+                .find("= 2.16e+09 exceeds the limit 5e+08"),
+            std::string::npos);
+  EXPECT_NO_THROW(ParsePlanProblem(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90,
+                                       "restarts": 100, "polish_iterations": 0})", "p.json"));
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "restarts": 101})")
+                .find("restarts"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "path_guess": 1})")
+                .find("path_guess: expected true or false"),
             std::string::npos);
   EXPECT_NE(ErrorOf("{\n  \"start\": [0, 0],\n  oops\n}").find("p.json:3: invalid JSON"), std::string::npos);
   EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "arrival_time_s": -1})")
