@@ -64,6 +64,14 @@ class ArgCursor {
                        ", got \"" + v + "\"");
     return x;
   }
+  /// Value() split at its commas (empty when the value is empty).
+  std::vector<std::string> Names() {
+    std::stringstream ss(Value());
+    std::vector<std::string> out;
+    std::string item;
+    while (std::getline(ss, item, ',')) out.push_back(item);
+    return out;
+  }
   /// Value() as a comma-separated list of times >= 0 [s].
   std::vector<double> Times() {
     const std::string name = arg();

@@ -88,9 +88,7 @@ ArenaOptions ParseArenaArgs(const Args& args) {
     } else if (a == "--first-world") {
       o.first_world = ParseSeed(a, cur.Value());
     } else if (a == "--planners") {
-      std::stringstream ss(cur.Value());
-      std::string item;
-      while (std::getline(ss, item, ',')) o.planners.push_back(item);
+      o.planners = cur.Names();
       if (o.planners.empty()) throw InputError("--planners: expected names separated by commas");
     } else if (a == "--physics") {
       o.physics = ParsePhysicsFlag(a, cur.Value());

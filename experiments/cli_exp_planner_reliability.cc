@@ -4,7 +4,6 @@
 // a time tolerance of t_d, and the plan times (docs/planner_reliability.md).
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -30,12 +29,20 @@ struct ReliabilityOptions {
   int jobs = 1;
 };
 
-std::vector<std::string> SplitNames(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  return out;
+// Run `item` of the experiment: problem-major, then planner, then seed.
+struct RunIndex {
+  int problem, planner, seed_index;
+};
+RunIndex Decode(long item, int planners, int seeds) {
+  return {static_cast<int>(item / (static_cast<long>(seeds) * planners)), static_cast<int>((item / seeds) % planners),
+          static_cast<int>(item % seeds)};
+}
+
+// problems/pNNN.json, relative to --out.
+std::string ProblemFile(int k) {
+  char name[64];
+  std::snprintf(name, sizeof name, "problems/p%03d.json", k);
+  return name;
 }
 
 ReliabilityOptions ParseReliabilityArgs(const Args& args) {
@@ -67,7 +74,7 @@ ReliabilityOptions ParseReliabilityArgs(const Args& args) {
     else if (a == "--problems") o.problems = w.PositiveInt();
     else if (a == "--seeds") o.seeds = w.PositiveInt();
     else if (a == "--problem-seed") o.problem_seed = ParseSeed(a, w.Value());
-    else if (a == "--planners") o.planners = SplitNames(w.Value());
+    else if (a == "--planners") o.planners = w.Names();
     else if (a == "--rel-tol") o.rel_tol = w.PositiveNumber(10.0);
     else if (a == "--time-tol") o.time_tol_s = w.PositiveNumber(1e6);
     else if (a == "--abs-tol") o.abs_tol = w.PositiveNumber(1e6);
@@ -97,25 +104,21 @@ int RunExpPlannerReliability(const Args& args) {
                        (ec ? ": " + ec.message() : std::string(" (a file is in the way)")));
   }
 
-  std::vector<ReliabilityProblem> problems;
+  // Each problem's file text, written once and parsed by every run of it.
+  std::vector<std::string> texts;
   for (int k = 0; k < o.problems; ++k) {
-    problems.push_back(GenerateReliabilityProblem(o.problem_seed, k));
-    char name[64];
-    std::snprintf(name, sizeof name, "p%03d.json", k);
-    WriteFileAtomic((fs::path(o.out) / "problems" / name).string(), problems.back().json.dump(2) + "\n");
+    texts.push_back(GenerateReliabilityProblem(o.problem_seed, k).json.dump(2) + "\n");
+    WriteFileAtomic((fs::path(o.out) / ProblemFile(k)).string(), texts.back());
   }
   const int P = static_cast<int>(o.planners.size());
   const long n = static_cast<long>(o.problems) * P * o.seeds;
   EpisodeFarm farm(/*mpi=*/false, o.jobs);
   const std::vector<std::string> bytes = farm.Map(n, [&](long item, int) {
-    const int seed_index = static_cast<int>(item % o.seeds);
-    const int planner = static_cast<int>((item / o.seeds) % P);
-    const int problem = static_cast<int>(item / (static_cast<long>(o.seeds) * P));
-    char source[64];
-    std::snprintf(source, sizeof source, "problems/p%03d.json", problem);
-    PlanProblem pp = ParsePlanProblem(problems[static_cast<size_t>(problem)].json.dump(), source);
-    ReliabilityPlanner{o.planners[static_cast<size_t>(planner)]}.Apply(&pp.options);
-    const nlohmann::json r = SolvePlanProblem(pp, static_cast<std::uint64_t>(seed_index + 1), source);
+    const RunIndex at = Decode(item, P, o.seeds);
+    const std::string source = ProblemFile(at.problem);
+    PlanProblem pp = ParsePlanProblem(texts[static_cast<size_t>(at.problem)], source);
+    ReliabilityPlanner{o.planners[static_cast<size_t>(at.planner)]}.Apply(&pp.options);
+    const nlohmann::json r = SolvePlanProblem(pp, static_cast<std::uint64_t>(at.seed_index + 1), source);
     FarmWriter fw;
     fw.Double(r.at("cost").get<double>());
     fw.Double(r.at("t_err_s").get<double>());
@@ -129,10 +132,11 @@ int RunExpPlannerReliability(const Args& args) {
   csv << "problem,planner,seed,cost,t_err_s,feasible,plan_time_ms,evaluations\n";
   for (long item = 0; item < n; ++item) {
     FarmReader fr(bytes[static_cast<size_t>(item)]);
+    const RunIndex at = Decode(item, P, o.seeds);
     ReliabilityRun r;
-    r.seed = static_cast<std::uint64_t>(item % o.seeds) + 1;
-    r.planner = static_cast<int>((item / o.seeds) % P);
-    r.problem = static_cast<int>(item / (static_cast<long>(o.seeds) * P));
+    r.seed = static_cast<std::uint64_t>(at.seed_index) + 1;
+    r.planner = at.planner;
+    r.problem = at.problem;
     r.cost = fr.Double();
     r.t_err_s = fr.Double();
     r.feasible = fr.Int() != 0;

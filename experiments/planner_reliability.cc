@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -63,10 +63,10 @@ ReliabilityProblem GenerateReliabilityProblem(std::uint64_t seed, int index) {
     // gamma_d within 90 deg of the start-goal bearing, with a clear straight
     // approach: VMC with one reference point cannot turn back at the goal
     // (docs/planner_reliability.md).
-    const double bearing = std::atan2(goal.y() - start.y(), goal.x() - start.x()) * 180.0 / M_PI;
-    const double gamma = planners::WrapAngle((bearing + rng.Uniform(-90.0, 90.0)) * M_PI / 180.0) * 180.0 / M_PI;
+    const double bearing = std::atan2(goal.y() - start.y(), goal.x() - start.x()) * 180.0 / std::numbers::pi;
+    const double gamma = planners::WrapAngle((bearing + rng.Uniform(-90.0, 90.0)) * std::numbers::pi / 180.0) * 180.0 / std::numbers::pi;
     {
-      const double gr = gamma * M_PI / 180.0;
+      const double gr = gamma * std::numbers::pi / 180.0;
       bool clear = true;
       for (int k = 0; k <= 15 && clear; ++k) {
         const Eigen::Vector2d q = goal - (kApproachM * k / 15) * Eigen::Vector2d(std::cos(gr), std::sin(gr));

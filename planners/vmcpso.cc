@@ -311,15 +311,23 @@ Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0,
   Require(lb.size() == n && ub.size() == n, "polish: bounds must match the decision vector");
   // Scaled coordinates z in [0, 1]^n: x = lb + w z.
   const Eigen::VectorXd w = (ub - lb).cwiseMax(1e-300);
-  auto to_x = [&](const Eigen::VectorXd& z) { Eigen::VectorXd x = lb + w.cwiseProduct(z); return x; };
-  Eigen::VectorXd z = ((x0 - lb).cwiseQuotient(w)).cwiseMax(0.0).cwiseMin(1.0);
+  auto to_x = [&](const auto& z) { return lb + w.cwiseProduct(z); };  // an expression: no temporary
+  auto to_z = [&](const auto& x) { return ((x - lb).cwiseQuotient(w)).cwiseMax(0.0).cwiseMin(1.0); };
+  // The best of a batch's costs (non-finite ones never win unless all are).
+  auto best_of = [](const Eigen::VectorXd& J) {
+    Eigen::Index kb = 0;
+    for (Eigen::Index k = 1; k < J.size(); ++k)
+      if (J(k) < J(kb) || !std::isfinite(J(kb))) kb = k;
+    return kb;
+  };
+  Eigen::VectorXd z = to_z(x0);
   double J = std::isfinite(J0) ? J0 : std::numeric_limits<double>::infinity();
   Eigen::VectorXd best_x = x0;
   const double h = 1e-7;                 // forward-difference step in z
   constexpr int kSteps = 12;             // step lengths per line search
   Eigen::MatrixXd H = Eigen::MatrixXd::Identity(n, n);
   bool identity = true;                  // H is (a multiple of) the identity
-  Eigen::VectorXd g(n), g_prev(n), z_prev(n), d(n), Jg(n), Jl(kSteps);
+  Eigen::VectorXd g(n), g_prev(n), z_prev(n), d(n), Jg(n), Jl(kSteps), zi(n);
   Eigen::MatrixXd Xg(n, n), Xl(n, kSteps);
   Eigen::VectorXd sign(n);
   bool have_prev = false;
@@ -327,7 +335,7 @@ Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0,
   for (int it = 0; it < iterations && std::isfinite(J); ++it) {
     // Gradient: one batch of n evaluations (backward where z_i + h > 1).
     for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::VectorXd zi = z;
+      zi = z;
       sign(i) = z(i) + h <= 1.0 ? 1.0 : -1.0;
       zi(i) += sign(i) * h;
       Xg.col(i) = to_x(zi);
@@ -369,9 +377,7 @@ Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0,
       Xl.col(k) = to_x((z + alpha * d).cwiseMax(0.0).cwiseMin(1.0));
     cost(Xl, Jl);
     evals += kSteps;
-    Eigen::Index kb = 0;
-    for (int k = 1; k < kSteps; ++k)
-      if (Jl(k) < Jl(kb) || !std::isfinite(Jl(kb))) kb = k;
+    const Eigen::Index kb = best_of(Jl);
     const double Jn = Jl(kb);
     if (!(std::isfinite(Jn) && Jn < J)) {
       if (identity) break;  // no step along the gradient helps either
@@ -384,7 +390,7 @@ Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0,
     z_prev = z;
     g_prev = g;
     have_prev = true;
-    z = ((Xl.col(kb) - lb).cwiseQuotient(w)).cwiseMax(0.0).cwiseMin(1.0);
+    z = to_z(Xl.col(kb));
     best_x = Xl.col(kb);
     J = Jn;
     if (gain < 1e-12 * (1.0 + std::abs(J))) break;
@@ -398,26 +404,24 @@ Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0,
   if (rng && std::isfinite(J)) {
     double delta = 0.01;
     Eigen::MatrixXd Xp(n, 2 * n);
-    Eigen::VectorXd Jp(2 * n), v(n);
+    Eigen::VectorXd Jp(2 * n), v(n), q(n);
     for (int it = 0; it < iterations && delta > 1e-9; ++it) {
       for (Eigen::Index i = 0; i < n; ++i) v(i) = rng->Normal();
       const double vv = v.squaredNorm();
       if (!(vv > 0)) continue;
       for (Eigen::Index i = 0; i < n; ++i) {
-        Eigen::VectorXd q = -2.0 * v(i) / vv * v;
+        q = -2.0 * v(i) / vv * v;
         q(i) += 1.0;
         Xp.col(2 * i) = to_x((z + delta * q).cwiseMax(0.0).cwiseMin(1.0));
         Xp.col(2 * i + 1) = to_x((z - delta * q).cwiseMax(0.0).cwiseMin(1.0));
       }
       cost(Xp, Jp);
       evals += 2 * n;
-      Eigen::Index kb = 0;
-      for (Eigen::Index k = 1; k < 2 * n; ++k)
-        if (Jp(k) < Jp(kb) || !std::isfinite(Jp(kb))) kb = k;
+      const Eigen::Index kb = best_of(Jp);
       if (std::isfinite(Jp(kb)) && Jp(kb) < J - 1e-15 * (1.0 + std::abs(J))) {
         J = Jp(kb);
         best_x = Xp.col(kb);
-        z = ((best_x - lb).cwiseQuotient(w)).cwiseMax(0.0).cwiseMin(1.0);
+        z = to_z(best_x);
         delta = std::min(2.0 * delta, 0.1);
       } else {
         delta *= 0.5;
@@ -547,11 +551,10 @@ PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& opt
   VmcBatchCost batch(lgl, st.g, problem.cost, options.repair_final_time, std::move(st.basis));
   PsoResult pr = MinimizePso([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& J) { batch(X, J); }, st.X0, st.lb,
                              st.ub, SwarmPsoOptions(options), rng);
-  if (options.polish_iterations > 0) {
-    double J = pr.best_cost;
+  if (options.polish_iterations > 0)
     pr.best = PolishDecision([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& Jx) { batch(X, Jx); }, pr.best,
-                             pr.best_cost, st.lb, st.ub, options.polish_iterations, &rng, &J, &pr.evaluations);
-  }
+                             pr.best_cost, st.lb, st.ub, options.polish_iterations, &rng, &pr.best_cost,
+                             &pr.evaluations);
   PlanResult r = FinishPlan(pr.best, problem.cost, st.g, batch);
   r.cost_history = std::move(pr.best_cost_history);
   r.particle_history = std::move(pr.particle_history);
