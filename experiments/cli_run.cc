@@ -46,7 +46,7 @@ RunArgs ParseArgs(const Args& args) {
       "  --snapshots T1,...   top-view PNGs at these times [s] (default: none; a moving target:\n"
       "                       0,5,10,15,20)\n"
       "  --no-refine-pairs    stationary rendezvous: skip the pair refinement (default: on)\n"
-      "  --jobs N             threads for the planning orders and the visibility maps (default: the\n"
+      "  --jobs N             threads for the planning swarms and the visibility maps (default: the\n"
       "                       cores; the results do not depend on it)\n"
       "  --planner NAME       stationary rendezvous: each robot plans alone with NAME instead of\n"
       "                       Dec-VMCPSO, same tracking and summary (default: Dec-VMCPSO;\n"

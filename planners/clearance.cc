@@ -153,39 +153,45 @@ double SdfGrid::InversePenalty(const double* x, const double* y, int n) const {
   const double ir = 1.0 / safe_, f = floor_m_;
   double pen = 0.0;
   const int imax = std::max(nx_ - 2, 0), jmax = std::max(ny_ - 2, 0);
-  // The far_nb_ cells of a chunk of points first, in a loop without
-  // branches that vectorises (most points are far from every obstacle),
-  // then the near points one by one, in order.
-  constexpr int kChunk = 64;
-  int cell[kChunk];
-  const bool int_cells = v_.size() < (static_cast<size_t>(1) << 31);
-  for (int k = 0; k < n; ++k) {
-    const int q = k % kChunk;
-    if (q == 0 && int_cells) {
-      const int m = std::min(kChunk, n - k);
-      const double lx = static_cast<double>(nx_ - 1), ly = static_cast<double>(ny_ - 1);
-      const double ox = origin_.x(), oy = origin_.y();
-      for (int c = 0; c < m; ++c) {
-        const double ax = std::clamp((x[k + c] - ox) * inv_h_ - 0.5, 0.0, lx);
-        const double ay = std::clamp((y[k + c] - oy) * inv_h_ - 0.5, 0.0, ly);
-        cell[c] = std::min(static_cast<int>(ay), jmax) * nx_ + std::min(static_cast<int>(ax), imax);
-      }
-    }
-    if (int_cells) {
-      if (far_nb_[static_cast<size_t>(cell[q])]) continue;
-    } else {
-      const double ax = std::clamp((x[k] - origin_.x()) * inv_h_ - 0.5, 0.0, static_cast<double>(nx_ - 1));
-      const double ay = std::clamp((y[k] - origin_.y()) * inv_h_ - 0.5, 0.0, static_cast<double>(ny_ - 1));
-      if (far_nb_[static_cast<size_t>(std::min(static_cast<int>(ay), jmax)) * nx_ + std::min(static_cast<int>(ax), imax)])
-        continue;
-    }
+  // The exact term of point k (0 when it is at least the safe distance away).
+  auto add = [&](int k) {
     int i0, j0;
     double fx, fy;
     Locate(x[k], y[k], &i0, &j0, &fx, &fy);
-    if (far_[static_cast<size_t>(j0) * nx_ + i0]) continue;  // d >= safe for sure
+    if (far_[static_cast<size_t>(j0) * nx_ + i0]) return;  // d >= safe for sure
     const double d = Interpolate(i0, j0, fx, fy);
-    if (d >= safe_) continue;
+    if (d >= safe_) return;
     pen += d > f ? 1.0 / d - ir : 1.0 / f - ir + (f - d) / (f * f);
+  };
+  if (v_.size() >= (static_cast<size_t>(1) << 31)) {  // cell indices beyond int: one by one
+    for (int k = 0; k < n; ++k) {
+      const double ax = std::clamp((x[k] - origin_.x()) * inv_h_ - 0.5, 0.0, static_cast<double>(nx_ - 1));
+      const double ay = std::clamp((y[k] - origin_.y()) * inv_h_ - 0.5, 0.0, static_cast<double>(ny_ - 1));
+      if (!far_nb_[static_cast<size_t>(std::min(static_cast<int>(ay), jmax)) * nx_ + std::min(static_cast<int>(ax), imax)])
+        add(k);
+    }
+    return pen;
+  }
+  // Per chunk of points: their far_nb_ cells in a loop that vectorises (most
+  // points are far from every obstacle), the near ones listed without a
+  // branch, then the near points' terms in order, as one by one.
+  constexpr int kChunk = 64;
+  int cell[kChunk], near[kChunk];
+  const double lx = static_cast<double>(nx_ - 1), ly = static_cast<double>(ny_ - 1);
+  const double ox = origin_.x(), oy = origin_.y();
+  for (int k = 0; k < n; k += kChunk) {
+    const int m = std::min(kChunk, n - k);
+    for (int c = 0; c < m; ++c) {
+      const double ax = std::clamp((x[k + c] - ox) * inv_h_ - 0.5, 0.0, lx);
+      const double ay = std::clamp((y[k + c] - oy) * inv_h_ - 0.5, 0.0, ly);
+      cell[c] = std::min(static_cast<int>(ay), jmax) * nx_ + std::min(static_cast<int>(ax), imax);
+    }
+    int count = 0;
+    for (int c = 0; c < m; ++c) {
+      near[count] = k + c;
+      count += far_nb_[static_cast<size_t>(cell[c])] ? 0 : 1;
+    }
+    for (int c = 0; c < count; ++c) add(near[c]);
   }
   return pen;
 }

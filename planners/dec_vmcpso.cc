@@ -8,6 +8,14 @@
 
 namespace mrsim::planners {
 
+PlanResult PlanDecVmcpsoRobot(const VmcpsoProblem& robot, const std::vector<TeammatePath>& earlier, size_t position,
+                              const VmcpsoOptions& options, const Lgl& lgl, std::uint64_t seed) {
+  VmcpsoProblem p = robot;
+  for (const TeammatePath& m : earlier) p.cost.teammates.push_back(m);  // receive P_j, j < i
+  Rng rng = Rng::Derive(seed, {position});
+  return PlanVmcpso(p, options, lgl, rng);
+}
+
 std::vector<PlanResult> PlanDecVmcpso(const std::vector<VmcpsoProblem>& robots, const VmcpsoOptions& options,
                                       std::uint64_t seed, int sweeps) {
   if (sweeps < 1) throw PlannerError("Dec-VMCPSO: sweeps must be >= 1");
@@ -16,10 +24,7 @@ std::vector<PlanResult> PlanDecVmcpso(const std::vector<VmcpsoProblem>& robots, 
   std::vector<TeammatePath> broadcast;  // what the network carries, rebuilt by the receivers
   plans.reserve(robots.size());
   for (size_t i = 0; i < robots.size(); ++i) {
-    VmcpsoProblem p = robots[i];
-    for (const TeammatePath& m : broadcast) p.cost.teammates.push_back(m);  // receive P_j, j < i
-    Rng rng = Rng::Derive(seed, {i});
-    plans.push_back(PlanVmcpso(p, options, lgl, rng));
+    plans.push_back(PlanDecVmcpsoRobot(robots[i], broadcast, i, options, lgl, seed));
     broadcast.push_back(ReconstructPath(plans.back().info));  // broadcast P_i
   }
   for (int r = 1; r < sweeps; ++r) {

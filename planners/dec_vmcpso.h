@@ -15,6 +15,14 @@
 
 namespace mrsim::planners {
 
+/// One robot of Algorithm 8's first sweep: `robot` at `position` in the
+/// planning order plans against the paths `earlier` rebuilt from the
+/// broadcasts of the robots before it, from Rng::Derive(seed, {position}).
+/// PlanDecVmcpso's first sweep is this for positions 0, 1, ...; callers that
+/// compare planning orders can reuse the plans of a common prefix.
+PlanResult PlanDecVmcpsoRobot(const VmcpsoProblem& robot, const std::vector<TeammatePath>& earlier, size_t position,
+                              const VmcpsoOptions& options, const Lgl& lgl, std::uint64_t seed);
+
 /// Algorithm 8, stationary target: robot i (in vector order) plans with
 /// VMCPSO, including the collision risk (4.29) against the paths it rebuilds
 /// from the information P_j = (lambda*, x_p, x_r, t_f) broadcast by every robot

@@ -276,7 +276,18 @@ TeammatePath::Bounds TeammatePath::ComputedBounds() const {
 
 void TeammatePath::ComputeBounds() { bounds = ComputedBounds(); }
 
-PathSpan SpanOf(const VmcPath& p) {
+namespace {
+double MaxDenseStep(const VmcPath& p) {
+  double s2 = 0.0;
+  for (Eigen::Index k = 1; k < p.dense_x.size(); ++k) {
+    const double dx = p.dense_x(k) - p.dense_x(k - 1), dy = p.dense_y(k) - p.dense_y(k - 1);
+    s2 = std::max(s2, dx * dx + dy * dy);
+  }
+  return std::sqrt(s2);
+}
+}  // namespace
+
+PathSpan SpanOf(const VmcPath& p, bool with_step) {
   PathSpan s;
   const bool dense = p.dense_x.size() > 1;
   const Eigen::VectorXd& px = dense ? p.dense_x : p.x;
@@ -285,12 +296,7 @@ PathSpan SpanOf(const VmcPath& p) {
     s.lo = {px.minCoeff(), py.minCoeff()};
     s.hi = {px.maxCoeff(), py.maxCoeff()};
   }
-  double s2 = 0.0;
-  for (Eigen::Index k = 1; k < p.dense_x.size(); ++k) {
-    const double dx = p.dense_x(k) - p.dense_x(k - 1), dy = p.dense_y(k) - p.dense_y(k - 1);
-    s2 = std::max(s2, dx * dx + dy * dy);
-  }
-  s.max_dense_step_m = std::sqrt(s2);
+  s.max_dense_step_m = with_step ? MaxDenseStep(p) : -1.0;
   return s;
 }
 
@@ -331,7 +337,8 @@ int ScreenSamples(const VmcPath& p, const TeammatePath& m, bool still, const Eig
     const Eigen::Vector2d q = still ? q_still : Eigen::Vector2d(m.dense_x(0), m.dense_y(0));
     for (Eigen::Index k = 0; k < M; ++k) {
       const double dx = px[k] - q.x(), dy = py[k] - q.y();
-      if (dx * dx + dy * dy <= loose2) near[count++] = static_cast<int>(k);
+      near[count] = static_cast<int>(k);
+      count += dx * dx + dy * dy <= loose2 ? 1 : 0;
     }
     return count;
   }
@@ -365,8 +372,12 @@ int ScreenSamples(const VmcPath& p, const TeammatePath& m, bool still, const Eig
     const double dy = py[k] - (y0[k] + a[k] * (y1[k] - y0[k]));
     d2[k] = dx * dx + dy * dy;
   }
-  for (int k = 0; k < Mi; ++k)
-    if (d2[k] <= loose2) near[count++] = k;
+  // Compaction without a branch: whether a sample is near follows no
+  // pattern the branch predictor could learn.
+  for (int k = 0; k < Mi; ++k) {
+    near[count] = k;
+    count += d2[k] <= loose2 ? 1 : 0;
+  }
   return count;
 }
 
@@ -424,7 +435,8 @@ double SeparationRisk(const VmcPath& p, const PathSpan& span, const TeammatePath
     // stay beyond the separation add exactly 0, so they are not evaluated; the
     // sum is the same, bit for bit, as evaluating every sample.
     const double v_mate = still ? 0.0 : mb.speed_mps;
-    const double step = (span.max_dense_step_m + v_mate * std::abs(T) / static_cast<double>(M - 1)) * (1.0 + 1e-6) + 1e-12;
+    const double s_p = span.max_dense_step_m >= 0 ? span.max_dense_step_m : MaxDenseStep(p);
+    const double step = (s_p + v_mate * std::abs(T) / static_cast<double>(M - 1)) * (1.0 + 1e-6) + 1e-12;
     const double reach = separation_m * (1.0 + 1e-6) + 1e-12;
     for (Eigen::Index k = 0; k < M;) {
       const double t = t0 + T * static_cast<double>(k) / static_cast<double>(M - 1);
@@ -536,7 +548,8 @@ CostTerms EvaluateCost(const VmcPath& p, const CostSpec& spec, const Eigen::Vect
   if (c.C0 != 0.0) {
     double risk = 0.0;
     const bool separation = c.risk_model == CostWeights::RiskModel::kSeparation;
-    const PathSpan span = separation && !spec.teammates.empty() ? SpanOf(p) : PathSpan{};
+    // The longest dense step is needed only where the screening does not apply.
+    const PathSpan span = separation && !spec.teammates.empty() ? SpanOf(p, /*with_step=*/false) : PathSpan{};
     for (const TeammatePath& m : spec.teammates) {
       risk += separation ? SeparationRisk(p, span, m, c.separation_m)
                          : CollisionRisk(p, m, c.risk_length_m, c.risk_time_s, c.risk_ignore_radius_m);

@@ -211,9 +211,10 @@ double SeparationRisk(const VmcPath& path, const TeammatePath& mate, double sepa
 /// samples it sums over and the longest step between dense samples.
 struct PathSpan {
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(1.0), hi = Eigen::Vector2d::Constant(-1.0);  ///< empty: lo > hi
-  double max_dense_step_m = 0;
+  double max_dense_step_m = 0;  ///< < 0: not computed (SeparationRisk then computes it if it needs it)
 };
-PathSpan SpanOf(const VmcPath& path);
+/// with_step = false leaves max_dense_step_m at -1.
+PathSpan SpanOf(const VmcPath& path, bool with_step = true);
 /// Same, with the path's span computed once for several teammates.
 double SeparationRisk(const VmcPath& path, const PathSpan& span, const TeammatePath& mate, double separation_m);
 

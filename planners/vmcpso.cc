@@ -9,6 +9,7 @@
 
 #include "planners/error.h"
 #include "planners/grid_path.h"
+#include "planners/parallel.h"
 #include "planners/tracking.h"
 
 namespace mrsim::planners {
@@ -157,18 +158,22 @@ Eigen::MatrixXd HarmonicInitialLambdas(const Lgl& lgl, int particles, int harmon
 }
 
 namespace {
-// `restarts` independent runs of `once`, each from its own stream derived
-// from one draw of rng; the result of least cost (ties: the first).
+// `restarts` independent runs of `once(stream, r)`, each from its own stream
+// derived from one draw of rng, on up to `jobs` threads; the result of least
+// cost (ties: the lowest r), so neither the thread count nor the order the
+// runs finish in changes it.
 template <class Result, class Once>
-Result BestOfRestarts(int restarts, Rng& rng, Once once) {
+Result BestOfRestarts(int restarts, int jobs, Rng& rng, Once once) {
   const std::uint64_t base = rng.NextU64();
-  Result best;
-  for (int r = 0; r < restarts; ++r) {
+  std::vector<Result> runs(static_cast<size_t>(restarts));
+  ParallelFor(restarts, jobs, [&](long r, int) {
     Rng stream = Rng::Derive(base, {static_cast<std::uint64_t>(r)});
-    Result p = once(stream);
-    if (r == 0 || p.cost < best.cost) best = std::move(p);
-  }
-  return best;
+    runs[static_cast<size_t>(r)] = once(stream, static_cast<int>(r));
+  });
+  size_t best = 0;
+  for (size_t r = 1; r < runs.size(); ++r)
+    if (runs[r].cost < runs[best].cost) best = r;
+  return std::move(runs[best]);
 }
 }  // namespace
 
@@ -183,17 +188,19 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
 
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   Require(options.restarts >= 1, "restarts must be >= 1, got " + std::to_string(options.restarts));
+  Require(options.jobs >= 1, "jobs must be >= 1, got " + std::to_string(options.jobs));
   if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng, options.path_guess);
-  long evaluations = 0;
-  int restart = 0;
   // The grid-path guess seeds the first swarm only; the others search from
   // (4.22)'s random paths alone, so that another homotopy class can win.
-  PlanResult best = BestOfRestarts<PlanResult>(options.restarts, rng, [&](Rng& stream) {
-    PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream, options.path_guess && restart++ == 0);
-    evaluations += p.evaluations;
+  std::vector<long> evaluations(static_cast<size_t>(options.restarts), 0);
+  PlanResult best = BestOfRestarts<PlanResult>(options.restarts, options.jobs, rng, [&](Rng& stream, int r) {
+    PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream, options.path_guess && r == 0);
+    evaluations[static_cast<size_t>(r)] = p.evaluations;
     return p;
   });
-  best.evaluations = evaluations;
+  long total = 0;
+  for (long e : evaluations) total += e;
+  best.evaluations = total;
   return best;
 }
 
@@ -638,7 +645,7 @@ PairPlanResult PlanVmcpsoPair(const VmcpsoProblem& a, const VmcpsoProblem& b,
                               const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& guesses,
                               const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   Require(options.restarts >= 1, "restarts must be >= 1, got " + std::to_string(options.restarts));
-  return BestOfRestarts<PairPlanResult>(options.restarts, rng, [&](Rng& stream) {
+  return BestOfRestarts<PairPlanResult>(options.restarts, options.jobs, rng, [&](Rng& stream, int) {
     return PlanVmcpsoPairOnce(a, b, guesses, options, lgl, stream);
   });
 }

@@ -52,11 +52,14 @@ struct VmcpsoOptions {
   /// and are bounded alike, so that the initial PCP vectors are (4.22)'s plus
   /// a decaying tail. A large exponent gives (4.22) exactly.
   double tail_exponent = 4.0;
-  /// Independent swarms run one after another, each from its own stream
-  /// derived from the caller's Rng; the lowest J wins (ties: the first).
-  /// 1 is Algorithm 5 as printed; more trade planning time for robustness
-  /// against a swarm converging to a poor local minimum.
+  /// Independent swarms, each from its own stream derived from the caller's
+  /// Rng; the lowest J wins (ties: the first). 1 is Algorithm 5 as printed;
+  /// more trade planning time for robustness against a swarm converging to
+  /// a poor local minimum.
   int restarts = 1;
+  /// Threads the restarts run on. The result does not depend on it (each
+  /// swarm has its own stream, the pick is by cost then index).
+  int jobs = 1;
   /// Local refinement of each swarm's gBest (mrsim extension, see
   /// PolishDecision): at most this many quasi-Newton steps; 0 leaves gBest
   /// as the swarm found it (Algorithm 5 as printed).

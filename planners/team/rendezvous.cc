@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "planners/error.h"
-#include "planners/parallel.h"
 
 namespace mrsim::planners::team {
 
@@ -53,11 +53,15 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
       who->push_back(i);
     }
   };
+  // The swarms of each plan run on options_.jobs threads (the restarts);
+  // the plans do not depend on the count.
+  VmcpsoOptions vo = options_.vmcpso;
+  vo.jobs = options_.jobs;
   auto plan_in = [&](const std::vector<int>& order, std::vector<PlanResult>* by_robot) {
     std::vector<VmcpsoProblem> ps;
     std::vector<int> who;
     active_in(order, &ps, &who);
-    const std::vector<PlanResult> r = PlanDecVmcpso(ps, options_.vmcpso, round_seed, options_.sweeps);
+    const std::vector<PlanResult> r = PlanDecVmcpso(ps, vo, round_seed, options_.sweeps);
     double total = 0.0;
     for (size_t a = 0; a < who.size(); ++a) {
       (*by_robot)[who[a]] = r[a];
@@ -72,23 +76,59 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
   if (plans_.empty()) plans_.resize(robots_.size());
   std::vector<PlanResult> next = plans_;
   if (options_.search_planning_order && replans_ < 0 && robots_.size() <= kMaxOrderSearchRobots) {
-    std::vector<std::vector<int>> perms;
     std::vector<int> perm = order_;  // ascending: the first permutation
-    do perms.push_back(perm);
-    while (std::next_permutation(perm.begin(), perm.end()));
-    // The orders are independent: plan them on options_.jobs threads, then
-    // pick in permutation order, so the choice does not depend on the count.
-    std::vector<std::vector<PlanResult>> trials(perms.size(), plans_);
-    std::vector<double> totals(perms.size());
-    ParallelFor(static_cast<long>(perms.size()), options_.jobs,
-                [&](long k, int) { totals[k] = plan_in(perms[k], &trials[k]); });
     double best = std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < perms.size(); ++k) {
-      if (totals[k] < best) {
-        best = totals[k];
-        order_ = perms[k];
-        next = std::move(trials[k]);
-      }
+    if (options_.sweeps == 1) {
+      // Dec-VMCPSO's first sweep plans the robot at position a against the
+      // robots before it, from a stream of a alone (PlanDecVmcpsoRobot), so
+      // orders with a common prefix share the plans of that prefix: each
+      // prefix is planned once. And since every J is >= 0, an order whose
+      // partial total already reaches the best total so far cannot win (ties
+      // go to the earlier order) and is not planned further. Both give the
+      // order and plans of planning every order in full.
+      const Lgl lgl = MakeLgl(vo.nodes);
+      struct Planned {
+        PlanResult plan;
+        TeammatePath path;
+      };
+      std::map<std::vector<int>, Planned> memo;
+      do {
+        std::vector<VmcpsoProblem> ps;
+        std::vector<int> who;
+        active_in(perm, &ps, &who);
+        std::vector<TeammatePath> earlier;
+        double partial = 0.0;
+        bool beaten = false;
+        for (size_t a = 0; a < who.size() && !beaten; ++a) {
+          const std::vector<int> prefix(who.begin(), who.begin() + static_cast<long>(a) + 1);
+          auto it = memo.find(prefix);
+          if (it == memo.end()) {
+            PlanResult plan = PlanDecVmcpsoRobot(ps[a], earlier, a, vo, lgl, round_seed);
+            TeammatePath path = ReconstructPath(plan.info);
+            it = memo.emplace(prefix, Planned{std::move(plan), std::move(path)}).first;
+          }
+          partial += it->second.plan.cost;
+          earlier.push_back(it->second.path);
+          beaten = partial >= best;
+        }
+        if (!beaten && partial < best) {
+          best = partial;
+          order_ = perm;
+          next = plans_;
+          for (size_t a = 0; a < who.size(); ++a)
+            next[who[a]] = memo.at(std::vector<int>(who.begin(), who.begin() + static_cast<long>(a) + 1)).plan;
+        }
+      } while (std::next_permutation(perm.begin(), perm.end()));
+    } else {
+      do {
+        std::vector<PlanResult> trial = plans_;
+        const double total = plan_in(perm, &trial);
+        if (total < best) {
+          best = total;
+          order_ = perm;
+          next = std::move(trial);
+        }
+      } while (std::next_permutation(perm.begin(), perm.end()));
     }
   } else {
     plan_in(order_, &next);
@@ -100,7 +140,7 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
     std::vector<PlanResult> current;
     for (int i : who) current.push_back(next[i]);
     std::vector<PlanResult> refined =
-        RefineConflictingPairs(ps, std::move(current), options_.vmcpso, round_seed, options_.pair_refinement);
+        RefineConflictingPairs(ps, std::move(current), vo, round_seed, options_.pair_refinement);
     for (size_t a = 0; a < who.size(); ++a) next[who[a]] = std::move(refined[a]);
   }
   plans_ = std::move(next);

@@ -50,8 +50,9 @@ struct RendezvousOptions {
   /// index order) and keeps the one with the least total J (ties: the
   /// lexicographically first); re-plans keep that order.
   bool search_planning_order = false;
-  /// Threads for the order search (the orders are planned independently;
-  /// the plans do not depend on the count).
+  /// Threads for the planning: each plan's swarms (VmcpsoOptions::restarts,
+  /// and the pair refinement's) run in parallel; the plans do not depend on
+  /// the count. With one swarm per plan this gains nothing.
   int jobs = 1;
   int sweeps = 1;  ///< Dec-VMCPSO rounds (PlanDecVmcpso)
   /// mrsim extension, off by default (Algorithm 8 as printed): after each

@@ -3,7 +3,9 @@
 // dec_vmcpso.h; docs/rendezvous.md).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "planners/dec_vmcpso.h"
@@ -246,16 +248,26 @@ TEST(DecVmcpso, ExtraSweepsSeeEveryTeammateAndRepeat) {
   EXPECT_THROW(PlanDecVmcpso(team, o, 9, 0), PlannerError);
 }
 
-TEST(Vmcpso, RestartsRunIndependentSwarmsAndKeepTheBest) {
+// A small timed problem and a small swarm for the restart tests.
+VmcpsoProblem RestartProblem() {
   VmcpsoProblem p;
   p.start = {-0.5, -0.5};
   p.goal = {0.5, 0.4};
   p.cost.arrival_time_s = 12.0;
   p.cost.arrival_heading_rad = std::numbers::pi / 2;
+  return p;
+}
+VmcpsoOptions RestartOptions() {
   VmcpsoOptions o;
   o.nodes = 10;
   o.particles = 30;
   o.iterations = 40;
+  return o;
+}
+
+TEST(Vmcpso, RestartsRunIndependentSwarmsAndKeepTheBest) {
+  const VmcpsoProblem p = RestartProblem();
+  VmcpsoOptions o = RestartOptions();
   Rng r1(4);
   const PlanResult one = PlanVmcpso(p, o, r1);
   o.restarts = 3;
@@ -266,6 +278,27 @@ TEST(Vmcpso, RestartsRunIndependentSwarmsAndKeepTheBest) {
   EXPECT_NEAR(three.cost, EvaluateCost(three.path, p.cost).total(), 1e-9);  // the kept swarm's own J
   o.restarts = 0;
   Rng r0(4);
+  EXPECT_THROW(PlanVmcpso(p, o, r0), PlannerError);
+}
+
+// The restarts run on `jobs` threads: the kept swarm, its J and the
+// evaluation count are those of running them one after another.
+TEST(Vmcpso, RestartsOnSeveralThreadsGiveTheSamePlan) {
+  const VmcpsoProblem p = RestartProblem();
+  VmcpsoOptions o = RestartOptions();
+  o.restarts = 5;
+  Rng r1(8);
+  const PlanResult serial = PlanVmcpso(p, o, r1);
+  o.jobs = 3;
+  Rng r3(8);
+  const PlanResult parallel = PlanVmcpso(p, o, r3);
+  EXPECT_EQ(serial.decision, parallel.decision);
+  EXPECT_EQ(serial.cost, parallel.cost);
+  EXPECT_EQ(serial.evaluations, parallel.evaluations);
+  EXPECT_EQ(serial.evaluations, 5L * 30 * 40);
+  EXPECT_EQ(r1.NextU64(), r3.NextU64());  // the caller's stream advanced alike
+  o.jobs = 0;
+  Rng r0(8);
   EXPECT_THROW(PlanVmcpso(p, o, r0), PlannerError);
 }
 
@@ -286,23 +319,34 @@ TEST(RendezvousTeam, AimsAtStandOffPointsOnTheArrivalHeadings) {
   EXPECT_THROW(team::RendezvousTeam(robots, nullptr, o, 1), PlannerError);
 }
 
-// The order search plans its six orders on `jobs` threads; the chosen
-// order and every plan are the same whatever the count.
-TEST(RendezvousTeam, OrderSearchIsTheSameOnOneOrThreeThreads) {
-  std::vector<team::RendezvousRobot> robots(3);
-  const Eigen::Vector2d starts[] = {{-0.8, 0.0}, {0.0, -0.8}, {-0.566, -0.566}};
-  for (int i = 0; i < 3; ++i) {
-    robots[i].target = -starts[i];
-    robots[i].arrival_time_s = 14.0;
-  }
+// Three robots crossing at the origin, and order-search options for them.
+const Eigen::Vector2d kCrossingStarts[] = {{-0.8, 0.0}, {0.0, -0.8}, {-0.566, -0.566}};
+team::RendezvousOptions OrderSearchOptions(int restarts) {
   team::RendezvousOptions o;
   o.vmcpso = test_util::SmallSwarm(8, 30, 30);
+  o.vmcpso.restarts = restarts;
   o.weights.C0 = 100.0;
   o.weights.risk_model = CostWeights::RiskModel::kSeparation;
   o.weights.separation_m = 0.085;
   o.search_planning_order = true;
+  return o;
+}
+std::vector<Pose2> CrossingPoses() {
   std::vector<Pose2> poses;
-  for (const auto& s : starts) poses.push_back({s.x(), s.y(), std::atan2(-s.y(), -s.x())});
+  for (const auto& s : kCrossingStarts) poses.push_back({s.x(), s.y(), std::atan2(-s.y(), -s.x())});
+  return poses;
+}
+
+// The order search runs each plan's swarms on `jobs` threads; the chosen
+// order and every plan are the same whatever the count.
+TEST(RendezvousTeam, OrderSearchIsTheSameOnOneOrThreeThreads) {
+  std::vector<team::RendezvousRobot> robots(3);
+  for (int i = 0; i < 3; ++i) {
+    robots[i].target = -kCrossingStarts[i];
+    robots[i].arrival_time_s = 14.0;
+  }
+  team::RendezvousOptions o = OrderSearchOptions(3);
+  const std::vector<Pose2> poses = CrossingPoses();
   team::RendezvousTeam one(robots, nullptr, o, 5);
   o.jobs = 3;
   team::RendezvousTeam three(robots, nullptr, o, 5);
@@ -315,6 +359,64 @@ TEST(RendezvousTeam, OrderSearchIsTheSameOnOneOrThreeThreads) {
   }
   o.jobs = 0;
   EXPECT_THROW(team::RendezvousTeam(robots, nullptr, o, 5), PlannerError);
+}
+
+// The order search plans each common prefix of the orders once and stops an
+// order whose partial total reaches the best so far: it must keep the order
+// and plans of planning all six orders in full with PlanDecVmcpso (least
+// total J, ties to the first order), computed here independently.
+TEST(RendezvousTeam, OrderSearchKeepsTheOrderOfPlanningEveryOrderInFull) {
+  const auto& starts = kCrossingStarts;
+  for (std::uint64_t seed : {5u, 6u, 7u}) {
+    std::vector<team::RendezvousRobot> robots(3);
+    for (int i = 0; i < 3; ++i) {
+      robots[i].target = -starts[i];
+      robots[i].arrival_time_s = 14.0;
+      robots[i].arrival_heading_rad = std::atan2(-starts[i].y(), -starts[i].x());
+    }
+    const team::RendezvousOptions o = OrderSearchOptions(2);
+    const std::vector<Pose2> poses = CrossingPoses();
+    team::RendezvousTeam t(robots, nullptr, o, seed);
+    t.Act(0.0, poses);
+
+    // Each robot's problem as the team states it (docs/rendezvous.md).
+    std::vector<VmcpsoProblem> problems(3);
+    for (int i = 0; i < 3; ++i) {
+      VmcpsoProblem& p = problems[i];
+      p.start = starts[i];
+      p.goal = t.goal(i);
+      p.cost.v_max_mps = robots[i].v_max_mps;
+      p.cost.w_max_radps = robots[i].w_max_radps;
+      p.cost.weights = o.weights;
+      p.cost.arrival_time_s = robots[i].arrival_time_s;
+      p.cost.arrival_heading_rad = robots[i].arrival_heading_rad;
+    }
+    const std::uint64_t round_seed = Rng::Derive(seed, {0}).NextU64();  // the first planning round's stream
+    std::vector<int> perm = {0, 1, 2}, best_order;
+    std::vector<PlanResult> best_plans(3);
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<double> totals;
+    do {
+      std::vector<VmcpsoProblem> ps;
+      for (int i : perm) ps.push_back(problems[i]);
+      const std::vector<PlanResult> r = PlanDecVmcpso(ps, o.vmcpso, round_seed, 1);
+      double total = 0.0;
+      for (const PlanResult& x : r) total += x.cost;
+      totals.push_back(total);
+      if (total < best) {
+        best = total;
+        best_order = perm;
+        for (size_t a = 0; a < 3; ++a) best_plans[perm[a]] = r[a];
+      }
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    EXPECT_EQ(t.planning_order(), best_order) << seed;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(t.plans()[i].decision, best_plans[i].decision) << seed << " robot " << i;
+      EXPECT_EQ(t.plans()[i].cost, best_plans[i].cost) << seed << " robot " << i;
+    }
+    // The orders differ in total J, so the choice is a real one.
+    EXPECT_GT(*std::max_element(totals.begin(), totals.end()), *std::min_element(totals.begin(), totals.end()));
+  }
 }
 
 TEST(ParallelFor, RunsEveryTaskOnceAndRethrowsTheLowestFailure) {
