@@ -37,6 +37,33 @@ TEST(CliPlan, PrintsAResultAndRepeatsWithTheSameSeed) {
   EXPECT_EQ(ja, jb);
 }
 
+// --jobs runs the problem's restarts on threads; the printed plan is the
+// same as on one thread.
+TEST(CliPlan, JobsRunTheRestartsInParallelWithTheSameResult) {
+  std::ifstream in(MRSIM_SOURCE_DIR "/experiments/problems/urban13_rendezvous.json");
+  nlohmann::json problem = nlohmann::json::parse(in);
+  problem["restarts"] = 3;
+  problem["particles"] = 40;
+  problem["iterations"] = 60;
+  problem["polish_iterations"] = 0;  // so that the evaluations are the swarms' alone
+  const std::string file = WriteTemp("restarts_problem.json", problem.dump());
+  const CliRun one = Mrsim("plan " + file + " --seed 2 --jobs 1");
+  const CliRun three = Mrsim("plan " + file + " --seed 2 --jobs 3");
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(three.code, 0) << three.err;
+  auto a = nlohmann::json::parse(one.out), b = nlohmann::json::parse(three.out);
+  EXPECT_EQ(a["evaluations"].get<long>(), 3L * 40 * 60);
+  a.erase("plan_time_ms");
+  b.erase("plan_time_ms");
+  EXPECT_EQ(a, b);
+  for (const char* bad : {"--jobs 0", "--jobs 257", "--jobs x", "--jobs"}) {
+    const CliRun r = Mrsim("plan " + file + " " + bad);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_NE(r.err.find("--jobs"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << bad;
+  }
+}
+
 TEST(CliPlan, BadInputExitsTwoNamingTheField) {
   const std::string bad = WriteTemp("bad_problem.json", R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1})");
   const CliRun r = Mrsim("plan " + bad);
