@@ -30,7 +30,7 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
               {"start", "start_heading_deg", "goal", "arrival_time_s", "arrival_heading_deg", "v_max", "w_max_deg",
                "obstacles", "nodes", "particles", "iterations", "harmonics", "amplitude", "reference_point",
                "teammates", "weights", "t0_s", "comment", "harmonic_coordinates", "tail_exponent",
-               "repair_final_time", "restarts", "polish_iterations", "path_guess"},
+               "repair_final_time", "restarts", "polish_iterations", "path_guess", "dense_obstacles"},
               "");
   PlanProblem out;
   planners::VmcpsoProblem& p = out.problem;
@@ -86,6 +86,11 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
     if (!j.contains(key)) continue;
     if (!j[key].is_boolean()) rd.Fail(key, "expected true or false");
     *ptr = j[key].get<bool>();
+  }
+  c.weights.dense_obstacles = kPlanDefaults.dense_obstacles;
+  if (j.contains("dense_obstacles")) {
+    if (!j["dense_obstacles"].is_boolean()) rd.Fail("dense_obstacles", "expected true or false");
+    c.weights.dense_obstacles = j["dense_obstacles"].get<bool>();
   }
   if (j.contains("tail_exponent")) o.tail_exponent = rd.NumberIn(j["tail_exponent"], "tail_exponent", 0, 100);
   if (j.contains("weights")) {

@@ -54,6 +54,7 @@ struct PlanDefaults {
   int restarts = 1;
   int polish_iterations = 30;
   bool path_guess = true;
+  bool dense_obstacles = false;
 };
 inline constexpr PlanDefaults kPlanDefaults{};
 

@@ -36,6 +36,7 @@ TEST(PlanProblem, ParsesTheExampleFile) {
   EXPECT_EQ(p.options.polish_iterations, 30);
   EXPECT_TRUE(p.options.path_guess);
   EXPECT_EQ(p.options.restarts, 1);
+  EXPECT_FALSE(p.problem.cost.weights.dense_obstacles);  // (4.28) at the nodes, as printed
   EXPECT_EQ(p.options.iterations, 150);
   EXPECT_EQ(p.options.particles, 200);
   EXPECT_EQ(p.options.iterations, 150);
@@ -90,6 +91,12 @@ TEST(PlanProblem, ErrorsNameTheField) {
             std::string::npos);
   EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "path_guess": 1})")
                 .find("path_guess: expected true or false"),
+            std::string::npos);
+  EXPECT_TRUE(ParsePlanProblem(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90,
+                                   "dense_obstacles": true})", "p.json")
+                  .problem.cost.weights.dense_obstacles);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "dense_obstacles": "yes"})")
+                .find("dense_obstacles: expected true or false"),
             std::string::npos);
   EXPECT_NE(ErrorOf("{\n  \"start\": [0, 0],\n  oops\n}").find("p.json:3: invalid JSON"), std::string::npos);
   EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "arrival_time_s": -1})")
