@@ -645,6 +645,7 @@ PairPlanResult PlanVmcpsoPair(const VmcpsoProblem& a, const VmcpsoProblem& b,
                               const std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>>& guesses,
                               const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   Require(options.restarts >= 1, "restarts must be >= 1, got " + std::to_string(options.restarts));
+  Require(options.jobs >= 1, "jobs must be >= 1, got " + std::to_string(options.jobs));
   return BestOfRestarts<PairPlanResult>(options.restarts, options.jobs, rng, [&](Rng& stream, int) {
     return PlanVmcpsoPairOnce(a, b, guesses, options, lgl, stream);
   });
