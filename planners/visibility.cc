@@ -111,39 +111,74 @@ class EdgeTracer {
 
   bool Inside(int k) const { return phi_[k] < 0; }
 
-  // clear[l] = 1 iff the segment cell k[l] -> vantage point is covered, for
-  // l < n <= kLanes. The rays are marched together, one step each in turn,
-  // so that their (latency-bound) steps overlap.
+  // Decides the cells `next()` hands out (-1: none left) and calls
+  // done(k, clear) for each, clear = 1 iff the segment cell k -> vantage
+  // point is covered. kLanes rays are marched together, one step each in
+  // turn, so that their (latency-bound) steps overlap; a lane whose ray ends
+  // takes the next cell at once. Each ray's steps are those of marching it
+  // alone, so the decisions do not depend on the lanes.
   static constexpr int kLanes = 8;
-  void Clear(const int* k, int n, std::uint8_t* clear) const {
-    double x0[kLanes], y0[kLanes], ux[kLanes], uy[kLanes], len[kLanes], t[kLanes];
-    bool live[kLanes];
-    int left = 0;
-    for (int l = 0; l < n; ++l) {
-      x0[l] = k[l] % nx_;
-      y0[l] = k[l] / nx_;
-      const double dx = a_ - x0[l], dy = b_ - y0[l];
-      len[l] = std::sqrt(dx * dx + dy * dy);
-      t[l] = 0;
-      live[l] = len[l] > 0;
-      clear[l] = live[l] ? 1 : !Inside(k[l]);
-      ux[l] = live[l] ? dx / len[l] : 0;
-      uy[l] = live[l] ? dy / len[l] : 0;
-      left += live[l];
-    }
-    while (left > 0)
-      for (int l = 0; l < n; ++l) {
-        if (!live[l]) continue;
+  template <class Next, class Done>
+  void Run(Next next, Done done) const {
+    double x0[kLanes], y0[kLanes], ux[kLanes], uy[kLanes], len[kLanes], t[kLanes], step[kLanes];
+    int cell[kLanes];
+    int live = 0;
+    // Lanes 0 .. live-1 march; a finished lane is refilled or swapped with the last.
+    auto fill = [&](int l) {
+      for (int k; (k = next()) >= 0;) {
+        x0[l] = k % nx_;
+        y0[l] = k / nx_;
+        const double dx = a_ - x0[l], dy = b_ - y0[l];
+        len[l] = std::sqrt(dx * dx + dy * dy);
+        if (!(len[l] > 0)) {  // the cell at the vantage point: clear unless inside
+          done(k, static_cast<std::uint8_t>(!Inside(k)));
+          continue;
+        }
+        cell[l] = k;
+        t[l] = 0;
+        ux[l] = dx / len[l];
+        uy[l] = dy / len[l];
+        return true;
+      }
+      return false;
+    };
+    while (live < kLanes && fill(live)) ++live;
+    while (live > 0) {
+      // The nearest sample's exit for every lane, without a branch.
+      for (int l = 0; l < live; ++l) {
         const double x = x0[l] + t[l] * ux[l], y = y0[l] + t[l] * uy[l];
-        double step = NearestExit(x, y, ux[l], uy[l]);
-        if (step < kFar) step = std::max(step, WindowExit(x, y, ux[l], uy[l]));
-        t[l] += step;
-        if (step < kHit || t[l] >= len[l]) {
-          clear[l] = step >= kHit;
-          live[l] = false;
-          --left;
+        step[l] = NearestExit(x, y, ux[l], uy[l]);
+      }
+      for (int l = 0; l < live; ++l) {
+        if (step[l] < kFar) {
+          const double x = x0[l] + t[l] * ux[l], y = y0[l] + t[l] * uy[l];
+          step[l] = std::max(step[l], WindowExit(x, y, ux[l], uy[l]));
+        }
+        t[l] += step[l];
+      }
+      for (int l = 0; l < live;) {
+        if (!(step[l] < kHit || t[l] >= len[l])) {
+          ++l;
+          continue;
+        }
+        done(cell[l], static_cast<std::uint8_t>(step[l] >= kHit));
+        if (fill(l)) {
+          ++l;
+          continue;
+        }
+        --live;  // no cell left: move the last lane here
+        if (l < live) {
+          x0[l] = x0[live];
+          y0[l] = y0[live];
+          ux[l] = ux[live];
+          uy[l] = uy[live];
+          len[l] = len[live];
+          t[l] = t[live];
+          step[l] = step[live];
+          cell[l] = cell[live];
         }
       }
+    }
   }
 
  private:
@@ -198,9 +233,9 @@ class EdgeTracer {
 // sweep put several cells off is followed to where the tracer puts it.
 void RefineEdges(const EdgeTracer& tracer, int nx, int ny, VisibilityMap* m) {
   std::vector<std::uint8_t>& vis = m->visible;
-  std::vector<std::uint8_t>& done = m->refined;
+  std::vector<std::uint8_t>& queued = m->refined;
   std::vector<int>& stack = m->work;
-  done.assign(vis.size(), 0);
+  queued.assign(vis.size(), 0);
   stack.clear();
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
@@ -210,34 +245,32 @@ void RefineEdges(const EdgeTracer& tracer, int nx, int ny, VisibilityMap* m) {
       const bool edge = (i + 1 < nx && differs(k + 1)) || (i > 0 && differs(k - 1)) ||
                         (j + 1 < ny && differs(k + nx)) || (j > 0 && differs(k - nx));
       if (edge) {
-        done[k] = 1;
+        queued[k] = 1;
         stack.push_back(k);
       }
     }
-  int batch[EdgeTracer::kLanes];
-  std::uint8_t clear[EdgeTracer::kLanes];
-  while (!stack.empty()) {
-    int n = 0;
-    while (n < EdgeTracer::kLanes && !stack.empty()) {
-      batch[n++] = stack.back();
-      stack.pop_back();
-    }
-    tracer.Clear(batch, n, clear);
-    for (int l = 0; l < n; ++l) {
-      const int k = batch[l];
-      if (clear[l] == vis[k]) continue;
-      vis[k] = clear[l];
-      m->rho_m[k] = clear[l] ? 0.0 : -1e-3 * m->cell_m;  // on a shadow edge
-      const int i = k % nx, j = k / nx;
-      for (int dj = -1; dj <= 1; ++dj)
-        for (int di = -1; di <= 1; ++di) {
-          const int ii = i + di, jj = j + dj;
-          if (ii < 0 || jj < 0 || ii >= nx || jj >= ny || done[jj * nx + ii]) continue;
-          done[jj * nx + ii] = 1;
-          stack.push_back(jj * nx + ii);
-        }
-    }
-  }
+  // A cell that changes brings its neighbours onto the stack; which cells
+  // are traced, and so the map, does not depend on the order they come in.
+  auto next = [&]() {
+    if (stack.empty()) return -1;
+    const int k = stack.back();
+    stack.pop_back();
+    return k;
+  };
+  auto done = [&](int k, std::uint8_t clear) {
+    if (clear == vis[k]) return;
+    vis[k] = clear;
+    m->rho_m[k] = clear ? 0.0 : -1e-3 * m->cell_m;  // on a shadow edge
+    const int i = k % nx, j = k / nx;
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        const int ii = i + di, jj = j + dj;
+        if (ii < 0 || jj < 0 || ii >= nx || jj >= ny || queued[jj * nx + ii]) continue;
+        queued[jj * nx + ii] = 1;
+        stack.push_back(jj * nx + ii);
+      }
+  };
+  tracer.Run(next, done);
 }
 
 }  // namespace
