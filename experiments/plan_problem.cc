@@ -80,17 +80,14 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
                                " (about a minute of planning)");
   }
 
+  c.weights.dense_obstacles = kPlanDefaults.dense_obstacles;
   for (const auto& [key, ptr] : {std::pair<const char*, bool*>{"harmonic_coordinates", &o.harmonic_coordinates},
                                  std::pair<const char*, bool*>{"repair_final_time", &o.repair_final_time},
-                                 std::pair<const char*, bool*>{"path_guess", &o.path_guess}}) {
+                                 std::pair<const char*, bool*>{"path_guess", &o.path_guess},
+                                 std::pair<const char*, bool*>{"dense_obstacles", &c.weights.dense_obstacles}}) {
     if (!j.contains(key)) continue;
     if (!j[key].is_boolean()) rd.Fail(key, "expected true or false");
     *ptr = j[key].get<bool>();
-  }
-  c.weights.dense_obstacles = kPlanDefaults.dense_obstacles;
-  if (j.contains("dense_obstacles")) {
-    if (!j["dense_obstacles"].is_boolean()) rd.Fail("dense_obstacles", "expected true or false");
-    c.weights.dense_obstacles = j["dense_obstacles"].get<bool>();
   }
   if (j.contains("tail_exponent")) o.tail_exponent = rd.NumberIn(j["tail_exponent"], "tail_exponent", 0, 100);
   if (j.contains("weights")) {

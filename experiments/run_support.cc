@@ -1,7 +1,7 @@
 #include "experiments/run_support.h"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

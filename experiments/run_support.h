@@ -60,11 +60,11 @@ class TimedPolicy final : public planners::team::TeamPolicy {
 /// rename, so readers never see a half-written file (sim/world_file.h).
 using sim::WriteFileAtomic;
 
-/// "bullet" or "kinematic"; anything else throws InputError naming `flag`.
 /// The median of v (the mean of the two middle values when v has an even
 /// size); NaN when v is empty.
 double Median(std::vector<double> v);
 
+/// "bullet" or "kinematic"; anything else throws InputError naming `flag`.
 sim::PhysicsBackend ParsePhysicsFlag(const std::string& flag, const std::string& value);
 
 /// Arrival = the first time the distance to the target drops to `radius`.

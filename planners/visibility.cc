@@ -120,7 +120,8 @@ class EdgeTracer {
   static constexpr int kLanes = 8;
   template <class Next, class Done>
   void Run(Next next, Done done) const {
-    double x0[kLanes], y0[kLanes], ux[kLanes], uy[kLanes], len[kLanes], t[kLanes], step[kLanes];
+    double x0[kLanes], y0[kLanes], ux[kLanes], uy[kLanes], len[kLanes], t[kLanes], step[kLanes], px[kLanes],
+        py[kLanes];
     int cell[kLanes];
     int live = 0;
     // Lanes 0 .. live-1 march; a finished lane is refilled or swapped with the last.
@@ -146,14 +147,12 @@ class EdgeTracer {
     while (live > 0) {
       // The nearest sample's exit for every lane, without a branch.
       for (int l = 0; l < live; ++l) {
-        const double x = x0[l] + t[l] * ux[l], y = y0[l] + t[l] * uy[l];
-        step[l] = NearestExit(x, y, ux[l], uy[l]);
+        px[l] = x0[l] + t[l] * ux[l];
+        py[l] = y0[l] + t[l] * uy[l];
+        step[l] = NearestExit(px[l], py[l], ux[l], uy[l]);
       }
       for (int l = 0; l < live; ++l) {
-        if (step[l] < kFar) {
-          const double x = x0[l] + t[l] * ux[l], y = y0[l] + t[l] * uy[l];
-          step[l] = std::max(step[l], WindowExit(x, y, ux[l], uy[l]));
-        }
+        if (step[l] < kFar) step[l] = std::max(step[l], WindowExit(px[l], py[l], ux[l], uy[l]));
         t[l] += step[l];
       }
       for (int l = 0; l < live;) {

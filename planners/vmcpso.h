@@ -191,9 +191,9 @@ PairPlanResult PlanVmcpsoPair(const VmcpsoProblem& a, const VmcpsoProblem& b,
 
 /// Local refinement of a decision vector x0 of cost J0 within [lb, ub]
 /// (mrsim extension after Algorithm 5): projected BFGS in coordinates scaled
-/// to the box, with forward-difference gradients (one batch of n + 1
-/// evaluations per step) and a line search that tries 12 step lengths in one
-/// batch and keeps the best. Stops after `iterations` steps, when no step
+/// to the box, with forward-difference gradients (one batch of n
+/// evaluations per step, J at the point being known) and a line search that
+/// tries 12 step lengths in one batch and keeps the best. Stops after `iterations` steps, when no step
 /// length lowers J, or when a step improves J by less than 1e-12 (1 + |J|).
 /// Then, with `rng`, at most `iterations` steps of a pattern search over
 /// random orthonormal directions (2n evaluations per step) for the kinks

@@ -97,6 +97,7 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
         std::vector<int> who;
         active_in(perm, &ps, &who);
         std::vector<TeammatePath> earlier;
+        std::vector<const PlanResult*> chosen;  // by position (std::map entries stay put)
         double partial = 0.0;
         bool beaten = false;
         for (size_t a = 0; a < who.size() && !beaten; ++a) {
@@ -109,14 +110,14 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
           }
           partial += it->second.plan.cost;
           earlier.push_back(it->second.path);
+          chosen.push_back(&it->second.plan);
           beaten = partial >= best;
         }
         if (!beaten && partial < best) {
           best = partial;
           order_ = perm;
           next = plans_;
-          for (size_t a = 0; a < who.size(); ++a)
-            next[who[a]] = memo.at(std::vector<int>(who.begin(), who.begin() + static_cast<long>(a) + 1)).plan;
+          for (size_t a = 0; a < who.size(); ++a) next[who[a]] = *chosen[a];
         }
       } while (std::next_permutation(perm.begin(), perm.end()));
     } else {
