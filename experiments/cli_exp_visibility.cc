@@ -19,14 +19,16 @@ namespace mrsim::experiments {
 namespace {
 
 const char* kUsage =
-    "usage: mrsim exp visibility WORLD [--out DIR] [--cell M] [--threats FILE]\n"
-    "  Sweeps one visibility map per threat (Algorithm 1, (2.14)) and the common map\n"
-    "  (2.15) on the world's arena, in the plane z = 0.025 m, and compares each with\n"
-    "  exact ray casting (FCL line of sight from every cell centre to the threat).\n"
+    "usage: mrsim exp visibility WORLD [--out DIR] [--cell M] [--threats FILE] [--method outline|sweep]\n"
+    "  Computes one visibility map per threat (Sect. 2.4) and the common map (2.15)\n"
+    "  on the world's arena, in the plane z = 0.025 m, and compares each with exact\n"
+    "  ray casting (FCL line of sight from every cell centre to the threat).\n"
     "  Writes DIR/visibility_<threat>.png, DIR/visibility_common.png (black hidden,\n"
     "  white visible) and DIR/agreement.json.\n"
     "  --out      output folder (default out/visibility)\n"
     "  --cell     grid cell size in metres (default 0.01)\n"
+    "  --method   outline: exact shadows of the obstacles cut by the plane (default);\n"
+    "             sweep: Algorithm 1 on the sampled distance grid, edges refined\n"
     "  --threats  JSON file {\"threats\": [{\"name\", \"type\", \"position\": [x, y], \"alive\"}]}\n"
     "             (default: the world's threats)\n"
     "  (docs/visibility.md)\n";
@@ -60,6 +62,14 @@ int RunExpVisibilityCommand(const Args& args) {
       out = value();
     } else if (a == "--threats") {
       threats_file = value();
+    } else if (a == "--method") {
+      const std::string v = value();
+      if (v == "outline")
+        grid.method = VisibilityMethod::kOutline;
+      else if (v == "sweep")
+        grid.method = VisibilityMethod::kSweep;
+      else
+        throw InputError("--method: expected outline or sweep, got \"" + v + "\"");
     } else if (a == "--cell") {
       const std::string v = value();
       const auto h = sim::ParseFinite(v);
@@ -95,7 +105,7 @@ int RunExpVisibilityCommand(const Args& args) {
   for (size_t j = 0; j < threats.size(); ++j) {
     const Eigen::Vector2d p = threats[j].def.position_m.head<2>();
     const auto t0 = std::chrono::steady_clock::now();
-    planners::ComputeVisibility(vis.sdf, p, &scratch);
+    ComputeThreatMap(vis, p, &scratch);
     const auto t1 = std::chrono::steady_clock::now();
     const auto exact = sim::ExactVisibility(geometry, vis.sdf, p, grid.z_m);
     const auto t2 = std::chrono::steady_clock::now();
@@ -111,7 +121,7 @@ int RunExpVisibilityCommand(const Args& args) {
     e["position"] = {p.x(), p.y()};
     e["alive"] = threats[j].alive;
     e["visible_fraction"] = static_cast<double>(visible) / static_cast<double>(a.cells);
-    e["sweep_ms"] = Ms(t1 - t0);
+    e["map_ms"] = Ms(t1 - t0);
     e["exact_ms"] = Ms(t2 - t1);
     per_threat.push_back(e);
   }
@@ -122,7 +132,10 @@ int RunExpVisibilityCommand(const Args& args) {
   const auto pngs = WriteVisibilityPngs(*model, threats, vis, out);
   nlohmann::json summary = {
       {"world", world_file},
+      {"method", VisibilityMethodName(grid.method)},
       {"cell_m", grid.cell_m},
+      {"outline_segments", vis.outline.segments.size()},
+      {"outline_discs", vis.outline.discs.size()},
       {"plane_z_m", grid.z_m},
       {"nx", layout.nx},
       {"ny", layout.ny},
@@ -134,9 +147,10 @@ int RunExpVisibilityCommand(const Args& args) {
       {"pngs", pngs},
   };
   sim::WriteFileAtomic(out + "/agreement.json", summary.dump(2) + "\n");
-  std::printf("%s: %d x %d cells of %.4g m, %zu threats: sweep agrees with FCL on %.3f %% of cells "
+  std::printf("%s: %d x %d cells of %.4g m, %zu threats: the %s maps agree with FCL on %.3f %% of cells "
               "(%ld disagree, %ld off shadow boundaries); common map %.3f %%\n",
-              world_file.c_str(), layout.nx, layout.ny, grid.cell_m, threats.size(), 100 * total.fraction(),
+              world_file.c_str(), layout.nx, layout.ny, grid.cell_m, threats.size(),
+              VisibilityMethodName(grid.method), 100 * total.fraction(),
               total.disagree, total.off_boundary, 100 * common.fraction());
   return 0;
 }

@@ -54,6 +54,17 @@ std::vector<VisibilityThreat> LoadVisibilityThreats(const std::string& path) {
   return out;
 }
 
+const char* VisibilityMethodName(VisibilityMethod method) {
+  return method == VisibilityMethod::kOutline ? "outline" : "sweep";
+}
+
+void ComputeThreatMap(const ThreatVisibility& vis, const Eigen::Vector2d& vantage_m, planners::VisibilityMap* out) {
+  if (vis.method == VisibilityMethod::kOutline)
+    planners::ComputeOutlineVisibility(vis.outline, planners::LayoutOf(vis.sdf), vantage_m, out);
+  else
+    planners::ComputeVisibility(vis.sdf, vantage_m, out);
+}
+
 ThreatVisibility ComputeThreatVisibility(const sim::Geometry& geometry, const sim::WorldDef& world,
                                          const std::vector<VisibilityThreat>& threats,
                                          const VisibilityGridOptions& options) {
@@ -66,10 +77,10 @@ ThreatVisibility ComputeThreatVisibility(const sim::Geometry& geometry, const si
                        ") is outside the arena");
   }
   ThreatVisibility out{geometry.SampleSdf2d(world.arena_min_m, world.arena_max_m, options.cell_m, options.z_m, 0.06),
-                       {}, {}, {}};
+                       geometry.Outline(options.z_m), options.method, {}, {}, {}};
   out.maps.resize(threats.size());
   for (size_t j = 0; j < threats.size(); ++j) {
-    planners::ComputeVisibility(out.sdf, threats[j].def.position_m.head<2>(), &out.maps[j]);
+    ComputeThreatMap(out, threats[j].def.position_m.head<2>(), &out.maps[j]);
     out.alive.push_back(threats[j].alive ? 1 : 0);
   }
   planners::CommonVisibility(out.maps, out.alive, &out.common);

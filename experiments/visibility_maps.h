@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "planners/clearance.h"
+#include "planners/outline_visibility.h"
 #include "planners/visibility.h"
 #include "sim/geometry.h"
 #include "sim/model.h"
@@ -23,15 +24,31 @@ struct VisibilityThreat {
   bool alive = true;
 };
 
-/// Where the planar maps are computed.
+/// How a map is computed (docs/visibility.md).
+enum class VisibilityMethod {
+  /// Exact shadows of the obstacles' cross-section in the plane
+  /// (Geometry::Outline, planners/outline_visibility.h).
+  kOutline,
+  /// The thesis's sweep on the sampled signed-distance grid, with mrsim's
+  /// edge refinement (planners/visibility.h).
+  kSweep,
+};
+
+/// "outline" or "sweep".
+const char* VisibilityMethodName(VisibilityMethod method);
+
+/// Where and how the planar maps are computed.
 struct VisibilityGridOptions {
   double cell_m = 0.01;  ///< Grid cell size h (200 x 200 on the 2 m lab arena).
   double z_m = 0.025;    ///< Height of the plane [m]: mid-height of an e-puck.
+  VisibilityMethod method = VisibilityMethod::kOutline;
 };
 
 /// Maps of every threat over the world's arena, all on the layout of `sdf`.
 struct ThreatVisibility {
-  planners::SdfGrid sdf;
+  planners::SdfGrid sdf;            ///< The arena sampled in the plane (the sweep's input; the maps' layout).
+  planners::PlanarOutline outline;  ///< The obstacles cut by the plane (the outline method's input).
+  VisibilityMethod method = VisibilityMethod::kOutline;
   std::vector<planners::VisibilityMap> maps;  ///< One per threat, in order.
   std::vector<std::uint8_t> alive;            ///< S_j per threat.
   std::vector<std::uint8_t> common;           ///< (2.15): 1 seen by a live threat, 0 hidden.
@@ -45,9 +62,13 @@ std::vector<VisibilityThreat> WorldThreats(const sim::WorldDef& world);
 /// naming the file and the field.
 std::vector<VisibilityThreat> LoadVisibilityThreats(const std::string& path);
 
-/// Samples the arena's signed distance in the plane z_m (FCL, `geometry`) and
-/// sweeps one map per threat plus the common map. Throws InputError if there
-/// are no threats or a threat lies outside the arena.
+/// One threat's map from `vantage_m` on vis's layout by vis.method, into `out`.
+void ComputeThreatMap(const ThreatVisibility& vis, const Eigen::Vector2d& vantage_m, planners::VisibilityMap* out);
+
+/// Samples the arena's signed distance in the plane z_m (FCL, `geometry`),
+/// cuts the obstacles by it, and computes one map per threat by
+/// options.method plus the common map. Throws InputError if there are no
+/// threats or a threat lies outside the arena.
 ThreatVisibility ComputeThreatVisibility(const sim::Geometry& geometry, const sim::WorldDef& world,
                                          const std::vector<VisibilityThreat>& threats,
                                          const VisibilityGridOptions& options = {});

@@ -11,6 +11,7 @@ add_library(mrsim_planners STATIC
   tracking.cc
   cbba.cc
   visibility.cc
+  outline_visibility.cc
   epo.cc
   parallel.cc
   team/policy.cc

@@ -315,12 +315,18 @@ std::string CbbaJson(const std::string& text, const std::string& source) {
   return experiments::SolveCbbaInstance(in).dump();
 }
 
-// The visibility maps (2.12)–(2.15) of the model's threats, all alive:
+// The visibility maps (2.12)–(2.15) of the model's threats, all alive, by
+// `method` ("outline" or "sweep", experiments/visibility_maps.h):
 // {"common": (ny, nx) uint8, "maps": (T, ny, nx) uint8, "origin", "cell_m"}.
-py::dict VisibilityMaps(const ModelPtr& model, double cell_m) {
+py::dict VisibilityMaps(const ModelPtr& model, double cell_m, const std::string& method) {
   if (!(cell_m > 0) || !std::isfinite(cell_m)) throw experiments::InputError("visibility_maps: cell_m must be > 0");
   experiments::VisibilityGridOptions go;
   go.cell_m = cell_m;
+  if (method == "sweep")
+    go.method = experiments::VisibilityMethod::kSweep;
+  else if (method != "outline")
+    throw experiments::InputError("visibility_maps: method must be \"outline\" or \"sweep\", got \"" +
+                                  method.substr(0, 40) + "\"");
   const sim::Geometry geometry(*model);
   const experiments::ThreatVisibility v =
       experiments::ComputeThreatVisibility(geometry, model->def(), experiments::WorldThreats(model->def()), go);
@@ -569,8 +575,11 @@ PYBIND11_MODULE(_mrsim, m) {
   m.def("plan_json", &PlanJson, py::arg("text"), py::arg("source"), py::arg("seed"));
   m.def("cbba_json", &CbbaJson, py::arg("text"), py::arg("source"));
   m.def(
-      "visibility_maps", [](const std::shared_ptr<sim::Model>& model, double cell) { return VisibilityMaps(model, cell); },
-      py::arg("model"), py::arg("cell_m") = 0.01);
+      "visibility_maps",
+      [](const std::shared_ptr<sim::Model>& model, double cell, const std::string& method) {
+        return VisibilityMaps(model, cell, method);
+      },
+      py::arg("model"), py::arg("cell_m") = 0.01, py::arg("method") = "outline");
 
   py::class_<PyRenderer>(m, "Renderer", "Offscreen frames of a model's worlds (OSMesa).")
       .def(py::init([](const std::shared_ptr<sim::Model>& model, const std::string& view, int msaa) {

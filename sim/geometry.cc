@@ -605,4 +605,96 @@ planners::SdfGrid Geometry::SampleSdf2d(const Eigen::Vector2d& lo, const Eigen::
       safe_distance_m);
 }
 
+namespace {
+
+// The segment where triangle (p0, p1, p2) crosses the plane z = z_m, if it
+// does: a vertex with z >= z_m counts as above, so a triangle touching the
+// plane at a vertex or lying in it gives nothing twice.
+void SliceTriangle(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, double z_m,
+                   std::vector<planners::PlanarOutline::Segment>* out) {
+  const Eigen::Vector3d* p[3] = {&p0, &p1, &p2};
+  const bool above[3] = {p0.z() >= z_m, p1.z() >= z_m, p2.z() >= z_m};
+  const int n_above = above[0] + above[1] + above[2];
+  if (n_above == 0 || n_above == 3) return;
+  // The lone vertex k is on one side, the other two on the other.
+  const int k = above[0] != above[1] ? (above[0] != above[2] ? 0 : 1) : 2;
+  auto cut = [&](int i) -> Eigen::Vector2d {
+    const Eigen::Vector3d& a = *p[k];
+    const Eigen::Vector3d& b = *p[i];
+    const double t = (z_m - a.z()) / (b.z() - a.z());
+    return (a + t * (b - a)).head<2>();
+  };
+  out->push_back({cut((k + 1) % 3), cut((k + 2) % 3)});
+}
+
+}  // namespace
+
+planners::PlanarOutline Geometry::Outline(double z_m) const {
+  if (!std::isfinite(z_m)) throw SimError("Geometry::Outline: z_m is not finite");
+  planners::PlanarOutline out;
+  for (const Obstacle& ob : impl_->obstacles) {
+    if (z_m < ob.tight.min_.z() || z_m > ob.tight.max_.z()) continue;
+    const ObstacleDef& o = ob.def;
+    const Eigen::Isometry3d& X = o.X_WS;
+    switch (o.shape) {
+      case ShapeKind::kBox: {
+        const Eigen::Vector3d e = 0.5 * o.box_size_m;
+        Eigen::Vector3d c[8];
+        for (int n = 0; n < 8; ++n)
+          c[n] = X * Eigen::Vector3d((n & 1) ? e.x() : -e.x(), (n & 2) ? e.y() : -e.y(), (n & 4) ? e.z() : -e.z());
+        // Each face (corners with one coordinate bit fixed) as two triangles.
+        static constexpr int kFaces[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1},
+                                             {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
+        for (const auto& f : kFaces) {
+          SliceTriangle(c[f[0]], c[f[1]], c[f[2]], z_m, &out.segments);
+          SliceTriangle(c[f[0]], c[f[2]], c[f[3]], z_m, &out.segments);
+        }
+        break;
+      }
+      case ShapeKind::kSphere: {
+        const Eigen::Vector3d c = X.translation();
+        const double dz = z_m - c.z(), r2 = o.radius_m * o.radius_m - dz * dz;
+        if (r2 > 0) out.discs.push_back({c.head<2>(), std::sqrt(r2)});
+        break;
+      }
+      case ShapeKind::kCylinder: {
+        const Eigen::Vector3d axis = X.linear().col(2);
+        const Eigen::Vector3d c = X.translation();
+        if (std::abs(axis.z()) >= 1 - 1e-12) {  // upright: a disc over its height
+          if (std::abs(z_m - c.z()) <= 0.5 * o.length_m) out.discs.push_back({c.head<2>(), o.radius_m});
+          break;
+        }
+        // Tilted: a prism of n sides with vertices on the surface; a side's
+        // sagitta r (1 - cos(pi / n)) is at most 1e-5 m.
+        const double r = o.radius_m;
+        const int n = std::clamp(
+            static_cast<int>(std::ceil(M_PI / std::acos(std::max(-1.0, 1 - std::min(1e-5 / r, 2.0))))), 16, 4096);
+        std::vector<Eigen::Vector3d> bottom(n), top(n);
+        for (int k = 0; k < n; ++k) {
+          const double a = 2 * M_PI * k / n;
+          bottom[k] = X * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), -0.5 * o.length_m);
+          top[k] = X * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.5 * o.length_m);
+        }
+        const Eigen::Vector3d cb = X * Eigen::Vector3d(0, 0, -0.5 * o.length_m);
+        const Eigen::Vector3d ct = X * Eigen::Vector3d(0, 0, 0.5 * o.length_m);
+        for (int k = 0; k < n; ++k) {
+          const int k1 = (k + 1) % n;
+          SliceTriangle(bottom[k], bottom[k1], top[k1], z_m, &out.segments);
+          SliceTriangle(bottom[k], top[k1], top[k], z_m, &out.segments);
+          SliceTriangle(cb, bottom[k1], bottom[k], z_m, &out.segments);
+          SliceTriangle(ct, top[k], top[k1], z_m, &out.segments);
+        }
+        break;
+      }
+      case ShapeKind::kMesh: {
+        const TriangleMesh& m = *ob.mesh;
+        for (const auto& t : m.triangles)
+          SliceTriangle(X * m.vertices[t[0]], X * m.vertices[t[1]], X * m.vertices[t[2]], z_m, &out.segments);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace mrsim::sim

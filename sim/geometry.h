@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "planners/clearance.h"
+#include "planners/outline_visibility.h"
 #include "sim/error.h"
 #include "sim/world_def.h"
 
@@ -99,6 +100,15 @@ class Geometry {
   /// cell_m into the planners' grid (safe distance `safe_distance_m`).
   planners::SdfGrid SampleSdf2d(const Eigen::Vector2d& lo_m, const Eigen::Vector2d& hi_m, double cell_m,
                                 double z_m, double safe_distance_m) const;
+
+  /// The obstacles' cross-section in the plane z = z_m, for exact planar
+  /// visibility (planners/outline_visibility.h): every box face and mesh
+  /// triangle the plane cuts gives a segment (a vertex on the plane counts as
+  /// above it), a sphere or a cylinder whose axis is vertical gives a disc,
+  /// and a tilted cylinder is cut as a prism whose sides deviate from the
+  /// round surface by at most 1e-5 m. Obstacles the plane misses give
+  /// nothing. Throws SimError if z_m is not finite.
+  planners::PlanarOutline Outline(double z_m) const;
 
  private:
   struct Impl;

@@ -92,6 +92,7 @@ add_dependencies(film_test mrsim)  # it runs the CLI and decodes the videos with
 # Visibility maps: the sweep against closed forms and against FCL ray casting.
 mrsim_add_test(visibility_test
   planners/visibility_test.cc
+  planners/outline_visibility_test.cc
   sim/visibility_agreement_test.cc
   experiments/cli_exp_visibility_test.cc
 )

@@ -1,6 +1,10 @@
-// Visibility-map benchmarks. Goals: one 200 x 200 map <= 1 ms;
-// the sweep >= 50x faster than brute-force FCL ray casting of the same map
-// (counter speedup on VisibilityBruteForce); the common map over 20 threats.
+// Visibility-map benchmarks. Goals: one 200 x 200 map <= 0.3 ms and >= 50x
+// faster than brute-force FCL ray casting of the same map at the agreement
+// criterion of docs/visibility.md (counters speedup, speedup_outline and
+// agreement_outline on VisibilityBruteForce); the common map over 20 threats.
+// Two methods: the sampled sweep with its edge refinement
+// (planners/visibility.h) and the exact outline shadows
+// (planners/outline_visibility.h).
 // All on the urban13 arena (2 m x 2 m): cell 0.01 m -> 200 x 200,
 // 0.005 m -> 400 x 400, in the plane z = 0.025 m.
 #include <benchmark/benchmark.h>
@@ -10,6 +14,7 @@
 #include <vector>
 
 #include "planners/rng.h"
+#include "planners/outline_visibility.h"
 #include "planners/visibility.h"
 #include "sim/geometry.h"
 #include "sim/visibility_reference.h"
@@ -60,6 +65,31 @@ BENCHMARK(BM_VisibilitySweep)
     ->Args({400, 0})
     ->Unit(benchmark::kMicrosecond);
 
+// One map from the obstacles' outline in the plane (exact shadows); the
+// outline is cut once per world (ObstacleOutline below).
+void BM_VisibilityOutline(benchmark::State& state) {
+  const planners::SdfGrid sdf = World().Grid(static_cast<int>(state.range(0)));
+  const planners::PlanarOutline outline = World().geometry.Outline(kPlaneZ);
+  planners::VisibilityMap m;
+  planners::ComputeOutlineVisibility(outline, planners::LayoutOf(sdf), kVantage, &m);
+  for (auto _ : state) {
+    planners::ComputeOutlineVisibility(outline, planners::LayoutOf(sdf), kVantage, &m);
+    benchmark::DoNotOptimize(m.visible.data());
+  }
+  state.counters["cells"] = static_cast<double>(m.nx) * m.ny;
+  state.counters["segments"] = static_cast<double>(outline.segments.size());
+}
+BENCHMARK(BM_VisibilityOutline)->Name("VisibilityOutline")->ArgName("n")->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+
+// Cutting urban13's obstacles by the plane (once per world and plane).
+void BM_ObstacleOutline(benchmark::State& state) {
+  for (auto _ : state) {
+    const planners::PlanarOutline outline = World().geometry.Outline(kPlaneZ);
+    benchmark::DoNotOptimize(outline.segments.data());
+  }
+}
+BENCHMARK(BM_ObstacleOutline)->Name("ObstacleOutline")->Unit(benchmark::kMicrosecond);
+
 // The same map by FCL line of sight from every cell centre; `speedup` is
 // this map's time over the median of 21 sweeps of the same grid.
 void BM_VisibilityBruteForce(benchmark::State& state) {
@@ -72,22 +102,37 @@ void BM_VisibilityBruteForce(benchmark::State& state) {
     sweep_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   std::nth_element(sweep_s.begin(), sweep_s.begin() + 10, sweep_s.end());
+  const planners::PlanarOutline outline = World().geometry.Outline(kPlaneZ);
+  planners::VisibilityMap mo;
+  std::vector<double> outline_s;
+  for (int k = 0; k < 21; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    planners::ComputeOutlineVisibility(outline, planners::LayoutOf(sdf), kVantage, &mo);
+    outline_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(outline_s.begin(), outline_s.begin() + 10, outline_s.end());
   double total_s = 0;
-  sim::VisibilityAgreement agreement;
+  sim::VisibilityAgreement agreement, agreement_outline;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto exact = sim::ExactVisibility(World().geometry, sdf, kVantage, kPlaneZ);
     total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     agreement = sim::CompareVisibility(exact, m.visible, m.nx, m.ny);
+    agreement_outline = sim::CompareVisibility(exact, mo.visible, mo.nx, mo.ny);
   }
   state.counters["speedup"] = total_s / static_cast<double>(state.iterations()) / sweep_s[10];
   state.counters["agreement"] = agreement.fraction();
+  state.counters["speedup_outline"] = total_s / static_cast<double>(state.iterations()) / outline_s[10];
+  state.counters["agreement_outline"] = agreement_outline.fraction();
 }
 BENCHMARK(BM_VisibilityBruteForce)->Name("VisibilityBruteForce")->Arg(200)->Arg(400)->Unit(benchmark::kMillisecond);
 
-// 20 threats at random street positions: 20 sweeps + the common map (2.15).
+// 20 threats at random street positions: 20 maps + the common map (2.15).
+// CommonVisibility20: sweeps; CommonVisibilityOutline20: outline maps.
+template <bool kOutline>
 void BM_CommonVisibility20(benchmark::State& state) {
   const planners::SdfGrid sdf = World().Grid(static_cast<int>(state.range(0)));
+  const planners::PlanarOutline outline = World().geometry.Outline(kPlaneZ);
   planners::Rng rng(7);
   std::vector<Eigen::Vector2d> threats;
   while (threats.size() < 20) {
@@ -98,11 +143,21 @@ void BM_CommonVisibility20(benchmark::State& state) {
   const std::vector<std::uint8_t> alive(threats.size(), 1);
   std::vector<std::uint8_t> common;
   for (auto _ : state) {
-    for (size_t j = 0; j < threats.size(); ++j) planners::ComputeVisibility(sdf, threats[j], &maps[j]);
+    for (size_t j = 0; j < threats.size(); ++j) {
+      if constexpr (kOutline)
+        planners::ComputeOutlineVisibility(outline, planners::LayoutOf(sdf), threats[j], &maps[j]);
+      else
+        planners::ComputeVisibility(sdf, threats[j], &maps[j]);
+    }
     planners::CommonVisibility(maps, alive, &common);
     benchmark::DoNotOptimize(common.data());
   }
 }
-BENCHMARK(BM_CommonVisibility20)->Name("CommonVisibility20")->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CommonVisibility20<false>)->Name("CommonVisibility20")->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CommonVisibility20<true>)
+    ->Name("CommonVisibilityOutline20")
+    ->Arg(200)
+    ->Arg(400)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -42,8 +42,10 @@ def cbba(instance):
     return json.loads(_mrsim.cbba_json(text, source))
 
 
-def visibility_maps(model, cell_m=0.01):
+def visibility_maps(model, cell_m=0.01, method="outline"):
     """The visibility maps (2.12)-(2.15) of a model's threats, all alive:
     ``{"common": (ny, nx) uint8, "maps": (T, ny, nx) uint8, "origin": [x, y],
-    "cell_m": h}`` with 1 = seen, rows along y."""
-    return _mrsim.visibility_maps(model, cell_m)
+    "cell_m": h}`` with 1 = seen, rows along y. ``method``: "outline" (exact
+    shadows of the obstacles cut by the plane) or "sweep" (Algorithm 1 on
+    the sampled distance grid), as ``mrsim exp visibility --method``."""
+    return _mrsim.visibility_maps(model, cell_m, method)

@@ -42,6 +42,8 @@ TEST(CliExpVisibility, WritesPngsAndAgreementForTheWorldsThreats) {
     EXPECT_LT(t["visible_fraction"].get<double>(), 0.95);
   }
   EXPECT_GE(j["common"]["agreement"].get<double>(), 0.99);
+  EXPECT_EQ(j["method"], "outline");
+  EXPECT_GT(j["outline_segments"].get<long>(), 12 * 4);  // twelve buildings, at least four walls each
   ASSERT_EQ(j["pngs"].size(), 4u);
   for (const char* name : {"visibility_threat1.png", "visibility_threat2.png", "visibility_threat3.png",
                            "visibility_common.png"})
@@ -65,6 +67,30 @@ TEST(CliExpVisibility, ThreatsFileGivesVantagePointsAndAliveFlags) {
   EXPECT_NEAR(j["common_hidden_fraction"].get<double>(), 1 - j["threats"][0]["visible_fraction"].get<double>(), 1e-12);
   EXPECT_TRUE(IsPng((dir / "visibility_a.png").string()));
   EXPECT_TRUE(IsPng((dir / "visibility_b.png").string()));
+  fs::remove_all(dir);
+}
+
+TEST(CliExpVisibility, BothMethodsAgreeWithFcl) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("mrsim_vis_methods_" + std::to_string(getpid()));
+  nlohmann::json j[2];
+  const char* methods[2] = {"outline", "sweep"};
+  for (int k = 0; k < 2; ++k) {
+    const auto r = Mrsim("exp visibility " MRSIM_SOURCE_DIR "/worlds/urban13.world --threats " MRSIM_SOURCE_DIR
+                         "/experiments/problems/urban13_threats.json --cell 0.02 --method " +
+                         std::string(methods[k]) + " --out " + (dir / methods[k]).string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find(std::string("the ") + methods[k] + " maps agree"), std::string::npos) << r.out;
+    j[k] = nlohmann::json::parse(std::ifstream(dir / methods[k] / "agreement.json"));
+    EXPECT_EQ(j[k]["method"], methods[k]);
+    EXPECT_GE(j[k]["total"]["agreement"].get<double>(), 0.99) << methods[k];
+  }
+  EXPECT_EQ(j[0]["total"]["off_boundary_disagree"], 0);
+  // The outline is exact up to FCL's line-of-sight capsule: it disagrees less.
+  EXPECT_LT(j[0]["total"]["disagree"].get<long>(), j[1]["total"]["disagree"].get<long>());
+  const auto bad = Mrsim("exp visibility " MRSIM_SOURCE_DIR "/worlds/urban13.world --method exact --out " +
+                         (dir / "bad").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--method: expected outline or sweep"), std::string::npos) << bad.err;
   fs::remove_all(dir);
 }
 

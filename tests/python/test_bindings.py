@@ -107,6 +107,12 @@ def test_visibility_maps_see_the_threats_own_cell():
         assert v["maps"][j, k, i] == 1
     # (2.15): the common map is the union of the live threats' maps.
     np.testing.assert_array_equal(v["common"], v["maps"].max(axis=0))
+    # The sweep differs from the exact outline only along shadow edges.
+    s = mrsim.visibility_maps(model, cell_m=0.02, method="sweep")
+    assert s["maps"].shape == v["maps"].shape
+    assert 0 < (s["maps"] != v["maps"]).mean() < 0.01
+    with pytest.raises(mrsim.InputError, match="outline"):
+        mrsim.visibility_maps(model, cell_m=0.02, method="exact")
 
 
 def test_plan_matches_the_cli(mrsim_binary, tmp_path):

@@ -99,9 +99,99 @@ TEST_P(GeometryVsAnalytic, LineOfSightMatchesOnRandomSegments) {
   EXPECT_GT(visible, 50);
 }
 
+// Whether p is inside the outline: an odd number of segments crossed by the
+// ray from p along +x (closed cuts of solids), or inside a disc.
+bool InsideOutline(const planners::PlanarOutline& o, const Eigen::Vector2d& p) {
+  int crossings = 0;
+  for (const auto& s : o.segments) {
+    if ((s.a.y() > p.y()) == (s.b.y() > p.y())) continue;
+    const double x = s.a.x() + (p.y() - s.a.y()) / (s.b.y() - s.a.y()) * (s.b.x() - s.a.x());
+    crossings += x > p.x();
+  }
+  if (crossings % 2 == 1) return true;
+  for (const auto& d : o.discs)
+    if ((p - d.center).norm() < d.radius_m) return true;
+  return false;
+}
+
+TEST_P(GeometryVsAnalytic, OutlineIsTheCrossSectionOnRandomPoses) {
+  // Every cut point lies on the surface, and a point of the plane is inside
+  // the outline iff the analytic signed distance is negative (points within
+  // 1e-4 m of the surface not judged; a tilted cylinder's prism deviates
+  // from it by up to 1e-5 m).
+  Rng rng = Rng::Derive(13, {static_cast<std::uint64_t>(GetParam())});
+  int inside = 0, cut = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Case c = RandomShape(rng, GetParam());
+    WorldDef w;
+    w.obstacles = {c.def};
+    const Geometry g(w);
+    const double z = c.def.X_WS.translation().z() + rng.Uniform(-0.3, 0.3);
+    const planners::PlanarOutline o = g.Outline(z);
+    const double surface_tol = GetParam() == ShapeKind::kCylinder ? 2e-5 : 1e-9;
+    for (const auto& s : o.segments) {
+      EXPECT_NEAR(c.Sdf(Eigen::Vector3d(s.a.x(), s.a.y(), z)), 0, surface_tol);
+      EXPECT_NEAR(c.Sdf(Eigen::Vector3d(s.b.x(), s.b.y(), z)), 0, surface_tol);
+    }
+    cut += !o.segments.empty() || !o.discs.empty();
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::Vector2d p = c.def.X_WS.translation().head<2>() + Eigen::Vector2d(rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+      const double sdf = c.Sdf(Eigen::Vector3d(p.x(), p.y(), z));
+      if (std::abs(sdf) < 1e-4) continue;
+      inside += sdf < 0;
+      EXPECT_EQ(InsideOutline(o, p), sdf < 0) << ShapeKindName(GetParam()) << " trial " << trial << " sdf " << sdf;
+    }
+  }
+  EXPECT_GT(cut, 10);
+  EXPECT_GT(inside, 100);
+}
+
 INSTANTIATE_TEST_SUITE_P(Shapes, GeometryVsAnalytic,
                          ::testing::Values(ShapeKind::kBox, ShapeKind::kCylinder, ShapeKind::kSphere),
                          [](const auto& info) { return std::string(ShapeKindName(info.param)); });
+
+TEST(Geometry, OutlineOfUprightCylindersSpheresAndMeshes) {
+  WorldDef w;
+  ObstacleDef cyl;
+  cyl.name = "cyl";
+  cyl.shape = ShapeKind::kCylinder;
+  cyl.radius_m = 0.2;
+  cyl.length_m = 0.4;
+  cyl.X_WS.translation() = Eigen::Vector3d(1, 2, 0.2);
+  ObstacleDef ball;
+  ball.name = "ball";
+  ball.shape = ShapeKind::kSphere;
+  ball.radius_m = 0.5;
+  ball.X_WS.translation() = Eigen::Vector3d(-1, 0, 0.3);
+  ObstacleDef high = cyl;  // the plane passes below it
+  high.X_WS.translation() = Eigen::Vector3d(3, 3, 1.0);
+  ObstacleDef tower;
+  tower.name = "tower";
+  tower.shape = ShapeKind::kMesh;
+  tower.mesh_path = std::string(MRSIM_SOURCE_DIR) + "/models/meshes/building_tower.obj";
+  tower.mesh_scale = Eigen::Vector3d(0.3, 0.4, 0.5);
+  tower.X_WS.translation() = Eigen::Vector3d(0, -2, 0);
+  w.obstacles = {cyl, ball, high, tower};
+  const Geometry g(w);
+  const planners::PlanarOutline o = g.Outline(0.1);
+  ASSERT_EQ(o.discs.size(), 2u);
+  EXPECT_EQ(o.discs[0].center, Eigen::Vector2d(1, 2));
+  EXPECT_DOUBLE_EQ(o.discs[0].radius_m, 0.2);
+  EXPECT_EQ(o.discs[1].center, Eigen::Vector2d(-1, 0));
+  EXPECT_NEAR(o.discs[1].radius_m, std::sqrt(0.25 - 0.04), 1e-12);  // the sphere cut 0.2 m below its centre
+  // The tower's cut is closed: every end point is shared by an even number of segments.
+  ASSERT_GE(o.segments.size(), 4u);
+  for (const auto& s : o.segments) {
+    int shared = 0;
+    for (const auto& t : o.segments) shared += (t.a - s.a).norm() < 1e-12 || (t.b - s.a).norm() < 1e-12;
+    EXPECT_EQ(shared % 2, 0) << s.a.transpose();
+    // On the surface (FCL's distance probe is a 1e-6 m sphere).
+    EXPECT_LE(std::abs(g.SignedDistance(Eigen::Vector3d(s.a.x(), s.a.y(), 0.1))), 2e-6);
+  }
+  EXPECT_TRUE(g.Outline(5.0).segments.empty());
+  EXPECT_TRUE(g.Outline(5.0).discs.empty());
+  EXPECT_THROW(g.Outline(std::nan("")), SimError);
+}
 
 TEST(Geometry, LineOfSightIgnoresNamedBodies) {
   WorldDef w;

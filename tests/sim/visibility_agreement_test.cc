@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "planners/outline_visibility.h"
 #include "planners/visibility.h"
 #include "sim/world_file.h"
 
@@ -92,6 +93,74 @@ TEST(VisibilityAgreement, Urban13SweepMatchesFclRayCasting) {
 }
 
 TEST(VisibilityAgreement, UrbanMeshSweepMatchesFclRayCasting) { Check("urban_mesh.world", "", "urban_mesh", kCriterion); }
+
+// The outline method (planners/outline_visibility.h, the obstacles cut by the
+// plane by Geometry::Outline) against FCL ray casting. `los_radius_m` is the
+// reference's capsule radius: FCL calls a ray blocked within it of an
+// obstacle, the outline's shadows have none. `criterion`: assert the
+// agreement criterion (docs/visibility.md) map by map.
+VisibilityAgreement OutlineAgreement(const std::string& world, const std::string& threats_json, double cell_m,
+                                     double los_radius_m, bool criterion) {
+  const WorldDef def = LoadWorldFile(std::string(MRSIM_SOURCE_DIR) + "/worlds/" + world);
+  const auto vantages = Vantages(def, threats_json.empty() ? "" : std::string(MRSIM_SOURCE_DIR) + "/" + threats_json);
+  EXPECT_GE(vantages.size(), 3u);
+  Geometry::Options go;
+  go.los_radius_m = los_radius_m;
+  const Geometry g(def, go);
+  const planners::SdfGrid layout = g.SampleSdf2d(def.arena_min_m, def.arena_max_m, cell_m, kSliceZ, 0.06);
+  const planners::PlanarOutline outline = g.Outline(kSliceZ);
+  VisibilityAgreement total;
+  planners::VisibilityMap m;
+  for (const auto& v : vantages) {
+    planners::ComputeOutlineVisibility(outline, planners::LayoutOf(layout), v, &m);
+    const auto exact = ExactVisibility(g, layout, v, kSliceZ);
+    const VisibilityAgreement a = CompareVisibility(exact, m.visible, m.nx, m.ny);
+    long hidden = 0;
+    for (auto e : exact) hidden += e == 0;
+    EXPECT_GT(hidden, a.cells / 100) << "no real shadow from " << v.transpose();
+    if (criterion) {
+      EXPECT_GE(a.fraction(), 0.99) << world << " vantage " << v.transpose() << " cell " << cell_m;
+      EXPECT_LE(a.max_boundary_distance, 1) << world << " vantage " << v.transpose() << " cell " << cell_m;
+    }
+    total += a;
+  }
+  std::printf("outline %s: h = %.4g m, FCL capsule %.0e m: %ld / %ld cells agree (%.4f %%), %ld disagree (%ld called "
+              "visible), at most %d cell from a shadow boundary\n",
+              world.c_str(), cell_m, los_radius_m, total.agree, total.cells, 100 * total.fraction(), total.disagree,
+              total.false_visible, total.max_boundary_distance);
+  return total;
+}
+
+constexpr double kFclCapsule = 1e-4;  // Geometry::Options::los_radius_m's default
+constexpr double kThinCapsule = 1e-8;
+
+TEST(VisibilityAgreement, OutlineMapsMeetTheCriterionOnUrban13AndUrbanMesh) {
+  for (const auto& [world, threats] : {std::pair<std::string, std::string>{"urban13.world",
+                                                                           "experiments/problems/urban13_threats.json"},
+                                       {"urban_mesh.world", ""}})
+    for (const double h : {kDefaultCell, kDefaultCell / 2}) {
+      const VisibilityAgreement a = OutlineAgreement(world, threats, h, kFclCapsule, true);
+      EXPECT_EQ(a.off_boundary, 0) << world << " cell " << h;
+      // Every disagreement is a ray FCL's capsule blocks and the exact shadows do not.
+      EXPECT_EQ(a.false_visible, a.disagree) << world << " cell " << h;
+    }
+}
+
+TEST(VisibilityAgreement, OutlineMapsAreFclRayCastingWithoutItsCapsule) {
+  // With a 1e-8 m capsule FCL answers the outline's question; the maps then
+  // agree on every cell but exact ties (none on these worlds). engagement.world
+  // has cylinders (discs), meshes and boxes. With the default 1e-4 m capsule
+  // it misses the criterion: FCL then also blocks rays passing within 1e-4 m
+  // of an obstacle, and some cells it hides that way lie 2 cells (h = 0.01 m)
+  // from any cell it sees.
+  for (const auto& [world, threats] : {std::pair<std::string, std::string>{"urban13.world",
+                                                                           "experiments/problems/urban13_threats.json"},
+                                       {"urban_mesh.world", ""},
+                                       {"engagement.world", ""}}) {
+    const VisibilityAgreement thin = OutlineAgreement(world, threats, kDefaultCell, kThinCapsule, true);
+    EXPECT_LE(static_cast<double>(thin.disagree), 1e-5 * static_cast<double>(thin.cells)) << world;
+  }
+}
 
 TEST(VisibilityAgreement, CompareCountsBoundaryAndOffBoundaryCells) {
   // Exact: left half visible. Approx: one error on the edge, one far away.

@@ -1,0 +1,263 @@
+#include "planners/outline_visibility.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "planners/error.h"
+
+namespace mrsim::planners {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Everything below is in coordinates relative to the vantage point v, so a
+// point p is hidden by a shape iff the segment [0, p] touches it. Row j of
+// the grid is the line y = Y_j.
+
+// Every shadow interval is widened by this much [m] on each side. Two
+// segments sharing a vertex each end their shadow on the ray through it; in
+// floating point the two ends can miss each other by rounding and let a cell
+// centre lying exactly on that ray through (a leak into the middle of a
+// shadow). Widening closes such gaps and makes a ray that touches a shape
+// blocked, as FCL line of sight calls it; it is far below any cell size.
+constexpr double kWiden = 1e-9;
+
+// Marks the cells of one row whose centre x' lies in [xlo, xhi] (widened by
+// kWiden): +1 at the first, -1 after the last, in the row's difference array
+// (nx + 1 entries). x0 is the x' of cell 0's centre.
+inline void MarkRow(int* diff, int nx, double x0, double inv_h, double xlo, double xhi) {
+  if (!(xlo <= xhi)) return;
+  const double u0 = std::clamp((xlo - kWiden - x0) * inv_h, -1.0, static_cast<double>(nx));
+  const double u1 = std::clamp((xhi + kWiden - x0) * inv_h, -1.0, static_cast<double>(nx));
+  const int i0 = std::max(0, static_cast<int>(std::ceil(u0)));
+  const int i1 = std::min(nx - 1, static_cast<int>(std::floor(u1)));
+  if (i0 > i1) return;
+  ++diff[i0];
+  --diff[i1 + 1];
+}
+
+// The shadow of segment q(s) = a + s d, s in [0, 1], on the row y' = Y != 0:
+// the points p = q / lambda, lambda in (0, 1], i.e. x' = Y q_x / q_y over the
+// s with 0 < sign(Y) q_y(s) <= |Y|. That set of s is an interval and x'(s) is
+// a Moebius map without a pole on it, so the shadow is the interval between
+// the values at its ends; an end where q_y = 0 is open and x' runs to
+// sign(q_x) infinity there (the segment reaches the line y' = 0 through v).
+inline bool SegmentRow(double ax, double ay, double dx, double dy, double Y, double* xlo, double* xhi) {
+  const double sg = Y > 0 ? 1.0 : -1.0;
+  const double absY = std::abs(Y);
+  const double f0 = sg * ay, f1 = sg * dy;  // sign(Y) q_y(s) = f0 + s f1
+  double lo = 0, hi = 1;
+  bool lo_open = false, hi_open = false;
+  if (f1 == 0) {
+    if (!(f0 > 0 && f0 <= absY)) return false;
+  } else {
+    const double sz = -f0 / f1, sy = (absY - f0) / f1;
+    if (f1 > 0) {  // valid s: (sz, sy]
+      if (sz >= 0) {
+        lo = sz;
+        lo_open = true;
+      }
+      hi = std::min(hi, sy);
+    } else {  // valid s: [sy, sz)
+      lo = std::max(lo, sy);
+      if (sz <= 1) {
+        hi = sz;
+        hi_open = true;
+      }
+    }
+    if (lo > hi || ((lo_open || hi_open) && lo >= hi)) return false;
+  }
+  auto at = [&](double s, bool open) {
+    const double qx = ax + s * dx;
+    if (!open) return Y * qx / (ay + s * dy);
+    if (qx != 0) return qx > 0 ? kInf : -kInf;
+    return Y * dx / dy;  // the segment passes through v: the limit is finite
+  };
+  const double x0 = at(lo, lo_open), x1 = at(hi, hi_open);
+  *xlo = std::min(x0, x1);
+  *xhi = std::max(x0, x1);
+  return true;
+}
+
+// The shadow of segment a + s d on the row through v (Y = 0): the part of
+// the line beyond the point where the segment crosses it.
+inline bool SegmentRowThrough(double ax, double ay, double dx, double dy, double* xlo, double* xhi) {
+  double near_lo, near_hi;  // x' range of the segment's points on the line
+  if (dy != 0) {
+    const double s = -ay / dy;
+    if (s < 0 || s > 1) return false;
+    near_lo = near_hi = ax + s * dx;
+  } else {
+    if (ay != 0) return false;
+    near_lo = std::min(ax, ax + dx);
+    near_hi = std::max(ax, ax + dx);
+  }
+  if (near_lo > 0) {
+    *xlo = near_lo;
+    *xhi = kInf;
+  } else if (near_hi < 0) {
+    *xlo = -kInf;
+    *xhi = near_hi;
+  } else {  // through v: every ray along the line touches it
+    *xlo = -kInf;
+    *xhi = kInf;
+  }
+  return true;
+}
+
+void CheckInput(const PlanarOutline& outline, const MapLayout& layout, const Eigen::Vector2d& v) {
+  if (!v.allFinite()) throw PlannerError("ComputeOutlineVisibility: vantage point is not finite");
+  if (!(layout.cell_m > 0) || !std::isfinite(layout.cell_m) || !layout.origin_m.allFinite())
+    throw PlannerError("ComputeOutlineVisibility: the layout needs a finite origin and a cell size > 0");
+  if (layout.nx <= 0 || layout.ny <= 0)
+    throw PlannerError("ComputeOutlineVisibility: the layout has no cells (" + std::to_string(layout.nx) + " x " +
+                       std::to_string(layout.ny) + ")");
+  for (size_t k = 0; k < outline.segments.size(); ++k)
+    if (!outline.segments[k].a.allFinite() || !outline.segments[k].b.allFinite())
+      throw PlannerError("ComputeOutlineVisibility: segment " + std::to_string(k) + " is not finite");
+  for (size_t k = 0; k < outline.discs.size(); ++k)
+    if (!outline.discs[k].center.allFinite() || !std::isfinite(outline.discs[k].radius_m) ||
+        outline.discs[k].radius_m < 0)
+      throw PlannerError("ComputeOutlineVisibility: disc " + std::to_string(k) +
+                         " needs a finite centre and a finite radius >= 0");
+}
+
+}  // namespace
+
+MapLayout LayoutOf(const SdfGrid& grid) { return {grid.origin(), grid.cell(), grid.nx(), grid.ny()}; }
+
+void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& layout, const Eigen::Vector2d& vantage_m,
+                              VisibilityMap* out) {
+  CheckInput(outline, layout, vantage_m);
+  const int nx = layout.nx, ny = layout.ny;
+  const double h = layout.cell_m, inv_h = 1.0 / h;
+  out->origin_m = layout.origin_m;
+  out->cell_m = h;
+  out->nx = nx;
+  out->ny = ny;
+  out->vantage_m = vantage_m;
+  out->rho_m.clear();
+  out->refined.clear();
+  const size_t stride = static_cast<size_t>(nx) + 1;
+  out->work.assign(stride * static_cast<size_t>(ny), 0);
+  int* const diff = out->work.data();
+  // Cell centres relative to v: x'_i = x0 + i h, y'_j = y0 + j h.
+  const double x0 = layout.origin_m.x() + 0.5 * h - vantage_m.x();
+  const double y0 = layout.origin_m.y() + 0.5 * h - vantage_m.y();
+  auto row_y = [&](int j) { return y0 + j * h; };
+  // Rows j with y'_j >= y (first) and y'_j <= y (last), one row wider than
+  // that so that rounding never drops a row a vertex lies on; the interval
+  // of each row is then decided exactly.
+  auto first_row_at_or_above = [&](double y) {
+    return static_cast<int>(std::clamp(std::ceil((y - y0) * inv_h) - 1, 0.0, static_cast<double>(ny)));
+  };
+  auto last_row_at_or_below = [&](double y) {
+    return static_cast<int>(std::clamp(std::floor((y - y0) * inv_h) + 1, -1.0, static_cast<double>(ny - 1)));
+  };
+  auto mark = [&](int j, double xlo, double xhi) {
+    MarkRow(diff + static_cast<size_t>(j) * stride, nx, x0, inv_h, xlo, xhi);
+  };
+
+  bool all_hidden = false;
+  for (const auto& s : outline.segments) {
+    const double ax = s.a.x() - vantage_m.x(), ay = s.a.y() - vantage_m.y();
+    const double dx = s.b.x() - s.a.x(), dy = s.b.y() - s.a.y();
+    if (dx == 0 && dy == 0) continue;  // a point hides no ray of positive measure
+    const double ymin = std::min(ay, ay + dy), ymax = std::max(ay, ay + dy);
+    double xlo, xhi;
+    if (ymax > 0)  // rows above v
+      for (int j = std::max(first_row_at_or_above(std::max(ymin, 0.0)), 0); j < ny; ++j) {
+        const double Y = row_y(j);
+        if (Y <= 0) continue;
+        if (SegmentRow(ax, ay, dx, dy, Y, &xlo, &xhi)) mark(j, xlo, xhi);
+      }
+    if (ymin < 0)  // rows below v
+      for (int j = std::min(last_row_at_or_below(std::min(ymax, 0.0)), ny - 1); j >= 0; --j) {
+        const double Y = row_y(j);
+        if (Y >= 0) continue;
+        if (SegmentRow(ax, ay, dx, dy, Y, &xlo, &xhi)) mark(j, xlo, xhi);
+      }
+    if (ymin <= 0 && ymax >= 0)  // a row exactly through v
+      for (int j = first_row_at_or_above(0.0), j_end = std::min(j + 2, ny - 1); j <= j_end; ++j)
+        if (row_y(j) == 0 && SegmentRowThrough(ax, ay, dx, dy, &xlo, &xhi)) mark(j, xlo, xhi);
+  }
+
+  for (const auto& disc : outline.discs) {
+    const double r = disc.radius_m;
+    if (r == 0) continue;
+    const Eigen::Vector2d c = disc.center - vantage_m;
+    const double d2 = c.squaredNorm();
+    if (d2 <= r * r) {  // v inside or on the disc: every ray touches it
+      all_hidden = true;
+      break;
+    }
+    const double d = std::sqrt(d2);
+    const double L = std::sqrt(d2 - r * r);  // distance from v to the tangent points
+    // Tangent directions: c / d turned by +-alpha, sin(alpha) = r / d.
+    const double ca = L / d, sa = r / d;
+    const Eigen::Vector2d u = c / d;
+    const Eigen::Vector2d up(ca * u.x() - sa * u.y(), sa * u.x() + ca * u.y());
+    const Eigen::Vector2d um(ca * u.x() + sa * u.y(), -sa * u.x() + ca * u.y());
+    // The shadow is convex: the disc and the wedge between the tangent rays
+    // beyond it. It reaches x' = +-infinity iff +-x lies strictly inside the
+    // wedge, and y' = +-infinity iff a tangent direction points that way.
+    const bool open_right = c.x() > L, open_left = -c.x() > L;
+    const double ylo = (up.y() < 0 || um.y() < 0) ? -kInf : c.y() - r;
+    const double yhi = (up.y() > 0 || um.y() > 0) ? kInf : c.y() + r;
+    const double tol = 1e-9 * d;
+    const int j_end = last_row_at_or_below(yhi);
+    for (int j = first_row_at_or_above(ylo); j <= j_end; ++j) {
+      const double Y = row_y(j);
+      // The row crosses the shadow's boundary on a tangent ray beyond its
+      // tangent point or on the arc facing v. The shadow holds the whole
+      // disc, so its interval runs between the extreme points where the row
+      // meets the tangent rays or the circle (or to infinity where it is
+      // open).
+      double lo = kInf, hi = -kInf;
+      for (const Eigen::Vector2d* t : {&up, &um}) {
+        if (t->y() == 0) continue;
+        const double along = Y / t->y();
+        if (along >= L - tol) {
+          const double x = along * t->x();
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
+      }
+      const double dyc = Y - c.y();
+      if (dyc * dyc <= r * r) {
+        const double w = std::sqrt(r * r - dyc * dyc);
+        lo = std::min(lo, c.x() - w);
+        hi = std::max(hi, c.x() + w);
+      }
+      if (lo > hi) continue;
+      mark(j, open_left ? -kInf : lo, open_right ? kInf : hi);
+    }
+  }
+
+  out->visible.resize(static_cast<size_t>(nx) * ny);
+  if (all_hidden) {
+    std::fill(out->visible.begin(), out->visible.end(), 0);
+    return;
+  }
+  for (int j = 0; j < ny; ++j) {
+    const int* row = diff + static_cast<size_t>(j) * stride;
+    std::uint8_t* vis = out->visible.data() + static_cast<size_t>(j) * nx;
+    int covered = 0;
+    for (int i = 0; i < nx; ++i) {
+      covered += row[i];
+      vis[i] = covered == 0 ? 1 : 0;
+    }
+  }
+}
+
+VisibilityMap ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& layout,
+                                       const Eigen::Vector2d& vantage_m) {
+  VisibilityMap m;
+  ComputeOutlineVisibility(outline, layout, vantage_m, &m);
+  return m;
+}
+
+}  // namespace mrsim::planners

@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// Exact planar visibility maps from the obstacles' outline (mrsim, next to
+/// the thesis's sampled sweep of planners/visibility.h; docs/visibility.md).
+///
+/// The map asks the question of Sect. 2.4 -- is the segment from a cell
+/// centre to the vantage point x_o clear? -- of the obstacles' cross-section
+/// in the map's plane, given as boundary segments (polygon edges, mesh
+/// triangles cut by the plane) and discs (spheres, upright cylinders). The
+/// cells a segment or a disc hides form one convex region (the obstacle's
+/// shadow); each grid row meets it in one interval, found in closed form.
+/// Each row's intervals are merged with a difference array, so one map costs
+/// O(rows x shapes + cells), with no ray marching and no sampling of the
+/// obstacles: the answer is the one exact ray casting gives, up to rays that
+/// graze a corner within rounding.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "planners/visibility.h"
+
+namespace mrsim::planners {
+
+/// The obstacles' cross-section in the map's plane [m].
+struct PlanarOutline {
+  struct Segment {
+    Eigen::Vector2d a, b;
+  };
+  struct Disc {
+    Eigen::Vector2d center;
+    double radius_m = 0;
+  };
+  /// A segment blocks every ray that touches it. A closed outline (every
+  /// solid's boundary) also hides the points inside it, as each ray to an
+  /// inside point crosses the boundary.
+  std::vector<Segment> segments;
+  std::vector<Disc> discs;  ///< Solid discs.
+};
+
+/// The cells of a map: cell (i, j) at index j * nx + i, centre origin +
+/// ((i + 0.5) cell, (j + 0.5) cell), as an SdfGrid's.
+struct MapLayout {
+  Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();
+  double cell_m = 1;
+  int nx = 0, ny = 0;
+};
+
+/// The layout of `grid`.
+MapLayout LayoutOf(const SdfGrid& grid);
+
+/// The visibility of every cell centre of `layout` from `vantage_m` among
+/// `outline` into `out` (its buffers reused): `visible` is 1 iff the segment
+/// from the centre to the vantage point touches no segment and no disc of
+/// the outline. `rho_m` and `refined` are left empty (the outline gives no
+/// level set). A vantage point inside a disc hides every cell. Throws
+/// PlannerError on a non-finite vantage point or outline, a cell size that
+/// is not > 0, an empty layout or a disc radius < 0.
+void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& layout, const Eigen::Vector2d& vantage_m,
+                              VisibilityMap* out);
+
+/// As above, returning the map.
+VisibilityMap ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& layout,
+                                       const Eigen::Vector2d& vantage_m);
+
+}  // namespace mrsim::planners
