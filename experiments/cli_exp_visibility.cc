@@ -107,7 +107,7 @@ int RunExpVisibilityCommand(const Args& args) {
     const auto t0 = std::chrono::steady_clock::now();
     ComputeThreatMap(vis, p, &scratch);
     const auto t1 = std::chrono::steady_clock::now();
-    const auto exact = sim::ExactVisibility(geometry, vis.sdf, p, grid.z_m);
+    const auto exact = sim::ExactVisibility(geometry, vis.layout, p, grid.z_m);
     const auto t2 = std::chrono::steady_clock::now();
     const sim::VisibilityAgreement a = sim::CompareVisibility(exact, vis.maps[j].visible, layout.nx, layout.ny);
     total += a;

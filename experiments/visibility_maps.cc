@@ -60,9 +60,11 @@ const char* VisibilityMethodName(VisibilityMethod method) {
 
 void ComputeThreatMap(const ThreatVisibility& vis, const Eigen::Vector2d& vantage_m, planners::VisibilityMap* out) {
   if (vis.method == VisibilityMethod::kOutline)
-    planners::ComputeOutlineVisibility(vis.outline, planners::LayoutOf(vis.sdf), vantage_m, out);
+    planners::ComputeOutlineVisibility(vis.outline, vis.layout, vantage_m, out);
+  else if (vis.sdf)
+    planners::ComputeVisibility(*vis.sdf, vantage_m, out);
   else
-    planners::ComputeVisibility(vis.sdf, vantage_m, out);
+    throw InputError("visibility maps: the sweep needs the sampled distance grid");
 }
 
 ThreatVisibility ComputeThreatVisibility(const sim::Geometry& geometry, const sim::WorldDef& world,
@@ -76,8 +78,12 @@ ThreatVisibility ComputeThreatVisibility(const sim::Geometry& geometry, const si
                        t.def.name + "\" at (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) +
                        ") is outside the arena");
   }
-  ThreatVisibility out{geometry.SampleSdf2d(world.arena_min_m, world.arena_max_m, options.cell_m, options.z_m, 0.06),
-                       geometry.Outline(options.z_m), options.method, {}, {}, {}};
+  ThreatVisibility out;
+  out.layout = planners::CoveringLayout(world.arena_min_m, world.arena_max_m, options.cell_m);
+  if (options.method == VisibilityMethod::kSweep)
+    out.sdf = geometry.SampleSdf2d(world.arena_min_m, world.arena_max_m, options.cell_m, options.z_m, 0.06);
+  out.outline = geometry.Outline(options.z_m);
+  out.method = options.method;
   out.maps.resize(threats.size());
   for (size_t j = 0; j < threats.size(); ++j) {
     ComputeThreatMap(out, threats[j].def.position_m.head<2>(), &out.maps[j]);
@@ -151,7 +157,7 @@ std::vector<std::string> WriteVisibilityPngs(const sim::Model& model, const std:
     s.grids.push_back(MapGrid(maps.maps[j], maps.maps[j].visible));
     render::Circle ring;
     ring.center_m = threats[j].def.position_m;
-    ring.radius_m = 2.5 * maps.sdf.cell();
+    ring.radius_m = 2.5 * maps.layout.cell_m;
     ring.color = {0.9f, 0.1f, 0.1f, 1};
     ring.width_px = 3;
     s.circles.push_back(ring);

@@ -6,6 +6,7 @@
 /// by `mrsim exp visibility` and reusable by other experiments (surveillance).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,9 +45,12 @@ struct VisibilityGridOptions {
   VisibilityMethod method = VisibilityMethod::kOutline;
 };
 
-/// Maps of every threat over the world's arena, all on the layout of `sdf`.
+/// Maps of every threat over the world's arena, all on `layout`.
 struct ThreatVisibility {
-  planners::SdfGrid sdf;            ///< The arena sampled in the plane (the sweep's input; the maps' layout).
+  planners::MapLayout layout;       ///< The maps' cells: the arena in cells of VisibilityGridOptions::cell_m.
+  /// The arena's signed distance sampled in the plane on `layout` (the
+  /// sweep's input; only for VisibilityMethod::kSweep).
+  std::optional<planners::SdfGrid> sdf;
   planners::PlanarOutline outline;  ///< The obstacles cut by the plane (the outline method's input).
   VisibilityMethod method = VisibilityMethod::kOutline;
   std::vector<planners::VisibilityMap> maps;  ///< One per threat, in order.
@@ -65,9 +69,9 @@ std::vector<VisibilityThreat> LoadVisibilityThreats(const std::string& path);
 /// One threat's map from `vantage_m` on vis's layout by vis.method, into `out`.
 void ComputeThreatMap(const ThreatVisibility& vis, const Eigen::Vector2d& vantage_m, planners::VisibilityMap* out);
 
-/// Samples the arena's signed distance in the plane z_m (FCL, `geometry`),
-/// cuts the obstacles by it, and computes one map per threat by
-/// options.method plus the common map. Throws InputError if there are no
+/// Cuts the obstacles by the plane z_m (and for the sweep samples the
+/// arena's signed distance in it with FCL, `geometry`), then computes one map
+/// per threat by options.method plus the common map. Throws InputError if there are no
 /// threats or a threat lies outside the arena.
 ThreatVisibility ComputeThreatVisibility(const sim::Geometry& geometry, const sim::WorldDef& world,
                                          const std::vector<VisibilityThreat>& threats,

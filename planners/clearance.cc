@@ -80,6 +80,19 @@ double SafeRadiusObstacles::Margin(double x, double y) const {
   return m;
 }
 
+MapLayout CoveringLayout(const Eigen::Vector2d& lo_m, const Eigen::Vector2d& hi_m, double cell_m) {
+  if (!lo_m.allFinite() || !hi_m.allFinite() || !(cell_m > 0) || !std::isfinite(cell_m))
+    throw PlannerError("grid layout: needs finite bounds and a cell size > 0");
+  auto cells = [&](double extent) {
+    const double n = std::ceil(extent / cell_m - 1e-9);
+    if (n > 1e5) throw PlannerError("grid layout: more than 1e5 cells along an axis");
+    return n < 1 ? 1 : static_cast<int>(n);
+  };
+  return {lo_m, cell_m, cells(hi_m.x() - lo_m.x()), cells(hi_m.y() - lo_m.y())};
+}
+
+MapLayout LayoutOf(const SdfGrid& grid) { return {grid.origin(), grid.cell(), grid.nx(), grid.ny()}; }
+
 SdfGrid::SdfGrid(Eigen::Vector2d origin_m, double cell_m, int nx, int ny, std::vector<double> values,
                  double safe_distance_m)
     : origin_(origin_m), h_(cell_m), nx_(nx), ny_(ny), v_(std::move(values)), safe_(safe_distance_m) {

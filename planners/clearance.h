@@ -55,6 +55,20 @@ class SafeRadiusObstacles final : public ClearanceField {
 /// outside the grid read the nearest border value. The penalty uses
 /// d = sdf - 0 with safe distance `safe_distance_m`: max(0, 1/d - 1/R), and
 /// continues linearly below `floor_m` so that deeper points cost more.
+/// The cells of a grid map: cell (i, j) at index j * nx + i, centre
+/// origin + ((i + 0.5) cell, (j + 0.5) cell).
+struct MapLayout {
+  Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();
+  double cell_m = 1;
+  int nx = 0, ny = 0;
+};
+
+/// The cells of size cell_m from lo that cover [lo, hi] (at least one per
+/// axis), as SdfGrid::Sample lays them out. Throws PlannerError on
+/// non-finite bounds, a cell size that is not > 0, or more than 1e5 cells
+/// per axis.
+MapLayout CoveringLayout(const Eigen::Vector2d& lo_m, const Eigen::Vector2d& hi_m, double cell_m);
+
 class SdfGrid final : public ClearanceField {
  public:
   /// nx x ny cells of size cell_m; cell (i, j) has its centre at
@@ -97,11 +111,14 @@ class SdfGrid final : public ClearanceField {
   double inv_h_ = 1.0;
 };
 
+/// The layout of `grid`.
+MapLayout LayoutOf(const SdfGrid& grid);
+
 template <class F>
 SdfGrid SdfGrid::Sample(const F& sdf, Eigen::Vector2d lo, Eigen::Vector2d hi, double cell_m,
                         double safe_distance_m) {
-  const int nx = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / cell_m - 1e-9)));
-  const int ny = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / cell_m - 1e-9)));
+  const MapLayout l = CoveringLayout(lo, hi, cell_m);
+  const int nx = l.nx, ny = l.ny;
   std::vector<double> v(static_cast<size_t>(nx) * ny);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i)

@@ -127,8 +127,6 @@ void CheckInput(const PlanarOutline& outline, const MapLayout& layout, const Eig
 
 }  // namespace
 
-MapLayout LayoutOf(const SdfGrid& grid) { return {grid.origin(), grid.cell(), grid.nx(), grid.ny()}; }
-
 void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& layout, const Eigen::Vector2d& vantage_m,
                               VisibilityMap* out) {
   CheckInput(outline, layout, vantage_m);

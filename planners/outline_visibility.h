@@ -37,17 +37,6 @@ struct PlanarOutline {
   std::vector<Disc> discs;  ///< Solid discs.
 };
 
-/// The cells of a map: cell (i, j) at index j * nx + i, centre origin +
-/// ((i + 0.5) cell, (j + 0.5) cell), as an SdfGrid's.
-struct MapLayout {
-  Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();
-  double cell_m = 1;
-  int nx = 0, ny = 0;
-};
-
-/// The layout of `grid`.
-MapLayout LayoutOf(const SdfGrid& grid);
-
 /// The visibility of every cell centre of `layout` from `vantage_m` among
 /// `outline` into `out` (its buffers reused): `visible` is 1 iff the segment
 /// from the centre to the vantage point touches no segment and no disc of

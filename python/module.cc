@@ -330,7 +330,7 @@ py::dict VisibilityMaps(const ModelPtr& model, double cell_m, const std::string&
   const sim::Geometry geometry(*model);
   const experiments::ThreatVisibility v =
       experiments::ComputeThreatVisibility(geometry, model->def(), experiments::WorldThreats(model->def()), go);
-  const int nx = v.sdf.nx(), ny = v.sdf.ny();
+  const int nx = v.layout.nx, ny = v.layout.ny;
   py::array_t<std::uint8_t> common({ny, nx});
   std::copy(v.common.begin(), v.common.end(), common.mutable_data());
   py::array_t<std::uint8_t> maps({static_cast<int>(v.maps.size()), ny, nx});
@@ -339,8 +339,8 @@ py::dict VisibilityMaps(const ModelPtr& model, double cell_m, const std::string&
   py::dict out;
   out["common"] = common;
   out["maps"] = maps;
-  out["origin"] = std::vector<double>{v.sdf.origin().x(), v.sdf.origin().y()};
-  out["cell_m"] = v.sdf.cell();
+  out["origin"] = std::vector<double>{v.layout.origin_m.x(), v.layout.origin_m.y()};
+  out["cell_m"] = v.layout.cell_m;
   return out;
 }
 

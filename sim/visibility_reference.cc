@@ -6,12 +6,17 @@
 
 namespace mrsim::sim {
 
-std::vector<std::uint8_t> ExactVisibility(const Geometry& geometry, const planners::SdfGrid& layout,
+std::vector<std::uint8_t> ExactVisibility(const Geometry& geometry, const planners::SdfGrid& grid,
+                                          const Eigen::Vector2d& vantage_m, double z_m) {
+  return ExactVisibility(geometry, planners::LayoutOf(grid), vantage_m, z_m);
+}
+
+std::vector<std::uint8_t> ExactVisibility(const Geometry& geometry, const planners::MapLayout& layout,
                                           const Eigen::Vector2d& vantage_m, double z_m) {
   if (!vantage_m.allFinite() || !std::isfinite(z_m)) throw SimError("ExactVisibility: vantage point is not finite");
-  const int nx = layout.nx(), ny = layout.ny();
-  const double h = layout.cell();
-  const Eigen::Vector2d o = layout.origin();
+  const int nx = layout.nx, ny = layout.ny;
+  const double h = layout.cell_m;
+  const Eigen::Vector2d o = layout.origin_m;
   const Eigen::Vector3d p_WV(vantage_m.x(), vantage_m.y(), z_m);
   std::vector<std::uint8_t> visible(static_cast<size_t>(nx) * ny);
   for (int j = 0; j < ny; ++j)

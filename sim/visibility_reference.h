@@ -19,7 +19,10 @@ namespace mrsim::sim {
 /// is clear, Geometry::LineOfSight) for every cell of `layout` (its origin,
 /// cell size and counts; the values are not read), in the plane z = z_m.
 /// Same layout as planners::VisibilityMap. Throws SimError on non-finite input.
-std::vector<std::uint8_t> ExactVisibility(const Geometry& geometry, const planners::SdfGrid& layout,
+std::vector<std::uint8_t> ExactVisibility(const Geometry& geometry, const planners::MapLayout& layout,
+                                          const Eigen::Vector2d& vantage_m, double z_m);
+/// As above, on the layout of `grid`.
+std::vector<std::uint8_t> ExactVisibility(const Geometry& geometry, const planners::SdfGrid& grid,
                                           const Eigen::Vector2d& vantage_m, double z_m);
 
 /// How two nx x ny visibility maps compare.

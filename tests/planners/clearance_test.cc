@@ -125,5 +125,23 @@ TEST(SdfGrid, RejectsBadInput) {
   EXPECT_THROW(SdfGrid({0, 0}, 0.1, 2, 2, std::vector<double>(4, 1.0), -0.1), PlannerError);
 }
 
+TEST(CoveringLayout, CoversTheBoundsAsSampleDoes) {
+  // 2 m / 0.3 m = 6.67 -> 7 cells; 1 m / 0.25 m = 4 exactly (no extra cell from rounding).
+  const MapLayout l = CoveringLayout({-1, 0}, {1, 1}, 0.3);
+  EXPECT_EQ(l.nx, 7);
+  EXPECT_EQ(l.origin_m, Eigen::Vector2d(-1, 0));
+  EXPECT_EQ(CoveringLayout({0, 0}, {1, 1}, 0.25).nx, 4);
+  EXPECT_EQ(CoveringLayout({0, 0}, {0, 0}, 0.25).nx, 1);  // at least one cell
+  const SdfGrid g = SdfGrid::Sample([](double, double) { return 1.0; }, {-1, 0}, {1, 1}, 0.3, 0.1);
+  const MapLayout s = LayoutOf(g);
+  EXPECT_EQ(s.nx, l.nx);
+  EXPECT_EQ(s.ny, l.ny);
+  EXPECT_EQ(s.origin_m, l.origin_m);
+  EXPECT_EQ(s.cell_m, l.cell_m);
+  EXPECT_THROW(CoveringLayout({0, 0}, {1, 1}, 0), PlannerError);
+  EXPECT_THROW(CoveringLayout({0, 0}, {1, std::nan("")}, 0.1), PlannerError);
+  EXPECT_THROW(CoveringLayout({0, 0}, {1e3, 1}, 1e-3), PlannerError);  // 1e6 cells along x
+}
+
 }  // namespace
 }  // namespace mrsim::planners
