@@ -54,7 +54,7 @@ test-asan: deps
 # crashes to $(FUZZ_BUILD)/artifacts/.
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS ?= world urdf mesh plan cbba
+FUZZ_TARGETS ?= world urdf mesh plan cbba visibility
 fuzz: deps
 	@[ -f $(FUZZ_BUILD)/CMakeCache.txt ] || CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) \
 	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMRSIM_FUZZ=ON -DMRSIM_WERROR=OFF -DMRSIM_BUILD_TESTS=OFF -DMRSIM_BUILD_BENCH=OFF

@@ -108,6 +108,15 @@ inline bool SegmentRowThrough(double ax, double ay, double dx, double dy, double
   return true;
 }
 
+// Whether the segment from v (the origin) to (x, y) touches the disc of
+// centre c and radius r.
+inline bool DiscHides(const Eigen::Vector2d& c, double r, double x, double y) {
+  const double p2 = x * x + y * y;
+  const double t = p2 > 0 ? std::clamp((c.x() * x + c.y() * y) / p2, 0.0, 1.0) : 0.0;
+  const double ex = t * x - c.x(), ey = t * y - c.y();
+  return ex * ex + ey * ey <= r * r;
+}
+
 void CheckInput(const PlanarOutline& outline, const MapLayout& layout, const Eigen::Vector2d& v) {
   if (!v.allFinite()) throw PlannerError("ComputeOutlineVisibility: vantage point is not finite");
   if (!(layout.cell_m > 0) || !std::isfinite(layout.cell_m) || !layout.origin_m.allFinite())
@@ -146,6 +155,7 @@ void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& lay
   const double x0 = layout.origin_m.x() + 0.5 * h - vantage_m.x();
   const double y0 = layout.origin_m.y() + 0.5 * h - vantage_m.y();
   auto row_y = [&](int j) { return y0 + j * h; };
+  const double x_first = x0, x_last = x0 + (nx - 1) * h;
   // Rows j with y'_j >= y (first) and y'_j <= y (last), one row wider than
   // that so that rounding never drops a row a vertex lies on; the interval
   // of each row is then decided exactly.
@@ -200,21 +210,29 @@ void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& lay
     const Eigen::Vector2d up(ca * u.x() - sa * u.y(), sa * u.x() + ca * u.y());
     const Eigen::Vector2d um(ca * u.x() + sa * u.y(), -sa * u.x() + ca * u.y());
     // The shadow is convex: the disc and the wedge between the tangent rays
-    // beyond it. It reaches x' = +-infinity iff +-x lies strictly inside the
-    // wedge, and y' = +-infinity iff a tangent direction points that way.
-    const bool open_right = c.x() > L, open_left = -c.x() > L;
+    // beyond it. It reaches y' = +-infinity iff a tangent direction points
+    // that way (the rows are then decided one by one).
     const double ylo = (up.y() < 0 || um.y() < 0) ? -kInf : c.y() - r;
     const double yhi = (up.y() > 0 || um.y() > 0) ? kInf : c.y() + r;
     const double tol = 1e-9 * d;
     const int j_end = last_row_at_or_below(yhi);
     for (int j = first_row_at_or_above(ylo); j <= j_end; ++j) {
       const double Y = row_y(j);
-      // The row crosses the shadow's boundary on a tangent ray beyond its
-      // tangent point or on the arc facing v. The shadow holds the whole
-      // disc, so its interval runs between the extreme points where the row
-      // meets the tangent rays or the circle (or to infinity where it is
-      // open).
+      // Within the row's cell centres [x_first, x_last] the shadow is one
+      // interval. Its ends are where the row crosses the shadow's boundary
+      // (on a tangent ray beyond its tangent point or on the arc facing v)
+      // or the row's own ends if they lie in the shadow. The shadow holds
+      // the whole disc, so the interval runs between the extreme points
+      // where the row meets the tangent rays or the circle, and the row's
+      // ends in the shadow. (An end is tested directly, as an angle test of
+      // the directions +-x against the wedge fails in rounding when a
+      // tangent ray runs along the row.)
       double lo = kInf, hi = -kInf;
+      for (const double x : {x_first, x_last})
+        if (DiscHides(c, r, x, Y)) {
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
       for (const Eigen::Vector2d* t : {&up, &um}) {
         if (t->y() == 0) continue;
         const double along = Y / t->y();
@@ -231,7 +249,7 @@ void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& lay
         hi = std::max(hi, c.x() + w);
       }
       if (lo > hi) continue;
-      mark(j, open_left ? -kInf : lo, open_right ? kInf : hi);
+      mark(j, lo, hi);
     }
   }
 

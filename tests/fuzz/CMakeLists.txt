@@ -3,7 +3,7 @@
 # - with MRSIM_FUZZ (clang): as a libFuzzer program, `make fuzz` runs it;
 # - in every test build: linked with replay_main.cc as a plain program that
 #   feeds it the seed corpus and the kept regression inputs (ctest, no clang).
-set(MRSIM_FUZZ_TARGETS world urdf mesh plan cbba)
+set(MRSIM_FUZZ_TARGETS world urdf mesh plan cbba visibility)
 set(MRSIM_FUZZ_INPUT_SOURCES
   ${PROJECT_SOURCE_DIR}/experiments/json_input.cc
   ${PROJECT_SOURCE_DIR}/experiments/plan_problem.cc

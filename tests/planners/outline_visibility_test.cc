@@ -1,7 +1,7 @@
 // Exact planar visibility from outlines (planners/outline_visibility.h)
 // against independent answers: closed-form shadows, and a brute-force test of
-// every cell's segment against every shape with orientation predicates and
-// point-segment distances (cells within 1e-9 m of a tie are skipped).
+// every cell's segment against every shape (tests/planners/outline_brute_force.h;
+// cells within 1e-9 m of a tie are skipped).
 #include "planners/outline_visibility.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +12,7 @@
 
 #include "planners/error.h"
 #include "planners/rng.h"
+#include "tests/planners/outline_brute_force.h"
 
 namespace mrsim::planners {
 namespace {
@@ -20,40 +21,8 @@ using Eigen::Vector2d;
 using Segment = PlanarOutline::Segment;
 using Disc = PlanarOutline::Disc;
 
-double Cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-double PointSegmentDistance(const Vector2d& p, const Vector2d& a, const Vector2d& b) {
-  const Vector2d d = b - a;
-  const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-  return (a + t * d - p).norm();
-}
-
-// 1 = clear, 0 = blocked, -1 = within `tie` of touching (not judged).
-int BruteForce(const PlanarOutline& o, const Vector2d& p, const Vector2d& v, double tie = 1e-9) {
-  bool blocked = false, near = false;
-  for (const Segment& s : o.segments) {
-    const double d1 = Cross(s.b - s.a, p - s.a), d2 = Cross(s.b - s.a, v - s.a);
-    const double d3 = Cross(v - p, s.a - p), d4 = Cross(v - p, s.b - p);
-    if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) {
-      // A proper crossing; a tie if an end lies within `tie` of the other segment.
-      const double m = std::min({PointSegmentDistance(p, s.a, s.b), PointSegmentDistance(v, s.a, s.b),
-                                 PointSegmentDistance(s.a, p, v), PointSegmentDistance(s.b, p, v)});
-      if (m < tie) near = true;
-      blocked = true;
-    } else {
-      const double m = std::min({PointSegmentDistance(p, s.a, s.b), PointSegmentDistance(v, s.a, s.b),
-                                 PointSegmentDistance(s.a, p, v), PointSegmentDistance(s.b, p, v)});
-      if (m < tie) near = true;
-    }
-  }
-  for (const Disc& c : o.discs) {
-    const double d = PointSegmentDistance(c.center, p, v) - c.radius_m;
-    if (std::abs(d) < tie) near = true;
-    if (d < 0) blocked = true;
-  }
-  if (near) return -1;
-  return blocked ? 0 : 1;
-}
+// 1 = clear, 0 = blocked, -1 = within 1e-9 m of touching (not judged).
+int BruteForce(const PlanarOutline& o, const Vector2d& p, const Vector2d& v) { return test::BruteForceVisible(o, p, v); }
 
 Vector2d Centre(const MapLayout& l, int i, int j) {
   return l.origin_m + l.cell_m * Vector2d(i + 0.5, j + 0.5);
