@@ -41,6 +41,79 @@ const Urban13& World() {
   return w;
 }
 
+// urban_mesh (3 m x 3 m, twelve mesh buildings) from its first threat: cell
+// 0.01 m -> 300 x 300.
+struct UrbanMesh {
+  sim::WorldDef def = sim::LoadWorldFile(MRSIM_SOURCE_DIR "/worlds/urban_mesh.world");
+  sim::Geometry geometry{def};
+  Eigen::Vector2d vantage = def.threats.at(0).position_m.head<2>();
+  planners::SdfGrid grid = geometry.SampleSdf2d(def.arena_min_m, def.arena_max_m, 0.01, kPlaneZ, 0.06);
+  planners::PlanarOutline outline = geometry.Outline(kPlaneZ);
+};
+
+const UrbanMesh& MeshWorld() {
+  static const UrbanMesh w;
+  return w;
+}
+
+// Median wall time [s] of 21 calls of f.
+template <class F>
+double MedianSeconds(const F& f) {
+  std::vector<double> s;
+  for (int k = 0; k < 21; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(s.begin(), s.begin() + 10, s.end());
+  return s[10];
+}
+
+// One urban_mesh map: arg 0 the refined sweep, 1 the outline.
+void BM_VisibilityUrbanMesh(benchmark::State& state) {
+  const UrbanMesh& w = MeshWorld();
+  planners::VisibilityMap m;
+  for (auto _ : state) {
+    if (state.range(0) == 1)
+      planners::ComputeOutlineVisibility(w.outline, planners::LayoutOf(w.grid), w.vantage, &m);
+    else
+      planners::ComputeVisibility(w.grid, w.vantage, &m);
+    benchmark::DoNotOptimize(m.visible.data());
+  }
+  state.counters["segments"] = static_cast<double>(w.outline.segments.size());
+}
+BENCHMARK(BM_VisibilityUrbanMesh)
+    ->Name("VisibilityUrbanMesh")
+    ->ArgName("outline")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMicrosecond);
+
+// FCL ray casting of the same urban_mesh map; `speedup` (sweep) and
+// `speedup_outline`: its time over the median of 21 maps by each method.
+void BM_VisibilityUrbanMeshBruteForce(benchmark::State& state) {
+  const UrbanMesh& w = MeshWorld();
+  planners::VisibilityMap m, mo;
+  const double sweep_s = MedianSeconds([&] { planners::ComputeVisibility(w.grid, w.vantage, &m); });
+  const double outline_s = MedianSeconds(
+      [&] { planners::ComputeOutlineVisibility(w.outline, planners::LayoutOf(w.grid), w.vantage, &mo); });
+  double total_s = 0;
+  sim::VisibilityAgreement a, ao;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto exact = sim::ExactVisibility(w.geometry, w.grid, w.vantage, kPlaneZ);
+    total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    a = sim::CompareVisibility(exact, m.visible, m.nx, m.ny);
+    ao = sim::CompareVisibility(exact, mo.visible, mo.nx, mo.ny);
+  }
+  const double per = total_s / static_cast<double>(state.iterations());
+  state.counters["speedup"] = per / sweep_s;
+  state.counters["speedup_outline"] = per / outline_s;
+  state.counters["agreement"] = a.fraction();
+  state.counters["agreement_outline"] = ao.fraction();
+}
+BENCHMARK(BM_VisibilityUrbanMeshBruteForce)->Name("VisibilityUrbanMeshBruteForce")->Unit(benchmark::kMillisecond);
+
 // Arg 1: VisibilityOptions::refine_edges (0: plain Algorithm 1); counter
 // `refined` = cells the edge refinement traced.
 void BM_VisibilitySweep(benchmark::State& state) {
