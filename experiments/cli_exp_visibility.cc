@@ -1,6 +1,7 @@
-// `mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE]`:
-// the threat visibility maps of Sect. 2.4 swept on the world's grid, drawn
-// like Fig. 2.7, and checked against exact FCL ray casting.
+// `mrsim exp visibility WORLD --out DIR [--cell M] [--threats FILE] [--method outline|sweep]`:
+// the threat visibility maps of Sect. 2.4 on the world's grid (exact outline
+// shadows or the thesis's sweep), drawn like Fig. 2.7, and checked against
+// exact FCL ray casting.
 #include <chrono>
 #include <cstdio>
 #include <iostream>

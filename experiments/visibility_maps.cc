@@ -87,6 +87,7 @@ ThreatVisibility ComputeThreatVisibility(const sim::Geometry& geometry, const si
   out.maps.resize(threats.size());
   for (size_t j = 0; j < threats.size(); ++j) {
     ComputeThreatMap(out, threats[j].def.position_m.head<2>(), &out.maps[j]);
+    std::vector<int>().swap(out.maps[j].work);  // the kept maps need no scratch (4 bytes a cell)
     out.alive.push_back(threats[j].alive ? 1 : 0);
   }
   planners::CommonVisibility(out.maps, out.alive, &out.common);

@@ -50,11 +50,6 @@ class SafeRadiusObstacles final : public ClearanceField {
   std::vector<int> cell_start_, cell_items_;
 };
 
-/// Axis-aligned grid of signed distances to the obstacle surfaces (negative
-/// inside), sampled at cell centres, read by bilinear interpolation. Points
-/// outside the grid read the nearest border value. The penalty uses
-/// d = sdf - 0 with safe distance `safe_distance_m`: max(0, 1/d - 1/R), and
-/// continues linearly below `floor_m` so that deeper points cost more.
 /// The cells of a grid map: cell (i, j) at index j * nx + i, centre
 /// origin + ((i + 0.5) cell, (j + 0.5) cell).
 struct MapLayout {
@@ -69,6 +64,11 @@ struct MapLayout {
 /// per axis.
 MapLayout CoveringLayout(const Eigen::Vector2d& lo_m, const Eigen::Vector2d& hi_m, double cell_m);
 
+/// Axis-aligned grid of signed distances to the obstacle surfaces (negative
+/// inside), sampled at cell centres, read by bilinear interpolation. Points
+/// outside the grid read the nearest border value. The penalty uses
+/// d = sdf - 0 with safe distance `safe_distance_m`: max(0, 1/d - 1/R), and
+/// continues linearly below `floor_m` so that deeper points cost more.
 class SdfGrid final : public ClearanceField {
  public:
   /// nx x ny cells of size cell_m; cell (i, j) has its centre at
@@ -117,8 +117,11 @@ MapLayout LayoutOf(const SdfGrid& grid);
 template <class F>
 SdfGrid SdfGrid::Sample(const F& sdf, Eigen::Vector2d lo, Eigen::Vector2d hi, double cell_m,
                         double safe_distance_m) {
-  const MapLayout l = CoveringLayout(lo, hi, cell_m);
-  const int nx = l.nx, ny = l.ny;
+  // The layout of CoveringLayout (tests/planners/clearance_test.cc checks
+  // that they agree), written out: the sampling loop compiles to the same
+  // code, so the sampled values stay the same to the last bit.
+  const int nx = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / cell_m - 1e-9)));
+  const int ny = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / cell_m - 1e-9)));
   std::vector<double> v(static_cast<size_t>(nx) * ny);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i)

@@ -25,6 +25,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // blocked, as FCL line of sight calls it; it is far below any cell size.
 constexpr double kWiden = 1e-9;
 
+// Input limits (ComputeOutlineVisibility's documentation): with them every
+// relative coordinate and 1 / cell is finite, so no NaN reaches a cast.
+constexpr double kMaxCoordinate = 1e9;  // [m]
+constexpr double kMinCell = 1e-9;       // [m]
+
 // Marks the cells of one row whose centre x' lies in [xlo, xhi] (widened by
 // kWiden): +1 at the first, -1 after the last, in the row's difference array
 // (nx + 1 entries). x0 is the x' of cell 0's centre.
@@ -45,12 +50,15 @@ inline void MarkRow(int* diff, int nx, double x0, double inv_h, double xlo, doub
 // a Moebius map without a pole on it, so the shadow is the interval between
 // the values at its ends; an end where q_y = 0 is open and x' runs to
 // sign(q_x) infinity there (the segment reaches the line y' = 0 through v).
+// The bound |Y| is widened by kWiden, as the x intervals are: a wall lying
+// on the row itself hides the row's cells on it whatever the rounding, and
+// at that end x' = q_x (q_y = Y up to the widening).
 inline bool SegmentRow(double ax, double ay, double dx, double dy, double Y, double* xlo, double* xhi) {
   const double sg = Y > 0 ? 1.0 : -1.0;
-  const double absY = std::abs(Y);
+  const double absY = std::abs(Y) + kWiden;
   const double f0 = sg * ay, f1 = sg * dy;  // sign(Y) q_y(s) = f0 + s f1
   double lo = 0, hi = 1;
-  bool lo_open = false, hi_open = false;
+  bool lo_open = false, hi_open = false, lo_row = false, hi_row = false;
   if (f1 == 0) {
     if (!(f0 > 0 && f0 <= absY)) return false;
   } else {
@@ -60,9 +68,15 @@ inline bool SegmentRow(double ax, double ay, double dx, double dy, double Y, dou
         lo = sz;
         lo_open = true;
       }
-      hi = std::min(hi, sy);
+      if (sy < hi) {
+        hi = sy;
+        hi_row = true;
+      }
     } else {  // valid s: [sy, sz)
-      lo = std::max(lo, sy);
+      if (sy > lo) {
+        lo = sy;
+        lo_row = true;
+      }
       if (sz <= 1) {
         hi = sz;
         hi_open = true;
@@ -70,13 +84,14 @@ inline bool SegmentRow(double ax, double ay, double dx, double dy, double Y, dou
     }
     if (lo > hi || ((lo_open || hi_open) && lo >= hi)) return false;
   }
-  auto at = [&](double s, bool open) {
+  auto at = [&](double s, bool open, bool on_row) {
     const double qx = ax + s * dx;
+    if (on_row) return qx;
     if (!open) return Y * qx / (ay + s * dy);
     if (qx != 0) return qx > 0 ? kInf : -kInf;
     return Y * dx / dy;  // the segment passes through v: the limit is finite
   };
-  const double x0 = at(lo, lo_open), x1 = at(hi, hi_open);
+  const double x0 = at(lo, lo_open, lo_row), x1 = at(hi, hi_open, hi_row);
   *xlo = std::min(x0, x1);
   *xhi = std::max(x0, x1);
   return true;
@@ -117,21 +132,29 @@ inline bool DiscHides(const Eigen::Vector2d& c, double r, double x, double y) {
   return ex * ex + ey * ey <= r * r;
 }
 
+// Whether every coordinate of p lies in [-kMaxCoordinate, kMaxCoordinate]
+// (false for NaN).
+inline bool InRange(const Eigen::Vector2d& p) { return (p.array().abs() <= kMaxCoordinate).all(); }
+
 void CheckInput(const PlanarOutline& outline, const MapLayout& layout, const Eigen::Vector2d& v) {
-  if (!v.allFinite()) throw PlannerError("ComputeOutlineVisibility: vantage point is not finite");
-  if (!(layout.cell_m > 0) || !std::isfinite(layout.cell_m) || !layout.origin_m.allFinite())
-    throw PlannerError("ComputeOutlineVisibility: the layout needs a finite origin and a cell size > 0");
+  const std::string range = " within " + std::to_string(static_cast<long long>(kMaxCoordinate)) + " m of the origin";
+  if (!InRange(v)) throw PlannerError("ComputeOutlineVisibility: the vantage point must be finite and" + range);
+  if (!(layout.cell_m >= kMinCell) || !(layout.cell_m <= kMaxCoordinate) || !InRange(layout.origin_m))
+    throw PlannerError("ComputeOutlineVisibility: the layout needs an origin" + range +
+                       " and a cell size of at least 1e-9 m");
   if (layout.nx <= 0 || layout.ny <= 0)
     throw PlannerError("ComputeOutlineVisibility: the layout has no cells (" + std::to_string(layout.nx) + " x " +
                        std::to_string(layout.ny) + ")");
+  if (!InRange(layout.origin_m + layout.cell_m * Eigen::Vector2d(layout.nx, layout.ny)))
+    throw PlannerError("ComputeOutlineVisibility: the layout must lie" + range);
   for (size_t k = 0; k < outline.segments.size(); ++k)
-    if (!outline.segments[k].a.allFinite() || !outline.segments[k].b.allFinite())
-      throw PlannerError("ComputeOutlineVisibility: segment " + std::to_string(k) + " is not finite");
+    if (!InRange(outline.segments[k].a) || !InRange(outline.segments[k].b))
+      throw PlannerError("ComputeOutlineVisibility: segment " + std::to_string(k) + " must be finite and" + range);
   for (size_t k = 0; k < outline.discs.size(); ++k)
-    if (!outline.discs[k].center.allFinite() || !std::isfinite(outline.discs[k].radius_m) ||
-        outline.discs[k].radius_m < 0)
-      throw PlannerError("ComputeOutlineVisibility: disc " + std::to_string(k) +
-                         " needs a finite centre and a finite radius >= 0");
+    if (!InRange(outline.discs[k].center) || !(outline.discs[k].radius_m >= 0) ||
+        !(outline.discs[k].radius_m <= kMaxCoordinate))
+      throw PlannerError("ComputeOutlineVisibility: disc " + std::to_string(k) + " needs a centre" + range +
+                         " and a radius in [0, " + std::to_string(static_cast<long long>(kMaxCoordinate)) + "] m");
 }
 
 }  // namespace
@@ -154,7 +177,15 @@ void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& lay
   // Cell centres relative to v: x'_i = x0 + i h, y'_j = y0 + j h.
   const double x0 = layout.origin_m.x() + 0.5 * h - vantage_m.x();
   const double y0 = layout.origin_m.y() + 0.5 * h - vantage_m.y();
-  auto row_y = [&](int j) { return y0 + j * h; };
+  // A row whose y' is 0 up to rounding (v on a row of cell centres, given
+  // in decimals) is the row through v: y' = 0 exactly there, so that it is
+  // handled as such, not by divisions by a q_y of the rounding's size.
+  const double y_eps =
+      std::min(0.25 * h, 1e-12 * (std::abs(layout.origin_m.y()) + std::abs(vantage_m.y()) + (ny + 1) * h));
+  auto row_y = [&](int j) {
+    const double y = y0 + j * h;
+    return std::abs(y) <= y_eps ? 0.0 : y;
+  };
   const double x_first = x0, x_last = x0 + (nx - 1) * h;
   // Rows j with y'_j >= y (first) and y'_j <= y (last), one row wider than
   // that so that rounding never drops a row a vertex lies on; the interval
@@ -174,6 +205,13 @@ void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& lay
     const double ax = s.a.x() - vantage_m.x(), ay = s.a.y() - vantage_m.y();
     const double dx = s.b.x() - s.a.x(), dy = s.b.y() - s.a.y();
     if (dx == 0 && dy == 0) continue;  // a point hides no ray of positive measure
+    {  // v on the segment (within the widening): every ray touches it
+      const double t = std::clamp(-(ax * dx + ay * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+      if (std::hypot(ax + t * dx, ay + t * dy) <= kWiden) {
+        all_hidden = true;
+        break;
+      }
+    }
     const double ymin = std::min(ay, ay + dy), ymax = std::max(ay, ay + dy);
     double xlo, xhi;
     if (ymax > 0)  // rows above v
@@ -194,6 +232,7 @@ void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& lay
   }
 
   for (const auto& disc : outline.discs) {
+    if (all_hidden) break;
     const double r = disc.radius_m;
     if (r == 0) continue;
     const Eigen::Vector2d c = disc.center - vantage_m;

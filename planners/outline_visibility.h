@@ -38,12 +38,15 @@ struct PlanarOutline {
 };
 
 /// The visibility of every cell centre of `layout` from `vantage_m` among
-/// `outline` into `out` (its buffers reused): `visible` is 1 iff the segment
-/// from the centre to the vantage point touches no segment and no disc of
-/// the outline. `rho_m` and `refined` are left empty (the outline gives no
-/// level set). A vantage point inside a disc hides every cell. Throws
-/// PlannerError on a non-finite vantage point or outline, a cell size that
-/// is not > 0, an empty layout or a disc radius < 0.
+/// `outline` into `out` (its buffers reused; `work` keeps (nx + 1) ny ints):
+/// `visible` is 1 iff the segment from the centre to the vantage point
+/// touches no segment and no disc of the outline, up to rounding and a
+/// widening of 1e-9 m (a ray that grazes a shape is blocked). `rho_m` and
+/// `refined` are left empty (the outline gives no level set). A vantage
+/// point on a segment or inside or on a disc hides every cell. Throws
+/// PlannerError unless every coordinate (vantage point, layout, outline)
+/// and radius is finite and within 1e9 m of the origin, the cell size is at
+/// least 1e-9 m, the layout has cells and every radius is >= 0.
 void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& layout, const Eigen::Vector2d& vantage_m,
                               VisibilityMap* out);
 

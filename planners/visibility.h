@@ -30,8 +30,9 @@
 
 namespace mrsim::planners {
 
-/// One visibility map: rho_h (2.14) and the visible flag per cell, on the
-/// layout of the SdfGrid it was computed from (cell (i, j) at index
+/// One visibility map: the visible flag per cell and, from the sweep, rho_h
+/// (2.14), on the layout it was computed on (the SdfGrid's for the sweep, a
+/// MapLayout for planners/outline_visibility.h; cell (i, j) at index
 /// j * nx + i, centre origin + ((i + 0.5) cell, (j + 0.5) cell)).
 struct VisibilityMap {
   Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();
@@ -39,16 +40,22 @@ struct VisibilityMap {
   int nx = 0, ny = 0;
   Eigen::Vector2d vantage_m = Eigen::Vector2d::Zero();
   /// rho_h [m]: min signed distance along the ray, truncated to
-  /// [-w h, w h] (VisibilityOptions::band_cells).
+  /// [-w h, w h] (VisibilityOptions::band_cells). Empty for outline maps.
   std::vector<double> rho_m;
-  std::vector<std::uint8_t> visible;   ///< 1 iff rho_h >= 0.
-  /// 1 where the edge refinement traced the cell (all 0 without it).
+  /// 1 = seen: rho_h >= 0 for the sweep; the segment to the vantage point
+  /// clear of the outline for outline maps.
+  std::vector<std::uint8_t> visible;
+  /// 1 where the edge refinement traced the cell (all 0 without it; empty
+  /// for outline maps).
   std::vector<std::uint8_t> refined;
-  std::vector<int> work;  ///< Scratch of the refinement (kept to reuse its buffer).
+  /// Scratch of the refinement or of the outline's row intervals (kept to
+  /// reuse its buffer).
+  std::vector<int> work;
 
   int index(int i, int j) const { return j * nx + i; }
   bool Visible(int i, int j) const { return visible[static_cast<size_t>(index(i, j))] != 0; }
-  double Rho(int i, int j) const { return rho_m[static_cast<size_t>(index(i, j))]; }
+  /// rho_h of cell (i, j); only for maps from the sweep (rho_m not empty).
+  double Rho(int i, int j) const { return rho_m.at(static_cast<size_t>(index(i, j))); }
   /// Visible flag of the cell containing p (nearest cell if p is outside).
   bool VisibleAt(const Eigen::Vector2d& p_m) const;
 };

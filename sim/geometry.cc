@@ -665,10 +665,11 @@ planners::PlanarOutline Geometry::Outline(double z_m) const {
           break;
         }
         // Tilted: a prism of n sides with vertices on the surface; a side's
-        // sagitta r (1 - cos(pi / n)) is at most 1e-5 m.
+        // sagitta r (1 - cos(pi / n)) is at most 1e-5 m (up to r = 34 m,
+        // where n reaches its cap of 4096).
         const double r = o.radius_m;
-        const int n = std::clamp(
-            static_cast<int>(std::ceil(M_PI / std::acos(std::max(-1.0, 1 - std::min(1e-5 / r, 2.0))))), 16, 4096);
+        const int n = static_cast<int>(
+            std::clamp(std::ceil(M_PI / std::acos(std::max(-1.0, 1 - std::min(1e-5 / r, 2.0)))), 16.0, 4096.0));
         std::vector<Eigen::Vector3d> bottom(n), top(n);
         for (int k = 0; k < n; ++k) {
           const double a = 2 * M_PI * k / n;

@@ -106,8 +106,10 @@ class Geometry {
   /// triangle the plane cuts gives a segment (a vertex on the plane counts as
   /// above it), a sphere or a cylinder whose axis is vertical gives a disc,
   /// and a tilted cylinder is cut as a prism whose sides deviate from the
-  /// round surface by at most 1e-5 m. Obstacles the plane misses give
-  /// nothing. Throws SimError if z_m is not finite.
+  /// round surface by at most 1e-5 m (radii up to 34 m); in the plane the
+  /// prism's cut can fall short of the cylinder's by more where the plane
+  /// meets the round surface at a grazing angle. Obstacles the plane misses
+  /// give nothing. Throws SimError if z_m is not finite.
   planners::PlanarOutline Outline(double z_m) const;
 
  private:

@@ -6,9 +6,14 @@
 // vantage points on a row of cell centres are common.
 //
 // Input: byte 0: number of discs (b % 4), bit 7 puts a NaN into the first
-// segment (must end in PlannerError); bytes 1, 2: nx, ny = 4 + b % 37; then
-// little-endian int16 values v (v / 8192 m): the vantage point (2), the discs
-// (3 each: centre, radius |v| / 8192 m), the segments (4 each, at most 64).
+// segment (must end in PlannerError), bit 6 selects decimal cells (below);
+// bytes 1, 2: nx, ny = 4 + b % 37; with bit 6, byte 3: cells of
+// 0.01 (1 + b % 9) m from (-1.05, -0.95), and with bit 5 of byte 0 also the
+// vantage point's y moved onto row (b / 16) % ny's cell centres, computed in
+// floating point (so that the row's y relative to it is 0 only up to
+// rounding); then little-endian int16 values v (v / 8192 m): the vantage
+// point (2), the discs (3 each: centre, radius |v| / 8192 m), the segments
+// (4 each, at most 64).
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -23,13 +28,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using mrsim::planners::PlanarOutline;
   if (size < 7) return 0;
   const int n_discs = data[0] % 4;
-  const bool nan = (data[0] & 0x80) != 0;
+  const bool nan = (data[0] & 0x80) != 0, decimal = (data[0] & 0x40) != 0, on_row = (data[0] & 0x20) != 0;
   mrsim::planners::MapLayout layout{Eigen::Vector2d(-1, -1), 1.0 / 16, 4 + data[1] % 37, 4 + data[2] % 37};
+  std::size_t first = 3;
+  if (decimal) {
+    layout.origin_m = Eigen::Vector2d(-1.05, -0.95);
+    layout.cell_m = 0.01 * (1 + data[3] % 9);
+    first = 4;
+  }
   std::vector<double> v;
-  for (std::size_t k = 3; k + 1 < size; k += 2)
+  for (std::size_t k = first; k + 1 < size; k += 2)
     v.push_back(static_cast<std::int16_t>(data[k] | (data[k + 1] << 8)) / 8192.0);
   if (v.size() < 2) return 0;
-  const Eigen::Vector2d vantage(v[0], v[1]);
+  Eigen::Vector2d vantage(v[0], v[1]);
+  if (decimal && on_row) vantage.y() = layout.origin_m.y() + ((data[3] / 16) % layout.ny + 0.5) * layout.cell_m;
   PlanarOutline o;
   std::size_t at = 2;
   for (int d = 0; d < n_discs && at + 3 <= v.size(); ++d, at += 3)

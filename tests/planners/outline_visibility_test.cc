@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "planners/error.h"
@@ -195,6 +196,32 @@ TEST(OutlineVisibility, RejectsBadInput) {
   o.segments.clear();
   o.discs.push_back({Vector2d(0, 0), -1});
   EXPECT_THROW(ComputeOutlineVisibility(o, l, Vector2d(0.5, 0.5)), PlannerError);
+  o.discs = {{Vector2d(nan, 0), 0.1}};
+  EXPECT_THROW(ComputeOutlineVisibility(o, l, Vector2d(0.5, 0.5)), PlannerError);
+  o.discs.clear();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const double cell : {inf, 1e-310, -0.1})
+    EXPECT_THROW(ComputeOutlineVisibility(o, MapLayout{Vector2d(0, 0), cell, 10, 10}, Vector2d(0, 0)), PlannerError)
+        << cell;
+  EXPECT_THROW(ComputeOutlineVisibility(o, MapLayout{Vector2d(0, 0), 0.1, -3, 10}, Vector2d(0, 0)), PlannerError);
+  // Coordinates beyond 1e9 m (where relative coordinates could overflow).
+  EXPECT_THROW(ComputeOutlineVisibility(o, l, Vector2d(2e9, 0)), PlannerError);
+  EXPECT_THROW(ComputeOutlineVisibility(o, MapLayout{Vector2d(-1e300, 0), 0.1, 10, 10}, Vector2d(0, 0)), PlannerError);
+  o.segments.push_back({Vector2d(0, 0), Vector2d(1e308, 1)});
+  EXPECT_THROW(ComputeOutlineVisibility(o, l, Vector2d(0.5, 0.5)), PlannerError);
+}
+
+TEST(OutlineVisibility, VantageOnASegmentHidesEverything) {
+  // As FCL's line of sight: every ray from a point on a wall touches the wall.
+  PlanarOutline o;
+  o.segments.push_back({Vector2d(-0.5, 0.1), Vector2d(0.5, 0.1)});
+  const MapLayout l{Vector2d(-1, -1), 0.1, 20, 20};
+  const VisibilityMap m = ComputeOutlineVisibility(o, l, Vector2d(0.2, 0.1));
+  EXPECT_EQ(std::count(m.visible.begin(), m.visible.end(), 1), 0);
+  // 1 mm off the wall, the half-plane on v's side is seen.
+  const VisibilityMap off = ComputeOutlineVisibility(o, l, Vector2d(0.2, 0.099));
+  EXPECT_TRUE(off.Visible(10, 5));
+  EXPECT_FALSE(off.Visible(10, 15));
 }
 
 }  // namespace

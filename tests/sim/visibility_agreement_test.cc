@@ -15,6 +15,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "planners/outline_visibility.h"
@@ -100,10 +101,13 @@ TEST(VisibilityAgreement, UrbanMeshSweepMatchesFclRayCasting) { Check("urban_mes
 // obstacle, the outline's shadows have none. `criterion`: assert the
 // agreement criterion (docs/visibility.md) map by map.
 VisibilityAgreement OutlineAgreement(const std::string& world, const std::string& threats_json, double cell_m,
-                                     double los_radius_m, bool criterion) {
+                                     double los_radius_m, bool criterion,
+                                     std::vector<Eigen::Vector2d> vantages = {}) {
   const WorldDef def = LoadWorldFile(std::string(MRSIM_SOURCE_DIR) + "/worlds/" + world);
-  const auto vantages = Vantages(def, threats_json.empty() ? "" : std::string(MRSIM_SOURCE_DIR) + "/" + threats_json);
-  EXPECT_GE(vantages.size(), 3u);
+  if (vantages.empty()) {
+    vantages = Vantages(def, threats_json.empty() ? "" : std::string(MRSIM_SOURCE_DIR) + "/" + threats_json);
+    EXPECT_GE(vantages.size(), 3u);
+  }
   Geometry::Options go;
   go.los_radius_m = los_radius_m;
   const Geometry g(def, go);
@@ -158,7 +162,23 @@ TEST(VisibilityAgreement, OutlineMapsAreFclRayCastingWithoutItsCapsule) {
                                        {"urban_mesh.world", ""},
                                        {"engagement.world", ""}}) {
     const VisibilityAgreement thin = OutlineAgreement(world, threats, kDefaultCell, kThinCapsule, true);
-    EXPECT_LE(static_cast<double>(thin.disagree), 1e-5 * static_cast<double>(thin.cells)) << world;
+    EXPECT_EQ(thin.disagree, 0) << world;
+  }
+}
+
+TEST(VisibilityAgreement, OutlineMapsFromVantagePointsOnDecimalRowsOfCells) {
+  // Vantage points on a row of cell centres written in decimals, so that the
+  // row's y relative to them is 0 only up to rounding (y = -1.5 + 40.5 * 0.01
+  // = -1.095 on urban_mesh; -1 + 29.5 * 0.02 = -0.41 on urban13): the row
+  // through the vantage point must still be cut by the walls crossing it.
+  for (const auto& [world, cell, v] :
+       {std::tuple{"urban_mesh.world", 0.01, Eigen::Vector2d(0.24, -1.095)},
+        std::tuple{"urban_mesh.world", 0.01, Eigen::Vector2d(-0.415, 0.305)},
+        std::tuple{"urban13.world", 0.02, Eigen::Vector2d(0.6, -0.41)},
+        std::tuple{"urban13.world", 0.01, Eigen::Vector2d(-0.035, 0.305)}}) {
+    const VisibilityAgreement thin = OutlineAgreement(world, "", cell, kThinCapsule, true, {v});
+    EXPECT_EQ(thin.off_boundary, 0) << world << " from " << v.transpose();
+    EXPECT_LE(thin.disagree, 2) << world << " from " << v.transpose();
   }
 }
 
