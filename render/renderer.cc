@@ -166,6 +166,7 @@ Rgba ThreatColor(int type) {
 }
 
 constexpr Rgba kDestroyed{0.25f, 0.25f, 0.25f, 1};
+constexpr double kPylonBaseM = 0.03;  // radius of a threat pylon's base disc
 
 Rgba WithAlpha(Rgba c, float a) {
   c.a = a;
@@ -475,7 +476,7 @@ struct Renderer::Impl {
       // A pylon: cone on a short base disc (frame at its foot).
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
       X.translation().z() = 0.005;
-      cone.AddCylinder(0.03, 0.01, X, Rgba{1, 1, 1, -1}, 24);
+      cone.AddCylinder(kPylonBaseM, 0.01, X, Rgba{1, 1, 1, -1}, 24);
       X.translation().z() = 0.01;
       cone.AddCone(0.022, 0.07, X, Rgba{1, 1, 1, -1}, 24);
       threat_cone = UploadLit(cone.vertices());
@@ -1506,14 +1507,21 @@ struct Renderer::Impl {
       DrawMarker(pr, m, hud);
     }
 
-    // Destroyed threats crossed out; robots: type outline, heading arrow, name.
+    // Destroyed threats crossed out: a dark cross on a light one, reaching
+    // past the pylon's base (radius kPylonBaseM), so that it reads on the
+    // dark pylon and on the ground; robots: type outline, heading arrow, name.
     for (size_t i = 0; i < threats.size(); ++i) {
       if (!threat_destroyed[i]) continue;
+      const float base_px = static_cast<float>(kPylonBaseM * PixelsPerMetre(camera, pr, threats[i].p_m));
       Marker k;
       k.p_m = threats[i].p_m;
       k.shape = MarkerShape::kCross;
-      k.color = Rgba{0.1f, 0.1f, 0.1f, 0.9f};
-      k.size_px = 10.0f * hud;
+      k.size_px = std::max(10.0f * hud, 3.2f * base_px);
+      Marker halo = k;
+      halo.color = Rgba{1, 1, 1, 0.9f};
+      halo.size_px = k.size_px + 4.0f * hud;
+      DrawMarker(pr, halo, hud, fixed, false);
+      k.color = Rgba{0.1f, 0.1f, 0.1f, 0.95f};
       DrawMarker(pr, k, hud, fixed, false);
     }
     for (size_t i = 0; i < robots.size(); ++i) {

@@ -268,6 +268,29 @@ TEST(Renderer, RenderingTwiceGivesIdenticalPixels) {
   }
 }
 
+// A destroyed threat is crossed out: dark arms on the diagonals reach past
+// the pylon's base (radius 0.03 m = 6 px at 200 px per metre) where the live
+// threat leaves the ground showing.
+TEST(Renderer, DestroyedThreatIsCrossedOutBeyondItsPylon) {
+  sim::WorldDef def;
+  sim::ThreatDef t;
+  t.name = "t";
+  t.position_m = Eigen::Vector3d(0.5, 0.5, 0);
+  def.threats.push_back(t);
+  Renderer r(def, Plain(0));
+  SceneState alive, destroyed;
+  destroyed.destroyed.push_back("t");
+  const Image a = r.Render(r.TopView(0), alive, 600, 400), d = r.Render(r.TopView(0), destroyed, 600, 400);
+  // Arena [-1, 1]^2 onto 600 x 400: 200 px per metre, the threat at (400, 100).
+  auto dark = [](const std::uint8_t* p) { return p[0] < 80 && p[1] < 80 && p[2] < 80; };
+  int crossed = 0;
+  for (const auto& [dx, dy] : {std::pair{6, 6}, {-6, 6}, {6, -6}, {-6, -6}}) {
+    EXPECT_FALSE(dark(a.pixel(400 + dx, 100 + dy))) << dx << ", " << dy;
+    crossed += dark(d.pixel(400 + dx, 100 + dy));
+  }
+  EXPECT_EQ(crossed, 4);
+}
+
 TEST(Renderer, RejectsMalformedOverlays) {
   sim::WorldDef def;
   Renderer r(def, Plain(0));
