@@ -65,12 +65,9 @@ int RunExpVisibilityCommand(const Args& args) {
       threats_file = value();
     } else if (a == "--method") {
       const std::string v = value();
-      if (v == "outline")
-        grid.method = VisibilityMethod::kOutline;
-      else if (v == "sweep")
-        grid.method = VisibilityMethod::kSweep;
-      else
-        throw InputError("--method: expected outline or sweep, got \"" + v + "\"");
+      const auto method = VisibilityMethodFromName(v);
+      if (!method) throw InputError("--method: expected outline or sweep, got \"" + v + "\"");
+      grid.method = *method;
     } else if (a == "--cell") {
       const std::string v = value();
       const auto h = sim::ParseFinite(v);

@@ -58,6 +58,12 @@ const char* VisibilityMethodName(VisibilityMethod method) {
   return method == VisibilityMethod::kOutline ? "outline" : "sweep";
 }
 
+std::optional<VisibilityMethod> VisibilityMethodFromName(std::string_view name) {
+  for (const VisibilityMethod m : {VisibilityMethod::kOutline, VisibilityMethod::kSweep})
+    if (name == VisibilityMethodName(m)) return m;
+  return std::nullopt;
+}
+
 void ComputeThreatMap(const ThreatVisibility& vis, const Eigen::Vector2d& vantage_m, planners::VisibilityMap* out) {
   if (vis.method == VisibilityMethod::kOutline)
     planners::ComputeOutlineVisibility(vis.outline, vis.layout, vantage_m, out);

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "planners/clearance.h"
@@ -37,6 +38,8 @@ enum class VisibilityMethod {
 
 /// "outline" or "sweep".
 const char* VisibilityMethodName(VisibilityMethod method);
+/// The method of that name (VisibilityMethodName), nullopt for another name.
+std::optional<VisibilityMethod> VisibilityMethodFromName(std::string_view name);
 
 /// Where and how the planar maps are computed.
 struct VisibilityGridOptions {

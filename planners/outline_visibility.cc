@@ -199,8 +199,13 @@ void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& lay
   auto mark = [&](int j, double xlo, double xhi) {
     MarkRow(diff + static_cast<size_t>(j) * stride, nx, x0, inv_h, xlo, xhi);
   };
+  // The row through v, if v lies on a row of cell centres (at most one row
+  // is within y_eps of it).
+  int j_through = -1;
+  for (int j = first_row_at_or_above(0.0), j_end = std::min(j + 2, ny - 1); j <= j_end && j_through < 0; ++j)
+    if (row_y(j) == 0) j_through = j;
+  const size_t cells = static_cast<size_t>(nx) * ny;
 
-  bool all_hidden = false;
   for (const auto& s : outline.segments) {
     const double ax = s.a.x() - vantage_m.x(), ay = s.a.y() - vantage_m.y();
     const double dx = s.b.x() - s.a.x(), dy = s.b.y() - s.a.y();
@@ -208,38 +213,36 @@ void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& lay
     {  // v on the segment (within the widening): every ray touches it
       const double t = std::clamp(-(ax * dx + ay * dy) / (dx * dx + dy * dy), 0.0, 1.0);
       if (std::hypot(ax + t * dx, ay + t * dy) <= kWiden) {
-        all_hidden = true;
-        break;
+        out->visible.assign(cells, 0);
+        return;
       }
     }
     const double ymin = std::min(ay, ay + dy), ymax = std::max(ay, ay + dy);
     double xlo, xhi;
     if (ymax > 0)  // rows above v
-      for (int j = std::max(first_row_at_or_above(std::max(ymin, 0.0)), 0); j < ny; ++j) {
+      for (int j = first_row_at_or_above(std::max(ymin, 0.0)); j < ny; ++j) {
         const double Y = row_y(j);
         if (Y <= 0) continue;
         if (SegmentRow(ax, ay, dx, dy, Y, &xlo, &xhi)) mark(j, xlo, xhi);
       }
     if (ymin < 0)  // rows below v
-      for (int j = std::min(last_row_at_or_below(std::min(ymax, 0.0)), ny - 1); j >= 0; --j) {
+      for (int j = last_row_at_or_below(std::min(ymax, 0.0)); j >= 0; --j) {
         const double Y = row_y(j);
         if (Y >= 0) continue;
         if (SegmentRow(ax, ay, dx, dy, Y, &xlo, &xhi)) mark(j, xlo, xhi);
       }
-    if (ymin <= 0 && ymax >= 0)  // a row exactly through v
-      for (int j = first_row_at_or_above(0.0), j_end = std::min(j + 2, ny - 1); j <= j_end; ++j)
-        if (row_y(j) == 0 && SegmentRowThrough(ax, ay, dx, dy, &xlo, &xhi)) mark(j, xlo, xhi);
+    if (j_through >= 0 && ymin <= 0 && ymax >= 0 && SegmentRowThrough(ax, ay, dx, dy, &xlo, &xhi))
+      mark(j_through, xlo, xhi);
   }
 
   for (const auto& disc : outline.discs) {
-    if (all_hidden) break;
     const double r = disc.radius_m;
     if (r == 0) continue;
     const Eigen::Vector2d c = disc.center - vantage_m;
     const double d2 = c.squaredNorm();
     if (d2 <= r * r) {  // v inside or on the disc: every ray touches it
-      all_hidden = true;
-      break;
+      out->visible.assign(cells, 0);
+      return;
     }
     const double d = std::sqrt(d2);
     const double L = std::sqrt(d2 - r * r);  // distance from v to the tangent points
@@ -292,11 +295,7 @@ void ComputeOutlineVisibility(const PlanarOutline& outline, const MapLayout& lay
     }
   }
 
-  out->visible.resize(static_cast<size_t>(nx) * ny);
-  if (all_hidden) {
-    std::fill(out->visible.begin(), out->visible.end(), 0);
-    return;
-  }
+  out->visible.resize(cells);
   for (int j = 0; j < ny; ++j) {
     const int* row = diff + static_cast<size_t>(j) * stride;
     std::uint8_t* vis = out->visible.data() + static_cast<size_t>(j) * nx;

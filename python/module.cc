@@ -322,11 +322,11 @@ py::dict VisibilityMaps(const ModelPtr& model, double cell_m, const std::string&
   if (!(cell_m > 0) || !std::isfinite(cell_m)) throw experiments::InputError("visibility_maps: cell_m must be > 0");
   experiments::VisibilityGridOptions go;
   go.cell_m = cell_m;
-  if (method == "sweep")
-    go.method = experiments::VisibilityMethod::kSweep;
-  else if (method != "outline")
+  const auto m = experiments::VisibilityMethodFromName(method);
+  if (!m)
     throw experiments::InputError("visibility_maps: method must be \"outline\" or \"sweep\", got \"" +
                                   method.substr(0, 40) + "\"");
+  go.method = *m;
   const sim::Geometry geometry(*model);
   const experiments::ThreatVisibility v =
       experiments::ComputeThreatVisibility(geometry, model->def(), experiments::WorldThreats(model->def()), go);

@@ -69,6 +69,31 @@ double MedianSeconds(const F& f) {
   return s[10];
 }
 
+// FCL ray casting of the map of `grid` from `vantage`, timed by `state`;
+// counters `speedup` (sweep) and `speedup_outline`: its mean time over the
+// median of 21 maps by each method, and each map's agreement with it.
+void RunAgainstFcl(benchmark::State& state, const sim::Geometry& geometry, const planners::SdfGrid& grid,
+                   const planners::PlanarOutline& outline, const Eigen::Vector2d& vantage) {
+  planners::VisibilityMap m, mo;
+  const double sweep_s = MedianSeconds([&] { planners::ComputeVisibility(grid, vantage, &m); });
+  const double outline_s =
+      MedianSeconds([&] { planners::ComputeOutlineVisibility(outline, planners::LayoutOf(grid), vantage, &mo); });
+  double total_s = 0;
+  sim::VisibilityAgreement a, ao;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto exact = sim::ExactVisibility(geometry, grid, vantage, kPlaneZ);
+    total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    a = sim::CompareVisibility(exact, m.visible, m.nx, m.ny);
+    ao = sim::CompareVisibility(exact, mo.visible, mo.nx, mo.ny);
+  }
+  const double per = total_s / static_cast<double>(state.iterations());
+  state.counters["speedup"] = per / sweep_s;
+  state.counters["speedup_outline"] = per / outline_s;
+  state.counters["agreement"] = a.fraction();
+  state.counters["agreement_outline"] = ao.fraction();
+}
+
 // One urban_mesh map: arg 0 the refined sweep, 1 the outline.
 void BM_VisibilityUrbanMesh(benchmark::State& state) {
   const UrbanMesh& w = MeshWorld();
@@ -89,28 +114,10 @@ BENCHMARK(BM_VisibilityUrbanMesh)
     ->Arg(1)
     ->Unit(benchmark::kMicrosecond);
 
-// FCL ray casting of the same urban_mesh map; `speedup` (sweep) and
-// `speedup_outline`: its time over the median of 21 maps by each method.
+// FCL ray casting of the same urban_mesh map (counters as VisibilityBruteForce).
 void BM_VisibilityUrbanMeshBruteForce(benchmark::State& state) {
   const UrbanMesh& w = MeshWorld();
-  planners::VisibilityMap m, mo;
-  const double sweep_s = MedianSeconds([&] { planners::ComputeVisibility(w.grid, w.vantage, &m); });
-  const double outline_s = MedianSeconds(
-      [&] { planners::ComputeOutlineVisibility(w.outline, planners::LayoutOf(w.grid), w.vantage, &mo); });
-  double total_s = 0;
-  sim::VisibilityAgreement a, ao;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto exact = sim::ExactVisibility(w.geometry, w.grid, w.vantage, kPlaneZ);
-    total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    a = sim::CompareVisibility(exact, m.visible, m.nx, m.ny);
-    ao = sim::CompareVisibility(exact, mo.visible, mo.nx, mo.ny);
-  }
-  const double per = total_s / static_cast<double>(state.iterations());
-  state.counters["speedup"] = per / sweep_s;
-  state.counters["speedup_outline"] = per / outline_s;
-  state.counters["agreement"] = a.fraction();
-  state.counters["agreement_outline"] = ao.fraction();
+  RunAgainstFcl(state, w.geometry, w.grid, w.outline, w.vantage);
 }
 BENCHMARK(BM_VisibilityUrbanMeshBruteForce)->Name("VisibilityUrbanMeshBruteForce")->Unit(benchmark::kMillisecond);
 
@@ -163,40 +170,11 @@ void BM_ObstacleOutline(benchmark::State& state) {
 }
 BENCHMARK(BM_ObstacleOutline)->Name("ObstacleOutline")->Unit(benchmark::kMicrosecond);
 
-// The same map by FCL line of sight from every cell centre; `speedup` is
-// this map's time over the median of 21 sweeps of the same grid.
+// The same map by FCL line of sight from every cell centre (RunAgainstFcl's
+// counters).
 void BM_VisibilityBruteForce(benchmark::State& state) {
-  const planners::SdfGrid sdf = World().Grid(static_cast<int>(state.range(0)));
-  planners::VisibilityMap m;
-  std::vector<double> sweep_s;
-  for (int k = 0; k < 21; ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
-    planners::ComputeVisibility(sdf, kVantage, &m);
-    sweep_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::nth_element(sweep_s.begin(), sweep_s.begin() + 10, sweep_s.end());
-  const planners::PlanarOutline outline = World().geometry.Outline(kPlaneZ);
-  planners::VisibilityMap mo;
-  std::vector<double> outline_s;
-  for (int k = 0; k < 21; ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
-    planners::ComputeOutlineVisibility(outline, planners::LayoutOf(sdf), kVantage, &mo);
-    outline_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::nth_element(outline_s.begin(), outline_s.begin() + 10, outline_s.end());
-  double total_s = 0;
-  sim::VisibilityAgreement agreement, agreement_outline;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto exact = sim::ExactVisibility(World().geometry, sdf, kVantage, kPlaneZ);
-    total_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    agreement = sim::CompareVisibility(exact, m.visible, m.nx, m.ny);
-    agreement_outline = sim::CompareVisibility(exact, mo.visible, mo.nx, mo.ny);
-  }
-  state.counters["speedup"] = total_s / static_cast<double>(state.iterations()) / sweep_s[10];
-  state.counters["agreement"] = agreement.fraction();
-  state.counters["speedup_outline"] = total_s / static_cast<double>(state.iterations()) / outline_s[10];
-  state.counters["agreement_outline"] = agreement_outline.fraction();
+  RunAgainstFcl(state, World().geometry, World().Grid(static_cast<int>(state.range(0))),
+                World().geometry.Outline(kPlaneZ), kVantage);
 }
 BENCHMARK(BM_VisibilityBruteForce)->Name("VisibilityBruteForce")->Arg(200)->Arg(400)->Unit(benchmark::kMillisecond);
 

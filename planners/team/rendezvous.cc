@@ -113,7 +113,7 @@ void RendezvousTeam::Plan(double t, const std::vector<Pose2>& poses) {
           chosen.push_back(&it->second.plan);
           beaten = partial >= best;
         }
-        if (!beaten && partial < best) {
+        if (partial < best) {  // false when the order was beaten
           best = partial;
           order_ = perm;
           next = plans_;
