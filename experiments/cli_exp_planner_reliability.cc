@@ -22,7 +22,7 @@ struct ReliabilityOptions {
   int problems = 50;
   int seeds = 10;
   std::uint64_t problem_seed = 1;
-  std::vector<std::string> planners{"thesis", "default"};
+  std::vector<std::string> planners{"thesis", "previous", "default"};
   double rel_tol = 0.01;
   double time_tol_s = 0.05;
   double abs_tol = 0.05;
@@ -58,8 +58,10 @@ ReliabilityOptions ParseReliabilityArgs(const Args& args) {
       "  --seeds S          swarm seeds 1..S per problem and planner (default 10)\n"
       "  --problem-seed P   the generator's seed (default 1)\n"
       "  --planners LIST    presets: thesis (Algorithm 5: one swarm, no polish), default (mrsim plan's\n"
-      "                     settings), swarm:S:I:R:P:G (S particles, I iterations, R swarms,\n"
-      "                     P polish steps, G 1 = grid-path guess); default thesis,default\n"
+      "                     settings), previous (mrsim plan's settings without exact terminal\n"
+      "                     conditions), swarm:S:I:R:P:G (the default with S particles, I iterations,\n"
+      "                     R swarms, P polish steps, G 1 = grid-path guess); default\n"
+      "                     thesis,previous,default\n"
       "  --rel-tol R        a run is within the reference when J <= (1 + R) J_ref (default 0.01)\n"
       "  --abs-tol A        also reported: J <= (1 + R) J_ref + A (default 0.05: 50 ms of t_err or 0.3 deg\n"
       "                     of (4.31)'s chord angles)\n"
@@ -85,7 +87,7 @@ ReliabilityOptions ParseReliabilityArgs(const Args& args) {
   if (o.planners.empty()) throw InputError("--planners: expected at least one preset");
   for (const std::string& p : o.planners)
     if (!ReliabilityPlanner::Known(p))
-      throw InputError("--planners: unknown preset \"" + p + "\" (expected thesis, default or swarm:S:I:R:P:G)");
+      throw InputError("--planners: unknown preset \"" + p + "\" (expected thesis, previous, default or swarm:S:I:R:P:G)");
   if (static_cast<double>(o.problems) * o.seeds * o.planners.size() > 1e6)
     throw InputError("--problems x --seeds x planners exceeds 1e6 runs");
   return o;

@@ -30,7 +30,8 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
               {"start", "start_heading_deg", "goal", "arrival_time_s", "arrival_heading_deg", "v_max", "w_max_deg",
                "obstacles", "nodes", "particles", "iterations", "harmonics", "amplitude", "reference_point",
                "teammates", "weights", "t0_s", "comment", "harmonic_coordinates", "tail_exponent",
-               "repair_final_time", "restarts", "polish_iterations", "path_guess", "dense_obstacles"},
+               "repair_final_time", "restarts", "polish_iterations", "path_guess", "dense_obstacles", "exact_terminal",
+               "stop_cost", "pinned_attempts", "fallback_restarts"},
               "");
   PlanProblem out;
   planners::VmcpsoProblem& p = out.problem;
@@ -67,15 +68,34 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
   if (j.contains("restarts")) o.restarts = rd.Integer(j["restarts"], "restarts", 1, kLimits.max_restarts);
   if (j.contains("polish_iterations"))
     o.polish_iterations = rd.Integer(j["polish_iterations"], "polish_iterations", 0, kLimits.max_polish_iterations);
+  o.exact_terminal = kPlanDefaults.exact_terminal;
+  o.stop_cost = kPlanDefaults.stop_cost;
+  o.pinned_attempts = kPlanDefaults.pinned_attempts;
+  o.fallback_restarts = kPlanDefaults.fallback_restarts;
+  if (j.contains("stop_cost")) o.stop_cost = rd.NumberIn(j["stop_cost"], "stop_cost", -1, 1e12);
+  if (j.contains("pinned_attempts"))
+    o.pinned_attempts = rd.Integer(j["pinned_attempts"], "pinned_attempts", 1, kLimits.max_restarts);
+  if (j.contains("fallback_restarts"))
+    o.fallback_restarts = rd.Integer(j["fallback_restarts"], "fallback_restarts", 0, kLimits.max_restarts);
+  if (j.contains("exact_terminal")) {
+    if (!j["exact_terminal"].is_boolean()) rd.Fail("exact_terminal", "expected true or false");
+    o.exact_terminal = j["exact_terminal"].get<bool>();
+  }
   {
     // Cost evaluations of one swarm and of its polish (at most 3 nodes + 12
     // per step: a gradient of `nodes` evaluations and 12 step lengths, or a
     // pattern-search poll of 2 nodes), each O(nodes + 1).
     const double evaluations = static_cast<double>(o.particles) * o.iterations +
                                static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0);
-    const double work = o.restarts * evaluations * (o.nodes + 1);
+    // With exact terminal conditions: up to pinned_attempts searches of
+    // `restarts` swarms, then fallback_restarts (or restarts) swarms.
+    const bool exact = o.exact_terminal && (c.arrival_time_s || c.arrival_heading_rad);
+    const double swarms = exact ? o.restarts * o.pinned_attempts +
+                                                 (o.fallback_restarts > 0 ? o.fallback_restarts : o.restarts)
+                                           : o.restarts;
+    const double work = swarms * evaluations * (o.nodes + 1);
     if (work > kLimits.max_work)
-      rd.Fail("particles", "restarts x (particles x iterations + polish_iterations x (3 nodes + 12)) x (nodes + 1) = " +
+      rd.Fail("particles", "swarms x (particles x iterations + polish_iterations x (3 nodes + 12)) x (nodes + 1) = " +
                                Reader::Short(work) + " exceeds the limit " + Reader::Short(kLimits.max_work) +
                                " (about a minute of planning)");
   }

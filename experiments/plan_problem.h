@@ -46,15 +46,22 @@ struct PlanLimits {
 
 /// `mrsim plan`'s optimiser settings where a problem gives none and they
 /// differ from the thesis's Algorithm 5 with Table 4.1 (docs/planner_reliability.md):
-/// S = 160 instead of 200, 30 polish steps of gBest and the grid-path guess
-/// in the initial swarm. The thesis's algorithm: "particles": 200,
-/// "polish_iterations": 0, "path_guess": false.
+/// S = 160 instead of 200, 30 polish steps of gBest, the grid-path guess
+/// in the initial swarm, and (4.31)'s terminal conditions met by
+/// construction (VmcpsoOptions::exact_terminal) with up to 4 pinned
+/// searches, then 4 full swarms when none meets them. The thesis's
+/// algorithm: "particles": 200, "polish_iterations": 0, "path_guess": false,
+/// "exact_terminal": false.
 struct PlanDefaults {
   int particles = 160;
   int restarts = 1;
   int polish_iterations = 30;
   bool path_guess = true;
   bool dense_obstacles = false;
+  bool exact_terminal = true;
+  double stop_cost = 1e-9;
+  int pinned_attempts = 4;
+  int fallback_restarts = 4;
 };
 inline constexpr PlanDefaults kPlanDefaults{};
 

@@ -113,7 +113,7 @@ bool ParseSwarmPreset(const std::string& name, int v[5]) {
 
 bool ReliabilityPlanner::Known(const std::string& name) {
   int v[5];
-  return name == "thesis" || name == "default" || ParseSwarmPreset(name, v);
+  return name == "thesis" || name == "default" || name == "previous" || ParseSwarmPreset(name, v);
 }
 
 void ReliabilityPlanner::Apply(planners::VmcpsoOptions* o) const {
@@ -124,6 +124,12 @@ void ReliabilityPlanner::Apply(planners::VmcpsoOptions* o) const {
     o->restarts = 1;
     o->polish_iterations = 0;
     o->path_guess = false;
+    o->exact_terminal = false;
+    o->stop_cost = -1;
+  } else if (name == "previous") {
+    // mrsim plan's defaults before exact terminal conditions.
+    o->exact_terminal = false;
+    o->stop_cost = -1;
   } else if (ParseSwarmPreset(name, v)) {
     o->particles = v[0];
     o->iterations = v[1];

@@ -33,7 +33,8 @@ struct ReliabilityProblem {
 /// 1 cm grid, 16-connected, around the safe circles); e-puck limits v_max =
 /// 0.13 m/s, w_max = 135 deg/s (Table 4.1); t_d = U(1.2, 2) x the shortest
 /// path's length / v_max (so that t_d is feasible with margin);
-/// gamma_d uniform in [-180, 180) deg; every optimiser setting left at its
+/// gamma_d within 90 deg of the start-to-goal bearing, the last 15 cm of a
+/// straight approach along it 2 cm clear; every optimiser setting left at its
 /// default. Draws are repeated until a problem passes (at most 1000 times,
 /// then SimError-like std::runtime_error).
 ReliabilityProblem GenerateReliabilityProblem(std::uint64_t seed, int index);
@@ -44,6 +45,8 @@ struct ReliabilityPlanner {
   std::string name;
   /// "thesis": Algorithm 5 as printed (one swarm, no polish, the problem's
   /// S and iterations); "default": the options `mrsim plan` uses;
+  /// "previous": those without exact terminal conditions (mrsim plan's
+  /// defaults before them);
   /// "swarm:S:I:R:P:G": S particles, I iterations, R swarms, P polish steps,
   /// G = 1 to seed the first swarm with the grid-path guess.
   static bool Known(const std::string& name);

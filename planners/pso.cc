@@ -120,9 +120,11 @@ PsoResult MinimizePso(const BatchCost& cost, const Eigen::MatrixXd& X0, const Ei
     swarm.Tell(J);
     r.best_cost_history.push_back(swarm.best_cost());
     if (options.record_particle_history) r.particle_history.row(iter) = swarm.state().pbest_cost.transpose();
+    r.iterations = iter + 1;
+    if (swarm.best_cost() <= options.stop_cost) break;
     swarm.Move(rng);
   }
-  r.iterations = options.iterations;
+  if (options.record_particle_history) r.particle_history.conservativeResize(r.iterations, S);
   r.best = swarm.best();
   r.best_cost = swarm.best_cost();
   return r;

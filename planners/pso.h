@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "planners/rng.h"
@@ -20,6 +21,9 @@ struct PsoOptions {
   /// Keep the per-iteration pBest cost of every particle (Fig. 4.4 c);
   /// iterations x S doubles.
   bool record_particle_history = false;
+  /// Stop after the iteration whose gBest cost is at most this (a known
+  /// lower bound of the cost reached); -infinity: run all iterations.
+  double stop_cost = -std::numeric_limits<double>::infinity();
 };
 
 /// Constriction factor K = 2 / |2 - phi - sqrt(phi^2 - 4 phi)| (3.11); phi > 4.

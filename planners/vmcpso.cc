@@ -53,8 +53,14 @@ void ValidateProblem(const VmcpsoProblem& p, const VmcpsoOptions& o) {
 }  // namespace
 
 VmcBatchCost::VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const CostSpec& spec,
-                           bool repair_final_time, Eigen::MatrixXd basis, bool dense_positions)
-    : lgl_(lgl), geometry_(geometry), spec_(spec), repair_(repair_final_time), basis_(std::move(basis)) {
+                           bool repair_final_time, Eigen::MatrixXd basis, bool dense_positions,
+                           std::vector<std::pair<int, double>> pinned)
+    : lgl_(lgl),
+      geometry_(geometry),
+      spec_(spec),
+      repair_(repair_final_time),
+      basis_(std::move(basis)),
+      pinned_(std::move(pinned)) {
   const int N = lgl.N;
   path_.Resize(N + 1);
   if (spec.arrival_heading_rad) arrival_unit_ = {std::cos(*spec.arrival_heading_rad), std::sin(*spec.arrival_heading_rad)};
@@ -62,6 +68,17 @@ VmcBatchCost::VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const Co
   const Eigen::MatrixXd B = basis_.size() ? basis_ : Eigen::MatrixXd::Identity(N - 1, N - 1);
   Eigen::MatrixXd full = Eigen::MatrixXd::Zero(N + 1, N - 1);  // lambda - 1 at all nodes
   full.middleRows(1, N - 1) = B;
+  // A pinned node's lambda - 1 does not depend on the decision: its row of
+  // the map is 0 and its value enters as a constant offset.
+  Eigen::VectorXd offset;
+  if (!pinned_.empty()) {
+    offset = Eigen::VectorXd::Zero(N + 1);
+    for (const auto& [k, lambda_k] : pinned_) {
+      Require(k >= 1 && k < N && std::isfinite(lambda_k), "pinned PCP node out of range or not finite");
+      full.row(k).setZero();
+      offset(k) = lambda_k - 1.0;
+    }
+  }
   const CostWeights& w = spec.weights;
   const bool dense = dense_positions || (w.risk_model == CostWeights::RiskModel::kSeparation && w.C0 != 0.0 && !spec.teammates.empty()) ||
                      (w.dense_obstacles && spec.obstacles != nullptr);
@@ -71,6 +88,13 @@ VmcBatchCost::VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const Co
   stacked_.middleRows(N + 1, N + 1) = lgl.D * full;
   stacked_.middleRows(2 * (N + 1), N + 1) = lgl.D2 * full;
   if (dense) stacked_.bottomRows(dense_.rows()) = dense_ * full;
+  if (offset.size()) {
+    pinned_offset_.resize(stacked_.rows());
+    pinned_offset_.head(N + 1) = offset;
+    pinned_offset_.segment(N + 1, N + 1) = lgl.D * offset;
+    pinned_offset_.segment(2 * (N + 1), N + 1) = lgl.D2 * offset;
+    if (dense) pinned_offset_.tail(dense_.rows()) = dense_ * offset;
+  }
 }
 
 void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, double* tf_s, VmcPath* path) const {
@@ -83,6 +107,7 @@ void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, dou
   } else {
     lambda->segment(1, N - 1) = x.head(N - 1).array() + 1.0;
   }
+  for (const auto& [k, lambda_k] : pinned_) (*lambda)(k) = lambda_k;
   EvaluateVmcPath(lgl_, geometry_, *lambda, x(N - 1), path);
   if (dense_.size()) {
     const Eigen::VectorXd ld = dense_ * *lambda;
@@ -104,6 +129,7 @@ void VmcBatchCost::Prepare(const Eigen::MatrixXd& X) {
   // All particles' PCP nodes and derivatives (4.15) in one matrix product;
   // D annihilates constants, so lambda = 1 + B c gives D lambda = (D B) c.
   out_.noalias() = stacked_ * X.topRows(N - 1);
+  if (pinned_offset_.size()) out_.colwise() += pinned_offset_;
   out_.topRows(N + 1).array() += 1.0;
   if (dense_.size()) out_.bottomRows(dense_.rows()).array() += 1.0;  // interpolation reproduces constants
 }
@@ -130,6 +156,30 @@ Eigen::VectorXd WeightFractions(const Lgl& lgl) {
   return frac;
 }
 }  // namespace
+
+std::optional<Eigen::VectorXd> ApproachLineLambdas(const Lgl& lgl, const VmcGeometry& g, double gamma_d_rad, int n) {
+  const int N = lgl.N;
+  Require(n >= 1 && n <= N - 1, "approach line: the number of pinned nodes must be in 1..N-1");
+  Require(std::isfinite(gamma_d_rad), "approach line: gamma_d must be finite");
+  const Eigen::Vector2d d(std::cos(gamma_d_rad), std::sin(gamma_d_rad));
+  const Eigen::Vector2d b = g.goal - g.reference;
+  Eigen::VectorXd lam(n);
+  double s_prev = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < n; ++j) {
+    const int k = N - n + j;
+    const double h = 0.5 * (lgl.tau(k) + 1.0);
+    const Eigen::Vector2d u = g.start + h * (g.goal - g.start) - g.reference;  // x_p(t_k) - x_r
+    // lambda u + s d = goal - x_r, by Cramer's rule.
+    const double det = u.x() * d.y() - u.y() * d.x();
+    if (!(std::abs(det) > 1e-9 * u.norm())) return std::nullopt;  // ray (nearly) parallel to the line
+    const double lambda = (b.x() * d.y() - b.y() * d.x()) / det;
+    const double s = (u.x() * b.y() - u.y() * b.x()) / det;
+    if (!(lambda > 0 && s > 0 && s < s_prev) || !std::isfinite(lambda)) return std::nullopt;
+    lam(j) = lambda;
+    s_prev = s;
+  }
+  return lam;
+}
 
 Eigen::MatrixXd HarmonicBasis(const Lgl& lgl) {
   const int N = lgl.N;
@@ -186,9 +236,56 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
   return PlanVmcpso(problem, options, MakeLgl(options.nodes), rng);
 }
 
+namespace {
+bool ExactTerminalApplies(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl);
+// options.restarts swarms of PlanVmcpsoOnce, the best kept.
+PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng);
+// The decision vector, without pinned nodes, of the path of plan r.
+Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, bool harmonic);
+}  // namespace
+
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   Require(options.restarts >= 1, "restarts must be >= 1, got " + std::to_string(options.restarts));
   Require(options.jobs >= 1, "jobs must be >= 1, got " + std::to_string(options.jobs));
+  if (!options.exact_terminal || !ExactTerminalApplies(problem, options, lgl))
+    return PlanVmcpsoSwarms(problem, options, lgl, rng);
+  Require(options.pinned_attempts >= 1, "pinned_attempts must be >= 1");
+  PlanResult pinned = PlanVmcpsoSwarms(problem, options, lgl, rng);
+  for (int a = 1; a < options.pinned_attempts && !(pinned.cost <= options.stop_cost); ++a) {
+    // Later attempts search from (4.22)'s random paths alone (the first had
+    // the grid-path guess and the warm starts).
+    VmcpsoOptions again = options;
+    again.path_guess = false;
+    PlanResult p = PlanVmcpsoSwarms(problem, again, lgl, rng);
+    p.evaluations += pinned.evaluations;
+    if (p.cost < pinned.cost) {
+      pinned = std::move(p);
+    } else {
+      pinned.evaluations = p.evaluations;
+    }
+  }
+  if (pinned.cost <= options.stop_cost) return pinned;
+  // No path met the terminal conditions exactly (they may not be met by any
+  // path clear of the obstacles and within the limits): search the full
+  // decision vector as well, from the pinned search's best path (clamped to
+  // the box like any warm start: the pinned nodes can need harmonics beyond
+  // its tail's bounds), and keep the better plan.
+  VmcpsoOptions free = options;
+  free.exact_terminal = false;
+  if (options.fallback_restarts > 0) free.restarts = options.fallback_restarts;
+  VmcpsoProblem warm = problem;
+  warm.initial_guesses.insert(warm.initial_guesses.begin(), FreeDecision(pinned, lgl, options.harmonic_coordinates));
+  PlanResult r = PlanVmcpsoSwarms(warm, free, lgl, rng);
+  r.evaluations += pinned.evaluations;
+  if (pinned.cost <= r.cost) {
+    pinned.evaluations = r.evaluations;
+    return pinned;
+  }
+  return r;
+}
+
+namespace {
+PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng, options.path_guess);
   // The grid-path guess seeds the first swarm only; the others search from
   // (4.22)'s random paths alone, so that another homotopy class can win.
@@ -203,8 +300,40 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
   best.evaluations = total;
   return best;
 }
+}  // namespace
 
 namespace {
+
+Eigen::Vector2d ReferencePointOf(const VmcpsoProblem& problem) {
+  if (problem.reference_point) return *problem.reference_point;
+  if (problem.cost.arrival_heading_rad)
+    return HeadingReferencePoint(problem.start, problem.goal, *problem.cost.arrival_heading_rad);
+  return DefaultReferencePoint(problem.start, problem.goal);
+}
+
+// t_f = t_d is optimal for every path shape (VmcpsoOptions::exact_terminal).
+bool PinsFinalTime(const VmcpsoProblem& problem, const VmcpsoOptions& options) {
+  const CostSpec& spec = problem.cost;
+  return spec.arrival_time_s && options.repair_final_time && spec.teammates.empty();
+}
+
+// Whether exact terminal conditions change the search: (4.31)'s angle
+// nodes can be pinned where gamma_d is given, and there is a terminal
+// condition to meet (gamma_d, or t_d with t_f pinned).
+bool ExactTerminalApplies(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl) {
+  const CostSpec& spec = problem.cost;
+  if (spec.arrival_heading_rad) {
+    const int n = spec.weights.angle_nodes;
+    if (!(n >= 1 && n <= lgl.N - 1 && spec.weights.I_A > 0)) return false;
+    VmcGeometry g;
+    g.start = problem.start;
+    g.goal = problem.goal;
+    g.reference = ReferencePointOf(problem);
+    g.t0_s = problem.t0_s;
+    return ApproachLineLambdas(lgl, g, *spec.arrival_heading_rad, n).has_value();
+  }
+  return PinsFinalTime(problem, options);
+}
 
 // Geometry, bounds and initial swarm of one VMCPSO problem (Algorithm 5
 // lines 1–5), with the problem's warm starts in the first columns.
@@ -212,9 +341,13 @@ struct SwarmSetup {
   VmcGeometry g;
   Eigen::VectorXd lb, ub;
   Eigen::MatrixXd X0, basis;
+  std::vector<std::pair<int, double>> pinned;  ///< VmcpsoOptions::exact_terminal's nodes
 };
 
-SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
+// pin_final_time: with options.exact_terminal, t_f may be fixed at t_d (only
+// a single robot's cost: with a partner, the risk depends on t_f too).
+SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
+                      bool pin_final_time) {
   ValidateProblem(problem, options);
   Require(lgl.N == options.nodes, "LGL rule does not match options.nodes");
   const int N = options.nodes;
@@ -224,13 +357,7 @@ SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options
   g.start = problem.start;
   g.goal = problem.goal;
   g.t0_s = problem.t0_s;
-  if (problem.reference_point) {
-    g.reference = *problem.reference_point;
-  } else if (spec.arrival_heading_rad) {
-    g.reference = HeadingReferencePoint(g.start, g.goal, *spec.arrival_heading_rad);
-  } else {
-    g.reference = DefaultReferencePoint(g.start, g.goal);
-  }
+  g.reference = ReferencePointOf(problem);
 
   // Bounds: lambda in 1 ± half-width; t_f from the straight-line time upward.
   const double prey_length = (g.goal - g.start).norm();
@@ -275,6 +402,18 @@ SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options
   // Initial t_f uniform around the target duration.
   const double t_init_lo = std::max(tf_lo, 0.75 * target), t_init_hi = std::max(t_init_lo, 1.5 * target);
   for (int s = 0; s < options.particles; ++s) X0(N - 1, s) = g.t0_s + rng.Uniform(t_init_lo, t_init_hi);
+  if (options.exact_terminal && ExactTerminalApplies(problem, options, lgl)) {
+    const int n = spec.weights.angle_nodes;
+    if (spec.arrival_heading_rad)
+      if (const auto lam = ApproachLineLambdas(lgl, g, *spec.arrival_heading_rad, n))
+        for (int j = 0; j < n; ++j) st.pinned.emplace_back(N - n + j, (*lam)(j));
+    if (pin_final_time && PinsFinalTime(problem, options)) {
+      // The drawn t_f above is kept out of the streams' use: only the bound moves.
+      const double tf = std::clamp(*spec.arrival_time_s, lb(N - 1), ub(N - 1));
+      lb(N - 1) = ub(N - 1) = tf;
+      X0.row(N - 1).setConstant(tf);
+    }
+  }
   for (size_t i = 0; i < problem.initial_guesses.size() && i < static_cast<size_t>(options.particles); ++i) {
     const Eigen::VectorXd& x = problem.initial_guesses[i];
     Require(x.size() == N && x.allFinite(), "initial guess must be a finite decision vector of size N");
@@ -305,6 +444,7 @@ PlanResult FinishPlan(const Eigen::VectorXd& x, const CostSpec& spec, const VmcG
 PsoOptions SwarmPsoOptions(const VmcpsoOptions& options) {
   PsoOptions po;
   po.iterations = options.iterations;
+  if (options.stop_cost >= 0) po.stop_cost = options.stop_cost;
   po.record_particle_history = options.record_particle_history;
   return po;
 }
@@ -476,6 +616,14 @@ Eigen::VectorXd SolveSquare(Eigen::MatrixXd A, Eigen::VectorXd b) {
   return x;
 }
 
+Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, bool harmonic) {
+  const int N = lgl.N;
+  Eigen::VectorXd x = r.decision;
+  const Eigen::VectorXd dl = r.info.lambda.segment(1, N - 1).array() - 1.0;
+  x.head(N - 1) = harmonic ? SolveSquare(HarmonicBasis(lgl), dl) : dl;
+  return x.allFinite() ? x : r.decision;
+}
+
 // The decision vector whose path follows the grid shortest path from start
 // to goal (GridShortestPath around spec.obstacles, string-pulled): PCP node k
 // is where the ray from x_r through the prey's position x_p(t_k) first
@@ -548,17 +696,18 @@ std::optional<Eigen::VectorXd> PathGuessDecision(const VmcpsoProblem& problem, c
 
 PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
                           bool path_guess) {
-  SwarmSetup st = SetUpSwarm(problem, options, lgl, rng);
+  SwarmSetup st = SetUpSwarm(problem, options, lgl, rng, /*pin_final_time=*/true);
   if (path_guess) {
     const size_t k = problem.initial_guesses.size();
     if (k < static_cast<size_t>(options.particles))
       if (const auto x = PathGuessDecision(problem, lgl, st, options.harmonic_coordinates))
         st.X0.col(static_cast<Eigen::Index>(k)) = *x;
   }
-  VmcBatchCost batch(lgl, st.g, problem.cost, options.repair_final_time, std::move(st.basis));
+  VmcBatchCost batch(lgl, st.g, problem.cost, options.repair_final_time, std::move(st.basis),
+                     /*dense_positions=*/false, std::move(st.pinned));
   PsoResult pr = MinimizePso([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& J) { batch(X, J); }, st.X0, st.lb,
                              st.ub, SwarmPsoOptions(options), rng);
-  if (options.polish_iterations > 0)
+  if (options.polish_iterations > 0 && !(pr.best_cost <= options.stop_cost))
     pr.best = PolishDecision([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& Jx) { batch(X, Jx); }, pr.best,
                              pr.best_cost, st.lb, st.ub, options.polish_iterations, &rng, &pr.best_cost,
                              &pr.evaluations);
@@ -580,8 +729,8 @@ PairPlanResult PlanVmcpsoPairOnce(const VmcpsoProblem& a, const VmcpsoProblem& b
   VmcpsoProblem pa = a, pb = b;
   pa.initial_guesses.clear();
   pb.initial_guesses.clear();
-  SwarmSetup sa = SetUpSwarm(pa, options, lgl, rng);
-  SwarmSetup sb = SetUpSwarm(pb, options, lgl, rng);
+  SwarmSetup sa = SetUpSwarm(pa, options, lgl, rng, /*pin_final_time=*/false);
+  SwarmSetup sb = SetUpSwarm(pb, options, lgl, rng, /*pin_final_time=*/false);
   Eigen::VectorXd lb(2 * N), ub(2 * N);
   lb << sa.lb, sb.lb;
   ub << sa.ub, sb.ub;
@@ -595,8 +744,10 @@ PairPlanResult PlanVmcpsoPairOnce(const VmcpsoProblem& a, const VmcpsoProblem& b
     x << ga, gb;
     X0.col(static_cast<Eigen::Index>(i)) = x.cwiseMax(lb).cwiseMin(ub);
   }
-  VmcBatchCost ca(lgl, sa.g, a.cost, options.repair_final_time, std::move(sa.basis), /*dense_positions=*/true);
-  VmcBatchCost cb(lgl, sb.g, b.cost, options.repair_final_time, std::move(sb.basis), /*dense_positions=*/true);
+  VmcBatchCost ca(lgl, sa.g, a.cost, options.repair_final_time, std::move(sa.basis), /*dense_positions=*/true,
+                  std::move(sa.pinned));
+  VmcBatchCost cb(lgl, sb.g, b.cost, options.repair_final_time, std::move(sb.basis), /*dense_positions=*/true,
+                  std::move(sb.pinned));
   const CostWeights& w = b.cost.weights;
   Eigen::MatrixXd Xa, Xb;
   TeammatePath mate;  // robot a's candidate as b's teammate

@@ -68,7 +68,40 @@ struct VmcpsoOptions {
   /// shortest path around the obstacles (mrsim extension; see
   /// docs/planner_reliability.md). Off: the initial swarm is (4.22)'s alone.
   bool path_guess = false;
+  /// Meet (4.31)'s terminal conditions by construction (mrsim extension;
+  /// docs/planner_reliability.md, "Exact terminal conditions"). When
+  /// gamma_d is given, the last angle_nodes interior PCP nodes are the points
+  /// where the rays from x_r through the prey's positions cross the approach
+  /// line (the goal minus s (cos gamma_d, sin gamma_d), s > 0), so every
+  /// gamma_err(k) of (4.31) is 0 (ApproachLineLambdas); the swarm searches the
+  /// other nodes. When t_d is given, the final-time repair is on and the
+  /// robot has no teammates, t_f is t_d: the repaired final time is
+  /// max(t_f, t_min(path shape)), so t_d minimises |t_err| for every shape
+  /// and nothing else in J depends on t_f. Where the pinned nodes do not
+  /// exist (a ray parallel to the approach line, or crossing it ahead of the
+  /// goal), the nodes stay free. Off: Algorithm 5's full decision vector.
+  bool exact_terminal = false;
+  /// Stop a swarm (and skip its polish) once gBest's J is at most this.
+  /// Every term of J is >= 0, so a J at the level of rounding leaves nothing
+  /// to gain. Negative: run all iterations (Algorithm 5).
+  double stop_cost = -1.0;
+  /// With exact_terminal: the swarms (each of `particles` x `iterations`,
+  /// polished) of the full search that follows when the pinned search's J
+  /// stays above stop_cost; 0 uses `restarts`.
+  int fallback_restarts = 0;
+  /// With exact_terminal: pinned searches (each of options.restarts swarms)
+  /// tried one after the other, from streams derived from the caller's,
+  /// until one reaches stop_cost, before the full search.
+  int pinned_attempts = 1;
 };
+
+/// The PCP node values that put interior nodes k = N - n .. N - 1 on the
+/// approach line through the goal along gamma_d: x_r + lambda_k (x_p(t_k) -
+/// x_r) = goal - s_k (cos gamma_d, sin gamma_d) with s_k > 0 strictly
+/// decreasing in k (the robot drives forward along the line to the goal).
+/// Entry j is lambda_{N-n+j}. Empty when a ray is (nearly) parallel to the
+/// line or any s_k or lambda_k is not positive, or the s_k do not decrease.
+std::optional<Eigen::VectorXd> ApproachLineLambdas(const Lgl& lgl, const VmcGeometry& g, double gamma_d_rad, int n);
 
 /// One robot's trajectory problem.
 struct VmcpsoProblem {
@@ -118,8 +151,12 @@ class VmcBatchCost {
   /// lambda - 1 (HarmonicBasis), or empty for node coordinates.
   /// dense_positions: fill the path's dense samples (VmcPath::dense_x)
   /// even when spec's own terms do not need them.
+  /// pinned: (node index k in 1..N-1, lambda_k) pairs that override what
+  /// the decision coordinates give at those nodes (VmcpsoOptions::
+  /// exact_terminal); the decision's coordinates there are then ignored.
   VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const CostSpec& spec, bool repair_final_time,
-               Eigen::MatrixXd basis = {}, bool dense_positions = false);
+               Eigen::MatrixXd basis = {}, bool dense_positions = false,
+               std::vector<std::pair<int, double>> pinned = {});
   /// X: (N rows = N-1 interior coordinates + t_f) x S. Writes J(s).
   void operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J);
   /// The same in two steps, for callers that need each particle's path:
@@ -141,6 +178,11 @@ class VmcBatchCost {
   /// Stacked linear map from decision coordinates (N-1 rows of X) to
   /// [lambda - 1; D lambda; D^2 lambda] at all N+1 nodes: one GEMM per swarm.
   Eigen::MatrixXd stacked_;
+  /// What the pinned nodes add to every column of stacked_ * X: the pinned
+  /// lambda_k - 1 and their share of the derivatives and dense samples
+  /// (empty without pins).
+  Eigen::VectorXd pinned_offset_;
+  std::vector<std::pair<int, double>> pinned_;
   Eigen::MatrixXd out_;
   /// lambda at the dense points (kDenseSamples x (N+1)) when the separation
   /// risk needs them, else empty; its rows follow stacked_'s first 3(N+1).

@@ -76,8 +76,12 @@ TEST(ExpVmcpsoTable, NineCasesWhosePlannedErrorsFollowFromThePlans) {
     EXPECT_EQ(std::stoi(times[i].at("particles")), 100 * (i + 1));
     EXPECT_EQ(std::stoi(times[i].at("plans")), 9);
   }
-  // Fig. 4.4 (c) data: 20 iterations x 200 particles of one case.
-  EXPECT_EQ(ReadCsv(dir / "particles.csv").size(), 20u * 200u);
+  // Fig. 4.4 (c) data: 200 particles per iteration of one case, for at most
+  // the 20 iterations (a swarm stops once J is at the level of rounding).
+  const auto particles = ReadCsv(dir / "particles.csv");
+  EXPECT_GT(particles.size(), 0u);
+  EXPECT_LE(particles.size(), 20u * 200u);
+  EXPECT_EQ(particles.size() % 200u, 0u);
   fs::remove_all(dir);
 }
 

@@ -27,7 +27,13 @@ TEST(CliPlan, PrintsAResultAndRepeatsWithTheSameSeed) {
   EXPECT_TRUE(j["feasible"].get<bool>());
   EXPECT_LT(std::abs(j["t_err_s"].get<double>()), 0.05);
   EXPECT_LT(j["heading_err_deg"].get<double>(), 5.0);
-  EXPECT_EQ(j["iterations"].get<int>(), 150);
+  // Exact terminal conditions (mrsim plan's default): a swarm stops once J
+  // is at the level of rounding, which here comes before the 150 iterations.
+  EXPECT_LT(j["cost"].get<double>(), 1e-9);
+  EXPECT_LT(j["iterations"].get<int>(), 150);
+  EXPECT_GE(j["iterations"].get<int>(), 1);
+  EXPECT_LT(std::abs(j["t_err_s"].get<double>()), 1e-9);
+  EXPECT_LT(j["gamma_err_sum_deg"].get<double>(), 1e-6);
   EXPECT_TRUE(j["plan_time_ms"].is_number());  // wall time: present, never asserted on
   const CliRun b = Mrsim("plan " + problem + " --seed 4");
   auto jb = nlohmann::json::parse(b.out);
@@ -46,6 +52,7 @@ TEST(CliPlan, JobsRunTheRestartsInParallelWithTheSameResult) {
   problem["particles"] = 40;
   problem["iterations"] = 60;
   problem["polish_iterations"] = 0;  // so that the evaluations are the swarms' alone
+  problem["exact_terminal"] = false;  // every swarm runs all its iterations
   const std::string file = WriteTemp("restarts_problem.json", problem.dump());
   const CliRun one = Mrsim("plan " + file + " --seed 2 --jobs 1");
   const CliRun three = Mrsim("plan " + file + " --seed 2 --jobs 3");

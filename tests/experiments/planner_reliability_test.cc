@@ -127,9 +127,10 @@ TEST(CliExpPlannerReliability, WritesTheProblemsRunsAndSummaryAndRefusesBadArgum
   ASSERT_EQ(ok.code, 0) << ok.err;
   EXPECT_NE(ok.out.find("| thesis | 4 |"), std::string::npos) << ok.out;
   EXPECT_NE(ok.out.find("| default | 4 |"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("| previous | 4 |"), std::string::npos) << ok.out;
   EXPECT_TRUE(fs::exists(dir / "problems" / "p000.json"));
   EXPECT_TRUE(fs::exists(dir / "problems" / "p001.json"));
-  EXPECT_EQ(test::ReadCsv(dir / "runs.csv").size(), 8u);
+  EXPECT_EQ(test::ReadCsv(dir / "runs.csv").size(), 12u);
   nlohmann::json s;
   std::ifstream(dir / "summary.json") >> s;
   EXPECT_EQ(s["planners"]["default"]["runs"], 4);

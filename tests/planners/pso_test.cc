@@ -125,6 +125,33 @@ TEST(Pso, HistoryIsMonotoneAndCountsEvaluations) {
   EXPECT_DOUBLE_EQ(r.best_cost_history.back(), r.best_cost);
 }
 
+// stop_cost ends the run after the first iteration whose gBest reaches it;
+// the swarm up to there is the same as without it.
+TEST(Pso, StopCostEndsTheRunOnceReached) {
+  const Eigen::VectorXd lb = Eigen::VectorXd::Constant(4, -5), ub = Eigen::VectorXd::Constant(4, 5);
+  PsoOptions full;
+  full.iterations = 200;
+  full.record_particle_history = true;
+  Rng r1(11), r2(11);
+  const Eigen::MatrixXd X0 = UniformSwarm(4, 20, -5, 5, r1);
+  UniformSwarm(4, 20, -5, 5, r2);
+  const PsoResult a = MinimizePso(Sphere, X0, lb, ub, full, r1);
+  PsoOptions stop = full;
+  stop.stop_cost = 1e-3;
+  const PsoResult b = MinimizePso(Sphere, X0, lb, ub, stop, r2);
+  // The first iteration of the full run at or below 1e-3.
+  int first = -1;
+  for (size_t i = 0; i < a.best_cost_history.size() && first < 0; ++i)
+    if (a.best_cost_history[i] <= 1e-3) first = static_cast<int>(i);
+  ASSERT_GT(first, 0);
+  EXPECT_EQ(b.iterations, first + 1);
+  EXPECT_EQ(b.evaluations, (first + 1) * 20L);
+  EXPECT_LE(b.best_cost, 1e-3);
+  EXPECT_EQ(b.best_cost, a.best_cost_history[static_cast<size_t>(first)]);
+  ASSERT_EQ(b.particle_history.rows(), first + 1);
+  EXPECT_EQ(b.particle_history, a.particle_history.topRows(first + 1));
+}
+
 TEST(Pso, StaysInsideBounds) {
   // Optimum outside the box: the swarm must end on the boundary, never beyond.
   const Eigen::VectorXd lb = Eigen::VectorXd::Constant(2, 1), ub = Eigen::VectorXd::Constant(2, 3);

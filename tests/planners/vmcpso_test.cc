@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "experiments/plan_problem.h"
@@ -82,6 +83,104 @@ TEST(Vmcpso, TerminalTimeAndAngleCasesOfTable42) {
       // a fraction of a second late rather than pay 10/rad of heading error.
       EXPECT_LE(Median(terr), 1.5 * readme_terr[i][j] + 0.005) << where;
     }
+  }
+}
+
+// The pinned nodes of exact terminal conditions, checked from their
+// definition: node k is on the ray from x_r through the prey's position at
+// t_k and on the approach line behind the goal, nearer the goal as k grows.
+TEST(Vmcpso, ApproachLineLambdasPutTheLastNodesOnTheApproachLine) {
+  const Lgl lgl = MakeLgl(24);
+  VmcGeometry g;
+  g.start = {-0.8, -0.8};
+  g.goal = {0.9, 0.9};
+  for (double gamma_deg : {0.0, 45.0, 90.0, -30.0}) {
+    const double gamma = gamma_deg * kDeg;
+    g.reference = HeadingReferencePoint(g.start, g.goal, gamma);
+    const auto lam = ApproachLineLambdas(lgl, g, gamma, 5);
+    ASSERT_TRUE(lam.has_value()) << gamma_deg;
+    ASSERT_EQ(lam->size(), 5);
+    const Eigen::Vector2d d(std::cos(gamma), std::sin(gamma));
+    double prev = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < 5; ++j) {
+      const int k = 19 + j;
+      const double h = 0.5 * (lgl.tau(k) + 1.0);
+      const Eigen::Vector2d prey = g.start + h * (g.goal - g.start);
+      const Eigen::Vector2d x = g.reference + (*lam)(j) * (prey - g.reference);
+      const Eigen::Vector2d to_goal = g.goal - x;
+      EXPECT_NEAR(to_goal.x() * d.y() - to_goal.y() * d.x(), 0.0, 1e-12) << gamma_deg << " node " << k;
+      EXPECT_GT(to_goal.dot(d), 0.0) << gamma_deg << " node " << k;
+      EXPECT_LT(to_goal.norm(), prev) << gamma_deg << " node " << k;
+      prev = to_goal.norm();
+    }
+  }
+  // Arriving back towards the start: the rays cross the approach line
+  // ahead of the goal, so there are no such nodes.
+  g.reference = DefaultReferencePoint(g.start, g.goal);
+  EXPECT_FALSE(ApproachLineLambdas(lgl, g, -135.0 * kDeg, 5).has_value());
+  EXPECT_THROW(ApproachLineLambdas(lgl, g, 0.0, 0), PlannerError);
+  EXPECT_THROW(ApproachLineLambdas(lgl, g, 0.0, 24), PlannerError);
+}
+
+// With exact terminal conditions the plan of a Table 4.2 cell arrives at t_d
+// exactly, its last chords point along gamma_d to rounding, and the swarm
+// stops as soon as it has such a path clear of the obstacles.
+TEST(Vmcpso, ExactTerminalConditionsMeetTdAndGammaD) {
+  for (double gamma_deg : {0.0, 45.0, 90.0}) {
+    experiments::PlanProblem a = Arena();
+    a.problem.reference_point.reset();
+    a.problem.cost.arrival_time_s = 30.0;
+    a.problem.cost.arrival_heading_rad = gamma_deg * kDeg;
+    a.options.exact_terminal = true;
+    a.options.stop_cost = 1e-9;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      Rng rng(seed);
+      const PlanResult r = PlanVmcpso(a.problem, a.options, rng);
+      const std::string where = "gamma " + std::to_string(gamma_deg) + " seed " + std::to_string(seed);
+      EXPECT_TRUE(r.feasible()) << where;
+      EXPECT_LT(r.cost, 1e-9) << where;
+      EXPECT_EQ(*r.t_err_s, 0.0) << where;
+      EXPECT_LT(r.iterations, 150) << where;
+      // Chords from the last five nodes to the goal, from the path itself.
+      const Eigen::Index N = r.path.x.size() - 1;
+      for (Eigen::Index k = N - 5; k < N; ++k) {
+        const double chord = std::atan2(r.path.y(N) - r.path.y(k), r.path.x(N) - r.path.x(k));
+        EXPECT_NEAR(WrapAngle(chord - gamma_deg * kDeg), 0.0, 1e-10) << where << " node " << k;
+      }
+      // The returned decision is a warm start that reproduces the plan.
+      VmcpsoOptions once = a.options;
+      once.iterations = 1;
+      once.path_guess = false;
+      VmcpsoProblem warm = a.problem;
+      warm.initial_guesses = {r.decision};
+      Rng rng2(seed + 100);
+      const PlanResult again = PlanVmcpso(warm, once, rng2);
+      EXPECT_EQ(again.cost, r.cost) << where;
+      EXPECT_EQ(again.info.lambda, r.info.lambda) << where;
+    }
+  }
+}
+
+// Where nothing can be pinned (minimum time; an arrival heading whose rays
+// cross the approach line ahead of the goal) the option changes nothing.
+TEST(Vmcpso, ExactTerminalConditionsLeaveOtherProblemsAlone) {
+  experiments::PlanProblem a = Arena();
+  a.options.iterations = 30;
+  for (bool backwards : {false, true}) {
+    VmcpsoProblem p = a.problem;
+    if (backwards) {
+      p.cost.arrival_time_s = 30.0;
+      p.cost.arrival_heading_rad = -135.0 * kDeg;
+      p.reference_point = DefaultReferencePoint(p.start, p.goal);
+    }
+    VmcpsoOptions on = a.options, off = a.options;
+    on.exact_terminal = true;
+    off.exact_terminal = false;
+    Rng r1(5), r2(5);
+    const PlanResult x = PlanVmcpso(p, on, r1), y = PlanVmcpso(p, off, r2);
+    EXPECT_EQ(x.info.lambda, y.info.lambda) << backwards;
+    EXPECT_EQ(x.cost, y.cost) << backwards;
+    EXPECT_EQ(x.evaluations, y.evaluations) << backwards;
   }
 }
 
