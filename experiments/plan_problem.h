@@ -48,7 +48,7 @@ struct PlanLimits {
 /// differ from the thesis's Algorithm 5 with Table 4.1 (docs/planner_reliability.md):
 /// S = 160 instead of 200, 30 polish steps of gBest, the grid-path guess
 /// in the initial swarm, and (4.31)'s terminal conditions met by
-/// construction (VmcpsoOptions::exact_terminal) with up to 4 pinned
+/// construction (VmcpsoOptions::exact_terminal) with up to 8 pinned
 /// searches, then 4 full swarms when none meets them. The thesis's
 /// algorithm: "particles": 200, "polish_iterations": 0, "path_guess": false,
 /// "exact_terminal": false.
@@ -60,7 +60,7 @@ struct PlanDefaults {
   bool dense_obstacles = false;
   bool exact_terminal = true;
   double stop_cost = 1e-9;
-  int pinned_attempts = 4;
+  int pinned_attempts = 8;
   int fallback_restarts = 4;
 };
 inline constexpr PlanDefaults kPlanDefaults{};

@@ -95,25 +95,37 @@ ReliabilityProblem GenerateReliabilityProblem(std::uint64_t seed, int index) {
 }
 
 namespace {
-// "swarm:S:I:R:P:G" -> {S, I, R, P, G}; false when `name` is not of that form.
-bool ParseSwarmPreset(const std::string& name, int v[5]) {
-  if (name.rfind("swarm:", 0) != 0) return false;
-  std::stringstream ss(name.substr(6));
+// "PREFIX:a:b:..." with `count` integers of at most 6 digits -> v; false
+// when `name` is not of that form.
+bool ParseIntegers(const std::string& name, const std::string& prefix, int count, int* v) {
+  if (name.rfind(prefix, 0) != 0) return false;
+  std::stringstream ss(name.substr(prefix.size()));
   std::string item;
   int k = 0;
   while (std::getline(ss, item, ':')) {
-    if (k >= 5 || item.empty() || item.size() > 6 || item.find_first_not_of("0123456789") != std::string::npos)
+    if (k >= count || item.empty() || item.size() > 6 || item.find_first_not_of("0123456789") != std::string::npos)
       return false;
     v[k++] = std::stoi(item);
   }
-  return k == 5 && v[0] >= 1 && v[1] >= 1 && v[2] >= 1 && v[2] <= 100 && v[3] <= 10000 && v[4] <= 1 &&
+  return k == count;
+}
+
+// "exact:A:F" -> {A, F}: the default with A pinned attempts and F fallback swarms.
+bool ParseExactPreset(const std::string& name, int v[2]) {
+  return ParseIntegers(name, "exact:", 2, v) && v[0] >= 1 && v[0] <= 100 && v[1] >= 1 && v[1] <= 100;
+}
+
+// "swarm:S:I:R:P:G" -> {S, I, R, P, G}; false when `name` is not of that form.
+bool ParseSwarmPreset(const std::string& name, int v[5]) {
+  return ParseIntegers(name, "swarm:", 5, v) && v[0] >= 1 && v[1] >= 1 && v[2] >= 1 && v[2] <= 100 && v[3] <= 10000 && v[4] <= 1 &&
          static_cast<double>(v[0]) * v[1] * v[2] <= 1e7;
 }
 }  // namespace
 
 bool ReliabilityPlanner::Known(const std::string& name) {
   int v[5];
-  return name == "thesis" || name == "default" || name == "previous" || ParseSwarmPreset(name, v);
+  return name == "thesis" || name == "default" || name == "previous" || ParseSwarmPreset(name, v) ||
+         ParseExactPreset(name, v);
 }
 
 void ReliabilityPlanner::Apply(planners::VmcpsoOptions* o) const {
@@ -130,6 +142,9 @@ void ReliabilityPlanner::Apply(planners::VmcpsoOptions* o) const {
     // mrsim plan's defaults before exact terminal conditions.
     o->exact_terminal = false;
     o->stop_cost = -1;
+  } else if (ParseExactPreset(name, v)) {
+    o->pinned_attempts = v[0];
+    o->fallback_restarts = v[1];
   } else if (ParseSwarmPreset(name, v)) {
     o->particles = v[0];
     o->iterations = v[1];

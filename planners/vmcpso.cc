@@ -251,12 +251,16 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
     return PlanVmcpsoSwarms(problem, options, lgl, rng);
   Require(options.pinned_attempts >= 1, "pinned_attempts must be >= 1");
   PlanResult pinned = PlanVmcpsoSwarms(problem, options, lgl, rng);
+  // Every attempt's best path, (cost, decision without pins), for the full search.
+  std::vector<std::pair<double, Eigen::VectorXd>> attempts{
+      {pinned.cost, FreeDecision(pinned, lgl, options.harmonic_coordinates)}};
   for (int a = 1; a < options.pinned_attempts && !(pinned.cost <= options.stop_cost); ++a) {
     // Later attempts search from (4.22)'s random paths alone (the first had
     // the grid-path guess and the warm starts).
     VmcpsoOptions again = options;
     again.path_guess = false;
     PlanResult p = PlanVmcpsoSwarms(problem, again, lgl, rng);
+    attempts.emplace_back(p.cost, FreeDecision(p, lgl, options.harmonic_coordinates));
     p.evaluations += pinned.evaluations;
     if (p.cost < pinned.cost) {
       pinned = std::move(p);
@@ -274,7 +278,10 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
   free.exact_terminal = false;
   if (options.fallback_restarts > 0) free.restarts = options.fallback_restarts;
   VmcpsoProblem warm = problem;
-  warm.initial_guesses.insert(warm.initial_guesses.begin(), FreeDecision(pinned, lgl, options.harmonic_coordinates));
+  std::stable_sort(attempts.begin(), attempts.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (size_t i = attempts.size(); i-- > 0;)
+    warm.initial_guesses.insert(warm.initial_guesses.begin(), attempts[i].second);
   PlanResult r = PlanVmcpsoSwarms(warm, free, lgl, rng);
   r.evaluations += pinned.evaluations;
   if (pinned.cost <= r.cost) {

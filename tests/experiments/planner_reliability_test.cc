@@ -115,8 +115,28 @@ TEST(ReliabilityPlanner, PresetsSetTheOptimiserOptions) {
   EXPECT_EQ(o.restarts, 3);
   EXPECT_EQ(o.polish_iterations, 12);
   EXPECT_TRUE(o.path_guess);
-  for (const char* bad : {"swarm:50:70:3:12", "swarm:0:70:3:12:1", "swarm:50:70:3:12:2", "swarm:a:1:1:1:1", "rrt"})
+  for (const char* bad : {"swarm:50:70:3:12", "swarm:0:70:3:12:1", "swarm:50:70:3:12:2", "swarm:a:1:1:1:1", "rrt",
+                          "exact:0:4", "exact:8", "exact:8:4:1", "exact:8:101", "exact:-1:4"})
     EXPECT_FALSE(ReliabilityPlanner::Known(bad)) << bad;
+}
+
+// "previous" is mrsim plan's defaults without exact terminal conditions;
+// "exact:A:F" sets the pinned attempts and the full search's swarms.
+TEST(ReliabilityPlanner, PreviousAndExactPresets) {
+  planners::VmcpsoOptions o;
+  o.exact_terminal = true;
+  o.stop_cost = 1e-9;
+  ReliabilityPlanner{"previous"}.Apply(&o);
+  EXPECT_FALSE(o.exact_terminal);
+  EXPECT_LT(o.stop_cost, 0);
+  ASSERT_TRUE(ReliabilityPlanner::Known("exact:3:5"));
+  ReliabilityPlanner{"exact:3:5"}.Apply(&o);
+  EXPECT_EQ(o.pinned_attempts, 3);
+  EXPECT_EQ(o.fallback_restarts, 5);
+  planners::VmcpsoOptions t;
+  t.exact_terminal = true;
+  ReliabilityPlanner{"thesis"}.Apply(&t);
+  EXPECT_FALSE(t.exact_terminal);
 }
 
 TEST(CliExpPlannerReliability, WritesTheProblemsRunsAndSummaryAndRefusesBadArguments) {
