@@ -212,16 +212,30 @@ namespace {
 // derived from one draw of rng, on up to `jobs` threads; the result of least
 // cost (ties: the lowest r), so neither the thread count nor the order the
 // runs finish in changes it.
+// With a stop cost, the runs go in rounds of kRestartRound (whatever `jobs`),
+// and no further round starts once a run has reached it: the runs made, and
+// so the result, still do not depend on the thread count.
+constexpr int kRestartRound = 2;
 template <class Result, class Once>
-Result BestOfRestarts(int restarts, int jobs, Rng& rng, Once once) {
+Result BestOfRestarts(int restarts, int jobs, Rng& rng, Once once, double stop_cost = -1.0) {
   const std::uint64_t base = rng.NextU64();
   std::vector<Result> runs(static_cast<size_t>(restarts));
-  ParallelFor(restarts, jobs, [&](long r, int) {
-    Rng stream = Rng::Derive(base, {static_cast<std::uint64_t>(r)});
-    runs[static_cast<size_t>(r)] = once(stream, static_cast<int>(r));
-  });
+  const int round = stop_cost >= 0 ? kRestartRound : restarts;
+  int done = 0;
+  while (done < restarts) {
+    const int from = done, n = std::min(round, restarts - done);
+    ParallelFor(n, jobs, [&](long i, int) {
+      const long r = from + i;
+      Rng stream = Rng::Derive(base, {static_cast<std::uint64_t>(r)});
+      runs[static_cast<size_t>(r)] = once(stream, static_cast<int>(r));
+    });
+    done += n;
+    bool reached = false;
+    for (int r = from; r < done; ++r) reached = reached || runs[static_cast<size_t>(r)].cost <= stop_cost;
+    if (reached) break;
+  }
   size_t best = 0;
-  for (size_t r = 1; r < runs.size(); ++r)
+  for (size_t r = 1; r < static_cast<size_t>(done); ++r)
     if (runs[r].cost < runs[best].cost) best = r;
   return std::move(runs[best]);
 }
@@ -297,11 +311,14 @@ PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& o
   // The grid-path guess seeds the first swarm only; the others search from
   // (4.22)'s random paths alone, so that another homotopy class can win.
   std::vector<long> evaluations(static_cast<size_t>(options.restarts), 0);
-  PlanResult best = BestOfRestarts<PlanResult>(options.restarts, options.jobs, rng, [&](Rng& stream, int r) {
-    PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream, options.path_guess && r == 0);
-    evaluations[static_cast<size_t>(r)] = p.evaluations;
-    return p;
-  });
+  PlanResult best = BestOfRestarts<PlanResult>(
+      options.restarts, options.jobs, rng,
+      [&](Rng& stream, int r) {
+        PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream, options.path_guess && r == 0);
+        evaluations[static_cast<size_t>(r)] = p.evaluations;
+        return p;
+      },
+      options.stop_cost);
   long total = 0;
   for (long e : evaluations) total += e;
   best.evaluations = total;
@@ -318,10 +335,12 @@ Eigen::Vector2d ReferencePointOf(const VmcpsoProblem& problem) {
   return DefaultReferencePoint(problem.start, problem.goal);
 }
 
-// t_f = t_d is optimal for every path shape (VmcpsoOptions::exact_terminal).
+// The pinned search fixes t_f = t_d (VmcpsoOptions::exact_terminal): for
+// one robot the best t_f of every path shape; with teammates a restriction
+// (the risk depends on the timing), which a J at the level of rounding makes
+// harmless and the full search otherwise lifts.
 bool PinsFinalTime(const VmcpsoProblem& problem, const VmcpsoOptions& options) {
-  const CostSpec& spec = problem.cost;
-  return spec.arrival_time_s && options.repair_final_time && spec.teammates.empty();
+  return problem.cost.arrival_time_s && options.repair_final_time;
 }
 
 // Whether exact terminal conditions change the search: (4.31)'s angle

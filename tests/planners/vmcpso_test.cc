@@ -161,6 +161,39 @@ TEST(Vmcpso, ExactTerminalConditionsMeetTdAndGammaD) {
   }
 }
 
+// Restarts with a stop cost run in rounds of two whatever the thread count:
+// one and two threads give the same plan, and a round that reaches the stop
+// cost is the last.
+TEST(Vmcpso, RestartsWithAStopCostDoNotDependOnTheThreads) {
+  experiments::PlanProblem a = Arena();
+  a.problem.reference_point.reset();
+  a.problem.cost.arrival_time_s = 25.0;
+  a.problem.cost.arrival_heading_rad = 45.0 * kDeg;
+  a.options.exact_terminal = true;
+  a.options.stop_cost = 1e-9;
+  a.options.restarts = 4;
+  a.options.path_guess = false;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    VmcpsoOptions one = a.options, two = a.options;
+    one.jobs = 1;
+    two.jobs = 2;
+    Rng r1(seed), r2(seed);
+    const PlanResult x = PlanVmcpso(a.problem, one, r1), y = PlanVmcpso(a.problem, two, r2);
+    EXPECT_EQ(x.info.lambda, y.info.lambda) << seed;
+    EXPECT_EQ(x.cost, y.cost) << seed;
+    EXPECT_EQ(x.evaluations, y.evaluations) << seed;
+    EXPECT_LE(x.cost, 1e-9) << seed;
+    // Stopped after the first round: the plan and the work of two restarts
+    // (the same two streams).
+    VmcpsoOptions first = one;
+    first.restarts = 2;
+    Rng r3(seed);
+    const PlanResult z = PlanVmcpso(a.problem, first, r3);
+    EXPECT_EQ(x.info.lambda, z.info.lambda) << seed;
+    EXPECT_EQ(x.evaluations, z.evaluations) << seed;
+  }
+}
+
 // Where nothing can be pinned (minimum time; an arrival heading whose rays
 // cross the approach line ahead of the goal) the option changes nothing.
 TEST(Vmcpso, ExactTerminalConditionsLeaveOtherProblemsAlone) {
