@@ -27,6 +27,8 @@ void BM_Vmcpso(benchmark::State& state) {
   o.particles = static_cast<int>(state.range(0));
   o.polish_iterations = 0;
   o.path_guess = false;
+  o.exact_terminal = false;  // every iteration runs: a fixed amount of work
+  o.stop_cost = -1;
   const planners::Lgl lgl = planners::MakeLgl(o.nodes);
   std::uint64_t seed = 1;
   double cost = 0;
@@ -44,13 +46,20 @@ void BM_Vmcpso(benchmark::State& state) {
 BENCHMARK(BM_Vmcpso)->Name("Vmcpso")->Arg(100)->Arg(200)->Arg(300)->Unit(benchmark::kMillisecond);
 
 // The same problem with `mrsim plan`'s defaults (docs/planner_reliability.md):
-// S = 160, the 30-step polish of gBest and the grid-path guess.
+// S = 160, the 30-step polish of gBest, the grid-path guess and exact
+// terminal conditions; range(0) = 0 leaves the exact terminal conditions
+// out (the defaults before them).
 void BM_VmcpsoPlanDefaults(benchmark::State& state) {
   const auto& pp = Urban13();
   planners::VmcpsoOptions o = pp.options;
-  o.particles = experiments::kPlanDefaults.particles;
-  o.polish_iterations = experiments::kPlanDefaults.polish_iterations;
-  o.path_guess = experiments::kPlanDefaults.path_guess;
+  const auto& d = experiments::kPlanDefaults;
+  o.particles = d.particles;
+  o.polish_iterations = d.polish_iterations;
+  o.path_guess = d.path_guess;
+  o.exact_terminal = state.range(0) != 0 && d.exact_terminal;
+  o.stop_cost = state.range(0) != 0 ? d.stop_cost : -1.0;
+  o.pinned_attempts = d.pinned_attempts;
+  o.fallback_restarts = d.fallback_restarts;
   const planners::Lgl lgl = planners::MakeLgl(o.nodes);
   std::uint64_t seed = 1;
   double cost = 0;
@@ -62,7 +71,7 @@ void BM_VmcpsoPlanDefaults(benchmark::State& state) {
   }
   state.counters["J_mean"] = cost / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_VmcpsoPlanDefaults)->Name("VmcpsoPlanDefaults")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VmcpsoPlanDefaults)->Name("VmcpsoPlanDefaults")->ArgName("exact")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One GPP + LPP planning step for one robot (N = 9, M = 2, S = 50, 100 iterations).
 void BM_GppLpp(benchmark::State& state) {
