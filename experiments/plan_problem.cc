@@ -80,6 +80,9 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
   if (j.contains("exact_terminal")) {
     if (!j["exact_terminal"].is_boolean()) rd.Fail("exact_terminal", "expected true or false");
     o.exact_terminal = j["exact_terminal"].get<bool>();
+    // Without it, no stop unless the file asks for one: Algorithm 5 runs
+    // every iteration of every swarm.
+    if (!o.exact_terminal && !j.contains("stop_cost")) o.stop_cost = -1.0;
   }
   {
     // Cost evaluations of one swarm and of its polish (at most 3 nodes + 12

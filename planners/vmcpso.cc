@@ -261,16 +261,19 @@ Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, bool harmonic)
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   Require(options.restarts >= 1, "restarts must be >= 1, got " + std::to_string(options.restarts));
   Require(options.jobs >= 1, "jobs must be >= 1, got " + std::to_string(options.jobs));
+  Require(options.pinned_attempts >= 1, "pinned_attempts must be >= 1, got " + std::to_string(options.pinned_attempts));
+  Require(options.fallback_restarts >= 0,
+          "fallback_restarts must be >= 0, got " + std::to_string(options.fallback_restarts));
+  ValidateProblem(problem, options);
   if (!options.exact_terminal || !ExactTerminalApplies(problem, options, lgl))
     return PlanVmcpsoSwarms(problem, options, lgl, rng);
-  Require(options.pinned_attempts >= 1, "pinned_attempts must be >= 1");
   PlanResult pinned = PlanVmcpsoSwarms(problem, options, lgl, rng);
   // Every attempt's best path, (cost, decision without pins), for the full search.
   std::vector<std::pair<double, Eigen::VectorXd>> attempts{
       {pinned.cost, FreeDecision(pinned, lgl, options.harmonic_coordinates)}};
   for (int a = 1; a < options.pinned_attempts && !(pinned.cost <= options.stop_cost); ++a) {
-    // Later attempts search from (4.22)'s random paths alone (the first had
-    // the grid-path guess and the warm starts).
+    // Later attempts search from the problem's warm starts and (4.22)'s
+    // random paths (only the first has the grid-path guess).
     VmcpsoOptions again = options;
     again.path_guess = false;
     PlanResult p = PlanVmcpsoSwarms(problem, again, lgl, rng);
@@ -343,14 +346,21 @@ bool PinsFinalTime(const VmcpsoProblem& problem, const VmcpsoOptions& options) {
   return problem.cost.arrival_time_s && options.repair_final_time;
 }
 
-// Whether exact terminal conditions change the search: (4.31)'s angle
-// nodes can be pinned where gamma_d is given, and there is a terminal
-// condition to meet (gamma_d, or t_d with t_f pinned).
+// Whether exact terminal conditions apply: t_d is given (t_f is pinned),
+// (4.31)'s angle nodes can be pinned where gamma_d is given, and no term of
+// J stays positive on every path, so that J can reach the level of rounding
+// and the stop cost: no start-heading term (I_S), no arrival-tangent term
+// (I_F), and no teammate kernel risk (4.29), which is > 0 for every path.
 bool ExactTerminalApplies(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl) {
   const CostSpec& spec = problem.cost;
+  const CostWeights& w = spec.weights;
+  if (!PinsFinalTime(problem, options)) return false;
+  if (spec.start_heading_rad && w.I_S != 0) return false;
+  if (spec.arrival_heading_rad && w.I_F != 0) return false;
+  if (!spec.teammates.empty() && w.C0 != 0 && w.risk_model == CostWeights::RiskModel::kKernel) return false;
   if (spec.arrival_heading_rad) {
-    const int n = spec.weights.angle_nodes;
-    if (!(n >= 1 && n <= lgl.N - 1 && spec.weights.I_A > 0)) return false;
+    const int n = w.angle_nodes;
+    if (!(n >= 1 && n <= std::min(lgl.N - 1, 64) && w.I_A > 0)) return false;
     VmcGeometry g;
     g.start = problem.start;
     g.goal = problem.goal;
@@ -358,7 +368,7 @@ bool ExactTerminalApplies(const VmcpsoProblem& problem, const VmcpsoOptions& opt
     g.t0_s = problem.t0_s;
     return ApproachLineLambdas(lgl, g, *spec.arrival_heading_rad, n).has_value();
   }
-  return PinsFinalTime(problem, options);
+  return true;
 }
 
 // Geometry, bounds and initial swarm of one VMCPSO problem (Algorithm 5
@@ -755,8 +765,11 @@ PairPlanResult PlanVmcpsoPairOnce(const VmcpsoProblem& a, const VmcpsoProblem& b
   VmcpsoProblem pa = a, pb = b;
   pa.initial_guesses.clear();
   pb.initial_guesses.clear();
-  SwarmSetup sa = SetUpSwarm(pa, options, lgl, rng, /*pin_final_time=*/false);
-  SwarmSetup sb = SetUpSwarm(pb, options, lgl, rng, /*pin_final_time=*/false);
+  // The joint swarm has no full search to fall back on: nothing is pinned.
+  VmcpsoOptions free = options;
+  free.exact_terminal = false;
+  SwarmSetup sa = SetUpSwarm(pa, free, lgl, rng, /*pin_final_time=*/false);
+  SwarmSetup sb = SetUpSwarm(pb, free, lgl, rng, /*pin_final_time=*/false);
   Eigen::VectorXd lb(2 * N), ub(2 * N);
   lb << sa.lb, sb.lb;
   ub << sa.ub, sb.ub;

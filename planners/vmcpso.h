@@ -69,17 +69,23 @@ struct VmcpsoOptions {
   /// docs/planner_reliability.md). Off: the initial swarm is (4.22)'s alone.
   bool path_guess = false;
   /// Meet (4.31)'s terminal conditions by construction (mrsim extension;
-  /// docs/planner_reliability.md, "Exact terminal conditions"). When
+  /// docs/planner_reliability.md, "Exact terminal conditions"). t_f is t_d:
+  /// with the final-time repair the final time is max(t_f, t_min(path
+  /// shape)), so for one robot t_d minimises |t_err| for every shape (with
+  /// teammates it is a restriction, lifted by the full search below). When
   /// gamma_d is given, the last angle_nodes interior PCP nodes are the points
   /// where the rays from x_r through the prey's positions cross the approach
   /// line (the goal minus s (cos gamma_d, sin gamma_d), s > 0), so every
   /// gamma_err(k) of (4.31) is 0 (ApproachLineLambdas); the swarm searches the
-  /// other nodes. When t_d is given, the final-time repair is on and the
-  /// robot has no teammates, t_f is t_d: the repaired final time is
-  /// max(t_f, t_min(path shape)), so t_d minimises |t_err| for every shape
-  /// and nothing else in J depends on t_f. Where the pinned nodes do not
-  /// exist (a ray parallel to the approach line, or crossing it ahead of the
-  /// goal), the nodes stay free. Off: Algorithm 5's full decision vector.
+  /// other nodes. Up to pinned_attempts such searches run until one reaches
+  /// stop_cost; if none does, a full search of fallback_restarts swarms
+  /// starts from their best paths and the better plan is kept. Applies only
+  /// when t_d is given, the repair is on, the pinned nodes exist (no ray
+  /// parallel to the approach line or crossing it ahead of the goal) and J
+  /// can reach 0 (no start-heading or arrival-tangent term, no kernel risk);
+  /// otherwise, and with the option off, the search is Algorithm 5's. The
+  /// pair planner (PlanVmcpsoPair) never pins. PlanResult::decision then
+  /// reproduces the plan as a warm start under the same options only.
   bool exact_terminal = false;
   /// Stop a swarm (and skip its polish) once gBest's J is at most this.
   /// Every term of J is >= 0, so a J at the level of rounding leaves nothing

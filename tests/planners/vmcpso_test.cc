@@ -199,21 +199,30 @@ TEST(Vmcpso, RestartsWithAStopCostDoNotDependOnTheThreads) {
 TEST(Vmcpso, ExactTerminalConditionsLeaveOtherProblemsAlone) {
   experiments::PlanProblem a = Arena();
   a.options.iterations = 30;
-  for (bool backwards : {false, true}) {
+  // 0: minimum time; 1: gamma_d whose rays cross ahead of the goal; 2: a
+  // start-heading term, which keeps J above 0 on every path (no stop).
+  for (int c : {0, 1, 2}) {
+    const bool backwards = c == 1;
     VmcpsoProblem p = a.problem;
     if (backwards) {
       p.cost.arrival_time_s = 30.0;
       p.cost.arrival_heading_rad = -135.0 * kDeg;
       p.reference_point = DefaultReferencePoint(p.start, p.goal);
     }
+    if (c == 2) {
+      p.reference_point.reset();
+      p.cost.arrival_time_s = 25.0;
+      p.cost.arrival_heading_rad = 45.0 * kDeg;
+      p.cost.start_heading_rad = 10.0 * kDeg;
+    }
     VmcpsoOptions on = a.options, off = a.options;
     on.exact_terminal = true;
     off.exact_terminal = false;
     Rng r1(5), r2(5);
     const PlanResult x = PlanVmcpso(p, on, r1), y = PlanVmcpso(p, off, r2);
-    EXPECT_EQ(x.info.lambda, y.info.lambda) << backwards;
-    EXPECT_EQ(x.cost, y.cost) << backwards;
-    EXPECT_EQ(x.evaluations, y.evaluations) << backwards;
+    EXPECT_EQ(x.info.lambda, y.info.lambda) << c;
+    EXPECT_EQ(x.cost, y.cost) << c;
+    EXPECT_EQ(x.evaluations, y.evaluations) << c;
   }
 }
 
@@ -328,6 +337,67 @@ TEST(VmcBatchCost, EqualsTheCostOfThePathBuiltNodeByNode) {
       VmcPath p;
       EvaluateVmcPath(lgl, g, Eigen::VectorXd::Ones(N + 1), 9.0, &p);
       EXPECT_GT(RepairFinalTime(&p, g.t0_s, spec.v_max_mps, spec.w_max_radps), 1.0);  // particle 0 was too fast
+    }
+  }
+}
+
+// Pinned nodes (exact terminal conditions) through the batch: in harmonic
+// and node coordinates, with the dense samples, the batch's J and path equal
+// those of the PCP vector built by hand with the pinned values put in.
+TEST(VmcBatchCost, PinnedNodesEqualThePathBuiltWithThemPutIn) {
+  const int N = 6;
+  const Lgl lgl = MakeLgl(N);
+  VmcGeometry g;
+  g.start = {0, 0};
+  g.goal = {1, 0.5};
+  g.reference = {1.5, -2};
+  SafeRadiusObstacles obs;
+  obs.Add({0.5, 0.3}, 0.15);
+  CostSpec spec;
+  spec.v_max_mps = 0.1;
+  spec.w_max_radps = 0.5;
+  spec.arrival_time_s = 14.0;
+  spec.arrival_heading_rad = 0.3;
+  spec.obstacles = &obs;
+  spec.weights.dense_obstacles = true;  // the dense rows carry the pins' offset too
+  const std::vector<std::pair<int, double>> pins{{4, 1.03}, {5, 0.99}};
+  Eigen::MatrixXd X(N, 2);
+  X << 0.02, -0.05,  //
+      -0.03, 0.01,   //
+      0.01, 0.0,     //
+      0.0, 0.02,     //
+      0.005, -0.01,  //
+      15.0, 18.0;
+  for (bool harmonic : {true, false}) {
+    VmcBatchCost batch(lgl, g, spec, /*repair_final_time=*/true, harmonic ? HarmonicBasis(lgl) : Eigen::MatrixXd(),
+                       /*dense_positions=*/true, pins);
+    batch.Prepare(X);
+    for (int s = 0; s < 2; ++s) {
+      const double J = batch.Evaluate(X, s);
+      Eigen::VectorXd lambda = Eigen::VectorXd::Ones(N + 1);
+      for (int k = 1; k < N; ++k) {
+        if (!harmonic) lambda(k) += X(k - 1, s);
+        else
+          for (int m = 1; m < N; ++m) lambda(k) += X(m - 1, s) * std::sin(m * std::numbers::pi * (lgl.tau(k) + 1) / 2);
+      }
+      for (const auto& [k, v] : pins) lambda(k) = v;
+      VmcPath p;
+      EvaluateVmcPath(lgl, g, lambda, X(N - 1, s), &p);
+      const Eigen::VectorXd dense = DenseInterpolation(lgl) * lambda;
+      EvaluateDensePositions(g, dense.data(), &p);
+      RepairFinalTime(&p, g.t0_s, spec.v_max_mps, spec.w_max_radps);
+      const double want = EvaluateCost(p, spec).total();
+      const std::string where = std::string(harmonic ? "harmonic" : "node") + " particle " + std::to_string(s);
+      EXPECT_NEAR(J, want, 1e-9 * std::max(1.0, std::abs(want))) << where;
+      ASSERT_EQ(batch.path().dense_x.size(), p.dense_x.size()) << where;
+      EXPECT_LT((batch.path().dense_x - p.dense_x).cwiseAbs().maxCoeff(), 1e-12) << where;
+      EXPECT_LT((batch.path().dense_y - p.dense_y).cwiseAbs().maxCoeff(), 1e-12) << where;
+      Eigen::VectorXd decoded;
+      double tf = 0;
+      VmcPath dp;
+      batch.Decode(X.col(s), &decoded, &tf, &dp);
+      EXPECT_LT((decoded - lambda).cwiseAbs().maxCoeff(), 1e-14) << where;
+      EXPECT_NEAR(tf, p.t(N), 1e-12) << where;
     }
   }
 }
