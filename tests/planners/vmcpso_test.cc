@@ -289,23 +289,33 @@ TEST(Vmcpso, HarmonicInitialisationFollowsEq422) {
 // against the path built node by node: lambda_k = 1 + sum_m c_m sin(m pi h_k),
 // h_k = (tau_k + 1) / 2, lambda_0 = lambda_N = 1, then EvaluateVmcPath, the
 // final-time repair and EvaluateCost.
-TEST(VmcBatchCost, EqualsTheCostOfThePathBuiltNodeByNode) {
-  const int N = 6;
-  const Lgl lgl = MakeLgl(N);
+// A small problem (N = 6) for the batch tests: one obstacle, t_d = 14 s,
+// gamma_d = 0.3 rad.
+struct SmallBatchProblem {
+  static constexpr int N = 6;
+  Lgl lgl = MakeLgl(N);
   VmcGeometry g;
-  g.start = {0, 0};
-  g.goal = {1, 0.5};
-  g.reference = {1.5, -2};
-  g.t0_s = 1.0;
   SafeRadiusObstacles obs;
-  obs.Add({0.5, 0.3}, 0.15);
   CostSpec spec;
-  spec.v_max_mps = 0.1;
-  spec.w_max_radps = 0.5;
-  spec.arrival_time_s = 14.0;
-  spec.arrival_heading_rad = 0.3;
+  explicit SmallBatchProblem(double t0_s) {
+    g.start = {0, 0};
+    g.goal = {1, 0.5};
+    g.reference = {1.5, -2};
+    g.t0_s = t0_s;
+    obs.Add({0.5, 0.3}, 0.15);
+    spec.v_max_mps = 0.1;
+    spec.w_max_radps = 0.5;
+    spec.arrival_time_s = 14.0;
+    spec.arrival_heading_rad = 0.3;
+    spec.obstacles = &obs;
+  }
+};
+
+TEST(VmcBatchCost, EqualsTheCostOfThePathBuiltNodeByNode) {
+  SmallBatchProblem sp(1.0);
+  constexpr int N = SmallBatchProblem::N;
+  auto& [lgl, g, obs, spec] = sp;
   spec.start_heading_rad = -0.2;
-  spec.obstacles = &obs;
   Eigen::MatrixXd X(N, 3);
   X << 0.02, -0.05, 0.0,  //
       -0.03, 0.01, 0.04,  //
@@ -345,20 +355,9 @@ TEST(VmcBatchCost, EqualsTheCostOfThePathBuiltNodeByNode) {
 // and node coordinates, with the dense samples, the batch's J and path equal
 // those of the PCP vector built by hand with the pinned values put in.
 TEST(VmcBatchCost, PinnedNodesEqualThePathBuiltWithThemPutIn) {
-  const int N = 6;
-  const Lgl lgl = MakeLgl(N);
-  VmcGeometry g;
-  g.start = {0, 0};
-  g.goal = {1, 0.5};
-  g.reference = {1.5, -2};
-  SafeRadiusObstacles obs;
-  obs.Add({0.5, 0.3}, 0.15);
-  CostSpec spec;
-  spec.v_max_mps = 0.1;
-  spec.w_max_radps = 0.5;
-  spec.arrival_time_s = 14.0;
-  spec.arrival_heading_rad = 0.3;
-  spec.obstacles = &obs;
+  SmallBatchProblem sp(0.0);
+  constexpr int N = SmallBatchProblem::N;
+  auto& [lgl, g, obs, spec] = sp;
   spec.weights.dense_obstacles = true;  // the dense rows carry the pins' offset too
   const std::vector<std::pair<int, double>> pins{{4, 1.03}, {5, 0.99}};
   Eigen::MatrixXd X(N, 2);
