@@ -48,7 +48,8 @@ struct ReliabilityPlanner {
   /// "previous": those without exact terminal conditions (mrsim plan's
   /// defaults before them);
   /// "swarm:S:I:R:P:G": S particles, I iterations, R swarms, P polish steps,
-  /// G = 1 to seed the first swarm with the grid-path guess.
+  /// G = 1 to seed the first swarm with the grid-path guess; "exact:A:F":
+  /// the default with A pinned attempts and F swarms of the full search.
   static bool Known(const std::string& name);
   void Apply(planners::VmcpsoOptions* options) const;
 };

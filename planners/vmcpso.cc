@@ -230,9 +230,8 @@ Result BestOfRestarts(int restarts, int jobs, Rng& rng, Once once, double stop_c
       runs[static_cast<size_t>(r)] = once(stream, static_cast<int>(r));
     });
     done += n;
-    bool reached = false;
-    for (int r = from; r < done; ++r) reached = reached || runs[static_cast<size_t>(r)].cost <= stop_cost;
-    if (reached) break;
+    if (std::any_of(runs.begin() + from, runs.begin() + done, [&](const Result& x) { return x.cost <= stop_cost; }))
+      break;
   }
   size_t best = 0;
   for (size_t r = 1; r < static_cast<size_t>(done); ++r)
@@ -265,8 +264,22 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
   Require(options.fallback_restarts >= 0,
           "fallback_restarts must be >= 0, got " + std::to_string(options.fallback_restarts));
   ValidateProblem(problem, options);
-  if (!options.exact_terminal || !ExactTerminalApplies(problem, options, lgl))
-    return PlanVmcpsoSwarms(problem, options, lgl, rng);
+  if (!options.exact_terminal || !ExactTerminalApplies(problem, options, lgl)) {
+    // SetUpSwarm pins exactly when options.exact_terminal is set.
+    VmcpsoOptions plain = options;
+    plain.exact_terminal = false;
+    return PlanVmcpsoSwarms(problem, plain, lgl, rng);
+  }
+  // `best` becomes the better of itself and `next` (ties: best), carrying the
+  // evaluations of both.
+  auto keep_better = [](PlanResult& best, PlanResult next) {
+    next.evaluations += best.evaluations;
+    if (next.cost < best.cost) {
+      best = std::move(next);
+    } else {
+      best.evaluations = next.evaluations;
+    }
+  };
   PlanResult pinned = PlanVmcpsoSwarms(problem, options, lgl, rng);
   // Every attempt's best path, (cost, decision without pins), for the full search.
   std::vector<std::pair<double, Eigen::VectorXd>> attempts{
@@ -278,12 +291,7 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
     again.path_guess = false;
     PlanResult p = PlanVmcpsoSwarms(problem, again, lgl, rng);
     attempts.emplace_back(p.cost, FreeDecision(p, lgl, options.harmonic_coordinates));
-    p.evaluations += pinned.evaluations;
-    if (p.cost < pinned.cost) {
-      pinned = std::move(p);
-    } else {
-      pinned.evaluations = p.evaluations;
-    }
+    keep_better(pinned, std::move(p));
   }
   if (pinned.cost <= options.stop_cost) return pinned;
   // No path met the terminal conditions exactly (they may not be met by any
@@ -299,13 +307,8 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
                    [](const auto& x, const auto& y) { return x.first < y.first; });
   for (size_t i = attempts.size(); i-- > 0;)
     warm.initial_guesses.insert(warm.initial_guesses.begin(), attempts[i].second);
-  PlanResult r = PlanVmcpsoSwarms(warm, free, lgl, rng);
-  r.evaluations += pinned.evaluations;
-  if (pinned.cost <= r.cost) {
-    pinned.evaluations = r.evaluations;
-    return pinned;
-  }
-  return r;
+  keep_better(pinned, PlanVmcpsoSwarms(warm, free, lgl, rng));
+  return pinned;
 }
 
 namespace {
@@ -338,14 +341,6 @@ Eigen::Vector2d ReferencePointOf(const VmcpsoProblem& problem) {
   return DefaultReferencePoint(problem.start, problem.goal);
 }
 
-// The pinned search fixes t_f = t_d (VmcpsoOptions::exact_terminal): for
-// one robot the best t_f of every path shape; with teammates a restriction
-// (the risk depends on the timing), which a J at the level of rounding makes
-// harmless and the full search otherwise lifts.
-bool PinsFinalTime(const VmcpsoProblem& problem, const VmcpsoOptions& options) {
-  return problem.cost.arrival_time_s && options.repair_final_time;
-}
-
 // Whether exact terminal conditions apply: t_d is given (t_f is pinned),
 // (4.31)'s angle nodes can be pinned where gamma_d is given, and no term of
 // J stays positive on every path, so that J can reach the level of rounding
@@ -354,7 +349,7 @@ bool PinsFinalTime(const VmcpsoProblem& problem, const VmcpsoOptions& options) {
 bool ExactTerminalApplies(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl) {
   const CostSpec& spec = problem.cost;
   const CostWeights& w = spec.weights;
-  if (!PinsFinalTime(problem, options)) return false;
+  if (!spec.arrival_time_s || !options.repair_final_time) return false;
   if (spec.start_heading_rad && w.I_S != 0) return false;
   if (spec.arrival_heading_rad && w.I_F != 0) return false;
   if (!spec.teammates.empty() && w.C0 != 0 && w.risk_model == CostWeights::RiskModel::kKernel) return false;
@@ -380,10 +375,9 @@ struct SwarmSetup {
   std::vector<std::pair<int, double>> pinned;  ///< VmcpsoOptions::exact_terminal's nodes
 };
 
-// pin_final_time: with options.exact_terminal, t_f may be fixed at t_d (only
-// a single robot's cost: with a partner, the risk depends on t_f too).
-SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
-                      bool pin_final_time) {
+// With options.exact_terminal (set only where ExactTerminalApplies), the
+// angle nodes are pinned and t_f is fixed at t_d.
+SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
   ValidateProblem(problem, options);
   Require(lgl.N == options.nodes, "LGL rule does not match options.nodes");
   const int N = options.nodes;
@@ -438,17 +432,19 @@ SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options
   // Initial t_f uniform around the target duration.
   const double t_init_lo = std::max(tf_lo, 0.75 * target), t_init_hi = std::max(t_init_lo, 1.5 * target);
   for (int s = 0; s < options.particles; ++s) X0(N - 1, s) = g.t0_s + rng.Uniform(t_init_lo, t_init_hi);
-  if (options.exact_terminal && ExactTerminalApplies(problem, options, lgl)) {
+  if (options.exact_terminal) {
     const int n = spec.weights.angle_nodes;
     if (spec.arrival_heading_rad)
       if (const auto lam = ApproachLineLambdas(lgl, g, *spec.arrival_heading_rad, n))
         for (int j = 0; j < n; ++j) st.pinned.emplace_back(N - n + j, (*lam)(j));
-    if (pin_final_time && PinsFinalTime(problem, options)) {
-      // The drawn t_f above is kept out of the streams' use: only the bound moves.
-      const double tf = std::clamp(*spec.arrival_time_s, lb(N - 1), ub(N - 1));
-      lb(N - 1) = ub(N - 1) = tf;
-      X0.row(N - 1).setConstant(tf);
-    }
+    // t_f = t_d: for one robot the best t_f of every path shape; with
+    // teammates a restriction (the risk depends on the timing), which a J at
+    // the level of rounding makes harmless and the full search otherwise
+    // lifts. The drawn t_f above is kept out of the streams' use: only the
+    // bound moves.
+    const double tf = std::clamp(*spec.arrival_time_s, lb(N - 1), ub(N - 1));
+    lb(N - 1) = ub(N - 1) = tf;
+    X0.row(N - 1).setConstant(tf);
   }
   for (size_t i = 0; i < problem.initial_guesses.size() && i < static_cast<size_t>(options.particles); ++i) {
     const Eigen::VectorXd& x = problem.initial_guesses[i];
@@ -732,7 +728,7 @@ std::optional<Eigen::VectorXd> PathGuessDecision(const VmcpsoProblem& problem, c
 
 PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
                           bool path_guess) {
-  SwarmSetup st = SetUpSwarm(problem, options, lgl, rng, /*pin_final_time=*/true);
+  SwarmSetup st = SetUpSwarm(problem, options, lgl, rng);
   if (path_guess) {
     const size_t k = problem.initial_guesses.size();
     if (k < static_cast<size_t>(options.particles))
@@ -768,8 +764,8 @@ PairPlanResult PlanVmcpsoPairOnce(const VmcpsoProblem& a, const VmcpsoProblem& b
   // The joint swarm has no full search to fall back on: nothing is pinned.
   VmcpsoOptions free = options;
   free.exact_terminal = false;
-  SwarmSetup sa = SetUpSwarm(pa, free, lgl, rng, /*pin_final_time=*/false);
-  SwarmSetup sb = SetUpSwarm(pb, free, lgl, rng, /*pin_final_time=*/false);
+  SwarmSetup sa = SetUpSwarm(pa, free, lgl, rng);
+  SwarmSetup sb = SetUpSwarm(pb, free, lgl, rng);
   Eigen::VectorXd lb(2 * N), ub(2 * N);
   lb << sa.lb, sb.lb;
   ub << sa.ub, sb.ub;
@@ -783,10 +779,8 @@ PairPlanResult PlanVmcpsoPairOnce(const VmcpsoProblem& a, const VmcpsoProblem& b
     x << ga, gb;
     X0.col(static_cast<Eigen::Index>(i)) = x.cwiseMax(lb).cwiseMin(ub);
   }
-  VmcBatchCost ca(lgl, sa.g, a.cost, options.repair_final_time, std::move(sa.basis), /*dense_positions=*/true,
-                  std::move(sa.pinned));
-  VmcBatchCost cb(lgl, sb.g, b.cost, options.repair_final_time, std::move(sb.basis), /*dense_positions=*/true,
-                  std::move(sb.pinned));
+  VmcBatchCost ca(lgl, sa.g, a.cost, options.repair_final_time, std::move(sa.basis), /*dense_positions=*/true);
+  VmcBatchCost cb(lgl, sb.g, b.cost, options.repair_final_time, std::move(sb.basis), /*dense_positions=*/true);
   const CostWeights& w = b.cost.weights;
   Eigen::MatrixXd Xa, Xb;
   TeammatePath mate;  // robot a's candidate as b's teammate
