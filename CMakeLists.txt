@@ -51,7 +51,10 @@ endif()
 # which are included as SYSTEM by their imported targets).
 function(mrsim_target_options target)
   # -fno-math-errno: nothing reads errno, and sqrt can then vectorise.
-  target_compile_options(${target} PRIVATE -Wall -Wextra -fno-math-errno)
+  # -fno-trapping-math: nothing traps on floating-point exceptions, so GCC may
+  # turn comparisons and selects in loops into vector blends (the planners'
+  # swarm-wide cost loops); values are unchanged.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -fno-math-errno -fno-trapping-math)
   if(MRSIM_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

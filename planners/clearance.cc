@@ -45,7 +45,14 @@ void SafeRadiusObstacles::RebuildGrid() {
     const int j0 = std::clamp(static_cast<int>((cy_[i] - r_[i] - gy0_) * ginv_h_), 0, gny_ - 1);
     const int j1 = std::clamp(static_cast<int>((cy_[i] + r_[i] - gy0_) * ginv_h_), 0, gny_ - 1);
     for (int j = j0; j <= j1; ++j)
-      for (int ii = i0; ii <= i1; ++ii) cells[static_cast<size_t>(j) * gnx_ + ii].push_back(static_cast<int>(i));
+      for (int ii = i0; ii <= i1; ++ii) {
+        // Only cells the safe circle reaches (closest point of the cell
+        // within the radius, with a margin for rounding).
+        const double ax = gx0_ + ii * gh_, ay = gy0_ + j * gh_;
+        const double qx = std::clamp(cx_[i], ax, ax + gh_), qy = std::clamp(cy_[i], ay, ay + gh_);
+        if (std::hypot(qx - cx_[i], qy - cy_[i]) > r_[i] * (1.0 + 1e-9) + 1e-12) continue;
+        cells[static_cast<size_t>(j) * gnx_ + ii].push_back(static_cast<int>(i));
+      }
   }
   cell_start_.assign(cells.size() + 1, 0);
   cell_items_.clear();
@@ -53,25 +60,63 @@ void SafeRadiusObstacles::RebuildGrid() {
     cell_items_.insert(cell_items_.end(), cells[c].begin(), cells[c].end());
     cell_start_[c + 1] = static_cast<int>(cell_items_.size());
   }
+  cell_start_.push_back(cell_start_.back());  // the outside cell, empty
+  cell_count_.resize(cell_start_.size() - 1);
+  for (size_t c = 0; c + 1 < cell_start_.size(); ++c) cell_count_[c] = cell_start_[c + 1] - cell_start_[c];
+}
+
+void ClearanceField::InversePenaltyEach(const double* x, const double* y, int n, double* pen) const {
+  for (int k = 0; k < n; ++k) pen[k] += InversePenalty(x + k, y + k, 1);
+}
+
+template <class Sink>
+void SafeRadiusObstacles::ForEachTerm(const double* x, const double* y, int n, Sink sink) const {
+  constexpr double kMinD2 = 1e-12;  // a point on a centre costs 1/1e-6
+  if (cx_.empty()) return;
+  // Per chunk of points: their cells and the cells' obstacle counts in a
+  // loop that vectorises, the points whose cell lists an obstacle gathered
+  // without a branch (most points are far from every obstacle), then those
+  // points' terms in order, as one by one.
+  constexpr int kChunk = 64;
+  int cell[kChunk], count[kChunk], near[kChunk];
+  const int outside = gnx_ * gny_;  // the empty cell past the grid
+  const double nx = gnx_, ny = gny_;
+  const int* cell_count = cell_count_.data();
+  for (int k = 0; k < n; k += kChunk) {
+    const int m = std::min(kChunk, n - k);
+    for (int c = 0; c < m; ++c) {
+      const double fx = (x[k + c] - gx0_) * ginv_h_, fy = (y[k + c] - gy0_) * ginv_h_;
+      // Outside the grid no safe circle can hold the point (NaN fails too).
+      const bool in = fx >= 0.0 && fy >= 0.0 && fx < nx && fy < ny;
+      const int i = static_cast<int>(in ? fx : 0.0), j = static_cast<int>(in ? fy : 0.0);
+      cell[c] = in ? j * gnx_ + i : outside;
+      count[c] = cell_count[cell[c]];
+    }
+    int n_near = 0;
+    for (int c = 0; c < m; ++c) {
+      near[n_near] = c;
+      n_near += count[c] != 0 ? 1 : 0;
+    }
+    for (int q = 0; q < n_near; ++q) {
+      const int c = near[q], kk = k + c;
+      for (int e = cell_start_[cell[c]]; e < cell_start_[cell[c] + 1]; ++e) {
+        const int i = cell_items_[e];
+        const double dx = x[kk] - cx_[i], dy = y[kk] - cy_[i];
+        const double d2 = dx * dx + dy * dy;
+        if (d2 < r2_[i]) sink(kk, 1.0 / std::sqrt(std::max(d2, kMinD2)) - inv_r_[i]);  // (4.28) C3 term
+      }
+    }
+  }
 }
 
 double SafeRadiusObstacles::InversePenalty(const double* x, const double* y, int n) const {
-  constexpr double kMinD2 = 1e-12;  // a point on a centre costs 1/1e-6
   double pen = 0.0;
-  if (cx_.empty()) return pen;
-  for (int k = 0; k < n; ++k) {
-    const double fx = (x[k] - gx0_) * ginv_h_, fy = (y[k] - gy0_) * ginv_h_;
-    // Outside the grid no safe circle can hold the point (NaN fails too).
-    if (!(fx >= 0.0 && fy >= 0.0 && fx < gnx_ && fy < gny_)) continue;
-    const int c = static_cast<int>(fy) * gnx_ + static_cast<int>(fx);
-    for (int q = cell_start_[c]; q < cell_start_[c + 1]; ++q) {
-      const int i = cell_items_[q];
-      const double dx = x[k] - cx_[i], dy = y[k] - cy_[i];
-      const double d2 = dx * dx + dy * dy;
-      if (d2 < r2_[i]) pen += 1.0 / std::sqrt(std::max(d2, kMinD2)) - inv_r_[i];  // (4.28) C3 term
-    }
-  }
+  ForEachTerm(x, y, n, [&](int, double term) { pen += term; });
   return pen;
+}
+
+void SafeRadiusObstacles::InversePenaltyEach(const double* x, const double* y, int n, double* pen) const {
+  ForEachTerm(x, y, n, [&](int k, double term) { pen[k] += term; });
 }
 
 double SafeRadiusObstacles::Margin(double x, double y) const {
@@ -162,9 +207,9 @@ void SdfGrid::MarkFarCells() {
   inv_h_ = 1.0 / h_;
 }
 
-double SdfGrid::InversePenalty(const double* x, const double* y, int n) const {
+template <class Sink>
+void SdfGrid::ForEachTerm(const double* x, const double* y, int n, Sink sink) const {
   const double ir = 1.0 / safe_, f = floor_m_;
-  double pen = 0.0;
   const int imax = std::max(nx_ - 2, 0), jmax = std::max(ny_ - 2, 0);
   // The exact term of point k (0 when it is at least the safe distance away).
   auto add = [&](int k) {
@@ -174,7 +219,7 @@ double SdfGrid::InversePenalty(const double* x, const double* y, int n) const {
     if (far_[static_cast<size_t>(j0) * nx_ + i0]) return;  // d >= safe for sure
     const double d = Interpolate(i0, j0, fx, fy);
     if (d >= safe_) return;
-    pen += d > f ? 1.0 / d - ir : 1.0 / f - ir + (f - d) / (f * f);
+    sink(k, d > f ? 1.0 / d - ir : 1.0 / f - ir + (f - d) / (f * f));
   };
   if (v_.size() >= (static_cast<size_t>(1) << 31)) {  // cell indices beyond int: one by one
     for (int k = 0; k < n; ++k) {
@@ -183,7 +228,7 @@ double SdfGrid::InversePenalty(const double* x, const double* y, int n) const {
       if (!far_nb_[static_cast<size_t>(std::min(static_cast<int>(ay), jmax)) * nx_ + std::min(static_cast<int>(ax), imax)])
         add(k);
     }
-    return pen;
+    return;
   }
   // Per chunk of points: their far_nb_ cells in a loop that vectorises (most
   // points are far from every obstacle), the near ones listed without a
@@ -206,7 +251,16 @@ double SdfGrid::InversePenalty(const double* x, const double* y, int n) const {
     }
     for (int c = 0; c < count; ++c) add(near[c]);
   }
+}
+
+double SdfGrid::InversePenalty(const double* x, const double* y, int n) const {
+  double pen = 0.0;
+  ForEachTerm(x, y, n, [&](int, double term) { pen += term; });
   return pen;
+}
+
+void SdfGrid::InversePenaltyEach(const double* x, const double* y, int n, double* pen) const {
+  ForEachTerm(x, y, n, [&](int k, double term) { pen[k] += term; });
 }
 
 }  // namespace mrsim::planners

@@ -19,6 +19,12 @@ class ClearanceField {
   /// sum_k sum_i max(0, 1/d_i(k) - 1/R_i) [1/m].
   virtual double InversePenalty(const double* x, const double* y, int n) const = 0;
 
+  /// The same term point by point: adds point k's share of InversePenalty
+  /// to pen[k], for k < n (the batched cost of a whole swarm: one call per
+  /// node, the particles' points side by side). The default calls
+  /// InversePenalty on each point.
+  virtual void InversePenaltyEach(const double* x, const double* y, int n, double* pen) const;
+
   /// Safety margin min_i (d_i - R_i) [m] at (x, y); >= 0 means the point
   /// respects every obstacle's safe distance.
   virtual double Margin(double x, double y) const = 0;
@@ -39,15 +45,21 @@ class SafeRadiusObstacles final : public ClearanceField {
   double radius(int i) const { return r_[i]; }
 
   double InversePenalty(const double* x, const double* y, int n) const override;
+  void InversePenaltyEach(const double* x, const double* y, int n, double* pen) const override;
   double Margin(double x, double y) const override;
 
  private:
   void RebuildGrid();
+  // Calls sink(k, term) for every point k and obstacle whose safe circle holds it.
+  template <class Sink>
+  void ForEachTerm(const double* x, const double* y, int n, Sink sink) const;
   std::vector<double> cx_, cy_, r_, r2_, inv_r_;
-  // Broadphase grid: cell (i, j) lists obstacles cell_items_[cell_start_[c] .. cell_start_[c+1]).
+  // Broadphase grid: cell (i, j) lists obstacles cell_items_[cell_start_[c] .. cell_start_[c+1]);
+  // one more cell at the end, empty, stands for every point outside the grid.
   double gx0_ = 0, gy0_ = 0, gh_ = 1, ginv_h_ = 1;
   int gnx_ = 0, gny_ = 0;
   std::vector<int> cell_start_, cell_items_;
+  std::vector<int> cell_count_;  ///< per cell (and the outside cell): obstacles listed
 };
 
 /// The cells of a grid map: cell (i, j) at index j * nx + i, centre
@@ -86,6 +98,7 @@ class SdfGrid final : public ClearanceField {
   double Distance(double x, double y) const;
 
   double InversePenalty(const double* x, const double* y, int n) const override;
+  void InversePenaltyEach(const double* x, const double* y, int n, double* pen) const override;
   double Margin(double x, double y) const override { return Distance(x, y) - safe_; }
 
   int nx() const { return nx_; }
@@ -99,6 +112,9 @@ class SdfGrid final : public ClearanceField {
   void Locate(double x, double y, int* i0, int* j0, double* fx, double* fy) const;
   double Interpolate(int i0, int j0, double fx, double fy) const;
   void MarkFarCells();
+  // Calls sink(k, term) for every point k closer than the safe distance.
+  template <class Sink>
+  void ForEachTerm(const double* x, const double* y, int n, Sink sink) const;
 
   Eigen::Vector2d origin_;
   double h_;

@@ -96,7 +96,7 @@ void PsoSwarm::Move(Rng& rng) {
   // draw), then the update as array expressions that vectorise.
   double* r1 = R1_.data();
   double* r2 = R2_.data();
-  for (Eigen::Index i = 0; i < dim * S; ++i) rng.UniformPair(r1 + i, r2 + i);
+  rng.UniformPairs(r1, r2, static_cast<long>(dim * S));
   const double* gb = st_.pbest.col(st_.gbest).data();
   for (Eigen::Index sidx = 0; sidx < S; ++sidx) {
     MoveParticle(static_cast<int>(dim), K_, c1_, c2_, R1_.col(sidx).data(), R2_.col(sidx).data(),

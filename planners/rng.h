@@ -7,8 +7,10 @@
 /// library, so a seed gives the same numbers with any compiler or library.
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <initializer_list>
 
 namespace mrsim::planners {
@@ -61,6 +63,39 @@ class Rng {
     const std::uint64_t r = NextU64();
     *a = static_cast<double>(r >> 32) * 0x1.0p-32;
     *b = static_cast<double>(r & 0xffffffffULL) * 0x1.0p-32;
+  }
+
+  /// n successive UniformPair draws into a[i], b[i] (the same values), with
+  /// the state in registers and the conversions without branches: the PSO
+  /// update's draws.
+  void UniformPairs(double* a, double* b, long n) {
+    std::uint64_t s0 = s_[0], s1 = s_[1], s2 = s_[2], s3 = s_[3];
+    // 1 + m 2^-32 is exact for m < 2^32 (52 mantissa bits), so the bit
+    // pattern 0x3ff0... | m << 20 minus 1 is m 2^-32 exactly.
+    constexpr std::uint64_t kOne = 0x3ff0000000000000ULL;
+    for (long i = 0; i < n; ++i) {
+      const std::uint64_t r = Rotl(s1 * 5, 7) * 9;
+      const std::uint64_t t = s1 << 17;
+      s2 ^= s0;
+      s3 ^= s1;
+      s1 ^= s2;
+      s0 ^= s3;
+      s2 ^= t;
+      s3 = Rotl(s3, 45);
+      // The bit patterns stored as integers (no move to the vector unit in
+      // this serial loop), the subtraction in a loop that vectorises.
+      const std::uint64_t ba = kOne | ((r >> 32) << 20), bb = kOne | ((r & 0xffffffffULL) << 20);
+      std::memcpy(a + i, &ba, sizeof ba);
+      std::memcpy(b + i, &bb, sizeof bb);
+    }
+    for (long i = 0; i < n; ++i) {
+      a[i] -= 1.0;
+      b[i] -= 1.0;
+    }
+    s_[0] = s0;
+    s_[1] = s1;
+    s_[2] = s2;
+    s_[3] = s3;
   }
 
   /// Uniform double in [lo, hi).

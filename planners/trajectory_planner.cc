@@ -295,6 +295,13 @@ class KeepOutField final : public ClearanceField {
     }
     return pen;
   }
+  void InversePenaltyEach(const double* x, const double* y, int n, double* pen) const override {
+    if (base_) base_->InversePenaltyEach(x, y, n, pen);
+    for (int k = 0; k < n; ++k) {
+      const double d = std::max(std::hypot(x[k] - c_.x(), y[k] - c_.y()), 1e-3);
+      if (d < r_) pen[k] += 1.0 / d - 1.0 / r_;
+    }
+  }
   double Margin(double x, double y) const override {
     const double m = std::hypot(x - c_.x(), y - c_.y()) - r_;
     return base_ ? std::min(base_->Margin(x, y), m) : m;

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "planners/error.h"
+#include "planners/vmc_kernels.h"
 
 namespace mrsim::planners {
 
@@ -17,23 +18,7 @@ double WrapAngle(double a) {
   return a <= -kPi ? a + k2Pi : a;
 }
 
-namespace {
-// atan(t) = -t p(t^2) with p = -1 + t^2/3 - t^4/5 + ... - t^20/21 (Horner),
-// for |t| <= tan(15 deg): 11 terms, error < 1e-14.
-inline double AtanSeriesPoly(double t2) {
-  double p = -1.0 / 21.0;
-  p = p * t2 + 1.0 / 19.0;
-  p = p * t2 - 1.0 / 17.0;
-  p = p * t2 + 1.0 / 15.0;
-  p = p * t2 - 1.0 / 13.0;
-  p = p * t2 + 1.0 / 11.0;
-  p = p * t2 - 1.0 / 9.0;
-  p = p * t2 + 1.0 / 7.0;
-  p = p * t2 - 1.0 / 5.0;
-  p = p * t2 + 1.0 / 3.0;
-  return p * t2 - 1.0;
-}
-}  // namespace
+using kernels::AtanSeriesPoly;
 
 double FastAtan2(double y, double x) {
   constexpr double kPi = std::numbers::pi;
@@ -481,29 +466,10 @@ void EvaluateDensePositions(const VmcGeometry& g, const double* lambda_dense, Vm
 
 namespace {
 
-// |wrap(gamma_d - atan2(dy_k, dx_k))| = atan2(|u x d_k|, u . d_k) with
-// u = (cos gamma_d, sin gamma_d), summed over k: FastAtan2's reduction with
-// selects instead of branches so the loop vectorises.
+// Sum over k of (4.31)'s |gamma_err(k)| for the chords (dx_k, dy_k).
 double AngleErrorSum(int n, const double* __restrict dx, const double* __restrict dy, double ux, double uy) {
-  constexpr double kPi = std::numbers::pi;
-  constexpr double kTan15 = 0.2679491924311227, kSqrt3 = 1.7320508075688772;
   double sum = 0.0;
-  for (int k = 0; k < n; ++k) {
-    const double c = std::abs(ux * dy[k] - uy * dx[k]);  // |sin| part, >= 0
-    const double d = ux * dx[k] + uy * dy[k];            // cos part
-    const double ad = std::abs(d);
-    const double hi = std::max(c, ad), lo = std::min(c, ad);
-    double t = lo / std::max(hi, 1e-300);
-    const bool red = t > kTan15;
-    const double tr = (kSqrt3 * t - 1.0) / (kSqrt3 + t);
-    t = red ? tr : t;
-    const double t2 = t * t;
-    const double p = AtanSeriesPoly(t2);
-    double a = (red ? kPi / 6.0 : 0.0) - p * t;
-    a = c > ad ? kPi / 2.0 - a : a;
-    a = d < 0.0 ? kPi - a : a;
-    sum += a;
-  }
+  for (int k = 0; k < n; ++k) sum += kernels::ChordAngleError(dx[k], dy[k], ux, uy);
   return sum;
 }
 

@@ -11,6 +11,7 @@
 #include "planners/grid_path.h"
 #include "planners/parallel.h"
 #include "planners/tracking.h"
+#include "planners/vmc_kernels.h"
 
 namespace mrsim::planners {
 namespace {
@@ -95,6 +96,93 @@ VmcBatchCost::VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const Co
     pinned_offset_.segment(2 * (N + 1), N + 1) = lgl.D2 * offset;
     if (dense) pinned_offset_.tail(dense_.rows()) = dense_ * offset;
   }
+  row_offset_ = Eigen::VectorXd::Zero(stacked_.rows());
+  row_offset_.head(N + 1).array() += 1.0;
+  if (dense) row_offset_.tail(dense_.rows()).array() += 1.0;  // interpolation reproduces constants
+  if (pinned_offset_.size()) row_offset_ += pinned_offset_;
+  SetUpSplit();
+}
+
+void VmcBatchCost::SetUpSplit() {
+  // Decision: the LGL nodes, the dense samples and sin(m pi h) are symmetric
+  // under the reflection tau -> -tau (node k -> N - k): the harmonic of mode m
+  // is even (m odd) or odd (m even) about the middle of the path, D flips the
+  // parity and D^2 keeps it. So every row of stacked_ has a mirrored row equal
+  // to it up to one sign per column parity, and the swarm's product needs only
+  // one row of each pair, with the decision rows split by parity: about half
+  // the multiply-adds. The symmetry is checked, not assumed (pinned nodes
+  // break it, node coordinates mix the columns), to 1e-9 of each row's
+  // largest entry: what LGL's rounding leaves.
+  split_ = false;
+  const int N = lgl_.N;
+  const Eigen::Index R = stacked_.rows(), C = stacked_.cols();
+  std::vector<Eigen::Index> mirror(static_cast<size_t>(R));
+  for (int b = 0; b < 3; ++b)
+    for (int k = 0; k <= N; ++k) mirror[static_cast<size_t>(b * (N + 1) + k)] = b * (N + 1) + (N - k);
+  const Eigen::Index nd = dense_.rows();
+  for (Eigen::Index m = 0; m < nd; ++m) mirror[static_cast<size_t>(3 * (N + 1) + m)] = 3 * (N + 1) + (nd - 1 - m);
+  constexpr double kTol = 1e-9;
+  auto close = [](double a, double b, double scale) { return std::abs(a - b) <= kTol * scale; };
+  // Column parities from the lambda rows: +1 even (lambda_{N-k} = lambda_k), -1 odd.
+  std::vector<double> parity(static_cast<size_t>(C), 0.0);
+  for (Eigen::Index c = 0; c < C; ++c) {
+    Eigen::Index kb = 0;
+    for (Eigen::Index k = 1; 2 * k < N; ++k)
+      if (std::abs(stacked_(k, c)) > std::abs(stacked_(kb, c))) kb = k;
+    const double g = stacked_(kb, c);
+    if (g == 0.0) return;
+    const double ratio = stacked_(N - kb, c) / g;
+    if (close(ratio, 1.0, 1.0)) {
+      parity[static_cast<size_t>(c)] = 1.0;
+    } else if (close(ratio, -1.0, 1.0)) {
+      parity[static_cast<size_t>(c)] = -1.0;
+    } else {
+      return;
+    }
+  }
+  // Every mirrored pair: one sign sigma with row r' = sigma parity(c) row r.
+  std::vector<double> sigma(static_cast<size_t>(R), 1.0);
+  for (Eigen::Index r = 0; r < R; ++r) {
+    const Eigen::Index q = mirror[static_cast<size_t>(r)];
+    if (q <= r) continue;
+    const double scale = std::max(stacked_.row(r).cwiseAbs().maxCoeff(), stacked_.row(q).cwiseAbs().maxCoeff());
+    if (scale == 0.0) continue;
+    Eigen::Index cb = 0;
+    stacked_.row(r).cwiseAbs().maxCoeff(&cb);
+    const double sg = stacked_(q, cb) / (parity[static_cast<size_t>(cb)] * stacked_(r, cb)) > 0 ? 1.0 : -1.0;
+    for (Eigen::Index c = 0; c < C; ++c)
+      if (!close(stacked_(q, c), sg * parity[static_cast<size_t>(c)] * stacked_(r, c), scale)) return;
+    sigma[static_cast<size_t>(q)] = sg;
+  }
+  plus_cols_.clear();
+  minus_cols_.clear();
+  for (Eigen::Index c = 0; c < C; ++c) (parity[static_cast<size_t>(c)] > 0 ? plus_cols_ : minus_cols_).push_back(static_cast<int>(c));
+  if (plus_cols_.empty() || minus_cols_.empty()) return;
+  std::vector<Eigen::Index> reps;
+  rep_.assign(static_cast<size_t>(R), 0);
+  sign_plus_.assign(static_cast<size_t>(R), 1.0);
+  sign_minus_.assign(static_cast<size_t>(R), 1.0);
+  for (Eigen::Index r = 0; r < R; ++r) {
+    if (mirror[static_cast<size_t>(r)] < r) continue;
+    rep_[static_cast<size_t>(r)] = static_cast<int>(reps.size());
+    reps.push_back(r);
+  }
+  for (Eigen::Index r = 0; r < R; ++r) {
+    const Eigen::Index q = mirror[static_cast<size_t>(r)];
+    if (q >= r) continue;  // a representative
+    // value(r) = sigma (P(q) - M(q)) where value(q) = P(q) + M(q).
+    rep_[static_cast<size_t>(r)] = rep_[static_cast<size_t>(q)];
+    sign_plus_[static_cast<size_t>(r)] = sigma[static_cast<size_t>(r)];
+    sign_minus_[static_cast<size_t>(r)] = -sigma[static_cast<size_t>(r)];
+  }
+  const Eigen::Index H = static_cast<Eigen::Index>(reps.size());
+  g_plus_.resize(static_cast<Eigen::Index>(plus_cols_.size()), H);
+  g_minus_.resize(static_cast<Eigen::Index>(minus_cols_.size()), H);
+  for (Eigen::Index h = 0; h < H; ++h) {
+    for (size_t j = 0; j < plus_cols_.size(); ++j) g_plus_(static_cast<Eigen::Index>(j), h) = stacked_(reps[static_cast<size_t>(h)], plus_cols_[j]);
+    for (size_t j = 0; j < minus_cols_.size(); ++j) g_minus_(static_cast<Eigen::Index>(j), h) = stacked_(reps[static_cast<size_t>(h)], minus_cols_[j]);
+  }
+  split_ = true;
 }
 
 void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, double* tf_s, VmcPath* path) const {
@@ -118,8 +206,231 @@ void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, dou
 }
 
 void VmcBatchCost::operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
-  Prepare(X);
-  for (Eigen::Index s = 0; s < X.cols(); ++s) J(s) = Evaluate(X, s);
+  EvaluateSwarm(X, J);
+}
+
+namespace {
+
+// One row of stacked_ * X + offset for every particle: a p[s] + b m[s] + off
+// (the split's two parities, or one full product with b = 0).
+struct SwarmRow {
+  const double* p;
+  const double* m;
+  double a, b, off;
+};
+
+// Per-particle scratch columns of VmcBatchCost::particle_.
+enum ParticleColumn { kRate2, kUx, kUy, kAngle, kChord, kStart, kPen, kPenDense, kSpeed, kTurn, kQ, kW, kParticleScratch };
+
+// (4.16), (4.19), (4.20), (4.25), (4.27) at one node for every particle, with
+// the final time factored out: in tau, x_a' = u / T and x_a'' = a / T^2 with
+// u = 2 lambda_tau e + lambda (goal - start), a = 4 lambda_tautau e +
+// 4 lambda_tau (goal - start), e = x_p(t_k) - x_r, T = t_f - t0 (4.15). So
+// v = |u| / T and w = (u x a) / (|u|^2 T): the node's rate ratio
+// max(v / v_max, |w| / w_max) is rho / T with rho independent of T.
+// rate2 keeps max_k rho^2 (where u = 0 the numerator is 0 too and w is 0, as
+// EvaluateVmcPath). kRates: also leave |u|^2 and (u x a) / |u|^2 in q and wq
+// (the limit penalties without the repair). kDir: also leave u.
+template <bool kRates, bool kDir>
+void SwarmNode(Eigen::Index S, SwarmRow L, SwarmRow L1, SwarmRow L2, double ex, double ey, double dxp, double dyp,
+               double rx, double ry, double iv2, double iw2, double* __restrict x, double* __restrict y,
+               double* __restrict rate2, double* __restrict ux_out, double* __restrict uy_out, double* __restrict q_out,
+               double* __restrict wq_out) {
+  for (Eigen::Index s = 0; s < S; ++s) {
+    const double l = L.a * L.p[s] + L.b * L.m[s] + L.off;
+    const double d1 = 2.0 * (L1.a * L1.p[s] + L1.b * L1.m[s] + L1.off);
+    const double d2 = 4.0 * (L2.a * L2.p[s] + L2.b * L2.m[s] + L2.off);
+    const double ux = d1 * ex + l * dxp, uy = d1 * ey + l * dyp;
+    const double ax = d2 * ex + 2.0 * d1 * dxp, ay = d2 * ey + 2.0 * d1 * dyp;
+    const double q = ux * ux + uy * uy;
+    const double wq = (ux * ay - uy * ax) / std::max(q, 1e-300);
+    rate2[s] = std::max(rate2[s], std::max(q * iv2, wq * wq * iw2));
+    x[s] = rx + l * ex;  // (4.16)
+    y[s] = ry + l * ey;
+    if constexpr (kRates) {
+      q_out[s] = q;
+      wq_out[s] = wq;
+    }
+    if constexpr (kDir) {
+      ux_out[s] = ux;
+      uy_out[s] = uy;
+    }
+  }
+}
+
+// chord[s] += |gamma_err| of the chord from node k to the goal (4.31).
+void SwarmChords(Eigen::Index S, const double* __restrict xN, const double* __restrict yN, const double* __restrict xk,
+                 const double* __restrict yk, double ux, double uy, double* __restrict chord) {
+  for (Eigen::Index s = 0; s < S; ++s) chord[s] += kernels::ChordAngleError(xN[s] - xk[s], yN[s] - yk[s], ux, uy);
+}
+
+}  // namespace
+
+void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
+  const int N = lgl_.N, n = N + 1;
+  const Eigen::Index S = X.cols();
+  const CostWeights& w = spec_.weights;
+  if (split_) {
+    x_plus_.resize(static_cast<Eigen::Index>(plus_cols_.size()), S);
+    x_minus_.resize(static_cast<Eigen::Index>(minus_cols_.size()), S);
+    for (Eigen::Index s = 0; s < S; ++s) {
+      for (size_t j = 0; j < plus_cols_.size(); ++j) x_plus_(static_cast<Eigen::Index>(j), s) = X(plus_cols_[j], s);
+      for (size_t j = 0; j < minus_cols_.size(); ++j) x_minus_(static_cast<Eigen::Index>(j), s) = X(minus_cols_[j], s);
+    }
+    y_plus_.noalias() = x_plus_.transpose() * g_plus_;  // S x representatives
+    y_minus_.noalias() = x_minus_.transpose() * g_minus_;
+  } else {
+    y_plus_.noalias() = X.topRows(N - 1).transpose() * stacked_.transpose();  // S x rows
+  }
+  auto row = [&](Eigen::Index r) -> SwarmRow {
+    if (split_) {
+      const Eigen::Index h = rep_[static_cast<size_t>(r)];
+      return {y_plus_.col(h).data(), y_minus_.col(h).data(), sign_plus_[static_cast<size_t>(r)],
+              sign_minus_[static_cast<size_t>(r)], row_offset_(r)};
+    }
+    return {y_plus_.col(r).data(), y_plus_.col(r).data(), 1.0, 0.0, row_offset_(r)};
+  };
+  px_.resize(S, n);
+  py_.resize(S, n);
+  particle_.resize(S, kParticleScratch);
+  particle_.setZero();
+  double* rate2 = particle_.col(kRate2).data();
+  double* ux = particle_.col(kUx).data();
+  double* uy = particle_.col(kUy).data();
+  double* ang = particle_.col(kAngle).data();
+  double* start = particle_.col(kStart).data();
+  double* pen = particle_.col(kPen).data();
+  double* pen_dense = particle_.col(kPenDense).data();
+  double* speed = particle_.col(kSpeed).data();
+  double* turn = particle_.col(kTurn).data();
+  double* q = particle_.col(kQ).data();
+  double* wq = particle_.col(kW).data();
+  const VmcGeometry& g = geometry_;
+  const double dxp = g.goal.x() - g.start.x(), dyp = g.goal.y() - g.start.y();
+  const double rx = g.reference.x(), ry = g.reference.y();
+  const double sx = g.start.x() - rx, sy = g.start.y() - ry;
+  const double iv2 = 1.0 / (spec_.v_max_mps * spec_.v_max_mps), iw2 = 1.0 / (spec_.w_max_radps * spec_.w_max_radps);
+  const double t0 = g.t0_s;
+  const double* tf = X.row(N - 1).data();  // stride X.rows()
+  const Eigen::Index xs = X.rows();
+  for (int k = 0; k < n; ++k) {
+    const double h = 0.5 * (lgl_.tau(k) + 1.0);
+    const double ex = sx + h * dxp, ey = sy + h * dyp;  // x_p(t_k) - x_r
+    const SwarmRow L = row(k), L1 = row(n + k), L2 = row(2 * n + k);
+    const bool dir = (k == 0 && spec_.start_heading_rad) || (k == N && spec_.arrival_heading_rad && w.I_F != 0.0);
+    double* xk = px_.col(k).data();
+    double* yk = py_.col(k).data();
+    if (repair_) {
+      if (dir) {
+        SwarmNode<false, true>(S, L, L1, L2, ex, ey, dxp, dyp, rx, ry, iv2, iw2, xk, yk, rate2, ux, uy, q, wq);
+      } else {
+        SwarmNode<false, false>(S, L, L1, L2, ex, ey, dxp, dyp, rx, ry, iv2, iw2, xk, yk, rate2, ux, uy, q, wq);
+      }
+    } else {
+      SwarmNode<true, true>(S, L, L1, L2, ex, ey, dxp, dyp, rx, ry, iv2, iw2, xk, yk, rate2, ux, uy, q, wq);
+      // The limit penalties of EvaluateCost at the requested final time.
+      for (Eigen::Index s = 0; s < S; ++s) {
+        const double T = tf[s * xs] - t0;
+        speed[s] += std::max(0.0, std::sqrt(q[s]) / T - spec_.v_max_mps);
+        turn[s] += std::max(0.0, std::abs(wq[s]) / T - spec_.w_max_radps);
+      }
+    }
+    if (k == 0 && spec_.start_heading_rad) {
+      const double h0 = *spec_.start_heading_rad;
+      for (Eigen::Index s = 0; s < S; ++s) start[s] = w.I_S * std::abs(WrapAngle(FastAtan2(uy[s], ux[s]) - h0));
+    }
+    if (k == N && spec_.arrival_heading_rad && w.I_F != 0.0) {
+      const double gd = *spec_.arrival_heading_rad;
+      for (Eigen::Index s = 0; s < S; ++s) ang[s] = w.I_F * std::abs(WrapAngle(gd - FastAtan2(uy[s], ux[s])));
+    }
+  }
+  // (4.31)'s chords from the last nodes to the goal, as TerminalAngleError.
+  double* chord = particle_.col(kChord).data();
+  if (spec_.arrival_heading_rad) {
+    constexpr int kMaxTerms = 64;
+    const int k0 = std::max(0, N - std::min(w.angle_nodes, kMaxTerms));
+    const double* xN = px_.col(N).data();
+    const double* yN = py_.col(N).data();
+    const double gx = arrival_unit_.x(), gy = arrival_unit_.y();
+    for (int k = k0; k < N; ++k) {
+      const double* xk = px_.col(k).data();
+      const double* yk = py_.col(k).data();
+      SwarmChords(S, xN, yN, xk, yk, gx, gy, chord);
+    }
+  }
+  // Dense positions (particles along the rows), as EvaluateDensePositions,
+  // where the obstacle term or the separation risk reads them.
+  const bool risk = w.C0 != 0.0 && !spec_.teammates.empty();
+  const bool separation = w.risk_model == CostWeights::RiskModel::kSeparation;
+  const bool dense_obstacles = spec_.obstacles && w.dense_obstacles && dense_.size();
+  const Eigen::Index nd = dense_.rows();
+  if (dense_.size() && (dense_obstacles || (risk && separation))) {
+    pdx_.resize(S, nd);
+    pdy_.resize(S, nd);
+    for (Eigen::Index m = 0; m < nd; ++m) {
+      const SwarmRow D = row(3 * n + m);
+      const double h = static_cast<double>(m) / (kDenseSamples - 1);
+      const double ex = g.start.x() + h * dxp - rx, ey = g.start.y() + h * dyp - ry;
+      double* dx = pdx_.col(m).data();
+      double* dy = pdy_.col(m).data();
+      for (Eigen::Index s = 0; s < S; ++s) {
+        const double l = D.a * D.p[s] + D.b * D.m[s] + D.off;
+        dx[s] = rx + l * ex;
+        dy[s] = ry + l * ey;
+      }
+    }
+  }
+  // (4.28)'s obstacle term at the nodes (and the dense samples).
+  if (spec_.obstacles) {
+    for (int k = 0; k < n; ++k)
+      spec_.obstacles->InversePenaltyEach(px_.col(k).data(), py_.col(k).data(), static_cast<int>(S), pen);
+    if (dense_obstacles)
+      for (Eigen::Index m = 0; m < nd; ++m)
+        spec_.obstacles->InversePenaltyEach(pdx_.col(m).data(), pdy_.col(m).data(), static_cast<int>(S), pen_dense);
+  }
+  // The final time after the repair (RepairFinalTime: the least time at
+  // which every node is within the limits, when t_f is shorter), and J with
+  // EvaluateCost's terms in CostTerms::total()'s order.
+  const double c_obstacle = w.C3 * w.obstacle_length_scale_m;
+  const double c_speed = w.C1 / w.speed_length_scale_m;
+  for (Eigen::Index s = 0; s < S; ++s) {
+    const double T = tf[s * xs] - t0;
+    double Tr = T;
+    if (repair_) {
+      const double r = std::sqrt(rate2[s]) / T;
+      if (r > 1.0) Tr = T * (r * (1.0 + 1e-12));
+    }
+    const double t_end = t0 + Tr;
+    const double time = spec_.arrival_time_s ? w.I_T * std::abs(*spec_.arrival_time_s - t_end) : t_end - t0;
+    const double angle = spec_.arrival_heading_rad ? w.I_A * chord[s] + ang[s] : 0.0;
+    const double obstacle = spec_.obstacles ? c_obstacle * (pen[s] + pen_dense[s]) : 0.0;
+    double risk_term = 0.0;
+    if (risk) {
+      // The teammate risk (4.29)-(4.30) of EvaluateCost on this particle's
+      // node times and positions and its dense samples.
+      VmcPath& p = path_;
+      p.Resize(n);
+      for (int k = 0; k < n; ++k) {
+        p.t(k) = t0 + 0.5 * (lgl_.tau(k) + 1.0) * Tr;
+        p.x(k) = px_(s, k);
+        p.y(k) = py_(s, k);
+      }
+      if (separation && dense_.size()) {
+        p.dense_x = pdx_.row(s).transpose();
+        p.dense_y = pdy_.row(s).transpose();
+      } else {
+        p.dense_x.resize(0);
+        p.dense_y.resize(0);
+      }
+      const PathSpan span = separation ? SpanOf(p, /*with_step=*/false) : PathSpan{};
+      double sum = 0.0;
+      for (const TeammatePath& m : spec_.teammates)
+        sum += separation ? SeparationRisk(p, span, m, w.separation_m)
+                          : CollisionRisk(p, m, w.risk_length_m, w.risk_time_s, w.risk_ignore_radius_m);
+      risk_term = w.C0 * sum;
+    }
+    J(s) = time + angle + start[s] + risk_term + c_speed * speed[s] + w.C2 * turn[s] + obstacle;
+  }
 }
 
 void VmcBatchCost::Prepare(const Eigen::MatrixXd& X) {

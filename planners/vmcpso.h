@@ -163,7 +163,10 @@ class VmcBatchCost {
   VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const CostSpec& spec, bool repair_final_time,
                Eigen::MatrixXd basis = {}, bool dense_positions = false,
                std::vector<std::pair<int, double>> pinned = {});
-  /// X: (N rows = N-1 interior coordinates + t_f) x S. Writes J(s).
+  /// X: (N rows = N-1 interior coordinates + t_f) x S. Writes J(s). The
+  /// swarm is evaluated node by node with the particles side by side (the
+  /// loops vectorise over particles; the teammate risk, where there is one,
+  /// particle by particle); it agrees with Prepare and Evaluate to rounding.
   void operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J);
   /// The same in two steps, for callers that need each particle's path:
   /// Prepare(X) maps the whole swarm at once, then Evaluate(X, s) returns
@@ -171,6 +174,10 @@ class VmcBatchCost {
   void Prepare(const Eigen::MatrixXd& X);
   double Evaluate(const Eigen::MatrixXd& X, Eigen::Index s);
   const VmcPath& path() const { return path_; }
+  /// Whether the swarm's matrix product is split by the reflection symmetry
+  /// of the path parametrisation (see SetUpSplit); true for the harmonic
+  /// basis without pinned nodes.
+  bool split() const { return split_; }
   /// Full lambda (N+1) and the final time of one decision vector (after the
   /// repair, when enabled), with its node-wise path.
   void Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, double* tf_s, VmcPath* path) const;
@@ -195,6 +202,27 @@ class VmcBatchCost {
   Eigen::MatrixXd dense_;
   Eigen::Vector2d arrival_unit_{1, 0};  ///< (cos gamma_d, sin gamma_d)
   VmcPath path_;
+
+  // The swarm-wide evaluation of operator().
+  void EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J);
+  // Detects the reflection symmetry of stacked_ and sets split_ and the maps below.
+  void SetUpSplit();
+  bool split_ = false;
+  /// What every row of stacked_ * X needs added: 1 at the lambda and dense
+  /// rows (lambda = 1 + B c) and pinned_offset_.
+  Eigen::VectorXd row_offset_;
+  /// The split: the decision rows of even and odd reflection parity; the
+  /// representative rows (one per pair of mirrored rows, transposed, per
+  /// parity); per row of stacked_ its representative and the signs that give
+  /// it from the two parities' products.
+  std::vector<int> plus_cols_, minus_cols_;
+  Eigen::MatrixXd g_plus_, g_minus_;
+  std::vector<int> rep_;
+  std::vector<double> sign_plus_, sign_minus_;
+  // Scratch (S x ...): the parities' decision rows, the products (particles
+  // along the rows), node positions, per-particle sums.
+  Eigen::MatrixXd x_plus_, x_minus_, y_plus_, y_minus_, px_, py_, pdx_, pdy_;
+  Eigen::MatrixXd particle_;  ///< S x kParticleScratch per-particle values
 };
 
 /// B(k-1, m-1) = sin(m pi h_k), h_k = (tau_k + 1) / 2, k, m = 1..N-1: the

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "planners/error.h"
@@ -44,6 +45,53 @@ TEST(SafeRadiusObstacles, BroadphaseAgreesWithBruteForce) {
       if (d < c.z()) brute += 1 / d - 1 / c.z();
     }
     ASSERT_NEAR(o.InversePenalty(&x, &y, 1), brute, 1e-9 * (1 + brute)) << x << " " << y;
+  }
+}
+
+// InversePenaltyEach adds each point's own InversePenalty, in both models
+// and the interface's default, for points on and off the grids (and NaN for
+// the circles, which no safe circle holds).
+class PerPointOnly final : public ClearanceField {
+ public:
+  double InversePenalty(const double* x, const double* y, int n) const override {
+    double p = 0;
+    for (int k = 0; k < n; ++k) p += std::max(0.0, 1.0 / std::max(std::hypot(x[k], y[k]), 1e-3) - 2.0);
+    return p;
+  }
+  double Margin(double x, double y) const override { return std::hypot(x, y) - 0.5; }
+};
+
+TEST(ClearanceField, PenaltyEachIsThePerPointPenalty) {
+  Rng rng(5);
+  SafeRadiusObstacles circles;
+  for (int i = 0; i < 30; ++i) circles.Add({rng.Uniform(-1, 1), rng.Uniform(-1, 1)}, rng.Uniform(0.05, 0.3));
+  const SdfGrid sdf = SdfGrid::Sample([](double x, double y) { return std::hypot(x, y) - 0.4; }, {-1, -1}, {1, 1},
+                                      0.02, 0.15);
+  const PerPointOnly plain;
+  std::vector<double> x, y;
+  for (int k = 0; k < 3001; ++k) {
+    x.push_back(rng.Uniform(-1.5, 1.5));
+    y.push_back(rng.Uniform(-1.5, 1.5));
+  }
+  std::vector<double> xc = x, yc = y;
+  xc[17] = std::numeric_limits<double>::quiet_NaN();
+  const int n = static_cast<int>(x.size());
+  for (const ClearanceField* f : {static_cast<const ClearanceField*>(&circles), static_cast<const ClearanceField*>(&sdf),
+                                  static_cast<const ClearanceField*>(&plain)}) {
+    const bool nan_ok = f == &circles;
+    const std::vector<double>& px = nan_ok ? xc : x;
+    const std::vector<double>& py = nan_ok ? yc : y;
+    std::vector<double> pen(x.size(), 0.0);
+    f->InversePenaltyEach(px.data(), py.data(), n, pen.data());
+    int positive = 0;
+    for (int k = 0; k < n; ++k) {
+      const double want = f->InversePenalty(&px[k], &py[k], 1);
+      ASSERT_EQ(pen[static_cast<size_t>(k)], want) << k;
+      positive += want > 0.0;
+    }
+    EXPECT_GT(positive, 100);
+    f->InversePenaltyEach(px.data(), py.data(), n, pen.data());  // adds to what is there
+    for (int k = 0; k < n; ++k) ASSERT_NEAR(pen[static_cast<size_t>(k)], 2.0 * f->InversePenalty(&px[k], &py[k], 1), 1e-12 * (1 + pen[static_cast<size_t>(k)])) << k;
   }
 }
 

@@ -79,14 +79,21 @@ TEST(PlanVmcpsoPair, TheJointRiskKeepsThePairApart) {
   const Lgl lgl = MakeLgl(o.nodes);
   Rng rng(5);
   const auto free_team = Crossing(0.3, 15.0, 0.0);
-  const PairPlanResult plain = PlanVmcpsoPair(free_team[0], free_team[1], {}, o, lgl, rng);
+  // Without the term the two straight lines meet, and so do the plans of
+  // some streams; with it (C0 (1/d - 1/0.085) costs 74 per sample at 8 cm,
+  // against 1 per second of lateness) the pair stays more than an e-puck
+  // diameter apart on every stream.
+  double closest = 1.0;
+  for (int i = 0; i < 6; ++i) {
+    const PairPlanResult plain = PlanVmcpsoPair(free_team[0], free_team[1], {}, o, lgl, rng);
+    closest = std::min(closest, ClosestApproach(plain.a, plain.b));
+  }
+  EXPECT_LT(closest, 0.03);
   const auto team = Crossing(0.3, 15.0, 100.0);
-  const PairPlanResult joint = PlanVmcpsoPair(team[0], team[1], {}, o, lgl, rng);
-  // Without the term the two straight lines meet; with it (C0 (1/d -
-  // 1/0.085) costs 74 per sample at 8 cm, against 1 per second of lateness)
-  // the pair stays more than an e-puck diameter apart.
-  EXPECT_LT(ClosestApproach(plain.a, plain.b), 0.03);
-  EXPECT_GT(ClosestApproach(joint.a, joint.b), 0.07);
+  for (int i = 0; i < 6; ++i) {
+    const PairPlanResult joint = PlanVmcpsoPair(team[0], team[1], {}, o, lgl, rng);
+    EXPECT_GT(ClosestApproach(joint.a, joint.b), 0.07) << "stream " << i;
+  }
 }
 
 // Robot a crosses the arena on y = 0 from x = -0.8 to 0.8; robot b comes

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "planners/error.h"
 
@@ -79,6 +80,24 @@ TEST(PsoSwarm, OneMoveIsEq310) {
   EXPECT_EQ(swarm.state().pbest_cost, Eigen::Vector3d(3.0, 0.5, 1.5));
   EXPECT_EQ(swarm.state().gbest, 1);
   EXPECT_EQ(swarm.best_cost(), 0.5);
+}
+
+// The PSO update's batch of draws is the same numbers as UniformPair one
+// by one, and leaves the stream where they would.
+TEST(Rng, UniformPairsAreSuccessiveUniformPairs) {
+  for (long n : {0L, 1L, 7L, 4800L}) {
+    Rng rng(99), replay(99);
+    std::vector<double> a(static_cast<size_t>(n) + 1, -1.0), b(static_cast<size_t>(n) + 1, -1.0);
+    rng.UniformPairs(a.data(), b.data(), n);
+    for (long i = 0; i < n; ++i) {
+      double ra, rb;
+      replay.UniformPair(&ra, &rb);
+      ASSERT_EQ(a[static_cast<size_t>(i)], ra) << n << " " << i;
+      ASSERT_EQ(b[static_cast<size_t>(i)], rb) << n << " " << i;
+    }
+    EXPECT_EQ(a[static_cast<size_t>(n)], -1.0);  // nothing written past n
+    EXPECT_EQ(rng.NextU64(), replay.NextU64()) << n;
+  }
 }
 
 TEST(Pso, FindsSphereOptimumFromManySeeds) {

@@ -226,15 +226,23 @@ std::vector<VmcpsoProblem> Swap(CostWeights::RiskModel model, double C0) {
 
 TEST(DecVmcpso, SeparationRiskKeepsTheSeparationAtEveryInstant) {
   const VmcpsoOptions o = SmallSwarm(16, 100, 120);
-  const auto plain = PlanDecVmcpso(Swap(CostWeights::RiskModel::kSeparation, 0.0), o, 5);
-  const auto sep = PlanDecVmcpso(Swap(CostWeights::RiskModel::kSeparation, 100.0), o, 5);
-  EXPECT_LT(ClosestApproach(plain[0], plain[1]), 0.05);  // without the term they meet
+  // Without the term the plans meet on some seeds (the straight lines cross
+  // 2 cm apart; the small swarm bends some out of the way by chance).
+  double closest = 1.0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const auto plain = PlanDecVmcpso(Swap(CostWeights::RiskModel::kSeparation, 0.0), o, seed);
+    closest = std::min(closest, ClosestApproach(plain[0], plain[1]));
+  }
+  EXPECT_LT(closest, 0.05);
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const auto sep = PlanDecVmcpso(Swap(CostWeights::RiskModel::kSeparation, 100.0), o, seed);
   // With it the second robot keeps ~10 cm at every instant (dense samples
   // every 0.3 s leave a few mm of slack), and both still arrive on time.
-  EXPECT_GT(ClosestApproach(sep[0], sep[1]), 0.09);
-  for (const auto& r : sep) {
-    EXPECT_TRUE(r.feasible());
-    EXPECT_LT(std::abs(*r.t_err_s), 1.0);
+    EXPECT_GT(ClosestApproach(sep[0], sep[1]), 0.09) << "seed " << seed;
+    for (const auto& r : sep) {
+      EXPECT_TRUE(r.feasible()) << "seed " << seed;
+      EXPECT_LT(std::abs(*r.t_err_s), 1.0) << "seed " << seed;
+    }
   }
 }
 

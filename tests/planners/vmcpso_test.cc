@@ -401,6 +401,128 @@ TEST(VmcBatchCost, PinnedNodesEqualThePathBuiltWithThemPutIn) {
   }
 }
 
+// The swarm-wide evaluation (operator(): nodes one after the other, the
+// particles side by side, the product split by parity where the basis allows)
+// against the path built node by node for each particle, written out here:
+// lambda_k = 1 + sum_m c_m B(k, m) with the pins put in, EvaluateVmcPath, the
+// dense samples, the repair and EvaluateCost. N = 24 with 40 random
+// particles per case, over every combination of the cost's optional terms,
+// both coordinate systems, both obstacle models and pinned nodes.
+TEST(VmcBatchCost, SwarmEvaluationEqualsThePathsBuiltOneByOne) {
+  constexpr int N = 24, S = 40;
+  const Lgl lgl = MakeLgl(N);
+  const Eigen::MatrixXd B = HarmonicBasis(lgl);
+  const Eigen::MatrixXd dense = DenseInterpolation(lgl);
+  VmcGeometry g;
+  g.start = {-0.8, -0.7};
+  g.goal = {0.9, 0.8};
+  g.reference = {3.0, -2.5};
+  SafeRadiusObstacles circles;
+  circles.Add({0.0, 0.1}, 0.16);
+  circles.Add({-0.3, -0.4}, 0.2);
+  circles.Add({0.15, 0.2}, 0.16);  // overlaps the first
+  const SdfGrid sdf = SdfGrid::Sample(
+      [](double x, double y) { return std::hypot(x - 0.1, y) - 0.15; }, {-1.5, -1.5}, {1.5, 1.5}, 0.02, 0.1);
+  Rng rng(2024);
+  int cases = 0, split_cases = 0;
+  for (int variant = 0; variant < 64; ++variant) {
+    const bool harmonic = variant & 1, repair = variant & 2, with_td = variant & 4, with_gamma = variant & 8;
+    const int obstacle_model = (variant >> 4) % 3;  // none, circles, sdf
+    const bool pinned = variant & 32;
+    for (int extra = 0; extra < 2; ++extra) {  // start heading, I_F and dense obstacles, or none
+      CostSpec spec;
+      spec.v_max_mps = 0.13;
+      spec.w_max_radps = 2.0;
+      if (with_td) spec.arrival_time_s = 25.0;
+      if (with_gamma) spec.arrival_heading_rad = 0.7;
+      spec.obstacles = obstacle_model == 1 ? static_cast<const ClearanceField*>(&circles)
+                       : obstacle_model == 2 ? static_cast<const ClearanceField*>(&sdf)
+                                             : nullptr;
+      if (extra) {
+        spec.start_heading_rad = -0.4;
+        spec.weights.I_F = 3.0;
+        spec.weights.dense_obstacles = true;
+      }
+      g.t0_s = extra ? 3.5 : 0.0;
+      std::vector<std::pair<int, double>> pins;
+      if (pinned) pins = {{N - 2, 1.04}, {N - 1, 0.97}};
+      VmcBatchCost batch(lgl, g, spec, repair, harmonic ? B : Eigen::MatrixXd(), false, pins);
+      EXPECT_EQ(batch.split(), harmonic && !pinned) << "variant " << variant;
+      split_cases += batch.split();
+      Eigen::MatrixXd X(N, S);
+      for (int s = 0; s < S; ++s) {
+        for (int m = 1; m < N; ++m) X(m - 1, s) = (s == 0 ? 0.0 : rng.Uniform(-0.3, 0.3)) / (harmonic ? m : 1);
+        X(N - 1, s) = g.t0_s + rng.Uniform(5.0, 45.0);
+      }
+      Eigen::VectorXd J(S);
+      batch(X, J);
+      for (int s = 0; s < S; ++s) {
+        Eigen::VectorXd lambda = Eigen::VectorXd::Ones(N + 1);
+        lambda.segment(1, N - 1) += harmonic ? Eigen::VectorXd(B * X.col(s).head(N - 1)) : Eigen::VectorXd(X.col(s).head(N - 1));
+        for (const auto& [k, v] : pins) lambda(k) = v;
+        VmcPath p;
+        EvaluateVmcPath(lgl, g, lambda, X(N - 1, s), &p);
+        const Eigen::VectorXd ld = dense * lambda;
+        EvaluateDensePositions(g, ld.data(), &p);
+        if (repair) RepairFinalTime(&p, g.t0_s, spec.v_max_mps, spec.w_max_radps);
+        const double want = EvaluateCost(p, spec).total();
+        ASSERT_NEAR(J(s), want, 1e-9 * std::max(1.0, std::abs(want)))
+            << "variant " << variant << " extra " << extra << " particle " << s;
+      }
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 128);
+  EXPECT_EQ(split_cases, 32);
+}
+
+// The teammate risk in the swarm-wide evaluation, in both risk models,
+// equals the particle-by-particle path (Prepare, Evaluate) of the same batch.
+TEST(VmcBatchCost, TeammateRiskEqualsTheParticleByParticleCost) {
+  constexpr int N = 24, S = 30;
+  const Lgl lgl = MakeLgl(N);
+  VmcGeometry g;
+  g.start = {0, 0};
+  g.goal = {1, 0.5};
+  g.reference = {1.5, -2};
+  TeammatePath mate;  // crosses the prey line during the run
+  mate.t = Eigen::Vector3d(0.0, 10.0, 20.0);
+  mate.x = Eigen::Vector3d(0.5, 0.5, 0.5);
+  mate.y = Eigen::Vector3d(-0.5, 0.25, 1.0);
+  TeammatePath still;  // standing on the path
+  still.t = Eigen::Vector2d(0.0, 1.0);
+  still.x = Eigen::Vector2d(0.7, 0.7);
+  still.y = Eigen::Vector2d(0.35, 0.35);
+  Rng rng(3);
+  for (const auto model : {CostWeights::RiskModel::kSeparation, CostWeights::RiskModel::kKernel}) {
+    CostSpec spec;
+    spec.v_max_mps = 0.1;
+    spec.w_max_radps = 1.0;
+    spec.arrival_time_s = 14.0;
+    spec.weights.risk_model = model;
+    spec.weights.separation_m = 0.2;
+    spec.weights.risk_length_m = 0.1;
+    spec.teammates = {mate, still};
+    VmcBatchCost batch(lgl, g, spec, true, HarmonicBasis(lgl));
+    Eigen::MatrixXd X(N, S);
+    for (int s = 0; s < S; ++s) {
+      for (int m = 1; m < N; ++m) X(m - 1, s) = rng.Uniform(-0.2, 0.2) / m;
+      X(N - 1, s) = rng.Uniform(8.0, 30.0);
+    }
+    Eigen::VectorXd J(S);
+    batch(X, J);
+    batch.Prepare(X);
+    int with_risk = 0;
+    for (int s = 0; s < S; ++s) {
+      const double want = batch.Evaluate(X, s);
+      const CostTerms terms = EvaluateCost(batch.path(), spec);
+      with_risk += terms.risk > 0;
+      ASSERT_NEAR(J(s), want, 1e-9 * std::max(1.0, std::abs(want))) << "particle " << s;
+    }
+    EXPECT_GT(with_risk, 5);
+  }
+}
+
 TEST(Vmcpso, ReconstructedPathEqualsThePlan) {
   experiments::PlanProblem a = Arena();
   a.options.iterations = 30;
