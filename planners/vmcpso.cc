@@ -220,7 +220,10 @@ struct SwarmRow {
 };
 
 // Per-particle scratch columns of VmcBatchCost::particle_.
-enum ParticleColumn { kRate2, kUx, kUy, kAngle, kChord, kStart, kPen, kPenDense, kSpeed, kTurn, kQ, kW, kParticleScratch };
+enum ParticleColumn {
+  kRate2, kUx, kUy, kAngle, kChord, kStart, kPen, kPenDense, kSpeed, kTurn, kQ, kW, kTr, kRisk, kParticleScratch
+};
+constexpr int kScreenColumns = 8;
 
 // (4.16), (4.19), (4.20), (4.25), (4.27) at one node for every particle, with
 // the final time factored out: in tau, x_a' = u / T and x_a'' = a / T^2 with
@@ -255,6 +258,18 @@ void SwarmNode(Eigen::Index S, SwarmRow L, SwarmRow L1, SwarmRow L2, double ex, 
       ux_out[s] = ux;
       uy_out[s] = uy;
     }
+  }
+}
+
+// d2[s]: the squared distance from sample (dx, dy) to the teammate's position
+// interpolated between (x0, y0) and (x1, y1) at fraction a (ScreenSamples).
+void SwarmScreen(Eigen::Index S, const double* __restrict dx, const double* __restrict dy, const double* __restrict a,
+                 const double* __restrict x0, const double* __restrict x1, const double* __restrict y0,
+                 const double* __restrict y1, double* __restrict d2) {
+  for (Eigen::Index s = 0; s < S; ++s) {
+    const double ex = dx[s] - (x0[s] + a[s] * (x1[s] - x0[s]));
+    const double ey = dy[s] - (y0[s] + a[s] * (y1[s] - y0[s]));
+    d2[s] = ex * ex + ey * ey;
   }
 }
 
@@ -393,43 +408,131 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   // EvaluateCost's terms in CostTerms::total()'s order.
   const double c_obstacle = w.C3 * w.obstacle_length_scale_m;
   const double c_speed = w.C1 / w.speed_length_scale_m;
+  double* tr = particle_.col(kTr).data();
   for (Eigen::Index s = 0; s < S; ++s) {
     const double T = tf[s * xs] - t0;
-    double Tr = T;
+    tr[s] = T;
     if (repair_) {
       const double r = std::sqrt(rate2[s]) / T;
-      if (r > 1.0) Tr = T * (r * (1.0 + 1e-12));
+      if (r > 1.0) tr[s] = T * (r * (1.0 + 1e-12));
     }
-    const double t_end = t0 + Tr;
+  }
+  double* risk_sum = particle_.col(kRisk).data();
+  if (risk) SwarmRisk(S, tr, risk_sum);
+  for (Eigen::Index s = 0; s < S; ++s) {
+    const double t_end = t0 + tr[s];
     const double time = spec_.arrival_time_s ? w.I_T * std::abs(*spec_.arrival_time_s - t_end) : t_end - t0;
     const double angle = spec_.arrival_heading_rad ? w.I_A * chord[s] + ang[s] : 0.0;
     const double obstacle = spec_.obstacles ? c_obstacle * (pen[s] + pen_dense[s]) : 0.0;
-    double risk_term = 0.0;
-    if (risk) {
-      // The teammate risk (4.29)-(4.30) of EvaluateCost on this particle's
-      // node times and positions and its dense samples.
-      VmcPath& p = path_;
-      p.Resize(n);
-      for (int k = 0; k < n; ++k) {
-        p.t(k) = t0 + 0.5 * (lgl_.tau(k) + 1.0) * Tr;
-        p.x(k) = px_(s, k);
-        p.y(k) = py_(s, k);
-      }
-      if (separation && dense_.size()) {
-        p.dense_x = pdx_.row(s).transpose();
-        p.dense_y = pdy_.row(s).transpose();
-      } else {
-        p.dense_x.resize(0);
-        p.dense_y.resize(0);
-      }
-      const PathSpan span = separation ? SpanOf(p, /*with_step=*/false) : PathSpan{};
-      double sum = 0.0;
-      for (const TeammatePath& m : spec_.teammates)
-        sum += separation ? SeparationRisk(p, span, m, w.separation_m)
-                          : CollisionRisk(p, m, w.risk_length_m, w.risk_time_s, w.risk_ignore_radius_m);
-      risk_term = w.C0 * sum;
-    }
+    const double risk_term = risk ? w.C0 * risk_sum[s] : 0.0;
     J(s) = time + angle + start[s] + risk_term + c_speed * speed[s] + w.C2 * turn[s] + obstacle;
+  }
+}
+
+void VmcBatchCost::SwarmRisk(Eigen::Index S, const double* tr, double* risk) {
+  // The sum over teammates of EvaluateCost's risk terms, per particle, on
+  // its node times t0 + h_k T_r and positions and its dense samples.
+  const CostWeights& w = spec_.weights;
+  const int N = lgl_.N, n = N + 1;
+  const double t0 = geometry_.t0_s;
+  const bool separation = w.risk_model == CostWeights::RiskModel::kSeparation;
+  const Eigen::Index M = dense_.rows();
+  auto scalar_risk = [&](Eigen::Index s, const TeammatePath& m) {
+    VmcPath& p = path_;
+    p.Resize(n);
+    for (int k = 0; k < n; ++k) {
+      p.t(k) = t0 + 0.5 * (lgl_.tau(k) + 1.0) * tr[s];
+      p.x(k) = px_(s, k);
+      p.y(k) = py_(s, k);
+    }
+    if (separation && M > 0) {
+      p.dense_x = pdx_.row(s).transpose();
+      p.dense_y = pdy_.row(s).transpose();
+    } else {
+      p.dense_x.resize(0);
+      p.dense_y.resize(0);
+    }
+    return separation ? SeparationRisk(p, SpanOf(p, /*with_step=*/false), m, w.separation_m)
+                      : CollisionRisk(p, m, w.risk_length_m, w.risk_time_s, w.risk_ignore_radius_m);
+  };
+  std::fill(risk, risk + S, 0.0);
+  screen_.resize(S, kScreenColumns);
+  seg_.resize(static_cast<size_t>(S));
+  double* tsum = screen_.col(0).data();
+  double* tspan = screen_.col(1).data();
+  double* frac = screen_.col(2).data();
+  double* qx0 = screen_.col(3).data();
+  double* qx1 = screen_.col(4).data();
+  double* qy0 = screen_.col(5).data();
+  double* qy1 = screen_.col(6).data();
+  double* d2 = screen_.col(7).data();
+  int* seg = seg_.data();
+  near_.resize(static_cast<size_t>(S));
+  for (Eigen::Index s = 0; s < S; ++s)
+    tspan[s] = (t0 + 0.5 * (lgl_.tau(N) + 1.0) * tr[s]) - (t0 + 0.5 * (lgl_.tau(0) + 1.0) * tr[s]);
+  for (const TeammatePath& m : spec_.teammates) {
+    // SeparationRisk's screening (ScreenSamples) and exact terms, sample by
+    // sample with the particles side by side; the same sums in the same
+    // order. Elsewhere (the kernel model, a teammate interpolated between
+    // its nodes) particle by particle.
+    const Eigen::Index Mm = m.dense_x.size();
+    const bool still = Mm == 0 && m.x.size() > 0 && (m.x.array() == m.x(0)).all() && (m.y.array() == m.y(0)).all();
+    const bool uniform = Mm > 1 && m.dense_dt_s > 0;
+    const double inv_dt = uniform ? 1.0 / m.dense_dt_s : 0.0;
+    const bool batched = separation && M > 1 && M <= 256 && (still || Mm == 1 || (uniform && Mm <= (1 << 30))) &&
+                         std::isfinite(inv_dt) && std::isfinite(t0);
+    if (!batched) {
+      for (Eigen::Index s = 0; s < S; ++s) risk[s] += scalar_risk(s, m);
+      continue;
+    }
+    const double sep = w.separation_m, inv_sep = 1.0 / sep;
+    const double far2 = sep * sep * (1.0 + 1e-9);
+    const double loose = sep * (1.0 + 1e-6) + 1e-6 * (1.0 + sep), loose2 = loose * loose;
+    const Eigen::Vector2d q_fixed = still ? Eigen::Vector2d(m.x(0), m.y(0))
+                                          : (Mm >= 1 ? Eigen::Vector2d(m.dense_x(0), m.dense_y(0)) : Eigen::Vector2d::Zero());
+    const double last = static_cast<double>(Mm - 1), mt0 = m.dense_t0_s;
+    const int imax = static_cast<int>(Mm - 2);
+    const double* mx = m.dense_x.data();
+    const double* my = m.dense_y.data();
+    std::fill(tsum, tsum + S, 0.0);
+    for (Eigen::Index k = 0; k < M; ++k) {
+      const double* dx = pdx_.col(k).data();
+      const double* dy = pdy_.col(k).data();
+      if (uniform) {
+        for (Eigen::Index s = 0; s < S; ++s) {
+          const double t = t0 + tspan[s] / static_cast<double>(M - 1) * static_cast<double>(k);
+          double f = (t - mt0) * inv_dt;
+          f = f > 0.0 ? (f < last ? f : last) : 0.0;
+          seg[s] = std::min(static_cast<int>(f), imax);
+          frac[s] = f - static_cast<double>(seg[s]);
+        }
+        for (Eigen::Index s = 0; s < S; ++s) {
+          qx0[s] = mx[seg[s]];
+          qx1[s] = mx[seg[s] + 1];
+          qy0[s] = my[seg[s]];
+          qy1[s] = my[seg[s] + 1];
+        }
+        SwarmScreen(S, dx, dy, frac, qx0, qx1, qy0, qy1, d2);
+      } else {
+        for (Eigen::Index s = 0; s < S; ++s) {
+          const double ex = dx[s] - q_fixed.x(), ey = dy[s] - q_fixed.y();
+          d2[s] = ex * ex + ey * ey;
+        }
+      }
+      int count = 0;
+      for (Eigen::Index s = 0; s < S; ++s) {
+        near_[static_cast<size_t>(count)] = static_cast<int>(s);
+        count += d2[s] <= loose2 ? 1 : 0;
+      }
+      for (int c = 0; c < count; ++c) {
+        const Eigen::Index s = near_[static_cast<size_t>(c)];
+        const double t = t0 + tspan[s] * static_cast<double>(k) / static_cast<double>(M - 1);
+        const Eigen::Vector2d q = still ? q_fixed : m.At(t);
+        const double ex = dx[s] - q.x(), ey = dy[s] - q.y();
+        if (ex * ex + ey * ey <= far2) tsum[s] += std::max(0.0, 1.0 / std::max(1e-3, std::hypot(ex, ey)) - inv_sep);
+      }
+    }
+    for (Eigen::Index s = 0; s < S; ++s) risk[s] += tsum[s];
   }
 }
 

@@ -205,6 +205,8 @@ class VmcBatchCost {
 
   // The swarm-wide evaluation of operator().
   void EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J);
+  // risk[s] = the teammate risk sum of particle s, of final time t0 + tr[s].
+  void SwarmRisk(Eigen::Index S, const double* tr, double* risk);
   // Detects the reflection symmetry of stacked_ and sets split_ and the maps below.
   void SetUpSplit();
   bool split_ = false;
@@ -223,6 +225,8 @@ class VmcBatchCost {
   // along the rows), node positions, per-particle sums.
   Eigen::MatrixXd x_plus_, x_minus_, y_plus_, y_minus_, px_, py_, pdx_, pdy_;
   Eigen::MatrixXd particle_;  ///< S x kParticleScratch per-particle values
+  Eigen::MatrixXd screen_;    ///< the separation risk's per-particle scratch
+  std::vector<int> seg_, near_;
 };
 
 /// B(k-1, m-1) = sin(m pi h_k), h_k = (tau_k + 1) / 2, k, m = 1..N-1: the
