@@ -495,9 +495,51 @@ void VmcBatchCost::SwarmRisk(Eigen::Index S, const double* tr, double* risk) {
     const double* mx = m.dense_x.data();
     const double* my = m.dense_y.data();
     std::fill(tsum, tsum + S, 0.0);
+    // A sample k whose positions over all particles lie in a box more than
+    // the screening margin away from every position the teammate takes in
+    // the window of the particles' times for k flags no particle: skipped.
+    // The window's teammate positions lie in the box of its samples
+    // seg_lo - 1 .. seg_hi + 2 (blocks of kBlock samples, boxes precomputed).
+    constexpr int kBlock = 16;
+    const double gap = loose * (1.0 + 1e-9) + 1e-9;
+    const double span_lo = *std::min_element(tspan, tspan + S), span_hi = *std::max_element(tspan, tspan + S);
+    std::vector<Eigen::Vector4d> blocks;  // (x_lo, x_hi, y_lo, y_hi) of samples b kBlock .. (b + 1) kBlock
+    if (uniform)
+      for (Eigen::Index b0 = 0; b0 < Mm; b0 += kBlock) {
+        const Eigen::Index len = std::min<Eigen::Index>(kBlock, Mm - b0);
+        blocks.emplace_back(m.dense_x.segment(b0, len).minCoeff(), m.dense_x.segment(b0, len).maxCoeff(),
+                            m.dense_y.segment(b0, len).minCoeff(), m.dense_y.segment(b0, len).maxCoeff());
+      }
     for (Eigen::Index k = 0; k < M; ++k) {
       const double* dx = pdx_.col(k).data();
       const double* dy = pdy_.col(k).data();
+      Eigen::Vector4d mate_box(q_fixed.x(), q_fixed.x(), q_fixed.y(), q_fixed.y());
+      if (uniform) {
+        const double f_lo = (t0 + span_lo / static_cast<double>(M - 1) * static_cast<double>(k) - mt0) * inv_dt;
+        const double f_hi = (t0 + span_hi / static_cast<double>(M - 1) * static_cast<double>(k) - mt0) * inv_dt;
+        if (!std::isfinite(f_lo) || !std::isfinite(f_hi)) {
+          mate_box = Eigen::Vector4d(-INFINITY, INFINITY, -INFINITY, INFINITY);
+        } else {
+          const double lo = std::clamp(std::floor(f_lo) - 1.0, 0.0, last), hi = std::clamp(std::floor(f_hi) + 2.0, 0.0, last);
+          const Eigen::Index b_lo = static_cast<Eigen::Index>(lo) / kBlock, b_hi = static_cast<Eigen::Index>(hi) / kBlock;
+          mate_box = blocks[static_cast<size_t>(b_lo)];
+          for (Eigen::Index b = b_lo + 1; b <= b_hi; ++b) {
+            const Eigen::Vector4d& q = blocks[static_cast<size_t>(b)];
+            mate_box = Eigen::Vector4d(std::min(mate_box(0), q(0)), std::max(mate_box(1), q(1)),
+                                       std::min(mate_box(2), q(2)), std::max(mate_box(3), q(3)));
+          }
+        }
+      }
+      double x_lo = dx[0], x_hi = dx[0], y_lo = dy[0], y_hi = dy[0];
+      for (Eigen::Index s = 1; s < S; ++s) {
+        x_lo = std::min(x_lo, dx[s]);
+        x_hi = std::max(x_hi, dx[s]);
+        y_lo = std::min(y_lo, dy[s]);
+        y_hi = std::max(y_hi, dy[s]);
+      }
+      if (x_lo - mate_box(1) > gap || mate_box(0) - x_hi > gap || y_lo - mate_box(3) > gap ||
+          mate_box(2) - y_hi > gap)
+        continue;
       if (uniform) {
         for (Eigen::Index s = 0; s < S; ++s) {
           const double t = t0 + tspan[s] / static_cast<double>(M - 1) * static_cast<double>(k);
