@@ -166,10 +166,7 @@ void SdfGrid::Locate(double x, double y, int* i0, int* j0, double* fx, double* f
 
 double SdfGrid::Interpolate(int i0, int j0, double fx, double fy) const {
   const int i1 = std::min(i0 + 1, nx_ - 1), j1 = std::min(j0 + 1, ny_ - 1);
-  const double* v = v_.data();
-  const double a = v[static_cast<size_t>(j0) * nx_ + i0], b = v[static_cast<size_t>(j0) * nx_ + i1];
-  const double c = v[static_cast<size_t>(j1) * nx_ + i0], d = v[static_cast<size_t>(j1) * nx_ + i1];
-  return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
+  return InterpolateAt(static_cast<size_t>(j0) * nx_ + i0, i1 - i0, static_cast<size_t>(j1 - j0) * nx_, fx, fy);
 }
 
 double SdfGrid::Distance(double x, double y) const {
@@ -249,7 +246,26 @@ void SdfGrid::ForEachTerm(const double* x, const double* y, int n, Sink sink) co
       near[count] = k + c;
       count += far_nb_[static_cast<size_t>(cell[c])] ? 0 : 1;
     }
-    for (int c = 0; c < count; ++c) add(near[c]);
+    // The near points' Locate and Interpolate in loops over the points, the
+    // same arithmetic as add(); then their terms in order.
+    double fxs[kChunk], fys[kChunk], d[kChunk];
+    int base[kChunk], di[kChunk], dj[kChunk];
+    for (int c = 0; c < count; ++c) {
+      double gx = (x[near[c]] - ox) / h_ - 0.5, gy = (y[near[c]] - oy) / h_ - 0.5;
+      gx = std::clamp(gx, 0.0, lx);
+      gy = std::clamp(gy, 0.0, ly);
+      const int i0 = std::min(static_cast<int>(gx), imax), j0 = std::min(static_cast<int>(gy), jmax);
+      fxs[c] = gx - i0;
+      fys[c] = gy - j0;
+      base[c] = j0 * nx_ + i0;
+      di[c] = std::min(i0 + 1, nx_ - 1) - i0;
+      dj[c] = (std::min(j0 + 1, ny_ - 1) - j0) * nx_;
+    }
+    for (int c = 0; c < count; ++c) d[c] = InterpolateAt(base[c], di[c], dj[c], fxs[c], fys[c]);
+    for (int c = 0; c < count; ++c) {
+      if (far_[static_cast<size_t>(base[c])] || d[c] >= safe_) continue;
+      sink(near[c], d[c] > f ? 1.0 / d[c] - ir : 1.0 / f - ir + (f - d[c]) / (f * f));
+    }
   }
 }
 

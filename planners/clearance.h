@@ -111,6 +111,13 @@ class SdfGrid final : public ClearanceField {
  private:
   void Locate(double x, double y, int* i0, int* j0, double* fx, double* fy) const;
   double Interpolate(int i0, int j0, double fx, double fy) const;
+  /// The bilinear value of the cell whose corner (i0, j0) is value `base`,
+  /// (i1, j0) base + di, (i0, j1) base + dj: Interpolate's arithmetic.
+  double InterpolateAt(size_t base, size_t di, size_t dj, double fx, double fy) const {
+    const double* v = v_.data() + base;
+    const double a = v[0], b = v[di], c = v[dj], d = v[dj + di];
+    return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
+  }
   void MarkFarCells();
   // Calls sink(k, term) for every point k closer than the safe distance.
   template <class Sink>

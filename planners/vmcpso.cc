@@ -206,6 +206,7 @@ void VmcBatchCost::Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, dou
 }
 
 void VmcBatchCost::operator()(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
+  if (X.cols() == 0) return;
   EvaluateSwarm(X, J);
 }
 
