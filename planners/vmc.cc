@@ -261,6 +261,10 @@ TeammatePath::Bounds TeammatePath::ComputedBounds() const {
 
 void TeammatePath::ComputeBounds() { bounds = ComputedBounds(); }
 
+bool TeammatePath::StandsStill() const {
+  return dense_x.size() == 0 && x.size() > 0 && (x.array() == x(0)).all() && (y.array() == y(0)).all();
+}
+
 namespace {
 double MaxDenseStep(const VmcPath& p) {
   double s2 = 0.0;
@@ -313,7 +317,7 @@ int ScreenSamples(const VmcPath& p, const TeammatePath& m, bool still, const Eig
   const double step = T / static_cast<double>(M - 1);
   const double inv_dt = uniform ? 1.0 / m.dense_dt_s : 0.0;
   if (!std::isfinite(step) || !std::isfinite(inv_dt) || !std::isfinite(t0)) return -1;
-  const double loose = separation_m * (1.0 + 1e-6) + 1e-6 * (1.0 + separation_m);
+  const double loose = kernels::ReachOf(separation_m).loose;
   const double loose2 = loose * loose;
   const double* px = p.dense_x.data();
   const double* py = p.dense_y.data();
@@ -372,18 +376,16 @@ double SeparationRisk(const VmcPath& p, const PathSpan& span, const TeammatePath
   const double inv_sep = 1.0 / separation_m;
   // Beyond the separation a sample adds exactly 0; the squared test (with a
   // margin far above rounding) skips hypot there without changing the sum.
-  const double far2 = separation_m * separation_m * (1.0 + 1e-9);
+  const double far2 = kernels::ReachOf(separation_m).far2;
   // A teammate standing still (no dense samples, every node at one point)
   // is at that point whatever the time: At() is skipped.
-  const bool still = m.dense_x.size() == 0 && m.x.size() > 0 && (m.x.array() == m.x(0)).all() &&
-                     (m.y.array() == m.y(0)).all();
+  const bool still = m.StandsStill();
   const Eigen::Vector2d q_still = still ? Eigen::Vector2d(m.x(0), m.y(0)) : Eigen::Vector2d::Zero();
   auto term = [&](double t, double x, double y) {
     const Eigen::Vector2d q = still ? q_still : m.At(t);
     const double dx = x - q.x(), dy = y - q.y();
     if (dx * dx + dy * dy > far2) return 0.0;
-    const double d = std::max(1e-3, std::hypot(dx, dy));
-    return std::max(0.0, 1.0 / d - inv_sep);
+    return kernels::SeparationTerm(dx, dy, inv_sep);
   };
   double sum = 0.0;
   const Eigen::Index n = p.t.size();
@@ -409,7 +411,7 @@ double SeparationRisk(const VmcPath& p, const PathSpan& span, const TeammatePath
         const double t = t0 + T * static_cast<double>(k) / static_cast<double>(M - 1);
         const Eigen::Vector2d q = still ? q_still : m.At(t);
         const double dx = p.dense_x(k) - q.x(), dy = p.dense_y(k) - q.y();
-        if (dx * dx + dy * dy <= far2) sum += std::max(0.0, 1.0 / std::max(1e-3, std::hypot(dx, dy)) - inv_sep);
+        if (dx * dx + dy * dy <= far2) sum += kernels::SeparationTerm(dx, dy, inv_sep);
       }
       return sum;
     }
@@ -429,7 +431,7 @@ double SeparationRisk(const VmcPath& p, const PathSpan& span, const TeammatePath
       const double dx = p.dense_x(k) - q.x(), dy = p.dense_y(k) - q.y();
       const double d2 = dx * dx + dy * dy;
       if (d2 <= far2) {
-        sum += std::max(0.0, 1.0 / std::max(1e-3, std::hypot(dx, dy)) - inv_sep);
+        sum += kernels::SeparationTerm(dx, dy, inv_sep);
         ++k;
         continue;
       }

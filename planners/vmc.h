@@ -165,6 +165,9 @@ struct TeammatePath {
   std::optional<Bounds> bounds;
   void ComputeBounds();
   Bounds ComputedBounds() const;
+  /// No dense samples and every node at one point: At() is that point at
+  /// every time.
+  bool StandsStill() const;
 };
 
 /// What the cost asks of a path.

@@ -47,4 +47,21 @@ inline double ChordAngleError(double dx, double dy, double ux, double uy) {
   return d < 0.0 ? kPi - a : a;
 }
 
+/// The separation risk's reach (CostWeights::kSeparation): a sample adds a
+/// term only when its squared distance to the teammate is at most far2, and
+/// the screening keeps every sample within `loose` of the teammate's
+/// approximate position (a margin far above the approximation's error).
+struct SeparationReach {
+  double far2, loose;
+};
+inline SeparationReach ReachOf(double separation_m) {
+  return {separation_m * separation_m * (1.0 + 1e-9), separation_m * (1.0 + 1e-6) + 1e-6 * (1.0 + separation_m)};
+}
+
+/// One sample's separation term max(0, 1/d - 1/separation), d = |(ex, ey)|
+/// floored at 1 mm.
+inline double SeparationTerm(double ex, double ey, double inv_sep) {
+  return std::max(0.0, 1.0 / std::max(1e-3, std::hypot(ex, ey)) - inv_sep);
+}
+
 }  // namespace mrsim::planners::kernels

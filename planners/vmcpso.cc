@@ -101,6 +101,31 @@ VmcBatchCost::VmcBatchCost(const Lgl& lgl, const VmcGeometry& geometry, const Co
   if (dense) row_offset_.tail(dense_.rows()).array() += 1.0;  // interpolation reproduces constants
   if (pinned_offset_.size()) row_offset_ += pinned_offset_;
   SetUpSplit();
+  if (w.C0 != 0.0) SetUpMates();
+}
+
+void VmcBatchCost::SetUpMates() {
+  const bool separation = spec_.weights.risk_model == CostWeights::RiskModel::kSeparation;
+  const Eigen::Index M = dense_.rows();
+  mates_.clear();
+  for (const TeammatePath& m : spec_.teammates) {
+    MateScreen ms;
+    const Eigen::Index Mm = m.dense_x.size();
+    ms.still = m.StandsStill();
+    ms.uniform = Mm > 1 && m.dense_dt_s > 0;
+    ms.inv_dt = ms.uniform ? 1.0 / m.dense_dt_s : 0.0;
+    ms.batched = separation && M > 1 && M <= 256 && (ms.still || Mm == 1 || (ms.uniform && Mm <= (1 << 30))) &&
+                 std::isfinite(ms.inv_dt) && std::isfinite(geometry_.t0_s);
+    ms.q_fixed = ms.still ? Eigen::Vector2d(m.x(0), m.y(0))
+                          : (Mm >= 1 ? Eigen::Vector2d(m.dense_x(0), m.dense_y(0)) : Eigen::Vector2d::Zero());
+    if (ms.uniform)
+      for (Eigen::Index b0 = 0; b0 < Mm; b0 += kScreenBlock) {
+        const Eigen::Index len = std::min<Eigen::Index>(kScreenBlock, Mm - b0);
+        ms.blocks.emplace_back(m.dense_x.segment(b0, len).minCoeff(), m.dense_x.segment(b0, len).maxCoeff(),
+                               m.dense_y.segment(b0, len).minCoeff(), m.dense_y.segment(b0, len).maxCoeff());
+      }
+    mates_.push_back(std::move(ms));
+  }
 }
 
 void VmcBatchCost::SetUpSplit() {
@@ -222,7 +247,7 @@ struct SwarmRow {
 
 // Per-particle scratch columns of VmcBatchCost::particle_.
 enum ParticleColumn {
-  kRate2, kUx, kUy, kAngle, kChord, kStart, kPen, kPenDense, kSpeed, kTurn, kQ, kW, kTr, kRisk, kParticleScratch
+  kRate2, kUx, kUy, kTangent, kChord, kStart, kPen, kPenDense, kSpeed, kTurn, kQ, kW, kTr, kRisk, kParticleScratch
 };
 constexpr int kScreenColumns = 8;
 
@@ -313,7 +338,7 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   double* rate2 = particle_.col(kRate2).data();
   double* ux = particle_.col(kUx).data();
   double* uy = particle_.col(kUy).data();
-  double* ang = particle_.col(kAngle).data();
+  double* tangent = particle_.col(kTangent).data();
   double* start = particle_.col(kStart).data();
   double* pen = particle_.col(kPen).data();
   double* pen_dense = particle_.col(kPenDense).data();
@@ -329,11 +354,15 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   const double t0 = g.t0_s;
   const double* tf = X.row(N - 1).data();  // stride X.rows()
   const Eigen::Index xs = X.rows();
+  // The nodes whose direction u a term reads: the start heading (I_S) and
+  // the arrival tangent (I_F).
+  const bool start_term = spec_.start_heading_rad.has_value();
+  const bool tangent_term = spec_.arrival_heading_rad && w.I_F != 0.0;
   for (int k = 0; k < n; ++k) {
     const double h = 0.5 * (lgl_.tau(k) + 1.0);
     const double ex = sx + h * dxp, ey = sy + h * dyp;  // x_p(t_k) - x_r
     const SwarmRow L = row(k), L1 = row(n + k), L2 = row(2 * n + k);
-    const bool dir = (k == 0 && spec_.start_heading_rad) || (k == N && spec_.arrival_heading_rad && w.I_F != 0.0);
+    const bool dir = (k == 0 && start_term) || (k == N && tangent_term);
     double* xk = px_.col(k).data();
     double* yk = py_.col(k).data();
     if (repair_) {
@@ -351,13 +380,13 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
         turn[s] += std::max(0.0, std::abs(wq[s]) / T - spec_.w_max_radps);
       }
     }
-    if (k == 0 && spec_.start_heading_rad) {
+    if (k == 0 && start_term) {
       const double h0 = *spec_.start_heading_rad;
       for (Eigen::Index s = 0; s < S; ++s) start[s] = w.I_S * std::abs(WrapAngle(FastAtan2(uy[s], ux[s]) - h0));
     }
-    if (k == N && spec_.arrival_heading_rad && w.I_F != 0.0) {
+    if (k == N && tangent_term) {
       const double gd = *spec_.arrival_heading_rad;
-      for (Eigen::Index s = 0; s < S; ++s) ang[s] = w.I_F * std::abs(WrapAngle(gd - FastAtan2(uy[s], ux[s])));
+      for (Eigen::Index s = 0; s < S; ++s) tangent[s] = w.I_F * std::abs(WrapAngle(gd - FastAtan2(uy[s], ux[s])));
     }
   }
   // (4.31)'s chords from the last nodes to the goal, as TerminalAngleError.
@@ -423,7 +452,7 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   for (Eigen::Index s = 0; s < S; ++s) {
     const double t_end = t0 + tr[s];
     const double time = spec_.arrival_time_s ? w.I_T * std::abs(*spec_.arrival_time_s - t_end) : t_end - t0;
-    const double angle = spec_.arrival_heading_rad ? w.I_A * chord[s] + ang[s] : 0.0;
+    const double angle = spec_.arrival_heading_rad ? w.I_A * chord[s] + tangent[s] : 0.0;
     const double obstacle = spec_.obstacles ? c_obstacle * (pen[s] + pen_dense[s]) : 0.0;
     const double risk_term = risk ? w.C0 * risk_sum[s] : 0.0;
     J(s) = time + angle + start[s] + risk_term + c_speed * speed[s] + w.C2 * turn[s] + obstacle;
@@ -471,26 +500,24 @@ void VmcBatchCost::SwarmRisk(Eigen::Index S, const double* tr, double* risk) {
   near_.resize(static_cast<size_t>(S));
   for (Eigen::Index s = 0; s < S; ++s)
     tspan[s] = (t0 + 0.5 * (lgl_.tau(N) + 1.0) * tr[s]) - (t0 + 0.5 * (lgl_.tau(0) + 1.0) * tr[s]);
-  for (const TeammatePath& m : spec_.teammates) {
+  for (size_t i = 0; i < spec_.teammates.size(); ++i) {
     // SeparationRisk's screening (ScreenSamples) and exact terms, sample by
     // sample with the particles side by side; the same sums in the same
     // order. Elsewhere (the kernel model, a teammate interpolated between
     // its nodes) particle by particle.
-    const Eigen::Index Mm = m.dense_x.size();
-    const bool still = Mm == 0 && m.x.size() > 0 && (m.x.array() == m.x(0)).all() && (m.y.array() == m.y(0)).all();
-    const bool uniform = Mm > 1 && m.dense_dt_s > 0;
-    const double inv_dt = uniform ? 1.0 / m.dense_dt_s : 0.0;
-    const bool batched = separation && M > 1 && M <= 256 && (still || Mm == 1 || (uniform && Mm <= (1 << 30))) &&
-                         std::isfinite(inv_dt) && std::isfinite(t0);
-    if (!batched) {
+    const TeammatePath& m = spec_.teammates[i];
+    const MateScreen& ms = mates_[i];
+    if (!ms.batched) {
       for (Eigen::Index s = 0; s < S; ++s) risk[s] += scalar_risk(s, m);
       continue;
     }
-    const double sep = w.separation_m, inv_sep = 1.0 / sep;
-    const double far2 = sep * sep * (1.0 + 1e-9);
-    const double loose = sep * (1.0 + 1e-6) + 1e-6 * (1.0 + sep), loose2 = loose * loose;
-    const Eigen::Vector2d q_fixed = still ? Eigen::Vector2d(m.x(0), m.y(0))
-                                          : (Mm >= 1 ? Eigen::Vector2d(m.dense_x(0), m.dense_y(0)) : Eigen::Vector2d::Zero());
+    const bool still = ms.still, uniform = ms.uniform;
+    const double inv_dt = ms.inv_dt;
+    const Eigen::Vector2d& q_fixed = ms.q_fixed;
+    const Eigen::Index Mm = m.dense_x.size();
+    const double inv_sep = 1.0 / w.separation_m;
+    const kernels::SeparationReach reach = kernels::ReachOf(w.separation_m);
+    const double far2 = reach.far2, loose = reach.loose, loose2 = loose * loose;
     const double last = static_cast<double>(Mm - 1), mt0 = m.dense_t0_s;
     const int imax = static_cast<int>(Mm - 2);
     const double* mx = m.dense_x.data();
@@ -500,17 +527,10 @@ void VmcBatchCost::SwarmRisk(Eigen::Index S, const double* tr, double* risk) {
     // the screening margin away from every position the teammate takes in
     // the window of the particles' times for k flags no particle: skipped.
     // The window's teammate positions lie in the box of its samples
-    // seg_lo - 1 .. seg_hi + 2 (blocks of kBlock samples, boxes precomputed).
-    constexpr int kBlock = 16;
+    // seg_lo - 1 .. seg_hi + 2 (the boxes of MateScreen::blocks).
     const double gap = loose * (1.0 + 1e-9) + 1e-9;
     const double span_lo = *std::min_element(tspan, tspan + S), span_hi = *std::max_element(tspan, tspan + S);
-    std::vector<Eigen::Vector4d> blocks;  // (x_lo, x_hi, y_lo, y_hi) of samples b kBlock .. (b + 1) kBlock
-    if (uniform)
-      for (Eigen::Index b0 = 0; b0 < Mm; b0 += kBlock) {
-        const Eigen::Index len = std::min<Eigen::Index>(kBlock, Mm - b0);
-        blocks.emplace_back(m.dense_x.segment(b0, len).minCoeff(), m.dense_x.segment(b0, len).maxCoeff(),
-                            m.dense_y.segment(b0, len).minCoeff(), m.dense_y.segment(b0, len).maxCoeff());
-      }
+    const std::vector<Eigen::Vector4d>& blocks = ms.blocks;
     for (Eigen::Index k = 0; k < M; ++k) {
       const double* dx = pdx_.col(k).data();
       const double* dy = pdy_.col(k).data();
@@ -522,7 +542,8 @@ void VmcBatchCost::SwarmRisk(Eigen::Index S, const double* tr, double* risk) {
           mate_box = Eigen::Vector4d(-INFINITY, INFINITY, -INFINITY, INFINITY);
         } else {
           const double lo = std::clamp(std::floor(f_lo) - 1.0, 0.0, last), hi = std::clamp(std::floor(f_hi) + 2.0, 0.0, last);
-          const Eigen::Index b_lo = static_cast<Eigen::Index>(lo) / kBlock, b_hi = static_cast<Eigen::Index>(hi) / kBlock;
+          const Eigen::Index b_lo = static_cast<Eigen::Index>(lo) / kScreenBlock;
+          const Eigen::Index b_hi = static_cast<Eigen::Index>(hi) / kScreenBlock;
           mate_box = blocks[static_cast<size_t>(b_lo)];
           for (Eigen::Index b = b_lo + 1; b <= b_hi; ++b) {
             const Eigen::Vector4d& q = blocks[static_cast<size_t>(b)];
@@ -572,7 +593,7 @@ void VmcBatchCost::SwarmRisk(Eigen::Index S, const double* tr, double* risk) {
         const double t = t0 + tspan[s] * static_cast<double>(k) / static_cast<double>(M - 1);
         const Eigen::Vector2d q = still ? q_fixed : m.At(t);
         const double ex = dx[s] - q.x(), ey = dy[s] - q.y();
-        if (ex * ex + ey * ey <= far2) tsum[s] += std::max(0.0, 1.0 / std::max(1e-3, std::hypot(ex, ey)) - inv_sep);
+        if (ex * ex + ey * ey <= far2) tsum[s] += kernels::SeparationTerm(ex, ey, inv_sep);
       }
     }
     for (Eigen::Index s = 0; s < S; ++s) risk[s] += tsum[s];

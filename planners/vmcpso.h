@@ -207,6 +207,8 @@ class VmcBatchCost {
   void EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J);
   // risk[s] = the teammate risk sum of particle s, of final time t0 + tr[s].
   void SwarmRisk(Eigen::Index S, const double* tr, double* risk);
+  // Fills mates_ from spec_.teammates.
+  void SetUpMates();
   // Detects the reflection symmetry of stacked_ and sets split_ and the maps below.
   void SetUpSplit();
   bool split_ = false;
@@ -226,6 +228,19 @@ class VmcBatchCost {
   Eigen::MatrixXd x_plus_, x_minus_, y_plus_, y_minus_, px_, py_, pdx_, pdy_;
   Eigen::MatrixXd particle_;  ///< S x kParticleScratch per-particle values
   Eigen::MatrixXd screen_;    ///< the separation risk's per-particle scratch
+  /// Per teammate, what SwarmRisk's screening reads of it, computed once
+  /// (the teammates are fixed for the batch's life): whether the swarm-wide
+  /// screening applies, the teammate standing still or sampled uniformly,
+  /// its fixed position, and the boxes of its dense samples in blocks of
+  /// kScreenBlock, (x_lo, x_hi, y_lo, y_hi).
+  static constexpr int kScreenBlock = 16;
+  struct MateScreen {
+    bool batched = false, still = false, uniform = false;
+    double inv_dt = 0.0;
+    Eigen::Vector2d q_fixed = Eigen::Vector2d::Zero();
+    std::vector<Eigen::Vector4d> blocks;
+  };
+  std::vector<MateScreen> mates_;
   std::vector<int> seg_, near_;
 };
 

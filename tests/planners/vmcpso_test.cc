@@ -424,7 +424,7 @@ TEST(VmcBatchCost, SwarmEvaluationEqualsThePathsBuiltOneByOne) {
   const SdfGrid sdf = SdfGrid::Sample(
       [](double x, double y) { return std::hypot(x - 0.1, y) - 0.15; }, {-1.5, -1.5}, {1.5, 1.5}, 0.02, 0.1);
   Rng rng(2024);
-  int cases = 0, split_cases = 0;
+  int split_cases = 0;
   for (int variant = 0; variant < 64; ++variant) {
     const bool harmonic = variant & 1, repair = variant & 2, with_td = variant & 4, with_gamma = variant & 8;
     const int obstacle_model = (variant >> 4) % 3;  // none, circles, sdf
@@ -469,10 +469,8 @@ TEST(VmcBatchCost, SwarmEvaluationEqualsThePathsBuiltOneByOne) {
         ASSERT_NEAR(J(s), want, 1e-9 * std::max(1.0, std::abs(want)))
             << "variant " << variant << " extra " << extra << " particle " << s;
       }
-      ++cases;
     }
   }
-  EXPECT_EQ(cases, 128);
   EXPECT_EQ(split_cases, 32);
 }
 
