@@ -3,6 +3,7 @@ add_library(mrsim_planners STATIC
   lgl.cc
   pso.cc
   grid_path.cc
+  ray_path.cc
   clearance.cc
   vmc.cc
   vmcpso.cc

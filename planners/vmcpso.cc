@@ -9,6 +9,7 @@
 
 #include "planners/error.h"
 #include "planners/grid_path.h"
+#include "planners/ray_path.h"
 #include "planners/parallel.h"
 #include "planners/tracking.h"
 #include "planners/vmc_kernels.h"
@@ -718,9 +719,16 @@ Result BestOfRestarts(int restarts, int jobs, Rng& rng, Once once, double stop_c
 }
 }  // namespace
 
+namespace {
+// The particles a swarm seeds besides the problem's warm starts: none, the
+// grid-path guess (VmcpsoOptions::path_guess), or the ray-chain guesses of a
+// pinned search (RayGuessDecisions).
+enum class Seeds { kNone, kGridPath, kRayChains };
+}  // namespace
+
 // One swarm of Algorithm 5 (PlanVmcpso runs options.restarts of them).
 PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
-                          bool path_guess);
+                          Seeds seeds);
 
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, Rng& rng) {
   Require(options.nodes >= 2, "nodes (N) must be >= 2, got " + std::to_string(options.nodes));
@@ -730,7 +738,10 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
 namespace {
 bool ExactTerminalApplies(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl);
 // options.restarts swarms of PlanVmcpsoOnce, the best kept.
-PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng);
+// seeds applies to the first swarm only; the grid-path guess only with
+// options.path_guess.
+PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
+                            Seeds seeds);
 // The decision vector, without pinned nodes, of the path of plan r.
 Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, bool harmonic);
 }  // namespace
@@ -746,7 +757,7 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
     // SetUpSwarm pins exactly when options.exact_terminal is set.
     VmcpsoOptions plain = options;
     plain.exact_terminal = false;
-    return PlanVmcpsoSwarms(problem, plain, lgl, rng);
+    return PlanVmcpsoSwarms(problem, plain, lgl, rng, Seeds::kGridPath);
   }
   // `best` becomes the better of itself and `next` (ties: best), carrying the
   // evaluations of both.
@@ -758,16 +769,18 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
       best.evaluations = next.evaluations;
     }
   };
-  PlanResult pinned = PlanVmcpsoSwarms(problem, options, lgl, rng);
+  PlanResult pinned = PlanVmcpsoSwarms(problem, options, lgl, rng, Seeds::kGridPath);
   // Every attempt's best path, (cost, decision without pins), for the full search.
   std::vector<std::pair<double, Eigen::VectorXd>> attempts{
       {pinned.cost, FreeDecision(pinned, lgl, options.harmonic_coordinates)}};
   for (int a = 1; a < options.pinned_attempts && !(pinned.cost <= options.stop_cost); ++a) {
     // Later attempts search from the problem's warm starts and (4.22)'s
-    // random paths (only the first has the grid-path guess).
+    // random paths (only the first has the grid-path guess); the second also
+    // from the ray-chain guesses, which cost a dynamic programme and so are
+    // made only once the first attempt has failed.
     VmcpsoOptions again = options;
     again.path_guess = false;
-    PlanResult p = PlanVmcpsoSwarms(problem, again, lgl, rng);
+    PlanResult p = PlanVmcpsoSwarms(problem, again, lgl, rng, a == 1 ? Seeds::kRayChains : Seeds::kNone);
     attempts.emplace_back(p.cost, FreeDecision(p, lgl, options.harmonic_coordinates));
     keep_better(pinned, std::move(p));
   }
@@ -785,20 +798,22 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
                    [](const auto& x, const auto& y) { return x.first < y.first; });
   for (size_t i = attempts.size(); i-- > 0;)
     warm.initial_guesses.insert(warm.initial_guesses.begin(), attempts[i].second);
-  keep_better(pinned, PlanVmcpsoSwarms(warm, free, lgl, rng));
+  keep_better(pinned, PlanVmcpsoSwarms(warm, free, lgl, rng, Seeds::kGridPath));
   return pinned;
 }
 
 namespace {
-PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
-  if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng, options.path_guess);
+PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
+                            Seeds seeds) {
+  if (seeds == Seeds::kGridPath && !options.path_guess) seeds = Seeds::kNone;
+  if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng, seeds);
   // The grid-path guess seeds the first swarm only; the others search from
   // (4.22)'s random paths alone, so that another homotopy class can win.
   std::vector<long> evaluations(static_cast<size_t>(options.restarts), 0);
   PlanResult best = BestOfRestarts<PlanResult>(
       options.restarts, options.jobs, rng,
       [&](Rng& stream, int r) {
-        PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream, options.path_guess && r == 0);
+        PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream, r == 0 ? seeds : Seeds::kNone);
         evaluations[static_cast<size_t>(r)] = p.evaluations;
         return p;
       },
@@ -851,6 +866,7 @@ struct SwarmSetup {
   Eigen::VectorXd lb, ub;
   Eigen::MatrixXd X0, basis;
   std::vector<std::pair<int, double>> pinned;  ///< VmcpsoOptions::exact_terminal's nodes
+  double lambda_half = 0;                      ///< lambda's range for node guesses: 1 +- this
 };
 
 // With options.exact_terminal (set only where ExactTerminalApplies), the
@@ -875,6 +891,7 @@ SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options
   const double half = options.lambda_half_width > 0
                           ? options.lambda_half_width
                           : std::max(2.0 * options.harmonics * options.amplitude * kappa, 1e-6);
+  st.lambda_half = half;
   const double tf_lo = (g.goal - g.start).norm() / spec.v_max_mps;
   const double target = spec.arrival_time_s ? std::max(tf_lo, *spec.arrival_time_s - g.t0_s) : tf_lo;
   const double tf_hi = options.tf_upper_factor * target;
@@ -1202,16 +1219,80 @@ std::optional<Eigen::VectorXd> PathGuessDecision(const VmcpsoProblem& problem, c
   return x.cwiseMax(st.lb).cwiseMin(st.ub);
 }
 
+
+// The ray-chain guesses of a pinned search (exact terminal conditions: t_f =
+// t_d and the approach nodes in st.pinned): the least-cost chains over the
+// rays of (4.16) (RayPathLambdas) for the turn-rate limit w_max, w_max / 4 and
+// w_max / 16, the last two for paths that turn more gently than the limit,
+// since the interpolant through a sharp corner rings and needs more turn rate
+// than the chain's corner; each smoothed towards the least acceleration
+// (SmoothRayLambdas) at four weights. The swarm's cost picks among them.
+// In harmonic coordinates the pinned rows of the basis are overridden, so
+// only the free nodes constrain c: c is the ridge solution
+// min |B_f c - (lambda_f - 1)|^2 + mu sum_m (c_m / ub_m)^2, which keeps the
+// guess inside the box instead of calling on the tail's high modes to fit the
+// chain exactly, then clamped like any warm start.
+std::vector<Eigen::VectorXd> RayGuessDecisions(const VmcpsoProblem& problem, const Lgl& lgl, const SwarmSetup& st,
+                                               bool harmonic) {
+  const CostSpec& spec = problem.cost;
+  std::vector<Eigen::VectorXd> out;
+  if (!spec.arrival_time_s || !(*spec.arrival_time_s - st.g.t0_s > 0)) return out;
+  const int N = lgl.N;
+  const double duration = *spec.arrival_time_s - st.g.t0_s;
+  std::vector<bool> fixed(static_cast<size_t>(N + 1), false);
+  fixed.front() = fixed.back() = true;
+  for (const auto& pin : st.pinned) fixed[static_cast<size_t>(pin.first)] = true;
+  std::vector<int> free_rows;  // rows of the basis: node k is row k - 1
+  for (int k = 1; k < N; ++k)
+    if (!fixed[static_cast<size_t>(k)]) free_rows.push_back(k - 1);
+  const Eigen::Index F = static_cast<Eigen::Index>(free_rows.size());
+  Eigen::MatrixXd Bf;
+  Eigen::LDLT<Eigen::MatrixXd> ridge;
+  if (harmonic) {
+    constexpr double kMu = 1e-6;
+    Bf.resize(F, N - 1);
+    for (Eigen::Index i = 0; i < F; ++i) Bf.row(i) = st.basis.row(free_rows[static_cast<size_t>(i)]);
+    Eigen::MatrixXd A = Bf.transpose() * Bf;
+    A.diagonal() += kMu * st.ub.head(N - 1).array().square().inverse().matrix();
+    ridge.compute(A);
+  }
+  RayPathOptions ro;
+  ro.samples = 48;
+  ro.lambda_lo = 1.0 - st.lambda_half;
+  ro.lambda_hi = 1.0 + st.lambda_half;
+  for (double turn_divisor : {1.0, 4.0, 16.0}) {
+    const Eigen::VectorXd chain = RayPathLambdas(lgl, st.g, duration, spec.v_max_mps, spec.w_max_radps / turn_divisor,
+                                                 spec.obstacles, st.pinned, ro);
+    for (double alpha : {1e-5, 1e-4, 1e-3, 1e-2}) {
+      const Eigen::VectorXd lam = SmoothRayLambdas(lgl, st.g, chain, fixed, alpha);
+      Eigen::VectorXd x(N);
+      if (harmonic) {
+        Eigen::VectorXd dlf(F);
+        for (Eigen::Index i = 0; i < F; ++i) dlf(i) = lam(free_rows[static_cast<size_t>(i)] + 1) - 1.0;
+        x.head(N - 1) = ridge.solve(Bf.transpose() * dlf);
+      } else {
+        x.head(N - 1) = lam.segment(1, N - 1).array() - 1.0;
+      }
+      x(N - 1) = *spec.arrival_time_s;
+      if (x.allFinite()) out.push_back(x.cwiseMax(st.lb).cwiseMin(st.ub));
+    }
+  }
+  return out;
+}
 }  // namespace
 
 PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
-                          bool path_guess) {
+                          Seeds seeds) {
   SwarmSetup st = SetUpSwarm(problem, options, lgl, rng);
-  if (path_guess) {
-    const size_t k = problem.initial_guesses.size();
-    if (k < static_cast<size_t>(options.particles))
-      if (const auto x = PathGuessDecision(problem, lgl, st, options.harmonic_coordinates))
-        st.X0.col(static_cast<Eigen::Index>(k)) = *x;
+  size_t k = problem.initial_guesses.size();
+  if (seeds == Seeds::kGridPath && k < static_cast<size_t>(options.particles)) {
+    if (const auto x = PathGuessDecision(problem, lgl, st, options.harmonic_coordinates))
+      st.X0.col(static_cast<Eigen::Index>(k)) = *x;
+  } else if (seeds == Seeds::kRayChains) {
+    for (const Eigen::VectorXd& x : RayGuessDecisions(problem, lgl, st, options.harmonic_coordinates)) {
+      if (k >= static_cast<size_t>(options.particles)) break;
+      st.X0.col(static_cast<Eigen::Index>(k++)) = x;
+    }
   }
   VmcBatchCost batch(lgl, st.g, problem.cost, options.repair_final_time, std::move(st.basis),
                      /*dense_positions=*/false, std::move(st.pinned));

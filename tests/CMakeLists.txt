@@ -16,6 +16,7 @@ mrsim_add_test(planners_test
   planners/vmcpso_test.cc
   planners/vmcpso_polish_test.cc
   planners/grid_path_test.cc
+  planners/ray_path_test.cc
   planners/dec_vmcpso_test.cc
   planners/tracking_test.cc
   planners/cbba_test.cc
