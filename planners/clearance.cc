@@ -121,7 +121,14 @@ void SafeRadiusObstacles::InversePenaltyEach(const double* x, const double* y, i
 
 double SafeRadiusObstacles::Margin(double x, double y) const {
   double m = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < cx_.size(); ++i) m = std::min(m, std::hypot(x - cx_[i], y - cy_[i]) - r_[i]);
+  // sqrt of the squared distance rather than std::hypot: a vectorisable
+  // loop, an order of magnitude faster (the ray chains call this for every
+  // segment sample); the two differ in the last bit at most, for distances
+  // far from under- or overflow.
+  for (size_t i = 0; i < cx_.size(); ++i) {
+    const double dx = x - cx_[i], dy = y - cy_[i];
+    m = std::min(m, std::sqrt(dx * dx + dy * dy) - r_[i]);
+  }
   return m;
 }
 

@@ -75,9 +75,13 @@ Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double dura
     const double h = 0.5 * (lgl.tau(k) + 1.0);
     return g.reference + lambda * (g.start + h * (g.goal - g.start) - g.reference);
   };
+  for (const auto& [c, r] : o.keep_out)
+    Require(c.allFinite() && std::isfinite(r) && r >= 0, "RayPathLambdas: keep-out discs must be finite");
+  const bool any_field = obstacles || !o.keep_out.empty();
   auto intrusion = [&](const Eigen::Vector2d& p, double margin) {
-    if (!obstacles) return 0.0;
-    return std::max(0.0, margin - obstacles->Margin(p.x(), p.y()));
+    double m = obstacles ? obstacles->Margin(p.x(), p.y()) : std::numeric_limits<double>::infinity();
+    for (const auto& [c, r] : o.keep_out) m = std::min(m, (p - c).norm() - r);
+    return std::max(0.0, margin - m);
   };
   // Viterbi: best[k][i] is the least cost of a chain from node 0 to
   // candidate i of node k; from[k][i] its predecessor and dir[k][i] the unit
@@ -136,7 +140,7 @@ Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double dura
         if (!(cost < bk[i])) break;
         base[j] = std::numeric_limits<double>::infinity();
         const Eigen::Vector2d d = pos[i] - prev_pos[j];
-        if (obstacles) {
+        if (any_field) {
           // Segment samples strictly between the nodes.
           const int n = static_cast<int>(std::ceil(d.norm() / o.segment_step_m));
           double worst = 0.0;

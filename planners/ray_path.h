@@ -34,6 +34,9 @@ struct RayPathOptions {
   double lambda_hi = 2.0;
   double node_margin_m = 0.01;       ///< a node keeps this beyond every safe radius
   double segment_step_m = 0.02;      ///< segment samples at most this far apart
+  /// Extra keep-out discs (centre, radius) besides the obstacles: a disc on
+  /// an earlier chain makes the next one take another way round.
+  std::vector<std::pair<Eigen::Vector2d, double>> keep_out;
 };
 
 /// The chain lambda_0..lambda_N (lambda_0 = lambda_N = 1) of least cost for

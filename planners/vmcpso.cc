@@ -743,7 +743,7 @@ bool ExactTerminalApplies(const VmcpsoProblem& problem, const VmcpsoOptions& opt
 PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
                             Seeds seeds);
 // The decision vector, without pinned nodes, of the path of plan r.
-Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, bool harmonic);
+Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, const VmcpsoOptions& options);
 }  // namespace
 
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
@@ -772,7 +772,7 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
   PlanResult pinned = PlanVmcpsoSwarms(problem, options, lgl, rng, Seeds::kGridPath);
   // Every attempt's best path, (cost, decision without pins), for the full search.
   std::vector<std::pair<double, Eigen::VectorXd>> attempts{
-      {pinned.cost, FreeDecision(pinned, lgl, options.harmonic_coordinates)}};
+      {pinned.cost, FreeDecision(pinned, lgl, options)}};
   for (int a = 1; a < options.pinned_attempts && !(pinned.cost <= options.stop_cost); ++a) {
     // Later attempts search from the problem's warm starts and (4.22)'s
     // random paths (only the first has the grid-path guess); the second also
@@ -781,7 +781,7 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
     VmcpsoOptions again = options;
     again.path_guess = false;
     PlanResult p = PlanVmcpsoSwarms(problem, again, lgl, rng, a == 1 ? Seeds::kRayChains : Seeds::kNone);
-    attempts.emplace_back(p.cost, FreeDecision(p, lgl, options.harmonic_coordinates));
+    attempts.emplace_back(p.cost, FreeDecision(p, lgl, options));
     keep_better(pinned, std::move(p));
   }
   if (pinned.cost <= options.stop_cost) return pinned;
@@ -868,6 +868,34 @@ struct SwarmSetup {
   std::vector<std::pair<int, double>> pinned;  ///< VmcpsoOptions::exact_terminal's nodes
   double lambda_half = 0;                      ///< lambda's range for node guesses: 1 +- this
 };
+
+// The factorised normal equations of the ridge fit of harmonic coordinates
+// c to node values: min |B c - d|^2 + kRidge sum_m (c_m / ub_m)^2, solved by
+// .solve(B^T d). Each mode's penalty is relative to its bound, so the tail's
+// high modes, whose bounds are small, are used only where they must be.
+Eigen::LDLT<Eigen::MatrixXd> RidgeSystem(const Eigen::MatrixXd& B, const Eigen::VectorXd& ub) {
+  constexpr double kRidge = 1e-6;
+  Eigen::MatrixXd A = B.transpose() * B;
+  A.diagonal() += kRidge * ub.array().square().inverse().matrix();
+  return Eigen::LDLT<Eigen::MatrixXd>(A);
+}
+
+// The upper bounds of the harmonic coordinates c_1..c_{N-1} (the lower ones
+// are their negatives): (4.22)'s amplitude A kappa for modes m <= M, a
+// decaying tail beyond.
+Eigen::VectorXd HarmonicUpperBounds(const VmcGeometry& g, const VmcpsoOptions& options, int N) {
+  const double prey_length = (g.goal - g.start).norm();
+  const double d_ref = (0.5 * (g.start + g.goal) - g.reference).norm();
+  const int M = std::max(options.harmonics, 1);
+  const double kappa = prey_length / (2.0 * M * d_ref);
+  const double a = options.amplitude * kappa;
+  Eigen::VectorXd ub(N - 1);
+  for (int m = 1; m < N; ++m) {
+    const double am = m <= M ? a : a * std::pow(static_cast<double>(M) / m, options.tail_exponent);
+    ub(m - 1) = 2.0 * std::max(am, 1e-12);
+  }
+  return ub;
+}
 
 // With options.exact_terminal (set only where ExactTerminalApplies), the
 // angle nodes are pinned and t_f is fixed at t_d.
@@ -1143,11 +1171,20 @@ Eigen::VectorXd SolveSquare(Eigen::MatrixXd A, Eigen::VectorXd b) {
   return x;
 }
 
-Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, bool harmonic) {
+Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, const VmcpsoOptions& options) {
+  const bool harmonic = options.harmonic_coordinates;
   const int N = lgl.N;
   Eigen::VectorXd x = r.decision;
   const Eigen::VectorXd dl = r.info.lambda.segment(1, N - 1).array() - 1.0;
-  x.head(N - 1) = harmonic ? SolveSquare(HarmonicBasis(lgl), dl) : dl;
+  if (harmonic) {
+    // The ridge fit, not the exact solve: the pinned nodes need the tail's
+    // high modes far beyond their bounds, and clamping those leaves another
+    // path; the ridge fit stays near the box and near the path.
+    const Eigen::MatrixXd B = HarmonicBasis(lgl);
+    x.head(N - 1) = RidgeSystem(B, HarmonicUpperBounds(r.info.geometry, options, N)).solve(B.transpose() * dl);
+  } else {
+    x.head(N - 1) = dl;
+  }
   return x.allFinite() ? x : r.decision;
 }
 
@@ -1221,17 +1258,20 @@ std::optional<Eigen::VectorXd> PathGuessDecision(const VmcpsoProblem& problem, c
 
 
 // The ray-chain guesses of a pinned search (exact terminal conditions: t_f =
-// t_d and the approach nodes in st.pinned): the least-cost chains over the
-// rays of (4.16) (RayPathLambdas) for the turn-rate limit w_max, w_max / 4 and
-// w_max / 16, the last two for paths that turn more gently than the limit,
-// since the interpolant through a sharp corner rings and needs more turn rate
-// than the chain's corner; each smoothed towards the least acceleration
-// (SmoothRayLambdas) at four weights. The swarm's cost picks among them.
-// In harmonic coordinates the pinned rows of the basis are overridden, so
-// only the free nodes constrain c: c is the ridge solution
-// min |B_f c - (lambda_f - 1)|^2 + mu sum_m (c_m / ub_m)^2, which keeps the
-// guess inside the box instead of calling on the tail's high modes to fit the
-// chain exactly, then clamped like any warm start.
+// t_d and the approach nodes in st.pinned; docs/planner_reliability.md,
+// "Ray-chain guesses"): the least-cost chains over the rays of (4.16)
+// (RayPathLambdas) for the turn-rate limit w_max, w_max / 4 and w_max / 16,
+// the last two for paths that turn more gently than the limit, since the
+// interpolant through a sharp corner rings and needs more turn rate than the
+// chain's corner. For each, a second chain keeps out of a disc of a quarter
+// of the prey line's length around the first chain's middle free node, so
+// that it goes another way round. Each chain is smoothed towards the least
+// acceleration (SmoothRayLambdas) at four weights; the swarm's cost picks
+// among the 24 guesses. In harmonic coordinates the pinned rows of the basis
+// are overridden, so only the free nodes constrain c: c is the ridge solution
+// (RidgeCoefficients) of B_f c = lambda_f - 1, which keeps the guess inside
+// the box instead of calling on the tail's high modes to fit the chain
+// exactly; then it is clamped like any warm start.
 std::vector<Eigen::VectorXd> RayGuessDecisions(const VmcpsoProblem& problem, const Lgl& lgl, const SwarmSetup& st,
                                                bool harmonic) {
   const CostSpec& spec = problem.cost;
@@ -1242,40 +1282,47 @@ std::vector<Eigen::VectorXd> RayGuessDecisions(const VmcpsoProblem& problem, con
   std::vector<bool> fixed(static_cast<size_t>(N + 1), false);
   fixed.front() = fixed.back() = true;
   for (const auto& pin : st.pinned) fixed[static_cast<size_t>(pin.first)] = true;
-  std::vector<int> free_rows;  // rows of the basis: node k is row k - 1
+  std::vector<int> free_nodes;
   for (int k = 1; k < N; ++k)
-    if (!fixed[static_cast<size_t>(k)]) free_rows.push_back(k - 1);
-  const Eigen::Index F = static_cast<Eigen::Index>(free_rows.size());
+    if (!fixed[static_cast<size_t>(k)]) free_nodes.push_back(k);
+  if (free_nodes.empty()) return out;
+  const Eigen::Index F = static_cast<Eigen::Index>(free_nodes.size());
   Eigen::MatrixXd Bf;
   Eigen::LDLT<Eigen::MatrixXd> ridge;
   if (harmonic) {
-    constexpr double kMu = 1e-6;
     Bf.resize(F, N - 1);
-    for (Eigen::Index i = 0; i < F; ++i) Bf.row(i) = st.basis.row(free_rows[static_cast<size_t>(i)]);
-    Eigen::MatrixXd A = Bf.transpose() * Bf;
-    A.diagonal() += kMu * st.ub.head(N - 1).array().square().inverse().matrix();
-    ridge.compute(A);
+    for (Eigen::Index i = 0; i < F; ++i) Bf.row(i) = st.basis.row(free_nodes[static_cast<size_t>(i)] - 1);
+    ridge = RidgeSystem(Bf, st.ub.head(N - 1));
   }
-  RayPathOptions ro;
-  ro.samples = 48;
-  ro.lambda_lo = 1.0 - st.lambda_half;
-  ro.lambda_hi = 1.0 + st.lambda_half;
-  for (double turn_divisor : {1.0, 4.0, 16.0}) {
-    const Eigen::VectorXd chain = RayPathLambdas(lgl, st.g, duration, spec.v_max_mps, spec.w_max_radps / turn_divisor,
-                                                 spec.obstacles, st.pinned, ro);
+  auto add = [&](const Eigen::VectorXd& chain) {
     for (double alpha : {1e-5, 1e-4, 1e-3, 1e-2}) {
       const Eigen::VectorXd lam = SmoothRayLambdas(lgl, st.g, chain, fixed, alpha);
       Eigen::VectorXd x(N);
       if (harmonic) {
         Eigen::VectorXd dlf(F);
-        for (Eigen::Index i = 0; i < F; ++i) dlf(i) = lam(free_rows[static_cast<size_t>(i)] + 1) - 1.0;
+        for (Eigen::Index i = 0; i < F; ++i) dlf(i) = lam(free_nodes[static_cast<size_t>(i)]) - 1.0;
         x.head(N - 1) = ridge.solve(Bf.transpose() * dlf);
       } else {
         x.head(N - 1) = lam.segment(1, N - 1).array() - 1.0;
       }
-      x(N - 1) = *spec.arrival_time_s;
+      x(N - 1) = st.g.t0_s + duration;
       if (x.allFinite()) out.push_back(x.cwiseMax(st.lb).cwiseMin(st.ub));
     }
+  };
+  RayPathOptions ro;
+  ro.samples = 48;
+  ro.lambda_lo = 1.0 - st.lambda_half;
+  ro.lambda_hi = 1.0 + st.lambda_half;
+  const int mid = free_nodes[free_nodes.size() / 2];
+  const double h = 0.5 * (lgl.tau(mid) + 1.0);
+  const Eigen::Vector2d ray = st.g.start + h * (st.g.goal - st.g.start) - st.g.reference;
+  for (double turn_divisor : {1.0, 4.0, 16.0}) {
+    const double w_max = spec.w_max_radps / turn_divisor;
+    const Eigen::VectorXd first = RayPathLambdas(lgl, st.g, duration, spec.v_max_mps, w_max, spec.obstacles, st.pinned, ro);
+    add(first);
+    RayPathOptions other = ro;
+    other.keep_out.emplace_back(st.g.reference + first(mid) * ray, 0.25 * (st.g.goal - st.g.start).norm());
+    add(RayPathLambdas(lgl, st.g, duration, spec.v_max_mps, w_max, spec.obstacles, st.pinned, other));
   }
   return out;
 }

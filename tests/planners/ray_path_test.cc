@@ -77,6 +77,20 @@ TEST(RayPathLambdas, GoesAroundADiscOnThePreyLineWithinTheSpeedLimit) {
   EXPECT_GT(std::abs(Position(lgl, g, lambda, 12).y()), 0.2);
 }
 
+TEST(RayPathLambdas, AKeepOutDiscActsLikeAnObstacle) {
+  const Lgl lgl = MakeLgl(24);
+  const VmcGeometry g = Geometry();
+  const double T = 2.0 / kV;
+  RayPathOptions o;
+  o.keep_out.emplace_back(Eigen::Vector2d(0.5, 0.0), 0.2);
+  const Eigen::VectorXd lambda = RayPathLambdas(lgl, g, T, kV, kW, nullptr, {}, o);
+  for (int k = 1; k < 24; ++k)
+    EXPECT_GE((Position(lgl, g, lambda, k) - Eigen::Vector2d(0.5, 0.0)).norm(), 0.2 + o.node_margin_m - 1e-12)
+        << "node " << k;
+  o.keep_out.back().second = NAN;
+  EXPECT_THROW(RayPathLambdas(lgl, g, T, kV, kW, nullptr, {}, o), PlannerError);
+}
+
 TEST(RayPathLambdas, PinnedNodesAndTheEndsKeepTheirValues) {
   const Lgl lgl = MakeLgl(12);
   const VmcGeometry g = Geometry();
