@@ -8,6 +8,7 @@
 #include "experiments/plan_problem.h"
 #include "planners/cbba.h"
 #include "planners/dec_vmcpso.h"
+#include "planners/ray_path.h"
 
 namespace {
 
@@ -72,6 +73,40 @@ void BM_VmcpsoPlanDefaults(benchmark::State& state) {
   state.counters["J_mean"] = cost / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_VmcpsoPlanDefaults)->Name("VmcpsoPlanDefaults")->ArgName("exact")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// One ray chain of the second pinned attempt's guesses
+// (docs/planner_reliability.md, "Ray-chain guesses") on the same problem:
+// N = 24, 48 samples per free ray, the urban13 safe circles, the last five
+// nodes pinned on the approach line, t_f = t_d.
+void BM_RayPathLambdas(benchmark::State& state) {
+  const auto& pp = Urban13();
+  const planners::VmcpsoProblem& p = pp.problem;
+  const planners::Lgl lgl = planners::MakeLgl(pp.options.nodes);
+  planners::VmcGeometry g;
+  g.start = p.start;
+  g.goal = p.goal;
+  g.t0_s = p.t0_s;
+  g.reference = p.reference_point ? *p.reference_point
+                                  : planners::HeadingReferencePoint(p.start, p.goal, *p.cost.arrival_heading_rad);
+  std::vector<std::pair<int, double>> pinned;
+  const int n = p.cost.weights.angle_nodes;
+  if (const auto lam = planners::ApproachLineLambdas(lgl, g, *p.cost.arrival_heading_rad, n))
+    for (int j = 0; j < n; ++j) pinned.emplace_back(lgl.N - n + j, (*lam)(j));
+  planners::RayPathOptions o;
+  o.samples = 48;
+  // The planner's range with the default amplitude (vmcpso.h): 1 +- L / d_r.
+  const double half = (g.goal - g.start).norm() / (0.5 * (g.start + g.goal) - g.reference).norm();
+  o.lambda_lo = 1.0 - half;
+  o.lambda_hi = 1.0 + half;
+  const double duration = *p.cost.arrival_time_s - p.t0_s;
+  for (auto _ : state) {
+    const Eigen::VectorXd lambda = planners::RayPathLambdas(lgl, g, duration, p.cost.v_max_mps, p.cost.w_max_radps,
+                                                            p.cost.obstacles, pinned, o);
+    benchmark::DoNotOptimize(lambda.data());
+  }
+  state.counters["pinned"] = static_cast<double>(pinned.size());
+}
+BENCHMARK(BM_RayPathLambdas)->Name("RayPathLambdas")->Unit(benchmark::kMillisecond);
 
 // One GPP + LPP planning step for one robot (N = 9, M = 2, S = 50, 100 iterations).
 void BM_GppLpp(benchmark::State& state) {
