@@ -31,7 +31,7 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
                "obstacles", "nodes", "particles", "iterations", "harmonics", "amplitude", "reference_point",
                "teammates", "weights", "t0_s", "comment", "harmonic_coordinates", "tail_exponent",
                "repair_final_time", "restarts", "polish_iterations", "path_guess", "dense_obstacles", "exact_terminal",
-               "stop_cost", "pinned_attempts", "fallback_restarts"},
+               "stop_cost", "pinned_attempts", "fallback_restarts", "local_iterations"},
               "");
   PlanProblem out;
   planners::VmcpsoProblem& p = out.problem;
@@ -77,6 +77,9 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
     o.pinned_attempts = rd.Integer(j["pinned_attempts"], "pinned_attempts", 1, kLimits.max_restarts);
   if (j.contains("fallback_restarts"))
     o.fallback_restarts = rd.Integer(j["fallback_restarts"], "fallback_restarts", 0, kLimits.max_restarts);
+  o.local_iterations = kPlanDefaults.local_iterations;
+  if (j.contains("local_iterations"))
+    o.local_iterations = rd.Integer(j["local_iterations"], "local_iterations", 0, kLimits.max_iterations);
   if (j.contains("exact_terminal")) {
     if (!j["exact_terminal"].is_boolean()) rd.Fail("exact_terminal", "expected true or false");
     o.exact_terminal = j["exact_terminal"].get<bool>();
@@ -91,14 +94,18 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
     const double evaluations = static_cast<double>(o.particles) * o.iterations +
                                static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0);
     // With exact terminal conditions: up to pinned_attempts searches of
-    // `restarts` swarms, then fallback_restarts (or restarts) swarms.
+    // `restarts` swarms, then fallback_restarts (or restarts) swarms and the
+    // local swarm of local_iterations.
     const bool exact = o.exact_terminal && (c.arrival_time_s || c.arrival_heading_rad);
     const double swarms = exact ? o.restarts * o.pinned_attempts +
                                                  (o.fallback_restarts > 0 ? o.fallback_restarts : o.restarts)
                                            : o.restarts;
-    const double work = swarms * evaluations * (o.nodes + 1);
+    const double local = exact ? static_cast<double>(o.particles) * o.local_iterations +
+                                     static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0)
+                               : 0.0;
+    const double work = (swarms * evaluations + (o.local_iterations > 0 ? local : 0.0)) * (o.nodes + 1);
     if (work > kLimits.max_work)
-      rd.Fail("particles", "swarms x (particles x iterations + polish_iterations x (3 nodes + 12)) x (nodes + 1) = " +
+      rd.Fail("particles", "(swarms x (particles x iterations + polish_iterations x (3 nodes + 12)) + the local swarm) x (nodes + 1) = " +
                                Reader::Short(work) + " exceeds the limit " + Reader::Short(kLimits.max_work) +
                                " (about a minute of planning)");
   }

@@ -49,7 +49,8 @@ struct PlanLimits {
 /// S = 160 instead of 200, 30 polish steps of gBest, the grid-path guess
 /// in the initial swarm, and (4.31)'s terminal conditions met by
 /// construction (VmcpsoOptions::exact_terminal) with up to 8 pinned
-/// searches, then 4 full swarms when none meets them. The thesis's
+/// searches, then 4 full swarms and a local swarm of 300 iterations when
+/// none meets them. The thesis's
 /// algorithm: "particles": 200, "polish_iterations": 0, "path_guess": false,
 /// "exact_terminal": false.
 struct PlanDefaults {
@@ -62,6 +63,7 @@ struct PlanDefaults {
   double stop_cost = 1e-9;
   int pinned_attempts = 8;
   int fallback_restarts = 4;
+  int local_iterations = 300;
 };
 inline constexpr PlanDefaults kPlanDefaults{};
 

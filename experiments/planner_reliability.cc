@@ -115,6 +115,11 @@ bool ParseExactPreset(const std::string& name, int v[2]) {
   return ParseIntegers(name, "exact:", 2, v) && v[0] >= 1 && v[0] <= 100 && v[1] >= 1 && v[1] <= 100;
 }
 
+// "local:L" -> {L}: the default with L iterations of the local swarm (0: none).
+bool ParseLocalPreset(const std::string& name, int v[1]) {
+  return ParseIntegers(name, "local:", 1, v) && v[0] <= 100000;
+}
+
 // "swarm:S:I:R:P:G" -> {S, I, R, P, G}; false when `name` is not of that form.
 bool ParseSwarmPreset(const std::string& name, int v[5]) {
   return ParseIntegers(name, "swarm:", 5, v) && v[0] >= 1 && v[1] >= 1 && v[2] >= 1 && v[2] <= 100 && v[3] <= 10000 && v[4] <= 1 &&
@@ -125,7 +130,7 @@ bool ParseSwarmPreset(const std::string& name, int v[5]) {
 bool ReliabilityPlanner::Known(const std::string& name) {
   int v[5];
   return name == "thesis" || name == "default" || name == "previous" || ParseSwarmPreset(name, v) ||
-         ParseExactPreset(name, v);
+         ParseExactPreset(name, v) || ParseLocalPreset(name, v);
 }
 
 void ReliabilityPlanner::Apply(planners::VmcpsoOptions* o) const {
@@ -145,6 +150,8 @@ void ReliabilityPlanner::Apply(planners::VmcpsoOptions* o) const {
   } else if (ParseExactPreset(name, v)) {
     o->pinned_attempts = v[0];
     o->fallback_restarts = v[1];
+  } else if (ParseLocalPreset(name, v)) {
+    o->local_iterations = v[0];
   } else if (ParseSwarmPreset(name, v)) {
     o->particles = v[0];
     o->iterations = v[1];

@@ -744,6 +744,10 @@ PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& o
                             Seeds seeds);
 // The decision vector, without pinned nodes, of the path of plan r.
 Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, const VmcpsoOptions& options);
+// One swarm of `options` in a box of options.local_width times its width
+// around `center` (clamped to the box), with `center` as its first particle.
+PlanResult PlanLocalSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
+                          const Eigen::VectorXd& center);
 }  // namespace
 
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng) {
@@ -752,6 +756,10 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
   Require(options.pinned_attempts >= 1, "pinned_attempts must be >= 1, got " + std::to_string(options.pinned_attempts));
   Require(options.fallback_restarts >= 0,
           "fallback_restarts must be >= 0, got " + std::to_string(options.fallback_restarts));
+  Require(options.local_iterations >= 0,
+          "local_iterations must be >= 0, got " + std::to_string(options.local_iterations));
+  Require(std::isfinite(options.local_width) && options.local_width > 0 && options.local_width <= 1,
+          "local_width must be in (0, 1]");
   ValidateProblem(problem, options);
   if (!options.exact_terminal || !ExactTerminalApplies(problem, options, lgl)) {
     // SetUpSwarm pins exactly when options.exact_terminal is set.
@@ -798,7 +806,18 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
                    [](const auto& x, const auto& y) { return x.first < y.first; });
   for (size_t i = attempts.size(); i-- > 0;)
     warm.initial_guesses.insert(warm.initial_guesses.begin(), attempts[i].second);
-  keep_better(pinned, PlanVmcpsoSwarms(warm, free, lgl, rng, Seeds::kGridPath));
+  PlanResult full = PlanVmcpsoSwarms(warm, free, lgl, rng, Seeds::kGridPath);
+  const bool full_won = full.cost < pinned.cost;
+  keep_better(pinned, std::move(full));
+  if (options.local_iterations > 0) {
+    // The local swarm, in the full search's coordinates, around the best
+    // plan so far: the full search's own decision, or a pinned plan's path
+    // without its pins.
+    VmcpsoOptions local = free;
+    local.iterations = options.local_iterations;
+    const Eigen::VectorXd center = full_won ? pinned.decision : FreeDecision(pinned, lgl, options);
+    keep_better(pinned, PlanLocalSwarm(problem, local, lgl, rng, center));
+  }
   return pinned;
 }
 
@@ -1328,19 +1347,10 @@ std::vector<Eigen::VectorXd> RayGuessDecisions(const VmcpsoProblem& problem, con
 }
 }  // namespace
 
-PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
-                          Seeds seeds) {
-  SwarmSetup st = SetUpSwarm(problem, options, lgl, rng);
-  size_t k = problem.initial_guesses.size();
-  if (seeds == Seeds::kGridPath && k < static_cast<size_t>(options.particles)) {
-    if (const auto x = PathGuessDecision(problem, lgl, st, options.harmonic_coordinates))
-      st.X0.col(static_cast<Eigen::Index>(k)) = *x;
-  } else if (seeds == Seeds::kRayChains) {
-    for (const Eigen::VectorXd& x : RayGuessDecisions(problem, lgl, st, options.harmonic_coordinates)) {
-      if (k >= static_cast<size_t>(options.particles)) break;
-      st.X0.col(static_cast<Eigen::Index>(k++)) = x;
-    }
-  }
+namespace {
+// The swarm of `st` (MinimizePso), its polish and its plan.
+PlanResult RunSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
+                    SwarmSetup st) {
   VmcBatchCost batch(lgl, st.g, problem.cost, options.repair_final_time, std::move(st.basis),
                      /*dense_positions=*/false, std::move(st.pinned));
   PsoResult pr = MinimizePso([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& J) { batch(X, J); }, st.X0, st.lb,
@@ -1356,6 +1366,42 @@ PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& opt
   r.evaluations = pr.evaluations;
   return r;
 }
+}  // namespace
+
+PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
+                          Seeds seeds) {
+  SwarmSetup st = SetUpSwarm(problem, options, lgl, rng);
+  size_t k = problem.initial_guesses.size();
+  if (seeds == Seeds::kGridPath && k < static_cast<size_t>(options.particles)) {
+    if (const auto x = PathGuessDecision(problem, lgl, st, options.harmonic_coordinates))
+      st.X0.col(static_cast<Eigen::Index>(k)) = *x;
+  } else if (seeds == Seeds::kRayChains) {
+    for (const Eigen::VectorXd& x : RayGuessDecisions(problem, lgl, st, options.harmonic_coordinates)) {
+      if (k >= static_cast<size_t>(options.particles)) break;
+      st.X0.col(static_cast<Eigen::Index>(k++)) = x;
+    }
+  }
+  return RunSwarm(problem, options, lgl, rng, std::move(st));
+}
+
+namespace {
+PlanResult PlanLocalSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
+                          const Eigen::VectorXd& center) {
+  VmcpsoProblem plain = problem;
+  plain.initial_guesses.clear();
+  SwarmSetup st = SetUpSwarm(plain, options, lgl, rng);
+  Require(center.size() == st.lb.size() && center.allFinite(), "local swarm: the centre must be a finite decision");
+  for (Eigen::Index d = 0; d < st.lb.size(); ++d) {
+    const double c = std::clamp(center(d), st.lb(d), st.ub(d));
+    const double half = 0.5 * options.local_width * (st.ub(d) - st.lb(d));
+    st.lb(d) = std::max(st.lb(d), c - half);
+    st.ub(d) = std::min(st.ub(d), c + half);
+    for (Eigen::Index s = 0; s < st.X0.cols(); ++s) st.X0(d, s) = rng.Uniform(st.lb(d), st.ub(d));
+  }
+  st.X0.col(0) = center.cwiseMax(st.lb).cwiseMin(st.ub);
+  return RunSwarm(plain, options, lgl, rng, std::move(st));
+}
+}  // namespace
 
 namespace {
 

@@ -99,6 +99,13 @@ struct VmcpsoOptions {
   /// tried one after the other, from streams derived from the caller's,
   /// until one reaches stop_cost, before the full search.
   int pinned_attempts = 1;
+  /// With exact_terminal, once the full search has run: one more swarm of
+  /// `particles` for this many iterations (polished like the others) in a box
+  /// of local_width times the full search's box width around the best plan,
+  /// seeded with it, and the better plan kept (docs/planner_reliability.md,
+  /// "The local swarm"). 0: none.
+  int local_iterations = 0;
+  double local_width = 0.3;  ///< in (0, 1]
 };
 
 /// The PCP node values that put interior nodes k = N - n .. N - 1 on the

@@ -61,6 +61,7 @@ void BM_VmcpsoPlanDefaults(benchmark::State& state) {
   o.stop_cost = state.range(0) != 0 ? d.stop_cost : -1.0;
   o.pinned_attempts = d.pinned_attempts;
   o.fallback_restarts = d.fallback_restarts;
+  o.local_iterations = d.local_iterations;
   const planners::Lgl lgl = planners::MakeLgl(o.nodes);
   std::uint64_t seed = 1;
   double cost = 0;

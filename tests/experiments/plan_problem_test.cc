@@ -113,21 +113,26 @@ TEST(PlanProblem, ExactTerminalFields) {
   EXPECT_EQ(d.options.stop_cost, kPlanDefaults.stop_cost);
   EXPECT_EQ(d.options.pinned_attempts, kPlanDefaults.pinned_attempts);
   EXPECT_EQ(d.options.fallback_restarts, kPlanDefaults.fallback_restarts);
-  const PlanProblem p = ParsePlanProblem(
-      "{" + base + R"(, "exact_terminal": false, "stop_cost": 0.5, "pinned_attempts": 2, "fallback_restarts": 0})",
-      "p.json");
+  EXPECT_EQ(d.options.local_iterations, kPlanDefaults.local_iterations);
+  const PlanProblem p = ParsePlanProblem("{" + base +
+                                             R"(, "exact_terminal": false, "stop_cost": 0.5, "pinned_attempts": 2, )"
+                                             R"("fallback_restarts": 0, "local_iterations": 0})",
+                                         "p.json");
+  EXPECT_EQ(p.options.local_iterations, 0);
   EXPECT_FALSE(p.options.exact_terminal);
   EXPECT_EQ(p.options.stop_cost, 0.5);
   EXPECT_EQ(p.options.pinned_attempts, 2);
   EXPECT_EQ(p.options.fallback_restarts, 0);
   for (const char* bad : {R"("exact_terminal": 1)", R"("pinned_attempts": 0)", R"("pinned_attempts": 101)",
-                          R"("fallback_restarts": -1)", R"("stop_cost": "x")", R"("stop_cost": -2)"}) {
+                          R"("fallback_restarts": -1)", R"("stop_cost": "x")", R"("stop_cost": -2)",
+                          R"("local_iterations": -1)", R"("local_iterations": 0.5)"}) {
     const std::string field = std::string(bad).substr(1, std::string(bad).find('"', 1) - 1);
     EXPECT_NE(ErrorOf("{" + base + ", " + bad + "}").find(field), std::string::npos) << bad;
   }
-  // 8 pinned searches + 4 full swarms of 160 x 150 + 30 x 84 evaluations, x 25:
-  // 12 x 26520 x 25 = 7.96e6 with a terminal time; 40 restarts make 40 x 8 + 4
-  // = 324 swarms, 2.15e8, and 100 make 804 swarms, 5.33e8, refused. Without a
+  // 8 pinned searches + 4 full swarms of 160 x 150 + 30 x 84 evaluations and
+  // the local swarm of 160 x 300 + 30 x 84, x 25: (12 x 26520 + 50520) x 25 =
+  // 9.22e6 with a terminal time; 40 restarts make 40 x 8 + 4 = 324 swarms,
+  // 2.16e8, and 100 make 804 swarms, 5.34e8, refused. Without a
   // terminal time or heading nothing is pinned and 100 restarts are 100 swarms.
   const std::string td = R"(, "arrival_time_s": 20)";
   EXPECT_NO_THROW(ParsePlanProblem("{" + base + td + R"(, "restarts": 40})", "p.json"));

@@ -133,6 +133,13 @@ TEST(ReliabilityPlanner, PreviousAndExactPresets) {
   ReliabilityPlanner{"exact:3:5"}.Apply(&o);
   EXPECT_EQ(o.pinned_attempts, 3);
   EXPECT_EQ(o.fallback_restarts, 5);
+  ASSERT_TRUE(ReliabilityPlanner::Known("local:0"));
+  ReliabilityPlanner{"local:0"}.Apply(&o);
+  EXPECT_EQ(o.local_iterations, 0);
+  ReliabilityPlanner{"local:120"}.Apply(&o);
+  EXPECT_EQ(o.local_iterations, 120);
+  for (const char* bad : {"local:", "local:-1", "local:x", "local:1:2", "local:200000"})
+    EXPECT_FALSE(ReliabilityPlanner::Known(bad)) << bad;
   planners::VmcpsoOptions t;
   t.exact_terminal = true;
   ReliabilityPlanner{"thesis"}.Apply(&t);

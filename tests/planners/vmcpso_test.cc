@@ -161,6 +161,55 @@ TEST(Vmcpso, ExactTerminalConditionsMeetTdAndGammaD) {
   }
 }
 
+// The local swarm runs only when the pinned searches fail (t_d = 20 s with
+// gamma_d = 0: no path meets both conditions; t_d = 25 s: every seed finds
+// one), adds its work, and never returns a worse plan than the one before it.
+TEST(Vmcpso, TheLocalSwarmRunsOnlyAfterTheFullSearchAndNeverLosesGround) {
+  for (double td : {20.0, 25.0}) {
+    experiments::PlanProblem a = Arena();
+    a.problem.reference_point.reset();
+    a.problem.cost.arrival_time_s = td;
+    a.problem.cost.arrival_heading_rad = 0.0;
+    a.options.exact_terminal = true;
+    a.options.stop_cost = 1e-9;
+    a.options.particles = 60;
+    a.options.iterations = 40;
+    a.options.polish_iterations = 10;
+    a.options.pinned_attempts = 2;
+    a.options.fallback_restarts = 1;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      VmcpsoOptions plain = a.options, local = a.options;
+      plain.local_iterations = 0;
+      local.local_iterations = 30;
+      Rng r1(seed), r2(seed);
+      const PlanResult x = PlanVmcpso(a.problem, plain, r1), y = PlanVmcpso(a.problem, local, r2);
+      const std::string where = "t_d " + std::to_string(td) + " seed " + std::to_string(seed);
+      if (x.cost <= 1e-9) {
+        EXPECT_EQ(y.evaluations, x.evaluations) << where;
+        EXPECT_EQ(y.info.lambda, x.info.lambda) << where;
+      } else {
+        EXPECT_GE(y.evaluations, x.evaluations + 60L * 30) << where;
+        EXPECT_LE(y.cost, x.cost) << where;
+        // The plan is what its path costs.
+        EXPECT_NEAR(EvaluateCost(y.path, a.problem.cost).total(), y.cost, 1e-9 * (1 + y.cost)) << where;
+      }
+      if (td == 20.0) {
+        EXPECT_GT(x.cost, 1e-9) << where;  // the case this test is for
+      }
+    }
+  }
+  experiments::PlanProblem a = Arena();
+  VmcpsoOptions bad = a.options;
+  bad.local_iterations = -1;
+  Rng rng(1);
+  EXPECT_THROW(PlanVmcpso(a.problem, bad, rng), PlannerError);
+  bad.local_iterations = 10;
+  bad.local_width = 0.0;
+  EXPECT_THROW(PlanVmcpso(a.problem, bad, rng), PlannerError);
+  bad.local_width = NAN;
+  EXPECT_THROW(PlanVmcpso(a.problem, bad, rng), PlannerError);
+}
+
 // Restarts with a stop cost run in rounds of two whatever the thread count:
 // one and two threads give the same plan, and a round that reaches the stop
 // cost is the last.
