@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include "experiments/plan_problem.h"
 #include "planners/error.h"
@@ -161,6 +162,14 @@ TEST(Vmcpso, ExactTerminalConditionsMeetTdAndGammaD) {
   }
 }
 
+// The plans of one problem under two option sets, each from a stream of seed.
+std::pair<PlanResult, PlanResult> PlanBothFromOneSeed(const VmcpsoProblem& p, const VmcpsoOptions& a,
+                                                      const VmcpsoOptions& b, std::uint64_t seed) {
+  Rng ra(seed), rb(seed);
+  PlanResult x = PlanVmcpso(p, a, ra);
+  return {std::move(x), PlanVmcpso(p, b, rb)};
+}
+
 // The local swarm runs only when the pinned searches fail (t_d = 20 s with
 // gamma_d = 0: no path meets both conditions; t_d = 25 s: every seed finds
 // one), adds its work, and never returns a worse plan than the one before it.
@@ -181,8 +190,7 @@ TEST(Vmcpso, TheLocalSwarmRunsOnlyAfterTheFullSearchAndNeverLosesGround) {
       VmcpsoOptions plain = a.options, local = a.options;
       plain.local_iterations = 0;
       local.local_iterations = 30;
-      Rng r1(seed), r2(seed);
-      const PlanResult x = PlanVmcpso(a.problem, plain, r1), y = PlanVmcpso(a.problem, local, r2);
+      const auto [x, y] = PlanBothFromOneSeed(a.problem, plain, local, seed);
       const std::string where = "t_d " + std::to_string(td) + " seed " + std::to_string(seed);
       if (x.cost <= 1e-9) {
         EXPECT_EQ(y.evaluations, x.evaluations) << where;
@@ -226,8 +234,7 @@ TEST(Vmcpso, RestartsWithAStopCostDoNotDependOnTheThreads) {
     VmcpsoOptions one = a.options, two = a.options;
     one.jobs = 1;
     two.jobs = 2;
-    Rng r1(seed), r2(seed);
-    const PlanResult x = PlanVmcpso(a.problem, one, r1), y = PlanVmcpso(a.problem, two, r2);
+    const auto [x, y] = PlanBothFromOneSeed(a.problem, one, two, seed);
     EXPECT_EQ(x.info.lambda, y.info.lambda) << seed;
     EXPECT_EQ(x.cost, y.cost) << seed;
     EXPECT_EQ(x.evaluations, y.evaluations) << seed;
