@@ -952,13 +952,8 @@ SwarmSetup SetUpSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options
     // Coordinates c_m of (4.22)'s harmonics; modes m <= M exactly as (4.22),
     // higher modes with a decaying amplitude.
     st.basis = HarmonicBasis(lgl);
-    const int M = std::max(options.harmonics, 1);
-    const double a = options.amplitude * kappa;
-    for (int m = 1; m < N; ++m) {
-      const double am = m <= M ? a : a * std::pow(static_cast<double>(M) / m, options.tail_exponent);
-      lb(m - 1) = -2.0 * std::max(am, 1e-12);
-      ub(m - 1) = 2.0 * std::max(am, 1e-12);
-    }
+    ub.head(N - 1) = HarmonicUpperBounds(g, options, N);
+    lb.head(N - 1) = -ub.head(N - 1);
     for (int s = 0; s < options.particles; ++s)
       for (int m = 1; m < N; ++m) X0(m - 1, s) = rng.Uniform(-1.0, 1.0) * 0.5 * ub(m - 1);
   } else {
@@ -1288,7 +1283,7 @@ std::optional<Eigen::VectorXd> PathGuessDecision(const VmcpsoProblem& problem, c
 // acceleration (SmoothRayLambdas) at four weights; the swarm's cost picks
 // among the 24 guesses. In harmonic coordinates the pinned rows of the basis
 // are overridden, so only the free nodes constrain c: c is the ridge solution
-// (RidgeCoefficients) of B_f c = lambda_f - 1, which keeps the guess inside
+// (RidgeSystem) of B_f c = lambda_f - 1, which keeps the guess inside
 // the box instead of calling on the tail's high modes to fit the chain
 // exactly; then it is clamped like any warm start.
 std::vector<Eigen::VectorXd> RayGuessDecisions(const VmcpsoProblem& problem, const Lgl& lgl, const SwarmSetup& st,
