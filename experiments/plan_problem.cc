@@ -100,10 +100,11 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
     const double swarms = exact ? o.restarts * o.pinned_attempts +
                                                  (o.fallback_restarts > 0 ? o.fallback_restarts : o.restarts)
                                            : o.restarts;
-    const double local = exact ? static_cast<double>(o.particles) * o.local_iterations +
-                                     static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0)
-                               : 0.0;
-    const double work = (swarms * evaluations + (o.local_iterations > 0 ? local : 0.0)) * (o.nodes + 1);
+    const double local = exact && o.local_iterations > 0
+                             ? static_cast<double>(o.particles) * o.local_iterations +
+                                   static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0)
+                             : 0.0;
+    const double work = (swarms * evaluations + local) * (o.nodes + 1);
     if (work > kLimits.max_work)
       rd.Fail("particles", "(swarms x (particles x iterations + polish_iterations x (3 nodes + 12)) + the local swarm) x (nodes + 1) = " +
                                Reader::Short(work) + " exceeds the limit " + Reader::Short(kLimits.max_work) +

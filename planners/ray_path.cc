@@ -14,9 +14,18 @@ namespace {
 constexpr double kBig = 1e4;
 
 void Require(bool ok, const std::string& what) {
-  if (!ok) throw PlannerError("" + what);
+  if (!ok) throw PlannerError(what);
 }
 }  // namespace
+
+Eigen::Matrix<double, Eigen::Dynamic, 2> RayDirections(const Lgl& lgl, const VmcGeometry& g) {
+  Eigen::Matrix<double, Eigen::Dynamic, 2> u(lgl.N + 1, 2);
+  for (int k = 0; k <= lgl.N; ++k) {
+    const double h = 0.5 * (lgl.tau(k) + 1.0);
+    u.row(k) = (g.start + h * (g.goal - g.start) - g.reference).transpose();
+  }
+  return u;
+}
 
 Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double duration_s, double v_max_mps,
                                double w_max_radps, const ClearanceField* obstacles, const std::vector<std::pair<int, double>>& pinned,
@@ -24,12 +33,13 @@ Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double dura
   const int N = lgl.N;
   Require(N >= 2, "RayPathLambdas: N must be >= 2");
   Require(std::isfinite(duration_s) && duration_s > 0, "RayPathLambdas: duration must be finite and > 0");
-  Require(std::isfinite(v_max_mps) && v_max_mps > 0, "v_max must be finite and > 0");
-  Require(std::isfinite(w_max_radps) && w_max_radps > 0, "w_max must be finite and > 0");
+  Require(std::isfinite(v_max_mps) && v_max_mps > 0, "RayPathLambdas: v_max must be finite and > 0");
+  Require(std::isfinite(w_max_radps) && w_max_radps > 0, "RayPathLambdas: w_max must be finite and > 0");
   Require(o.samples >= 2 && std::isfinite(o.lambda_lo) && std::isfinite(o.lambda_hi) && o.lambda_lo < o.lambda_hi,
-          "need samples >= 2 and a finite range lambda_lo < lambda_hi");
+          "RayPathLambdas: need samples >= 2 and a finite range lambda_lo < lambda_hi");
   Require(std::isfinite(o.segment_step_m) && o.segment_step_m > 0 && std::isfinite(o.node_margin_m),
-          "segment step must be finite and > 0");
+          "RayPathLambdas: the segment step must be finite and > 0");
+  const Eigen::Matrix<double, Eigen::Dynamic, 2> rays = RayDirections(lgl, g);
   // Candidate lambdas per node.
   std::vector<std::vector<double>> cand(static_cast<size_t>(N + 1));
   cand[0] = {1.0};
@@ -38,7 +48,7 @@ Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double dura
     auto& c = cand[static_cast<size_t>(k)];
     const auto pin = std::find_if(pinned.begin(), pinned.end(), [k](const auto& p) { return p.first == k; });
     if (pin != pinned.end()) {
-      Require(std::isfinite(pin->second), "pinned lambda must be finite");
+      Require(std::isfinite(pin->second), "RayPathLambdas: a pinned lambda must be finite");
       c = {pin->second};
       continue;
     }
@@ -47,7 +57,7 @@ Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double dura
     // samples are as fine as the nodes are close; the whole range when that
     // part is empty.
     const double h = 0.5 * (lgl.tau(k) + 1.0);
-    const Eigen::Vector2d u = g.start + h * (g.goal - g.start) - g.reference;
+    const Eigen::Vector2d u = rays.row(k).transpose();
     double lo = o.lambda_lo, hi = o.lambda_hi;
     auto clip = [&](const Eigen::Vector2d& centre, double radius) {
       // |x_r + lambda u - centre|^2 <= radius^2
@@ -72,8 +82,7 @@ Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double dura
     for (int i = 0; i < o.samples; ++i) c[static_cast<size_t>(i)] = lo + (hi - lo) * i / (o.samples - 1.0);
   }
   auto position = [&](int k, double lambda) -> Eigen::Vector2d {
-    const double h = 0.5 * (lgl.tau(k) + 1.0);
-    return g.reference + lambda * (g.start + h * (g.goal - g.start) - g.reference);
+    return g.reference + lambda * rays.row(k).transpose();
   };
   for (const auto& [c, r] : o.keep_out)
     Require(c.allFinite() && std::isfinite(r) && r >= 0, "RayPathLambdas: keep-out discs must be finite");
@@ -150,8 +159,7 @@ Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double dura
         }
         bk[i] = cost;
         fk[i] = static_cast<int>(j);
-        const double len = d.norm();
-        dk[i] = len > 0 ? Eigen::Vector2d(d / len) : Eigen::Vector2d::Zero();
+        dk[i] = d.squaredNorm() > 0 ? Eigen::Vector2d(d.normalized()) : Eigen::Vector2d::Zero();
       }
     }
     prev_pos = std::move(pos);
@@ -165,22 +173,14 @@ Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double dura
   return lambda;
 }
 
-}  // namespace mrsim::planners
-
-namespace mrsim::planners {
 Eigen::VectorXd SmoothRayLambdas(const Lgl& lgl, const VmcGeometry& g, const Eigen::VectorXd& lambda_hat,
                                  const std::vector<bool>& fixed, double alpha) {
   const int N = lgl.N;
   Require(lambda_hat.size() == N + 1 && static_cast<int>(fixed.size()) == N + 1,
-          "SmoothRayLambdas needs N + 1 lambdas and N + 1 flags");
+          "SmoothRayLambdas: needs N + 1 lambdas and N + 1 flags");
   Require(std::isfinite(alpha) && alpha >= 0, "SmoothRayLambdas: alpha must be finite and >= 0");
-  Eigen::VectorXd ux(N + 1), uy(N + 1);
-  for (int k = 0; k <= N; ++k) {
-    const double h = 0.5 * (lgl.tau(k) + 1.0);
-    const Eigen::Vector2d u = g.start + h * (g.goal - g.start) - g.reference;
-    ux(k) = u.x();
-    uy(k) = u.y();
-  }
+  const Eigen::Matrix<double, Eigen::Dynamic, 2> rays = RayDirections(lgl, g);
+  const Eigen::VectorXd ux = rays.col(0), uy = rays.col(1);
   // x_a''(tau) = D2 (x_r + lambda u) = D2 diag(u) lambda (D2 annihilates constants).
   const Eigen::MatrixXd Ax = lgl.D2 * ux.asDiagonal(), Ay = lgl.D2 * uy.asDiagonal();
   const Eigen::MatrixXd H = Ax.transpose() * lgl.weights.asDiagonal() * Ax + Ay.transpose() * lgl.weights.asDiagonal() * Ay;

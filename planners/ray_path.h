@@ -39,6 +39,11 @@ struct RayPathOptions {
   std::vector<std::pair<Eigen::Vector2d, double>> keep_out;
 };
 
+/// Ray k's direction u_k = x_p(t_k) - x_r of (4.16), row k for k = 0..N:
+/// node k is at x_r + lambda_k u_k, with the prey at its uniform-speed
+/// position at the LGL node time.
+Eigen::Matrix<double, Eigen::Dynamic, 2> RayDirections(const Lgl& lgl, const VmcGeometry& g);
+
 /// The chain lambda_0..lambda_N (lambda_0 = lambda_N = 1) of least cost for
 /// a path from g.start at g.t0_s to g.goal at g.t0_s + duration_s, with the
 /// given (node index, lambda) pairs held fixed. obstacles may be null.
@@ -47,9 +52,6 @@ Eigen::VectorXd RayPathLambdas(const Lgl& lgl, const VmcGeometry& g, double dura
                                double w_max_radps, const ClearanceField* obstacles, const std::vector<std::pair<int, double>>& pinned,
                                const RayPathOptions& options = {});
 
-}  // namespace mrsim::planners
-
-namespace mrsim::planners {
 /// lambda minimising sum_k |u_k|^2 (lambda_k - lambda_hat_k)^2 + alpha
 /// sum_k omega_k |x_a''(tau_k)|^2 over the nodes not in `fixed` (u_k =
 /// x_p(t_k) - x_r; x_a'' from the LGL second-derivative matrix, omega the LGL

@@ -1328,8 +1328,7 @@ std::vector<Eigen::VectorXd> RayGuessDecisions(const VmcpsoProblem& problem, con
   ro.lambda_lo = 1.0 - st.lambda_half;
   ro.lambda_hi = 1.0 + st.lambda_half;
   const int mid = free_nodes[free_nodes.size() / 2];
-  const double h = 0.5 * (lgl.tau(mid) + 1.0);
-  const Eigen::Vector2d ray = st.g.start + h * (st.g.goal - st.g.start) - st.g.reference;
+  const Eigen::Vector2d ray = RayDirections(lgl, st.g).row(mid).transpose();
   for (double turn_divisor : {1.0, 4.0, 16.0}) {
     const double w_max = spec.w_max_radps / turn_divisor;
     const Eigen::VectorXd first = RayPathLambdas(lgl, st.g, duration, spec.v_max_mps, w_max, spec.obstacles, st.pinned, ro);
