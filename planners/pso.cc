@@ -93,10 +93,11 @@ void PsoSwarm::Move(Rng& rng) {
   R2_.resize(dim, S);
   // (3.10) / (4.23): velocity with constriction, then position, clamped.
   // Draws first (particle-major; r1 and r2 of one dimension from one 64-bit
-  // draw), then the update as array expressions that vectorise.
+  // draw of four streams side by side, Rng::UniformPairsX4), then the update
+  // as array expressions that vectorise.
   double* r1 = R1_.data();
   double* r2 = R2_.data();
-  rng.UniformPairs(r1, r2, static_cast<long>(dim * S));
+  rng.UniformPairsX4(r1, r2, static_cast<long>(dim * S));
   const double* gb = st_.pbest.col(st_.gbest).data();
   for (Eigen::Index sidx = 0; sidx < S; ++sidx) {
     MoveParticle(static_cast<int>(dim), K_, c1_, c2_, R1_.col(sidx).data(), R2_.col(sidx).data(),

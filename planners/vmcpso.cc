@@ -246,9 +246,11 @@ struct SwarmRow {
   double a, b, off;
 };
 
-// Per-particle scratch columns of VmcBatchCost::particle_.
+// Per-particle scratch columns of VmcBatchCost::particle_: the sums and
+// maxima that start at zero first (kZeroed of them), then the outputs.
 enum ParticleColumn {
-  kRate2, kUx, kUy, kTangent, kChord, kStart, kPen, kPenDense, kSpeed, kTurn, kQ, kW, kTr, kRisk, kParticleScratch
+  kRate2, kTangent, kChord, kStart, kPen, kPenDense, kSpeed, kTurn, kZeroed = kTurn + 1,
+  kUx = kZeroed, kUy, kQ, kW, kTr, kRisk, kParticleScratch
 };
 constexpr int kScreenColumns = 8;
 
@@ -313,14 +315,23 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   const Eigen::Index S = X.cols();
   const CostWeights& w = spec_.weights;
   if (split_) {
-    x_plus_.resize(static_cast<Eigen::Index>(plus_cols_.size()), S);
-    x_minus_.resize(static_cast<Eigen::Index>(minus_cols_.size()), S);
-    for (Eigen::Index s = 0; s < S; ++s) {
-      for (size_t j = 0; j < plus_cols_.size(); ++j) x_plus_(static_cast<Eigen::Index>(j), s) = X(plus_cols_[j], s);
-      for (size_t j = 0; j < minus_cols_.size(); ++j) x_minus_(static_cast<Eigen::Index>(j), s) = X(minus_cols_[j], s);
+    // The parities' coordinates with the particles down the columns (S x
+    // columns), so the product's packing copies contiguous columns.
+    x_plus_.resize(S, static_cast<Eigen::Index>(plus_cols_.size()));
+    x_minus_.resize(S, static_cast<Eigen::Index>(minus_cols_.size()));
+    const Eigen::Index xs = X.rows();
+    for (size_t j = 0; j < plus_cols_.size(); ++j) {
+      const double* src = X.data() + plus_cols_[j];
+      double* dst = x_plus_.col(static_cast<Eigen::Index>(j)).data();
+      for (Eigen::Index s = 0; s < S; ++s) dst[s] = src[s * xs];
     }
-    y_plus_.noalias() = x_plus_.transpose() * g_plus_;  // S x representatives
-    y_minus_.noalias() = x_minus_.transpose() * g_minus_;
+    for (size_t j = 0; j < minus_cols_.size(); ++j) {
+      const double* src = X.data() + minus_cols_[j];
+      double* dst = x_minus_.col(static_cast<Eigen::Index>(j)).data();
+      for (Eigen::Index s = 0; s < S; ++s) dst[s] = src[s * xs];
+    }
+    y_plus_.noalias() = x_plus_ * g_plus_;  // S x representatives
+    y_minus_.noalias() = x_minus_ * g_minus_;
   } else {
     y_plus_.noalias() = X.topRows(N - 1).transpose() * stacked_.transpose();  // S x rows
   }
@@ -335,7 +346,7 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   px_.resize(S, n);
   py_.resize(S, n);
   particle_.resize(S, kParticleScratch);
-  particle_.setZero();
+  particle_.leftCols(kZeroed).setZero();
   double* rate2 = particle_.col(kRate2).data();
   double* ux = particle_.col(kUx).data();
   double* uy = particle_.col(kUy).data();

@@ -87,10 +87,21 @@ EngagementSettings RecordedSettings(Recorder* rec, double mission_time_s) {
 
 TEST(MarlExp, TeamReportsEveryLiveRobotEverySmdpStep) {
   const auto model = sim::Model::Load(kWorld);
+  // The first seed whose 8-s episode destroys a robot, so that the reports
+  // of a robot that died are checked too.
   Recorder rec;
-  const EngagementSettings es = RecordedSettings(&rec, 8);
-  EngagementEpisode ep(model, es);
-  const EngagementResult r = ep.Run();
+  EngagementSettings es;
+  EngagementResult r;
+  bool died = false;
+  for (std::uint64_t seed = 1; seed <= 10 && !died; ++seed) {
+    rec = Recorder();
+    es = RecordedSettings(&rec, 8);
+    es.seed = seed;
+    EngagementEpisode ep(model, es);
+    r = ep.Run();
+    for (const EngagementRobotResult& robot : r.robots) died = died || !robot.alive;
+  }
+  ASSERT_TRUE(died) << "no robot destroyed in 8 s on seeds 1-10";
   EXPECT_EQ(rec.rounds, r.planning_steps + 1);  // and the final report
   EXPECT_EQ(rec.chosen, static_cast<int>(r.decisions.size()));
   // Rule decisions are the same as with --policy rule.
@@ -113,7 +124,7 @@ TEST(MarlExp, TeamReportsEveryLiveRobotEverySmdpStep) {
   }
   EXPECT_EQ(rec.steps, expected);
   EXPECT_EQ(rec.finals, finals);
-  EXPECT_GT(dead, 0);  // seed 1: a robot is destroyed at 5.1 s
+  EXPECT_GT(dead, 0);
   EXPECT_EQ(rec.destroyed, dead);
 }
 

@@ -39,8 +39,9 @@ TEST(Pso, ConstrictionFactorIsClercs) {
 
 // One step of (3.10) written out: v <- K [v + c1 r1 (pBest - x) + c2 r2 (gBest - x)],
 // x <- x + v, r1 and r2 per dimension and particle (particle-major, one
-// 64-bit draw for both), then clamped to the bounds with that velocity
-// component set to zero. K from (3.11) with phi = 4.1.
+// 64-bit draw for both, pair i from the i % 4-th of four generators seeded
+// by the swarm's generator: Rng::UniformPairsX4), then clamped to the bounds
+// with that velocity component set to zero. K from (3.11) with phi = 4.1.
 TEST(PsoSwarm, OneMoveIsEq310) {
   const double K = 2.0 / std::abs(2.0 - 4.1 - std::sqrt(4.1 * 4.1 - 4 * 4.1));
   Eigen::MatrixXd X0(2, 3), V0(2, 3);
@@ -53,11 +54,13 @@ TEST(PsoSwarm, OneMoveIsEq310) {
   EXPECT_EQ(swarm.state().pbest, X0);
   Rng rng(21), replay(21);
   swarm.Move(rng);
+  std::vector<Rng> lanes;
+  for (int l = 0; l < 4; ++l) lanes.emplace_back(replay.NextU64());
   Eigen::MatrixXd X = X0, V = V0;
   for (int s = 0; s < 3; ++s)
     for (int d = 0; d < 2; ++d) {
       double r1, r2;
-      replay.UniformPair(&r1, &r2);
+      lanes[static_cast<size_t>(2 * s + d) % 4].UniformPair(&r1, &r2);
       const double v = K * (V0(d, s) + 2.05 * r1 * (X0(d, s) - X0(d, s)) + 2.05 * r2 * (X0(d, 1) - X0(d, s)));
       const double x = X0(d, s) + v;
       X(d, s) = std::clamp(x, -3.0, 3.0);
@@ -98,6 +101,68 @@ TEST(Rng, UniformPairsAreSuccessiveUniformPairs) {
     EXPECT_EQ(a[static_cast<size_t>(n)], -1.0);  // nothing written past n
     EXPECT_EQ(rng.NextU64(), replay.NextU64()) << n;
   }
+}
+
+// The four-lane draws are four generators, each seeded by one draw of the
+// parent, taken in turn; the parent advances by those four draws.
+TEST(Rng, UniformPairsX4AreFourSeededStreamsInterleaved) {
+  for (long n : {0L, 1L, 3L, 4L, 5L, 7L, 4800L}) {
+    Rng rng(99), replay(99);
+    std::vector<Rng> lanes;
+    for (int l = 0; l < 4; ++l) lanes.emplace_back(replay.NextU64());
+    std::vector<double> a(static_cast<size_t>(n) + 1, -1.0), b(static_cast<size_t>(n) + 1, -1.0);
+    rng.UniformPairsX4(a.data(), b.data(), n);
+    for (long i = 0; i < n; ++i) {
+      double ra, rb;
+      lanes[static_cast<size_t>(i % 4)].UniformPair(&ra, &rb);
+      ASSERT_EQ(a[static_cast<size_t>(i)], ra) << n << " " << i;
+      ASSERT_EQ(b[static_cast<size_t>(i)], rb) << n << " " << i;
+    }
+    EXPECT_EQ(a[static_cast<size_t>(n)], -1.0);  // nothing written past n
+    EXPECT_EQ(b[static_cast<size_t>(n)], -1.0);
+    EXPECT_EQ(rng.NextU64(), replay.NextU64()) << n;
+  }
+}
+
+// Uniform on [0, 1): the mean 1/2, the variance 1/12, and no correlation
+// between a pair's two values, neighbours, or the same lane's successive
+// values (4e5 pairs: the standard error of a correlation is 1.6e-3).
+TEST(Rng, UniformPairsX4AreUniformAndUncorrelated) {
+  const long n = 400000;
+  std::vector<double> a(static_cast<size_t>(n)), b(static_cast<size_t>(n));
+  Rng rng(2026);
+  rng.UniformPairsX4(a.data(), b.data(), n);
+  auto corr = [&](const std::vector<double>& u, const std::vector<double>& v, long lag) {
+    double su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
+    const long m = n - lag;
+    for (long i = 0; i < m; ++i) {
+      const double x = u[static_cast<size_t>(i)], y = v[static_cast<size_t>(i + lag)];
+      su += x;
+      sv += y;
+      suu += x * x;
+      svv += y * y;
+      suv += x * y;
+    }
+    const double mu = su / m, mv = sv / m;
+    return (suv / m - mu * mv) / std::sqrt((suu / m - mu * mu) * (svv / m - mv * mv));
+  };
+  double mean = 0, var = 0, lo = 1, hi = 0;
+  for (double x : a) {
+    mean += x;
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  mean /= n;
+  for (double x : a) var += (x - mean) * (x - mean);
+  var /= n;
+  EXPECT_NEAR(mean, 0.5, 3e-3);
+  EXPECT_NEAR(var, 1.0 / 12.0, 1e-3);
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LT(hi, 1.0);
+  EXPECT_LT(std::abs(corr(a, b, 0)), 0.01);  // the two halves of a draw
+  EXPECT_LT(std::abs(corr(a, a, 1)), 0.01);  // neighbouring lanes
+  EXPECT_LT(std::abs(corr(a, a, 4)), 0.01);  // one lane's successive draws
+  EXPECT_LT(std::abs(corr(b, b, 4)), 0.01);
 }
 
 TEST(Pso, FindsSphereOptimumFromManySeeds) {
