@@ -735,11 +735,16 @@ namespace {
 // grid-path guess (VmcpsoOptions::path_guess), or the ray-chain guesses of a
 // pinned search (RayGuessDecisions).
 enum class Seeds { kNone, kGridPath, kRayChains };
+// The ray-chain guesses of a problem's pinned searches, made by the first
+// search that needs them and reused by the later ones (they depend on the
+// problem and the box only, not on the stream).
+using ChainCache = std::optional<std::vector<Eigen::VectorXd>>;
 }  // namespace
 
 // One swarm of Algorithm 5 (PlanVmcpso runs options.restarts of them).
+// chains: where kRayChains takes its guesses from, and leaves them.
 PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
-                          Seeds seeds);
+                          Seeds seeds, ChainCache* chains = nullptr);
 
 PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options, Rng& rng) {
   Require(options.nodes >= 2, "nodes (N) must be >= 2, got " + std::to_string(options.nodes));
@@ -752,7 +757,7 @@ bool ExactTerminalApplies(const VmcpsoProblem& problem, const VmcpsoOptions& opt
 // seeds applies to the first swarm only; the grid-path guess only with
 // options.path_guess.
 PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
-                            Seeds seeds);
+                            Seeds seeds, ChainCache* chains = nullptr);
 // The decision vector, without pinned nodes, of the path of plan r.
 Eigen::VectorXd FreeDecision(const PlanResult& r, const Lgl& lgl, const VmcpsoOptions& options);
 // One swarm of `options` in a box of options.local_width times its width
@@ -792,14 +797,15 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
   // Every attempt's best path, (cost, decision without pins), for the full search.
   std::vector<std::pair<double, Eigen::VectorXd>> attempts{
       {pinned.cost, FreeDecision(pinned, lgl, options)}};
+  ChainCache chains;
   for (int a = 1; a < options.pinned_attempts && !(pinned.cost <= options.stop_cost); ++a) {
-    // Later attempts search from the problem's warm starts and (4.22)'s
-    // random paths (only the first has the grid-path guess); the second also
-    // from the ray-chain guesses, which cost a dynamic programme and so are
-    // made only once the first attempt has failed.
+    // Later attempts search from the problem's warm starts, the ray-chain
+    // guesses and (4.22)'s random paths (only the first has the grid-path
+    // guess). The chains cost dynamic programmes, so they are made only once
+    // the first attempt has failed, and once.
     VmcpsoOptions again = options;
     again.path_guess = false;
-    PlanResult p = PlanVmcpsoSwarms(problem, again, lgl, rng, a == 1 ? Seeds::kRayChains : Seeds::kNone);
+    PlanResult p = PlanVmcpsoSwarms(problem, again, lgl, rng, Seeds::kRayChains, &chains);
     attempts.emplace_back(p.cost, FreeDecision(p, lgl, options));
     keep_better(pinned, std::move(p));
   }
@@ -834,16 +840,18 @@ PlanResult PlanVmcpso(const VmcpsoProblem& problem, const VmcpsoOptions& options
 
 namespace {
 PlanResult PlanVmcpsoSwarms(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
-                            Seeds seeds) {
+                            Seeds seeds, ChainCache* chains) {
   if (seeds == Seeds::kGridPath && !options.path_guess) seeds = Seeds::kNone;
-  if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng, seeds);
+  if (options.restarts == 1) return PlanVmcpsoOnce(problem, options, lgl, rng, seeds, chains);
   // The grid-path guess seeds the first swarm only; the others search from
   // (4.22)'s random paths alone, so that another homotopy class can win.
   std::vector<long> evaluations(static_cast<size_t>(options.restarts), 0);
   PlanResult best = BestOfRestarts<PlanResult>(
       options.restarts, options.jobs, rng,
       [&](Rng& stream, int r) {
-        PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream, r == 0 ? seeds : Seeds::kNone);
+        // Only swarm 0 has the seeds, so only its thread touches `chains`.
+        PlanResult p = PlanVmcpsoOnce(problem, options, lgl, stream, r == 0 ? seeds : Seeds::kNone,
+                                      r == 0 ? chains : nullptr);
         evaluations[static_cast<size_t>(r)] = p.evaluations;
         return p;
       },
@@ -1374,14 +1382,17 @@ PlanResult RunSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, 
 }  // namespace
 
 PlanResult PlanVmcpsoOnce(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
-                          Seeds seeds) {
+                          Seeds seeds, ChainCache* chains) {
   SwarmSetup st = SetUpSwarm(problem, options, lgl, rng);
   size_t k = problem.initial_guesses.size();
   if (seeds == Seeds::kGridPath && k < static_cast<size_t>(options.particles)) {
     if (const auto x = PathGuessDecision(problem, lgl, st, options.harmonic_coordinates))
       st.X0.col(static_cast<Eigen::Index>(k)) = *x;
   } else if (seeds == Seeds::kRayChains) {
-    for (const Eigen::VectorXd& x : RayGuessDecisions(problem, lgl, st, options.harmonic_coordinates)) {
+    ChainCache local;
+    ChainCache& cache = chains ? *chains : local;
+    if (!cache) cache = RayGuessDecisions(problem, lgl, st, options.harmonic_coordinates);
+    for (const Eigen::VectorXd& x : *cache) {
       if (k >= static_cast<size_t>(options.particles)) break;
       st.X0.col(static_cast<Eigen::Index>(k++)) = x;
     }
