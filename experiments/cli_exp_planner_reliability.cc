@@ -62,7 +62,8 @@ ReliabilityOptions ParseReliabilityArgs(const Args& args) {
       "                     conditions), swarm:S:I:R:P:G (the default with S particles, I iterations,\n"
       "                     R swarms, P polish steps, G 1 = grid-path guess), exact:A:F (the default\n"
       "                     with A pinned attempts and F swarms of the full search), local:L (the\n"
-      "                     default with L iterations of the local swarm, 0 none); default\n"
+      "                     default with L iterations of the local swarm, 0 none), slide:B (the\n"
+      "                     default with the slide along the safe radii on, 1, or off, 0); default\n"
       "                     thesis,previous,default\n"
       "  --rel-tol R        a run is within the reference when J <= (1 + R) J_ref (default 0.01)\n"
       "  --abs-tol A        also reported: J <= (1 + R) J_ref + A (default 0.05: 50 ms of t_err or 0.3 deg\n"
@@ -89,7 +90,7 @@ ReliabilityOptions ParseReliabilityArgs(const Args& args) {
   if (o.planners.empty()) throw InputError("--planners: expected at least one preset");
   for (const std::string& p : o.planners)
     if (!ReliabilityPlanner::Known(p))
-      throw InputError("--planners: unknown preset \"" + p + "\" (expected thesis, previous, default, swarm:S:I:R:P:G, exact:A:F or local:L)");
+      throw InputError("--planners: unknown preset \"" + p + "\" (expected thesis, previous, default, swarm:S:I:R:P:G, exact:A:F, local:L or slide:B)");
   if (static_cast<double>(o.problems) * o.seeds * o.planners.size() > 1e6)
     throw InputError("--problems x --seeds x planners exceeds 1e6 runs");
   return o;

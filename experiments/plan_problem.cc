@@ -31,7 +31,7 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
                "obstacles", "nodes", "particles", "iterations", "harmonics", "amplitude", "reference_point",
                "teammates", "weights", "t0_s", "comment", "harmonic_coordinates", "tail_exponent",
                "repair_final_time", "restarts", "polish_iterations", "path_guess", "dense_obstacles", "exact_terminal",
-               "stop_cost", "pinned_attempts", "fallback_restarts", "local_iterations"},
+               "stop_cost", "pinned_attempts", "fallback_restarts", "local_iterations", "slide_polish"},
               "");
   PlanProblem out;
   planners::VmcpsoProblem& p = out.problem;
@@ -80,6 +80,11 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
   o.local_iterations = kPlanDefaults.local_iterations;
   if (j.contains("local_iterations"))
     o.local_iterations = rd.Integer(j["local_iterations"], "local_iterations", 0, kLimits.max_iterations);
+  o.slide_polish = kPlanDefaults.slide_polish;
+  if (j.contains("slide_polish")) {
+    if (!j["slide_polish"].is_boolean()) rd.Fail("slide_polish", "expected true or false");
+    o.slide_polish = j["slide_polish"].get<bool>();
+  }
   if (j.contains("exact_terminal")) {
     if (!j["exact_terminal"].is_boolean()) rd.Fail("exact_terminal", "expected true or false");
     o.exact_terminal = j["exact_terminal"].get<bool>();
@@ -91,8 +96,10 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
     // Cost evaluations of one swarm and of its polish (at most 3 nodes + 12
     // per step: a gradient of `nodes` evaluations and 12 step lengths, or a
     // pattern-search poll of 2 nodes), each O(nodes + 1).
+    // The slide along the safe radii: at most 3 rounds of 4 polishes each.
+    const double polishes = o.slide_polish ? 13.0 : 1.0;
     const double evaluations = static_cast<double>(o.particles) * o.iterations +
-                               static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0);
+                               polishes * static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0);
     // With exact terminal conditions: up to pinned_attempts searches of
     // `restarts` swarms, then fallback_restarts (or restarts) swarms and the
     // local swarm of local_iterations.
@@ -102,7 +109,7 @@ PlanProblem ParsePlanProblem(const std::string& text, const std::string& source)
                                            : o.restarts;
     const double local = exact && o.local_iterations > 0
                              ? static_cast<double>(o.particles) * o.local_iterations +
-                                   static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0)
+                                   polishes * static_cast<double>(o.polish_iterations) * (3.0 * o.nodes + 12.0)
                              : 0.0;
     const double work = (swarms * evaluations + local) * (o.nodes + 1);
     if (work > kLimits.max_work)

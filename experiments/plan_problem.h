@@ -50,7 +50,8 @@ struct PlanLimits {
 /// in the initial swarm, and (4.31)'s terminal conditions met by
 /// construction (VmcpsoOptions::exact_terminal) with up to 8 pinned
 /// searches, then 4 full swarms and a local swarm of 300 iterations when
-/// none meets them. The thesis's
+/// none meets them, and every polish slid along the safe radii it touches
+/// (VmcpsoOptions::slide_polish). The thesis's
 /// algorithm: "particles": 200, "polish_iterations": 0, "path_guess": false,
 /// "exact_terminal": false.
 struct PlanDefaults {
@@ -64,6 +65,7 @@ struct PlanDefaults {
   int pinned_attempts = 8;
   int fallback_restarts = 4;
   int local_iterations = 300;
+  bool slide_polish = true;
 };
 inline constexpr PlanDefaults kPlanDefaults{};
 

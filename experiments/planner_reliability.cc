@@ -120,6 +120,11 @@ bool ParseLocalPreset(const std::string& name, int v[1]) {
   return ParseIntegers(name, "local:", 1, v) && v[0] <= 100000;
 }
 
+// "slide:B" -> {B}: the default with the slide along the safe radii on (1) or off (0).
+bool ParseSlidePreset(const std::string& name, int v[1]) {
+  return ParseIntegers(name, "slide:", 1, v) && v[0] <= 1;
+}
+
 // "swarm:S:I:R:P:G" -> {S, I, R, P, G}; false when `name` is not of that form.
 bool ParseSwarmPreset(const std::string& name, int v[5]) {
   return ParseIntegers(name, "swarm:", 5, v) && v[0] >= 1 && v[1] >= 1 && v[2] >= 1 && v[2] <= 100 && v[3] <= 10000 && v[4] <= 1 &&
@@ -130,7 +135,7 @@ bool ParseSwarmPreset(const std::string& name, int v[5]) {
 bool ReliabilityPlanner::Known(const std::string& name) {
   int v[5];
   return name == "thesis" || name == "default" || name == "previous" || ParseSwarmPreset(name, v) ||
-         ParseExactPreset(name, v) || ParseLocalPreset(name, v);
+         ParseExactPreset(name, v) || ParseLocalPreset(name, v) || ParseSlidePreset(name, v);
 }
 
 void ReliabilityPlanner::Apply(planners::VmcpsoOptions* o) const {
@@ -144,14 +149,17 @@ void ReliabilityPlanner::Apply(planners::VmcpsoOptions* o) const {
     o->exact_terminal = false;
     o->stop_cost = -1;
   } else if (name == "previous") {
-    // mrsim plan's defaults before exact terminal conditions.
+    // mrsim plan's defaults before exact terminal conditions (and the slide).
     o->exact_terminal = false;
     o->stop_cost = -1;
+    o->slide_polish = false;
   } else if (ParseExactPreset(name, v)) {
     o->pinned_attempts = v[0];
     o->fallback_restarts = v[1];
   } else if (ParseLocalPreset(name, v)) {
     o->local_iterations = v[0];
+  } else if (ParseSlidePreset(name, v)) {
+    o->slide_polish = v[0] != 0;
   } else if (ParseSwarmPreset(name, v)) {
     o->particles = v[0];
     o->iterations = v[1];

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <string>
 
+#include <Eigen/SVD>
+
 #include "planners/error.h"
 #include "planners/grid_path.h"
 #include "planners/ray_path.h"
@@ -347,6 +349,10 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   py_.resize(S, n);
   particle_.resize(S, kParticleScratch);
   particle_.leftCols(kZeroed).setZero();
+  if (smooth_kappa_ > 0) {
+    rho_v_.resize(S, n);
+    rho_w_.resize(S, n);
+  }
   double* rate2 = particle_.col(kRate2).data();
   double* ux = particle_.col(kUx).data();
   double* uy = particle_.col(kUy).data();
@@ -377,7 +383,16 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
     const bool dir = (k == 0 && start_term) || (k == N && tangent_term);
     double* xk = px_.col(k).data();
     double* yk = py_.col(k).data();
-    if (repair_) {
+    if (smooth_kappa_ > 0) {
+      SwarmNode<true, true>(S, L, L1, L2, ex, ey, dxp, dyp, rx, ry, iv2, iw2, xk, yk, rate2, ux, uy, q, wq);
+      double* rv = rho_v_.col(k).data();
+      double* rw = rho_w_.col(k).data();
+      const double iw = std::sqrt(iw2), iv = std::sqrt(iv2);
+      for (Eigen::Index s = 0; s < S; ++s) {
+        rv[s] = std::sqrt(q[s]) * iv;
+        rw[s] = std::abs(wq[s]) * iw;
+      }
+    } else if (repair_) {
       if (dir) {
         SwarmNode<false, true>(S, L, L1, L2, ex, ey, dxp, dyp, rx, ry, iv2, iw2, xk, yk, rate2, ux, uy, q, wq);
       } else {
@@ -451,12 +466,23 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
   const double c_obstacle = w.C3 * w.obstacle_length_scale_m;
   const double c_speed = w.C1 / w.speed_length_scale_m;
   double* tr = particle_.col(kTr).data();
-  for (Eigen::Index s = 0; s < S; ++s) {
-    const double T = tf[s * xs] - t0;
-    tr[s] = T;
-    if (repair_) {
-      const double r = std::sqrt(rate2[s]) / T;
-      if (r > 1.0) tr[s] = T * (r * (1.0 + 1e-12));
+  if (smooth_kappa_ > 0) {
+    for (Eigen::Index s = 0; s < S; ++s) {
+      const double T = tf[s * xs] - t0, beta = smooth_kappa_ / T;
+      double m = T;
+      for (int k = 0; k < n; ++k) m = std::max({m, rho_v_(s, k), rho_w_(s, k)});
+      double sum = std::exp(beta * (T - m));
+      for (int k = 0; k < n; ++k) sum += std::exp(beta * (rho_v_(s, k) - m)) + std::exp(beta * (rho_w_(s, k) - m));
+      tr[s] = m + std::log(sum) / beta;
+    }
+  } else {
+    for (Eigen::Index s = 0; s < S; ++s) {
+      const double T = tf[s * xs] - t0;
+      tr[s] = T;
+      if (repair_) {
+        const double r = std::sqrt(rate2[s]) / T;
+        if (r > 1.0) tr[s] = T * (r * (1.0 + 1e-12));
+      }
     }
   }
   double* risk_sum = particle_.col(kRisk).data();
@@ -469,6 +495,12 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
     const double risk_term = risk ? w.C0 * risk_sum[s] : 0.0;
     J(s) = time + angle + start[s] + risk_term + c_speed * speed[s] + w.C2 * turn[s] + obstacle;
   }
+}
+
+void VmcBatchCost::SetRepairSmoothing(double kappa) {
+  Require(std::isfinite(kappa) && kappa >= 0, "repair smoothing: kappa must be finite and >= 0");
+  Require(kappa == 0 || repair_, "repair smoothing: needs the final-time repair");
+  smooth_kappa_ = kappa;
 }
 
 void VmcBatchCost::SwarmRisk(Eigen::Index S, const double* tr, double* risk) {
@@ -1039,6 +1071,85 @@ PsoOptions SwarmPsoOptions(const VmcpsoOptions& options) {
 
 }  // namespace
 
+void SlidePolishDecision(VmcBatchCost& batch, const Eigen::MatrixXd& basis,
+                         const std::vector<std::pair<int, double>>& pinned, const ClearanceField& obstacles,
+                         const Eigen::VectorXd& lb, const Eigen::VectorXd& ub, int N, int iterations, Rng* rng,
+                         Eigen::VectorXd* x, double* J, long* evaluations) {
+  Require(x->size() == N && lb.size() == N && ub.size() == N, "slide polish: the decision must have N entries");
+  Require(basis.size() == 0 || (basis.rows() == N - 1 && basis.cols() == N - 1),
+          "slide polish: the basis must be (N-1) x (N-1) or empty");
+  constexpr double kTouch = 2e-3;  // [m] a node this close to a safe radius touches it
+  std::vector<bool> is_pinned(static_cast<size_t>(N + 1), false);
+  for (const auto& pin : pinned)
+    if (pin.first >= 0 && pin.first <= N) is_pinned[static_cast<size_t>(pin.first)] = true;
+  const Eigen::MatrixXd B = basis.size() ? basis : Eigen::MatrixXd::Identity(N - 1, N - 1);
+  for (int round = 0; round < 3 && std::isfinite(*J); ++round) {
+    Eigen::VectorXd lam;
+    double tf = 0;
+    VmcPath path;
+    batch.Decode(*x, &lam, &tf, &path);
+    std::vector<int> touching;
+    for (int k = 1; k < N; ++k)
+      if (!is_pinned[static_cast<size_t>(k)] && obstacles.Margin(path.x(k), path.y(k)) < kTouch) touching.push_back(k);
+    if (touching.empty()) return;
+    // lambda_k - 1 = B_k c at interior node k: keep B_k c for the touching k.
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(touching.size()), N - 1);
+    for (size_t i = 0; i < touching.size(); ++i) A.row(static_cast<Eigen::Index>(i)) = B.row(touching[i] - 1);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+    const Eigen::VectorXd& sv = svd.singularValues();
+    const double tol = 1e-10 * std::max(1.0, sv.size() ? sv(0) : 0.0);
+    Eigen::Index rank = 0;
+    for (Eigen::Index i = 0; i < sv.size(); ++i) rank += sv(i) > tol ? 1 : 0;
+    const Eigen::Index m = (N - 1) - rank;
+    if (m < 1) return;
+    const Eigen::MatrixXd Z = svd.matrixV().rightCols(m);  // orthonormal null space of A
+    // Coordinates y = (null-space coefficients, t_f offset) about x, in a box
+    // of half the largest coefficient range and t_f's own range; points are
+    // clamped to [lb, ub] like any decision.
+    const Eigen::VectorXd x0 = *x;
+    const double W = 0.5 * (ub.head(N - 1) - lb.head(N - 1)).maxCoeff();
+    Eigen::VectorXd ylb(m + 1), yub(m + 1);
+    ylb.head(m).setConstant(-W);
+    yub.head(m).setConstant(W);
+    ylb(m) = lb(N - 1) - x0(N - 1);
+    yub(m) = ub(N - 1) - x0(N - 1);
+    Eigen::MatrixXd X;
+    auto to_x = [&](const Eigen::MatrixXd& Y) {
+      X.resize(N, Y.cols());
+      X.topRows(N - 1) = (Z * Y.topRows(m)).colwise() + x0.head(N - 1);
+      X.row(N - 1) = Y.row(m).array() + x0(N - 1);
+      for (Eigen::Index c = 0; c < Y.cols(); ++c) X.col(c) = X.col(c).cwiseMax(lb).cwiseMin(ub);
+    };
+    auto cost = [&](const Eigen::MatrixXd& Y, Eigen::VectorXd& Jy) {
+      to_x(Y);
+      batch(X, Jy);
+    };
+    double Jbest = *J;
+    Eigen::VectorXd ybest = PolishDecision(cost, Eigen::VectorXd::Zero(m + 1), *J, ylb, yub, iterations, rng,
+                                           &Jbest, evaluations);
+    // The repair's maximum over the nodes is the other kink: continuation on
+    // its log-sum-exp, from the polish's result.
+    Eigen::VectorXd ys = ybest, Jt(1);
+    for (double kappa : {300.0, 3000.0, 30000.0}) {
+      batch.SetRepairSmoothing(kappa);
+      cost(ys, Jt);
+      double Js = Jt(0);
+      ys = PolishDecision(cost, ys, Js, ylb, yub, iterations, nullptr, &Js, evaluations);
+      batch.SetRepairSmoothing(0.0);
+      cost(ys, Jt);
+      *evaluations += 2;
+      if (Jt(0) < Jbest) {
+        Jbest = Jt(0);
+        ybest = ys;
+      }
+    }
+    if (!(Jbest < *J)) return;
+    to_x(ybest);
+    *x = X.col(0);
+    *J = Jbest;
+  }
+}
+
 Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0, double J0, const Eigen::VectorXd& lb,
                                const Eigen::VectorXd& ub, int iterations, Rng* rng, double* J_out,
                                long* evaluations) {
@@ -1364,14 +1475,21 @@ namespace {
 // The swarm of `st` (MinimizePso), its polish and its plan.
 PlanResult RunSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
                     SwarmSetup st) {
+  const Eigen::MatrixXd basis = st.basis;
+  const std::vector<std::pair<int, double>> pins = st.pinned;
   VmcBatchCost batch(lgl, st.g, problem.cost, options.repair_final_time, std::move(st.basis),
                      /*dense_positions=*/false, std::move(st.pinned));
   PsoResult pr = MinimizePso([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& J) { batch(X, J); }, st.X0, st.lb,
                              st.ub, SwarmPsoOptions(options), rng);
-  if (options.polish_iterations > 0 && !(pr.best_cost <= options.stop_cost))
+  if (options.polish_iterations > 0 && !(pr.best_cost <= options.stop_cost)) {
     pr.best = PolishDecision([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& Jx) { batch(X, Jx); }, pr.best,
                              pr.best_cost, st.lb, st.ub, options.polish_iterations, &rng, &pr.best_cost,
                              &pr.evaluations);
+    if (options.slide_polish && options.repair_final_time && problem.cost.obstacles &&
+        !(pr.best_cost <= options.stop_cost))
+      SlidePolishDecision(batch, basis, pins, *problem.cost.obstacles, st.lb, st.ub, lgl.N,
+                          options.polish_iterations, &rng, &pr.best, &pr.best_cost, &pr.evaluations);
+  }
   PlanResult r = FinishPlan(pr.best, problem.cost, st.g, batch);
   r.cost_history = std::move(pr.best_cost_history);
   r.particle_history = std::move(pr.particle_history);

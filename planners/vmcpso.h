@@ -106,6 +106,11 @@ struct VmcpsoOptions {
   /// "The local swarm"). 0: none.
   int local_iterations = 0;
   double local_width = 0.3;  ///< in (0, 1]
+  /// After each swarm's polish, where obstacles are given and the plan has
+  /// interior nodes within 2 mm of a safe radius: SlidePolishDecision, which
+  /// polishes along those radii (docs/planner_reliability.md, "Sliding along
+  /// the safe radii"). Needs polish_iterations > 0.
+  bool slide_polish = false;
 };
 
 /// The PCP node values that put interior nodes k = N - n .. N - 1 on the
@@ -188,6 +193,13 @@ class VmcBatchCost {
   /// Full lambda (N+1) and the final time of one decision vector (after the
   /// repair, when enabled), with its node-wise path.
   void Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, double* tf_s, VmcPath* path) const;
+  /// kappa > 0: operator() replaces the final-time repair's maximum
+  /// T_r = max(T, rho_v,k, rho_w,k) (T times each node's speed and turn
+  /// ratios, k = 0..N) by the log-sum-exp
+  /// (1/beta) log(e^(beta T) + sum_k e^(beta rho_v,k) + e^(beta rho_w,k)),
+  /// beta = kappa / T: smooth, and between T_r and T_r + log(2N + 3) / beta.
+  /// 0 (the default): the repair itself. Needs the repair on.
+  void SetRepairSmoothing(double kappa);
 
  private:
   const Lgl& lgl_;
@@ -234,6 +246,8 @@ class VmcBatchCost {
   // along the rows), node positions, per-particle sums.
   Eigen::MatrixXd x_plus_, x_minus_, y_plus_, y_minus_, px_, py_, pdx_, pdy_;
   Eigen::MatrixXd particle_;  ///< S x kParticleScratch per-particle values
+  double smooth_kappa_ = 0.0;
+  Eigen::MatrixXd rho_v_, rho_w_;  ///< S x (N+1): the nodes' ratios times T, when smoothing
   Eigen::MatrixXd screen_;    ///< the separation risk's per-particle scratch
   /// Per teammate, what SwarmRisk's screening reads of it, computed once
   /// (the teammates are fixed for the batch's life): whether the swarm-wide
@@ -301,6 +315,24 @@ PairPlanResult PlanVmcpsoPair(const VmcpsoProblem& a, const VmcpsoProblem& b,
 /// random orthonormal directions (2n evaluations per step) for the kinks
 /// where gradients mislead. Never returns a point worse than x0. Adds the
 /// evaluations to *evaluations.
+/// Polish of decision x (cost *J, within [lb, ub]) along the safe radii
+/// that its path touches (mrsim extension, docs/planner_reliability.md,
+/// "Sliding along the safe radii"). A plan pressed against a safe radius
+/// sits on the kink of (4.28)'s obstacle term, where J rises steeply on one
+/// side. A node's clearance depends on its lambda alone (4.16), and lambda
+/// is linear in the decision, so moves in the null space of the touching
+/// nodes' rows of `basis` (empty: node coordinates) keep them where they
+/// are. PolishDecision runs in that space (plus t_f), then from its result
+/// at the smoothed repair (VmcBatchCost::SetRepairSmoothing) with kappa =
+/// 300, 3000 and 30000, each stage's end scored at the true J; up to three
+/// rounds, each with the nodes touching at its start. Nodes within 2 mm of
+/// a safe radius touch; pinned nodes are fixed anyway. *x and *J change only
+/// to a better plan; the batch is left without smoothing.
+void SlidePolishDecision(VmcBatchCost& batch, const Eigen::MatrixXd& basis,
+                         const std::vector<std::pair<int, double>>& pinned, const ClearanceField& obstacles,
+                         const Eigen::VectorXd& lb, const Eigen::VectorXd& ub, int N, int iterations, Rng* rng,
+                         Eigen::VectorXd* x, double* J, long* evaluations);
+
 Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0, double J0, const Eigen::VectorXd& lb,
                                const Eigen::VectorXd& ub, int iterations, Rng* rng, double* J, long* evaluations);
 

@@ -78,11 +78,20 @@ TEST(PlanProblem, ErrorsNameTheField) {
   EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [0, 0], "v_max": 0.1, "w_max_deg": 90})").find("goal"), std::string::npos);
   EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 1e999, "w_max_deg": 90})").find("1e999"),
             std::string::npos);
-  // 100 x (160 x 150 + 10000 x 84) x 25 = 2.16e9 evaluations' work: refused; without the polish
+  // 100 x (160 x 150 + 13 x 10000 x 84) x 25 = 2.736e10 evaluations' work (the polish and, by
+  // default, the 12 polishes of the slide along the safe radii): refused; without the slide
+  // 100 x (160 x 150 + 10000 x 84) x 25 = 2.16e9, refused too; without the polish
   // 100 x 24000 x 25 = 6e7 passes.
   EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "restarts": 100,
                        "polish_iterations": 10000})")
+                .find("= 2.736e+10 exceeds the limit 5e+08"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "restarts": 100,
+                       "polish_iterations": 10000, "slide_polish": false})")
                 .find("= 2.16e+09 exceeds the limit 5e+08"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90, "slide_polish": 1})")
+                .find("slide_polish"),
             std::string::npos);
   EXPECT_NO_THROW(ParsePlanProblem(R"({"start": [0, 0], "goal": [1, 0], "v_max": 0.1, "w_max_deg": 90,
                                        "restarts": 100, "polish_iterations": 0})", "p.json"));

@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <utility>
+#include <vector>
 
 #include "experiments/plan_problem.h"
 #include "planners/error.h"
@@ -407,6 +408,105 @@ TEST(VmcBatchCost, EqualsTheCostOfThePathBuiltNodeByNode) {
   }
 }
 
+// The smoothed repair (SetRepairSmoothing): without t_d, J's time term is
+// T_r itself, so J_kappa - J is the log-sum-exp's excess over the maximum,
+// which lies in [0, log(2N + 3) / beta] with beta = kappa / T.
+TEST(VmcBatchCost, SmoothedRepairLiesWithinTheLogSumExpBoundAboveTheRepair) {
+  SmallBatchProblem sp(1.0);
+  constexpr int N = SmallBatchProblem::N;
+  auto& [lgl, g, obs, spec] = sp;
+  spec.arrival_time_s.reset();
+  Eigen::MatrixXd X(N, 3);
+  X << 0.02, -0.05, 0.0,  //
+      -0.03, 0.01, 0.04,  //
+      0.01, 0.0, -0.02,   //
+      0.0, 0.02, 0.01,    //
+      0.005, -0.01, 0.0,  //
+      9.0, 15.0, 30.0;    // t_f: repaired, about right, slow
+  VmcBatchCost batch(lgl, g, spec, /*repair_final_time=*/true, HarmonicBasis(lgl));
+  Eigen::VectorXd J(3), Js(3);
+  batch(X, J);
+  for (double kappa : {30.0, 300.0, 3000.0, 3e7}) {
+    batch.SetRepairSmoothing(kappa);
+    batch(X, Js);
+    for (int s = 0; s < 3; ++s) {
+      const double T = X(N - 1, s) - g.t0_s;
+      const double bound = std::log(2.0 * N + 3.0) * T / kappa;
+      EXPECT_GE(Js(s) - J(s), -1e-9) << kappa << " " << s;
+      EXPECT_LE(Js(s) - J(s), bound + 1e-9) << kappa << " " << s;
+    }
+  }
+  // And above: every one of the other 2N + 2 terms adds at least
+  // e^(-beta T_r) >= e^(-beta J) to the sum (the ratios are >= 0 and the
+  // time term T_r <= J), so with kappa = 1 the excess is at least
+  // (1 / beta) log(1 + (2N + 2) e^(-beta J)), seconds here.
+  batch.SetRepairSmoothing(1.0);
+  batch(X, Js);
+  for (int s = 0; s < 3; ++s) {
+    const double beta = 1.0 / (X(N - 1, s) - g.t0_s);
+    EXPECT_GE(Js(s) - J(s), std::log(1.0 + (2.0 * N + 2.0) * std::exp(-beta * J(s))) / beta - 1e-9) << s;
+  }
+  batch.SetRepairSmoothing(0.0);
+  batch(X, Js);
+  EXPECT_EQ(Js, J);
+  EXPECT_THROW(batch.SetRepairSmoothing(-1.0), PlannerError);
+  EXPECT_THROW(batch.SetRepairSmoothing(std::numeric_limits<double>::quiet_NaN()), PlannerError);
+  VmcBatchCost no_repair(lgl, g, spec, /*repair_final_time=*/false, HarmonicBasis(lgl));
+  EXPECT_THROW(no_repair.SetRepairSmoothing(300.0), PlannerError);
+}
+
+// SlidePolishDecision on a path whose node 2 sits 0.5 mm outside a safe
+// radius: J never rises, the true cost of the result is what it reports
+// (no smoothing left on), and every node that touched a safe radius at the
+// start keeps its lambda (its clearance depends on lambda alone).
+TEST(SlidePolish, KeepsTheTouchingNodesAndLowersJ) {
+  for (bool harmonic : {false, true}) {
+    SmallBatchProblem sp(0.0);
+    constexpr int N = SmallBatchProblem::N;
+    auto& [lgl, g, obs0, spec] = sp;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(N);  // lambda = 1: the prey line
+    x(N - 1) = 20.0;                               // late for t_d = 14 s
+    VmcPath p0;
+    EvaluateVmcPath(lgl, g, Eigen::VectorXd::Ones(N + 1), x(N - 1), &p0);
+    SafeRadiusObstacles obs;
+    obs.Add({p0.x(2), p0.y(2) + 0.1005}, 0.1);
+    spec.obstacles = &obs;
+    const Eigen::MatrixXd basis = harmonic ? HarmonicBasis(lgl) : Eigen::MatrixXd();
+    VmcBatchCost batch(lgl, g, spec, /*repair_final_time=*/true, basis);
+    Eigen::VectorXd lb = Eigen::VectorXd::Constant(N, -0.5), ub = Eigen::VectorXd::Constant(N, 0.5);
+    lb(N - 1) = 5.0;
+    ub(N - 1) = 40.0;
+    Eigen::VectorXd J0(1);
+    batch(x, J0);
+    Eigen::VectorXd lam0;
+    double tf0 = 0;
+    VmcPath start;
+    batch.Decode(x, &lam0, &tf0, &start);
+    std::vector<int> touching;
+    for (int k = 1; k < N; ++k)
+      if (obs.Margin(start.x(k), start.y(k)) < 2e-3) touching.push_back(k);
+    ASSERT_FALSE(touching.empty());
+    EXPECT_NEAR(obs.Margin(start.x(2), start.y(2)), 5e-4, 1e-9);
+    double J = J0(0);
+    long evals = 0;
+    Rng rng(5);
+    SlidePolishDecision(batch, basis, {}, obs, lb, ub, N, 30, &rng, &x, &J, &evals);
+    EXPECT_LT(J, J0(0) - 1e-3) << harmonic;
+    EXPECT_GT(evals, 0);
+    Eigen::VectorXd Jx(1);
+    batch(x, Jx);
+    EXPECT_NEAR(Jx(0), J, 1e-12 * std::max(1.0, J));
+    Eigen::VectorXd lam;
+    double tf = 0;
+    VmcPath end;
+    batch.Decode(x, &lam, &tf, &end);
+    for (int k : touching) EXPECT_NEAR(lam(k), lam0(k), 1e-9) << "node " << k << " harmonic " << harmonic;
+    EXPECT_GT((lam - lam0).cwiseAbs().maxCoeff(), 1e-6);  // the others moved
+    EXPECT_THROW(SlidePolishDecision(batch, basis, {}, obs, lb.head(N - 1), ub, N, 30, &rng, &x, &J, &evals),
+                 PlannerError);
+  }
+}
+
 // Pinned nodes (exact terminal conditions) through the batch: in harmonic
 // and node coordinates, with the dense samples, the batch's J and path equal
 // those of the PCP vector built by hand with the pinned values put in.
@@ -540,13 +640,21 @@ TEST(VmcBatchCost, TeammateRiskEqualsTheParticleByParticleCost) {
   g.goal = {1, 0.5};
   g.reference = {1.5, -2};
   TeammatePath mate;  // crosses the prey line during the run
-  mate.t = Eigen::Vector3d(0.0, 10.0, 20.0);
-  mate.x = Eigen::Vector3d(0.5, 0.5, 0.5);
-  mate.y = Eigen::Vector3d(-0.5, 0.25, 1.0);
+  // Comma initialisers: GCC 12 warns (-Warray-bounds) on fixed-size
+  // temporaries copied into these dynamic vectors with AVX loads.
+  mate.t.resize(3);
+  mate.x.resize(3);
+  mate.y.resize(3);
+  mate.t << 0.0, 10.0, 20.0;
+  mate.x << 0.5, 0.5, 0.5;
+  mate.y << -0.5, 0.25, 1.0;
   TeammatePath still;  // standing on the path
-  still.t = Eigen::Vector2d(0.0, 1.0);
-  still.x = Eigen::Vector2d(0.7, 0.7);
-  still.y = Eigen::Vector2d(0.35, 0.35);
+  still.t.resize(2);
+  still.x.resize(2);
+  still.y.resize(2);
+  still.t << 0.0, 1.0;
+  still.x << 0.7, 0.7;
+  still.y << 0.35, 0.35;
   Rng rng(3);
   for (const auto model : {CostWeights::RiskModel::kSeparation, CostWeights::RiskModel::kKernel}) {
     CostSpec spec;
