@@ -366,6 +366,18 @@ struct SmallBatchProblem {
     spec.arrival_heading_rad = 0.3;
     spec.obstacles = &obs;
   }
+  // Three decisions in harmonic coordinates; t_f too fast (repaired), about
+  // right, slow.
+  static Eigen::MatrixXd ThreeParticles() {
+    Eigen::MatrixXd X(N, 3);
+    X << 0.02, -0.05, 0.0,  //
+        -0.03, 0.01, 0.04,  //
+        0.01, 0.0, -0.02,   //
+        0.0, 0.02, 0.01,    //
+        0.005, -0.01, 0.0,  //
+        9.0, 15.0, 30.0;
+    return X;
+  }
 };
 
 TEST(VmcBatchCost, EqualsTheCostOfThePathBuiltNodeByNode) {
@@ -373,13 +385,7 @@ TEST(VmcBatchCost, EqualsTheCostOfThePathBuiltNodeByNode) {
   constexpr int N = SmallBatchProblem::N;
   auto& [lgl, g, obs, spec] = sp;
   spec.start_heading_rad = -0.2;
-  Eigen::MatrixXd X(N, 3);
-  X << 0.02, -0.05, 0.0,  //
-      -0.03, 0.01, 0.04,  //
-      0.01, 0.0, -0.02,   //
-      0.0, 0.02, 0.01,    //
-      0.005, -0.01, 0.0,  //
-      9.0, 15.0, 30.0;    // t_f: too fast (repaired), about right, slow
+  const Eigen::MatrixXd X = SmallBatchProblem::ThreeParticles();
   for (bool repair : {false, true}) {
     VmcBatchCost batch(lgl, g, spec, repair, HarmonicBasis(lgl));
     Eigen::VectorXd J(3);
@@ -416,13 +422,7 @@ TEST(VmcBatchCost, SmoothedRepairLiesWithinTheLogSumExpBoundAboveTheRepair) {
   constexpr int N = SmallBatchProblem::N;
   auto& [lgl, g, obs, spec] = sp;
   spec.arrival_time_s.reset();
-  Eigen::MatrixXd X(N, 3);
-  X << 0.02, -0.05, 0.0,  //
-      -0.03, 0.01, 0.04,  //
-      0.01, 0.0, -0.02,   //
-      0.0, 0.02, 0.01,    //
-      0.005, -0.01, 0.0,  //
-      9.0, 15.0, 30.0;    // t_f: repaired, about right, slow
+  const Eigen::MatrixXd X = SmallBatchProblem::ThreeParticles();
   VmcBatchCost batch(lgl, g, spec, /*repair_final_time=*/true, HarmonicBasis(lgl));
   Eigen::VectorXd J(3), Js(3);
   batch(X, J);
