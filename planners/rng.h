@@ -103,8 +103,7 @@ class Rng {
   /// Rng(the l-th of four NextU64() draws of this generator), and pair i is
   /// lane i % 4's (i / 4)-th UniformPair. This generator advances by the four
   /// draws, whatever n. The lanes break the one stream's serial dependency
-  /// (the PSO update's draws; about three times faster than UniformPairs for
-  /// thousands of pairs). The first k pairs do not depend on n >= k.
+  /// (the PSO update's draws). The first k pairs do not depend on n >= k.
   void UniformPairsX4(double* a, double* b, long n) {
     using U4 = std::uint64_t __attribute__((vector_size(32)));
     using D4 = double __attribute__((vector_size(32)));

@@ -321,17 +321,15 @@ void VmcBatchCost::EvaluateSwarm(const Eigen::MatrixXd& X, Eigen::VectorXd& J) {
     // columns), so the product's packing copies contiguous columns.
     x_plus_.resize(S, static_cast<Eigen::Index>(plus_cols_.size()));
     x_minus_.resize(S, static_cast<Eigen::Index>(minus_cols_.size()));
-    const Eigen::Index xs = X.rows();
-    for (size_t j = 0; j < plus_cols_.size(); ++j) {
-      const double* src = X.data() + plus_cols_[j];
-      double* dst = x_plus_.col(static_cast<Eigen::Index>(j)).data();
-      for (Eigen::Index s = 0; s < S; ++s) dst[s] = src[s * xs];
-    }
-    for (size_t j = 0; j < minus_cols_.size(); ++j) {
-      const double* src = X.data() + minus_cols_[j];
-      double* dst = x_minus_.col(static_cast<Eigen::Index>(j)).data();
-      for (Eigen::Index s = 0; s < S; ++s) dst[s] = src[s * xs];
-    }
+    auto gather = [&](const std::vector<int>& cols, Eigen::MatrixXd& out) {
+      for (size_t j = 0; j < cols.size(); ++j) {
+        const double* src = X.data() + cols[j];
+        double* dst = out.col(static_cast<Eigen::Index>(j)).data();
+        for (Eigen::Index s = 0; s < S; ++s) dst[s] = src[s * X.rows()];
+      }
+    };
+    gather(plus_cols_, x_plus_);
+    gather(minus_cols_, x_minus_);
     y_plus_.noalias() = x_plus_ * g_plus_;  // S x representatives
     y_minus_.noalias() = x_minus_ * g_minus_;
   } else {
@@ -1071,18 +1069,15 @@ PsoOptions SwarmPsoOptions(const VmcpsoOptions& options) {
 
 }  // namespace
 
-void SlidePolishDecision(VmcBatchCost& batch, const Eigen::MatrixXd& basis,
-                         const std::vector<std::pair<int, double>>& pinned, const ClearanceField& obstacles,
-                         const Eigen::VectorXd& lb, const Eigen::VectorXd& ub, int N, int iterations, Rng* rng,
-                         Eigen::VectorXd* x, double* J, long* evaluations) {
+void SlidePolishDecision(VmcBatchCost& batch, const ClearanceField& obstacles, const Eigen::VectorXd& lb,
+                         const Eigen::VectorXd& ub, int iterations, Rng* rng, Eigen::VectorXd* x, double* J,
+                         long* evaluations) {
+  const int N = batch.nodes();
   Require(x->size() == N && lb.size() == N && ub.size() == N, "slide polish: the decision must have N entries");
-  Require(basis.size() == 0 || (basis.rows() == N - 1 && basis.cols() == N - 1),
-          "slide polish: the basis must be (N-1) x (N-1) or empty");
   constexpr double kTouch = 2e-3;  // [m] a node this close to a safe radius touches it
   std::vector<bool> is_pinned(static_cast<size_t>(N + 1), false);
-  for (const auto& pin : pinned)
-    if (pin.first >= 0 && pin.first <= N) is_pinned[static_cast<size_t>(pin.first)] = true;
-  const Eigen::MatrixXd B = basis.size() ? basis : Eigen::MatrixXd::Identity(N - 1, N - 1);
+  for (const auto& pin : batch.pinned()) is_pinned[static_cast<size_t>(pin.first)] = true;
+  const Eigen::MatrixXd B = batch.basis().size() ? batch.basis() : Eigen::MatrixXd::Identity(N - 1, N - 1);
   for (int round = 0; round < 3 && std::isfinite(*J); ++round) {
     Eigen::VectorXd lam;
     double tf = 0;
@@ -1475,8 +1470,6 @@ namespace {
 // The swarm of `st` (MinimizePso), its polish and its plan.
 PlanResult RunSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, const Lgl& lgl, Rng& rng,
                     SwarmSetup st) {
-  const Eigen::MatrixXd basis = st.basis;
-  const std::vector<std::pair<int, double>> pins = st.pinned;
   VmcBatchCost batch(lgl, st.g, problem.cost, options.repair_final_time, std::move(st.basis),
                      /*dense_positions=*/false, std::move(st.pinned));
   PsoResult pr = MinimizePso([&batch](const Eigen::MatrixXd& X, Eigen::VectorXd& J) { batch(X, J); }, st.X0, st.lb,
@@ -1487,8 +1480,8 @@ PlanResult RunSwarm(const VmcpsoProblem& problem, const VmcpsoOptions& options, 
                              &pr.evaluations);
     if (options.slide_polish && options.repair_final_time && problem.cost.obstacles &&
         !(pr.best_cost <= options.stop_cost))
-      SlidePolishDecision(batch, basis, pins, *problem.cost.obstacles, st.lb, st.ub, lgl.N,
-                          options.polish_iterations, &rng, &pr.best, &pr.best_cost, &pr.evaluations);
+      SlidePolishDecision(batch, *problem.cost.obstacles, st.lb, st.ub, options.polish_iterations, &rng, &pr.best,
+                          &pr.best_cost, &pr.evaluations);
   }
   PlanResult r = FinishPlan(pr.best, problem.cost, st.g, batch);
   r.cost_history = std::move(pr.best_cost_history);

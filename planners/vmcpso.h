@@ -190,6 +190,10 @@ class VmcBatchCost {
   /// of the path parametrisation (see SetUpSplit); true for the harmonic
   /// basis without pinned nodes.
   bool split() const { return split_; }
+  /// The basis (empty: node coordinates), the pinned nodes and N it was built with.
+  const Eigen::MatrixXd& basis() const { return basis_; }
+  const std::vector<std::pair<int, double>>& pinned() const { return pinned_; }
+  int nodes() const { return lgl_.N; }
   /// Full lambda (N+1) and the final time of one decision vector (after the
   /// repair, when enabled), with its node-wise path.
   void Decode(const Eigen::VectorXd& x, Eigen::VectorXd* lambda, double* tf_s, VmcPath* path) const;
@@ -315,26 +319,25 @@ PairPlanResult PlanVmcpsoPair(const VmcpsoProblem& a, const VmcpsoProblem& b,
 /// random orthonormal directions (2n evaluations per step) for the kinks
 /// where gradients mislead. Never returns a point worse than x0. Adds the
 /// evaluations to *evaluations.
+Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0, double J0, const Eigen::VectorXd& lb,
+                               const Eigen::VectorXd& ub, int iterations, Rng* rng, double* J, long* evaluations);
+
 /// Polish of decision x (cost *J, within [lb, ub]) along the safe radii
 /// that its path touches (mrsim extension, docs/planner_reliability.md,
 /// "Sliding along the safe radii"). A plan pressed against a safe radius
 /// sits on the kink of (4.28)'s obstacle term, where J rises steeply on one
 /// side. A node's clearance depends on its lambda alone (4.16), and lambda
 /// is linear in the decision, so moves in the null space of the touching
-/// nodes' rows of `basis` (empty: node coordinates) keep them where they
+/// nodes' rows of the batch's basis (none: node coordinates) keep them where they
 /// are. PolishDecision runs in that space (plus t_f), then from its result
 /// at the smoothed repair (VmcBatchCost::SetRepairSmoothing) with kappa =
 /// 300, 3000 and 30000, each stage's end scored at the true J; up to three
 /// rounds, each with the nodes touching at its start. Nodes within 2 mm of
 /// a safe radius touch; pinned nodes are fixed anyway. *x and *J change only
 /// to a better plan; the batch is left without smoothing.
-void SlidePolishDecision(VmcBatchCost& batch, const Eigen::MatrixXd& basis,
-                         const std::vector<std::pair<int, double>>& pinned, const ClearanceField& obstacles,
-                         const Eigen::VectorXd& lb, const Eigen::VectorXd& ub, int N, int iterations, Rng* rng,
-                         Eigen::VectorXd* x, double* J, long* evaluations);
-
-Eigen::VectorXd PolishDecision(const BatchCost& cost, const Eigen::VectorXd& x0, double J0, const Eigen::VectorXd& lb,
-                               const Eigen::VectorXd& ub, int iterations, Rng* rng, double* J, long* evaluations);
+void SlidePolishDecision(VmcBatchCost& batch, const ClearanceField& obstacles, const Eigen::VectorXd& lb,
+                         const Eigen::VectorXd& ub, int iterations, Rng* rng, Eigen::VectorXd* x, double* J,
+                         long* evaluations);
 
 /// Rebuilds node positions and arrival times from broadcast path information
 /// (Algorithm 8: each robot reconstructs its teammates' paths).

@@ -490,7 +490,7 @@ TEST(SlidePolish, KeepsTheTouchingNodesAndLowersJ) {
     double J = J0(0);
     long evals = 0;
     Rng rng(5);
-    SlidePolishDecision(batch, basis, {}, obs, lb, ub, N, 30, &rng, &x, &J, &evals);
+    SlidePolishDecision(batch, obs, lb, ub, 30, &rng, &x, &J, &evals);
     EXPECT_LT(J, J0(0) - 1e-3) << harmonic;
     EXPECT_GT(evals, 0);
     Eigen::VectorXd Jx(1);
@@ -502,7 +502,7 @@ TEST(SlidePolish, KeepsTheTouchingNodesAndLowersJ) {
     batch.Decode(x, &lam, &tf, &end);
     for (int k : touching) EXPECT_NEAR(lam(k), lam0(k), 1e-9) << "node " << k << " harmonic " << harmonic;
     EXPECT_GT((lam - lam0).cwiseAbs().maxCoeff(), 1e-6);  // the others moved
-    EXPECT_THROW(SlidePolishDecision(batch, basis, {}, obs, lb.head(N - 1), ub, N, 30, &rng, &x, &J, &evals),
+    EXPECT_THROW(SlidePolishDecision(batch, obs, lb.head(N - 1), ub, 30, &rng, &x, &J, &evals),
                  PlannerError);
   }
 }
